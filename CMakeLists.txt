@@ -1,6 +1,15 @@
 cmake_minimum_required(VERSION 3.25)
 project(manikin_positioner VERSION 0.1.0 LANGUAGES CXX)
 
+# A compiler cache keeps rebuilds short (CI rebuilds from scratch; a developer's clones share hits).
+# CCACHE_BASEDIR makes paths relative to the source tree, so two clones of the project share entries.
+option(MKP_CCACHE "Compile through ccache when it is installed" ON)
+find_program(MKP_CCACHE_PROGRAM ccache)
+if(MKP_CCACHE AND MKP_CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CMAKE_COMMAND} -E env CCACHE_BASEDIR=${CMAKE_SOURCE_DIR}
+      ${MKP_CCACHE_PROGRAM})
+endif()
+
 option(MKP_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(MKP_BUILD_BENCH "Build the benchmarks" ON)
 option(MKP_WERROR "Treat warnings as errors on our code" ON)
