@@ -16,9 +16,8 @@
 #include <nlohmann/json.hpp>
 
 #include "mkp/blackboard/blackboard.hpp"
-#include "mkp/blackboard/contribution.hpp"
-#include "mkp/blackboard/master.hpp"
 #include "mkp/blackboard/sync.hpp"
+#include "mkp/master/master.hpp"
 
 extern char** environ;
 
@@ -47,6 +46,7 @@ struct AgentRt {
   std::vector<std::string> args;
   bool paused_intent = false;  // paused before its process attached
   double total_us = 0;
+  master::AgentBook book;  // the master's per-agent memory (proposal rate limit)
 };
 
 }  // namespace
@@ -215,7 +215,8 @@ struct Server::Impl {
       return reject(e.what());
     }
     if (req.pid <= 0 || kill(req.pid, 0) != 0) return reject("bad pid");
-    if (req.rate < 1 || req.rate > 1000000) return reject("rate must be from 1 to 1000000");
+    if (req.rate < bb::kRateMin || req.rate > bb::kRateMax)
+      return reject(fmt::format("rate must be from {} to {}", bb::kRateMin, bb::kRateMax));
     std::string error;
     bool created = false;
     const std::uint32_t a = findOrAdd(name, error, &created);
@@ -455,9 +456,10 @@ struct Server::Impl {
         const std::uint32_t a = agentByName(cmd, error);
         if (a >= bb::kMaxAgents) return result(cmd.id, false, error);
         const double r = cmd.args[0];
-        if (!finite(1) || r < 1 || r > 1000000 || r != std::floor(r)) {
+        if (!finite(1) || r < bb::kRateMin || r > bb::kRateMax || r != std::floor(r)) {
           return result(cmd.id, false,
-                        fmt::format("rate must be an integer from 1 to 1000000, got {}", r));
+                        fmt::format("rate must be an integer from {} to {}, got {}", bb::kRateMin,
+                                    bb::kRateMax, r));
         }
         entry(a).rate = static_cast<std::uint32_t>(r);
         registry_dirty = true;
@@ -543,7 +545,7 @@ struct Server::Impl {
   }
 
   // -------------------------------------------------------------- tick loop
-  void initState() { state = bb::initialState(scene); }
+  void initState() { state = master::initialState(scene); }
 
   void declareAgents() {
     for (const auto& spec : cfg.agents) {
@@ -595,57 +597,41 @@ struct Server::Impl {
     std::uint32_t agent;
     std::uint32_t channel;
     bool done = false;
-    bool accepted = false;
-    bb::Contribution c{};
   };
+  std::vector<Due> due_;  // the agents due this tick, in registry order
+  // Parallel to `due_`: what the master tick reads and answers.
+  std::vector<master::Post> posts;
+  std::vector<master::AgentBook> books;
+  std::vector<master::Verdict> verdicts;
+  master::Limits limits;
 
-  /// Reads channel c's mailbox; true when a new post for this tick was consumed.
-  bool takePost(Due& d) {
+  /// Reads the mailbox of due agent i; true when a new post for this tick was taken (the master
+  /// tick validates it).
+  bool takePost(std::size_t i) {
+    Due& d = due_[i];
     auto& channel = mbox().channels[d.channel];
     const std::uint64_t seq = bb::atomicRef(channel.post_seq).load(std::memory_order_acquire);
     if (seq == ch[d.channel].post_seen || (seq & 1U)) return false;
     bb::MailboxPost post{};
     if (!bb::seqlockTryRead(channel.post_seq, channel.post, post)) return false;
     ch[d.channel].post_seen = seq;
-    auto& e = entry(d.agent);
     if (post.tick < state.tick)
       return false;  // a late post for an earlier tick: already counted late
-    std::string why;
-    if (post.generation != e.generation) {
-      why = fmt::format("generation {} but the slot is at {}", post.generation, e.generation);
-    } else if (post.tick > state.tick) {
-      why = fmt::format("tick {} is in the future (now {})", post.tick, state.tick);
-    } else if (!std::isfinite(post.compute_us) || post.compute_us < 0) {
-      why = "compute time is not a finite non-negative number";
-    } else {
-      why = bb::validateContribution(post.c);
-    }
     d.done = true;
-    if (!why.empty()) {
-      e.rejected += 1;
-      if (e.rejected <= 5 || e.rejected % 1000 == 0) {
-        log(fmt::format("rejected contribution of '{}' at tick {}: {} ({} so far)",
-                        bb::fixedString(e.name), state.tick, why, e.rejected));
-      }
-      return true;
-    }
-    d.accepted = true;
-    d.c = post.c;
-    e.activations += 1;
-    art[d.agent].total_us += post.compute_us;
-    e.mean_us = art[d.agent].total_us / static_cast<double>(e.activations);
-    e.max_us = std::max(e.max_us, post.compute_us);
+    posts[i].arrived = true;
+    posts[i].post = post;
     return true;
   }
 
   void collect(std::vector<Due>& due, std::uint64_t deadline) {
     auto& m = mbox();
+    const auto take = [&](Due& d) { return takePost(static_cast<std::size_t>(&d - due.data())); };
     std::size_t remaining = due.size();
     const std::uint64_t spin_until =
         bb::monotonicNs() + static_cast<std::uint64_t>(cfg.spin_us * 1000);
     for (;;) {
       for (auto& d : due) {
-        if (!d.done && takePost(d)) --remaining;
+        if (!d.done && take(d)) --remaining;
       }
       if (remaining == 0) return;
       std::uint64_t now = bb::monotonicNs();
@@ -661,7 +647,7 @@ struct Server::Impl {
       bb::atomicRef(m.server_waiting).store(1, std::memory_order_seq_cst);
       bool any = false;
       for (auto& d : due) {
-        if (!d.done && takePost(d)) {
+        if (!d.done && take(d)) {
           --remaining;
           any = true;
         }
@@ -697,33 +683,48 @@ struct Server::Impl {
     }
   }
 
-  void apply(const std::vector<Due>& due) {
-    bb::Contribution sum{};
-    for (const auto& d : due) {
-      if (!d.accepted) continue;
-      const bb::Contribution n = bb::normalize(d.c, state.delta_pos, state.delta_or);
-      for (std::uint32_t i = 0; i < bb::kDofCount; ++i) sum.v[i] += n.v[i];
+  /// The master tick over the collected posts (state t -> t+1), then the registry statistics.
+  void masterTick(const std::vector<Due>& due) {
+    books.resize(due.size());
+    verdicts.resize(due.size());
+    for (std::size_t i = 0; i < due.size(); ++i) books[i] = art[due[i].agent].book;
+    master::tick(state, posts, books, verdicts, limits);
+    for (std::size_t i = 0; i < due.size(); ++i) {
+      const std::uint32_t a = due[i].agent;
+      auto& e = entry(a);
+      const master::Verdict& v = verdicts[i];
+      art[a].book = books[i];
+      if (!v.rejected.empty()) {
+        e.rejected += 1;
+        if (e.rejected <= 5 || e.rejected % 1000 == 0) {
+          log(fmt::format("rejected contribution of '{}' at tick {}: {} ({} so far)",
+                          bb::fixedString(e.name), state.tick - 1, v.rejected, e.rejected));
+        }
+      }
+      if (!v.proposals_refused.empty()) {
+        log(fmt::format("refused proposals of '{}' at tick {}: {}", bb::fixedString(e.name),
+                        state.tick - 1, v.proposals_refused));
+      }
+      if (!v.accepted) continue;
+      const double us = posts[i].post.compute_us;
+      e.activations += 1;
+      art[a].total_us += us;
+      e.mean_us = art[a].total_us / static_cast<double>(e.activations);
+      e.max_us = std::max(e.max_us, us);
     }
-    bb::applyStep(
-        state, sum,
-        bb::MasterLimits{scene.manikin.head_limits, scene.cone.min_rad, scene.cone.max_rad});
   }
 
   void writeTrajectory(const std::vector<Due>& due) {
     if (!trajectory) return;
-    std::string posted;
-    for (const auto& d : due) {
-      if (!d.accepted) continue;
-      posted +=
-          fmt::format("{}\"{}\"", posted.empty() ? "" : ",", bb::fixedString(entry(d.agent).name));
+    posted_names.clear();
+    for (std::size_t i = 0; i < due.size(); ++i) {
+      if (verdicts[i].accepted) posted_names.push_back(bb::fixedString(entry(due[i].agent).name));
     }
-    fmt::print(trajectory,
-               "{{\"tick\":{},\"x\":{},\"y\":{},\"theta\":{},\"z\":{},\"alpha\":{},\"beta\":{},"
-               "\"theta_b\":{},\"eps\":{},\"waypoint\":{},\"posted\":[{}]}}\n",
-               state.tick, state.x, state.y, state.theta, state.z, state.alpha, state.beta,
-               state.theta_b, state.eps, state.waypoint_active, posted);
+    const std::string line = master::trajectoryLine(state, posted_names);
+    std::fwrite(line.data(), 1, line.size(), trajectory);
     flushTrajectoryIfDue();
   }
+  std::vector<std::string_view> posted_names;
 
   bool anyWorking() const {
     for (std::uint32_t a = 0; a < reg.count; ++a) {
@@ -739,8 +740,9 @@ struct Server::Impl {
     const bool realtime = cfg.mode == Mode::kRealtime;
     const std::uint64_t period = realtime ? static_cast<std::uint64_t>(1e9 / cfg.hz) : 0;
     std::uint64_t next_tick_ns = bb::monotonicNs();
-    std::vector<Due> due;
+    std::vector<Due>& due = due_;
     due.reserve(bb::kMaxAgents);
+    limits = master::limitsOf(scene);
     for (;;) {
       housekeeping();
       handOver();
@@ -762,10 +764,13 @@ struct Server::Impl {
       for (std::uint32_t a = 0; a < reg.count; ++a) {
         const auto& e = reg.agents[a];
         if (static_cast<bb::AgentState>(e.state) == bb::AgentState::kWorking &&
-            e.channel < kNoChannel && bb::isDue(state.tick, e.rate)) {
+            e.channel < kNoChannel && master::isDue(state.tick, e.rate)) {
           due.push_back(Due{a, e.channel});
         }
       }
+      posts.assign(due.size(), master::Post{});
+      for (std::size_t i = 0; i < due.size(); ++i)
+        posts[i].expected_generation = entry(due[i].agent).generation;
       std::uint32_t bits = 0;
       for (const auto& d : due) {
         bb::atomicRef(header().wake[d.channel].tick).store(state.tick, std::memory_order_release);
@@ -789,8 +794,7 @@ struct Server::Impl {
           next_tick_ns = now;  // far behind (e.g. the machine was suspended): do not burst
         }
       }
-      apply(due);
-      state.tick += 1;
+      masterTick(due);
       ticks_done += 1;
       publishState();
       publishRegistry(false);

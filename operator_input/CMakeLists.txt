@@ -32,4 +32,3 @@ add_executable(operator_input src/main.cpp)
 target_link_libraries(operator_input PRIVATE mkp::operator_devices mkp::operator_core mkp::agent_runtime
   mkp::control CLI11::CLI11 fmt::fmt mkp::options)
 mkp_executable(operator_input)
-add_subdirectory(viewer)

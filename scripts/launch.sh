@@ -7,7 +7,7 @@
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 usage() { sed -n '2,6p' "$0" | sed 's/^# \{0,1\}//'; }
-scene="" agents="$MKP_ROOT/agents/default_set.json" session="s$$" mode=realtime hz=100 extra=()
+scene="" agents="$MKP_BIN/default_set.json" session="s$$" mode=realtime hz=100 extra=()
 while (($#)); do
   case "$1" in
     --scene) scene="${2:?--scene needs a file}"; shift 2;;

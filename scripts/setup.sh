@@ -22,14 +22,16 @@ fi
 
 # Front-end packages (the viewer's three.js, playwright-core for its browser test) come from npm.
 # Debian's nodejs has no npm; a machine with another Node.js build brings its own npm.
-if [[ -f "$root/operator_input/viewer/package.json" ]] && ! command -v npm >/dev/null; then
+if [[ -f "$root/viewer/package.json" ]] && ! command -v npm >/dev/null; then
   echo "setup.sh: installing npm"
   "${sudo_cmd[@]}" env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq npm </dev/null ||
     echo "setup.sh: npm could not be installed; the viewer page and its browser test will not work" >&2
 fi
-if [[ -f "$root/operator_input/viewer/package.json" ]] && command -v npm >/dev/null; then
-  if [[ ! -d "$root/operator_input/viewer/node_modules" ]]; then
-    (cd "$root/operator_input/viewer" && npm ci --no-audit --no-fund --loglevel=error </dev/null)
+if [[ -f "$root/viewer/package.json" ]] && command -v npm >/dev/null; then
+  # npm ci again whenever the lock file is newer than what node_modules was installed from.
+  if [[ ! -f "$root/viewer/node_modules/.package-lock.json" ||
+        "$root/viewer/package-lock.json" -nt "$root/viewer/node_modules/.package-lock.json" ]]; then
+    (cd "$root/viewer" && npm ci --no-audit --no-fund --loglevel=error </dev/null)
   fi
 fi
 

@@ -4,8 +4,8 @@
 #
 # Build: the binaries are taken from $MKP_BIN_DIR (set by ctest), else $MKP_BUILD_DIR/bin, else
 # build/release/bin under the repository root. Missing binaries: one line, exit 2.
-# Run: blackboard_server in lockstep with a unique session, the agent set (default
-# agents/default_set.json), the task solve predicate (--solve auto), at most --max-ticks ticks
+# Run: blackboard_server in lockstep with a unique session, the agent set (default: the build's
+# default_set.json, generated from the agents' registrations), the task solve predicate (--solve auto), at most --max-ticks ticks
 # (default 20000). The server's summary goes to stdout, its log to server.log beside the report.
 # Outputs: the report (default runs/<scene name>/report.json), trajectory.jsonl and topview.svg in
 # the report's directory.
@@ -20,7 +20,7 @@ set -uo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 usage() { echo "usage: solve.sh SCENE [--agents FILE] [--report FILE] [--max-ticks N] [--waypoint X,Y]..." >&2; }
 
-scene="" agents="$root/agents/default_set.json" report="" max_ticks=20000
+scene="" agents="" report="" max_ticks=20000
 waypoints=()
 while (($#)); do
   case "$1" in
@@ -36,7 +36,6 @@ while (($#)); do
 done
 [[ -n "$scene" ]] || { usage; exit 2; }
 [[ -f "$scene" ]] || { echo "solve.sh: scene file '$scene' not found" >&2; exit 2; }
-[[ -f "$agents" ]] || { echo "solve.sh: agent-set file '$agents' not found" >&2; exit 2; }
 [[ "$max_ticks" =~ ^[0-9]+$ ]] || { echo "solve.sh: --max-ticks needs a non-negative integer, got '$max_ticks'" >&2; exit 2; }
 for w in "${waypoints[@]}"; do
   [[ "$w" =~ ^-?[0-9]+(\.[0-9]*)?,-?[0-9]+(\.[0-9]*)?$ ]] || { echo "solve.sh: --waypoint needs X,Y in metres, got '$w'" >&2; exit 2; }
@@ -45,12 +44,12 @@ done
 if [[ -n "${MKP_BIN_DIR:-}" ]]; then bin="$MKP_BIN_DIR"
 elif [[ -n "${MKP_BUILD_DIR:-}" ]]; then bin="$MKP_BUILD_DIR/bin"
 else bin="$root/build/release/bin"; fi
-for b in blackboard_server attraction repulsion head_orientation visibility; do
-  if [[ ! -x "$bin/$b" ]]; then
-    echo "solve.sh: $bin/$b is missing: run scripts/setup.sh first (or set MKP_BUILD_DIR / MKP_BIN_DIR)" >&2
-    exit 2
-  fi
-done
+if [[ ! -x "$bin/blackboard_server" || ! -f "$bin/default_set.json" ]]; then
+  echo "solve.sh: no build in $bin: run scripts/setup.sh first (or set MKP_BUILD_DIR / MKP_BIN_DIR)" >&2
+  exit 2
+fi
+[[ -n "$agents" ]] || agents="$bin/default_set.json"
+[[ -f "$agents" ]] || { echo "solve.sh: agent-set file '$agents' not found" >&2; exit 2; }
 
 scene_abs="$(cd "$(dirname "$scene")" && pwd)/$(basename "$scene")"
 name="$(basename "$scene" .json)"

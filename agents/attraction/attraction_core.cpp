@@ -11,17 +11,20 @@ constexpr double kMinEyeDistance = 0.10;  // m, below it u's floor projection is
 }  // namespace
 
 AttractionCore::AttractionCore(const task::TaskParams& params)
-    : params_(params), manikin_(std::make_unique<manikin::Manikin>(params.stature)) {}
+    : params_(params), manikin_(params.stature) {}
 
-void AttractionCore::prepare(const bb::SceneView& scene) {
-  params_ = task::TaskModel::paramsOf(scene);
-  manikin_ = std::make_unique<manikin::Manikin>(params_.stature);
+std::unique_ptr<const agent::Agent> AttractionCore::make(const agent::Context& context) {
+  agent::rejectOptions("attraction", context.args);
+  return std::make_unique<AttractionCore>(task::TaskModel::paramsOf(context.scene));
+}
+
+agent::Output AttractionCore::compute(const bb::DynamicState& s, const agent::Memory&) const {
+  return {contribution(s)};
 }
 
 double AttractionCore::stopDistance(const bb::DynamicState& s) const {
   double d_stop = params_.standing_distance;
-  if (!manikin_) return d_stop;
-  const Eigen::Vector3d p_WE = manikin_->p_WE(task::trunkPose(s), task::headAngles(s));
+  const Eigen::Vector3d p_WE = manikin_.p_WE(task::trunkPose(s), task::headAngles(s));
   const double h = s.target[2] - p_WE.z();  // target above the eyes when > 0
   // Looking up by φ needs α = -φ >= alpha_min; looking down needs α = -φ <= alpha_max.
   const double limit =
@@ -36,8 +39,7 @@ double AttractionCore::stopDistance(const bb::DynamicState& s) const {
   return d_stop;
 }
 
-bb::Contribution AttractionCore::compute(const bb::DynamicState& s) {
-  if (!manikin_) throw std::logic_error("AttractionCore::compute before prepare");
+bb::Contribution AttractionCore::contribution(const bb::DynamicState& s) const {
   bb::Contribution c{};
   const Eigen::Vector2d p(s.x, s.y);
   Eigen::Vector2d goal;
@@ -50,7 +52,7 @@ bb::Contribution AttractionCore::compute(const bb::DynamicState& s) {
   } else {
     goal = Eigen::Vector2d(s.target[0], s.target[1]);
     d_stop = stopDistance(s);
-    const Eigen::Vector3d p_WE = manikin_->p_WE(task::trunkPose(s), task::headAngles(s));
+    const Eigen::Vector3d p_WE = manikin_.p_WE(task::trunkPose(s), task::headAngles(s));
     const Eigen::Vector2d u(s.target[0] - p_WE.x(), s.target[1] - p_WE.y());
     const Eigen::Vector2d to = goal - p;
     if (u.norm() >= kMinEyeDistance) {

@@ -22,25 +22,28 @@
 // so the agent walks at full speed and lands exactly on its goal.
 #include <memory>
 
-#include "mkp/runtime/agent_shell.hpp"
+#include "mkp/agent/agent.hpp"
 #include "mkp/task/task_model.hpp"
 
 namespace mkp::agents {
 
 /// Copyable value; needs only the manikin and the task parameters (no collision geometry).
-class AttractionCore final : public runtime::AgentCore {
+class AttractionCore final : public agent::Agent {
  public:
-  AttractionCore() = default;
   explicit AttractionCore(const task::TaskParams& params);
-  void prepare(const bb::SceneView& scene) override;
-  bb::Contribution compute(const bb::DynamicState& s) override;
+  /// The agent's factory (no options).
+  static std::unique_ptr<const agent::Agent> make(const agent::Context& context);
+  [[nodiscard]] agent::Output compute(const bb::DynamicState& s,
+                                      const agent::Memory& memory) const override;
+  /// The Δ contribution alone (raw, before the master's normalization).
+  [[nodiscard]] bb::Contribution contribution(const bb::DynamicState& s) const;
 
   /// The stop distance d_stop for this state (see the header comment).
   [[nodiscard]] double stopDistance(const bb::DynamicState& s) const;
 
  private:
-  task::TaskParams params_{};
-  std::unique_ptr<manikin::Manikin> manikin_;
+  task::TaskParams params_;
+  manikin::Manikin manikin_;
 };
 
 }  // namespace mkp::agents

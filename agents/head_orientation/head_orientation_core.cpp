@@ -7,18 +7,21 @@
 namespace mkp::agents {
 
 HeadOrientationCore::HeadOrientationCore(const task::TaskParams& params)
-    : params_(params), manikin_(std::make_unique<manikin::Manikin>(params.stature)) {}
+    : params_(params), manikin_(params.stature) {}
 
-void HeadOrientationCore::prepare(const bb::SceneView& scene) {
-  params_ = task::TaskModel::paramsOf(scene);
-  manikin_ = std::make_unique<manikin::Manikin>(params_.stature);
+std::unique_ptr<const agent::Agent> HeadOrientationCore::make(const agent::Context& context) {
+  agent::rejectOptions("head_orientation", context.args);
+  return std::make_unique<HeadOrientationCore>(task::TaskModel::paramsOf(context.scene));
 }
 
-bb::Contribution HeadOrientationCore::compute(const bb::DynamicState& s) {
-  if (!manikin_) throw std::logic_error("HeadOrientationCore::compute before prepare");
+agent::Output HeadOrientationCore::compute(const bb::DynamicState& s, const agent::Memory&) const {
+  return {contribution(s)};
+}
+
+bb::Contribution HeadOrientationCore::contribution(const bb::DynamicState& s) const {
   bb::Contribution c{};
   const auto pose = task::trunkPose(s);
-  const Eigen::Vector3d p_WE = manikin_->p_WE(pose, task::headAngles(s));
+  const Eigen::Vector3d p_WE = manikin_.p_WE(pose, task::headAngles(s));
   const Eigen::Vector3d u_W = task::targetOf(s) - p_WE;
   if (!(u_W.norm() > 1e-9)) return c;  // eye on the target: nothing to aim at
   const Eigen::Vector3d u_T = manikin::Manikin::X_WT(pose).linear().transpose() * u_W;

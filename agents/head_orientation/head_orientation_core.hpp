@@ -20,21 +20,24 @@
 // The server normalizes the rotation (θ, α, β, θ_b) jointly to Δ_or and the step back to Δ_pos.
 #include <memory>
 
-#include "mkp/runtime/agent_shell.hpp"
+#include "mkp/agent/agent.hpp"
 #include "mkp/task/task_model.hpp"
 
 namespace mkp::agents {
 
-class HeadOrientationCore final : public runtime::AgentCore {
+class HeadOrientationCore final : public agent::Agent {
  public:
-  HeadOrientationCore() = default;
   explicit HeadOrientationCore(const task::TaskParams& params);
-  void prepare(const bb::SceneView& scene) override;
-  bb::Contribution compute(const bb::DynamicState& s) override;
+  /// The agent's factory (no options).
+  static std::unique_ptr<const agent::Agent> make(const agent::Context& context);
+  [[nodiscard]] agent::Output compute(const bb::DynamicState& s,
+                                      const agent::Memory& memory) const override;
+  /// The Δ contribution alone (raw, before the master's normalization).
+  [[nodiscard]] bb::Contribution contribution(const bb::DynamicState& s) const;
 
  private:
-  task::TaskParams params_{};
-  std::unique_ptr<manikin::Manikin> manikin_;
+  task::TaskParams params_;
+  manikin::Manikin manikin_;
 };
 
 }  // namespace mkp::agents

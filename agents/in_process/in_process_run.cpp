@@ -1,71 +1,71 @@
 #include "in_process_run.hpp"
 
-#include <algorithm>
-#include <cmath>
-#include <cstdio>
-#include <cstdlib>
-
-#include "attraction_core.hpp"
-#include "head_orientation_core.hpp"
-#include "mkp/blackboard/contribution.hpp"
-#include "mkp/blackboard/master.hpp"
-#include "repulsion_core.hpp"
-#include "visibility_core.hpp"
+#include <chrono>
+#include <stdexcept>
+#include <string_view>
 
 namespace mkp::agents {
 
 InProcessRun::InProcessRun(bb::DynamicState initial, std::shared_ptr<const task::TaskModel> model,
-                           std::vector<InProcessAgent> agents)
-    : state_(initial), model_(std::move(model)), agents_(std::move(agents)) {}
-
-InProcessRun InProcessRun::defaultSet(bb::DynamicState initial,
-                                      std::shared_ptr<const task::TaskModel> model,
-                                      std::uint32_t attraction_rate) {
-  std::vector<InProcessAgent> a;
-  a.push_back({"repulsion", std::make_unique<RepulsionCore>(model), 1});
-  a.push_back({"visibility", std::make_unique<VisibilityCore>(model), 1});
-  a.push_back({"head_orientation", std::make_unique<HeadOrientationCore>(model->params()), 1});
-  a.push_back({"attraction", std::make_unique<AttractionCore>(model->params()), attraction_rate});
-  return InProcessRun(initial, std::move(model), std::move(a));
+                           std::vector<InProcessAgent> agents, master::Limits limits)
+    : state_(initial), model_(std::move(model)), agents_(std::move(agents)), limits_(limits) {
+  if (!model_) throw std::invalid_argument("InProcessRun needs a task model");
 }
 
-void InProcessRun::tick() {
-  bb::Contribution sum{};
+InProcessRun InProcessRun::defaultSet(const scene::Scene& scene,
+                                      std::shared_ptr<const task::TaskModel> model) {
+  std::vector<InProcessAgent> agents;
+  const agent::Context context{scene, {}, {}, {}};
+  for (const auto& r : defaultAgents()) {
+    InProcessAgent a;
+    a.name = r.name;
+    a.agent = r.make(context);
+    a.rate = r.rate;
+    a.paused = r.paused;
+    agents.push_back(std::move(a));
+  }
+  return InProcessRun(master::initialState(scene), std::move(model), std::move(agents),
+                      master::limitsOf(scene));
+}
+
+void InProcessRun::tick(std::string* trajectory) {
   const bb::DynamicState snapshot = state_;
-  static const long trace = std::getenv("MKP_TRACE") ? std::atol(std::getenv("MKP_TRACE")) : 0;
-  const bool print = trace > 0 && snapshot.tick % static_cast<std::uint64_t>(trace) == 0;
-  if (print) {
-    std::fprintf(stderr, "tick %llu  x %.3f y %.3f th %.1f a %.1f tb %.1f eps %.2f\n",
-                 static_cast<unsigned long long>(snapshot.tick), snapshot.x, snapshot.y,
-                 snapshot.theta * 180 / M_PI, snapshot.alpha * 180 / M_PI,
-                 snapshot.theta_b * 180 / M_PI, snapshot.eps * 180 / M_PI);
+  due_.clear();
+  posts_.clear();
+  for (std::size_t i = 0; i < agents_.size(); ++i) {
+    auto& a = agents_[i];
+    if (a.paused || !master::isDue(snapshot.tick, a.rate)) continue;
+    const auto t0 = std::chrono::steady_clock::now();
+    const agent::Output out = a.agent->compute(snapshot, a.memory);
+    const double us =
+        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+    a.memory = out.memory;
+    master::Post p;
+    p.expected_generation = 1;
+    p.arrived = true;
+    p.post = bb::MailboxPost{snapshot.tick, 1, out.delta, us, out.proposals};
+    posts_.push_back(p);
+    due_.push_back(i);
   }
-  for (auto& a : agents_) {
-    if (!bb::isDue(snapshot.tick, a.rate)) continue;
-    const bb::Contribution raw = a.core->compute(snapshot);
-    if (!bb::validateContribution(raw).empty()) continue;  // the server rejects it
-    const bb::Contribution n = bb::normalize(raw, snapshot.delta_pos, snapshot.delta_or);
-    if (print) {
-      std::fprintf(stderr, "   %-17s dx %+.4f dy %+.4f dth %+.3f da %+.3f dtb %+.3f de %+.3f\n",
-                   a.name.c_str(), n.v[bb::kX], n.v[bb::kY], n.v[bb::kTheta] * 180 / M_PI,
-                   n.v[bb::kAlpha] * 180 / M_PI, n.v[bb::kThetaB] * 180 / M_PI,
-                   n.v[bb::kEps] * 180 / M_PI);
+  books_.resize(due_.size());
+  verdicts_.resize(due_.size());
+  for (std::size_t k = 0; k < due_.size(); ++k) books_[k] = agents_[due_[k]].book;
+  master::tick(state_, posts_, books_, verdicts_, limits_);
+  for (std::size_t k = 0; k < due_.size(); ++k) agents_[due_[k]].book = books_[k];
+  if (trajectory) {
+    std::vector<std::string_view> posted;
+    for (std::size_t k = 0; k < due_.size(); ++k) {
+      if (verdicts_[k].accepted) posted.emplace_back(agents_[due_[k]].name);
     }
-    for (std::uint32_t i = 0; i < bb::kDofCount; ++i) sum.v[i] += n.v[i];
+    *trajectory += master::trajectoryLine(state_, posted);
   }
-  apply(sum);
-  state_.tick += 1;
 }
 
-void InProcessRun::apply(const bb::Contribution& sum) {
-  const auto& p = model_->params();
-  bb::applyStep(state_, sum, bb::MasterLimits{p.head_limits, p.cone_min, p.cone_max});
-}
-
-InProcessResult InProcessRun::run(std::uint64_t max_ticks, std::uint32_t still_ticks) {
+InProcessResult InProcessRun::run(std::uint64_t max_ticks, std::uint32_t still_ticks,
+                                  std::string* trajectory) {
   InProcessResult r;
   while (state_.tick < max_ticks) {
-    tick();
+    tick(trajectory);
     if (task::evaluate(*model_, state_, still_ticks, true).solved) {
       r.solved = true;
       break;

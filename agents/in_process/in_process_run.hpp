@@ -1,25 +1,37 @@
 #pragma once
-// An in-process replica of the blackboard server's tick, driving agent cores without processes:
-// due agents (tick mod rate == 0) compute on the same snapshot, each contribution is normalized
-// (bb::normalize), the sum is applied with the server's clamps (head limits, ε range, z >= 0),
-// the still counter and the waypoint advance follow the server's rules (blackboard_server/
-// server.cpp, Impl::apply). Used by tests and benchmarks; the end-to-end tests check the real
-// server with the real processes.
+// An in-process replica of the blackboard server's tick, driving agents without processes: the
+// due agents (tick mod rate == 0) compute on the same snapshot, and the one master tick
+// (mkp::master::tick, the server's own) validates, normalizes, sums, steps and applies proposals.
+// Used by tests and benchmarks; a test checks that it writes the server's trajectory byte for byte.
 //
-// Move-only (owns the cores).
+// Move-only (owns the agents).
 #include <memory>
 #include <string>
 #include <vector>
 
-#include "mkp/runtime/agent_shell.hpp"
+#include "mkp/agent/agent.hpp"
+#include "mkp/master/master.hpp"
 #include "mkp/task/task_model.hpp"
 
 namespace mkp::agents {
 
+/// One entry of the generated table of default agents (agents/CMakeLists.txt, mkp_agent()).
+struct RegisteredAgent {
+  const char* name;
+  std::uint32_t rate;
+  bool paused;
+  std::unique_ptr<const agent::Agent> (*make)(const agent::Context&);
+};
+/// The default agent set, in registry order.
+const std::vector<RegisteredAgent>& defaultAgents();
+
 struct InProcessAgent {
   std::string name;
-  std::unique_ptr<runtime::AgentCore> core;
+  std::unique_ptr<const agent::Agent> agent;
   std::uint32_t rate = 1;
+  bool paused = false;
+  agent::Memory memory{};    // what the shell would hold between the agent's ticks
+  master::AgentBook book{};  // what the server holds for it
 };
 
 struct InProcessResult {
@@ -30,20 +42,20 @@ struct InProcessResult {
 
 class InProcessRun {
  public:
+  /// `model` serves the solve predicate (the server's solve check).
   InProcessRun(bb::DynamicState initial, std::shared_ptr<const task::TaskModel> model,
-               std::vector<InProcessAgent> agents);
-  /// The default agent set (agents/default_set.json): attraction at `attraction_rate`, the
-  /// others at 1, all sharing `model`.
-  static InProcessRun defaultSet(bb::DynamicState initial,
-                                 std::shared_ptr<const task::TaskModel> model,
-                                 std::uint32_t attraction_rate = 3);
+               std::vector<InProcessAgent> agents, master::Limits limits);
+  /// The default agent set (the mkp_agent registrations, each built by its factory from
+  /// `scene`), starting at master::initialState(scene).
+  static InProcessRun defaultSet(const scene::Scene& scene,
+                                 std::shared_ptr<const task::TaskModel> model);
 
-  /// One tick: compute the due agents, apply, advance the tick.
-  void tick();
-  /// Ticks until the task predicate holds (short-circuit evaluation after every tick, like the
-  /// server's solve check) or max_ticks.
-  InProcessResult run(std::uint64_t max_ticks,
-                      std::uint32_t still_ticks = task::kDefaultStillTicks);
+  /// One tick: compute the due agents, the master tick; with `trajectory`, appends its line.
+  void tick(std::string* trajectory = nullptr);
+  /// Ticks until the task predicate holds (checked after every tick, like the server's solve
+  /// check) or max_ticks; with `trajectory`, every tick's line (the server's --trajectory file).
+  InProcessResult run(std::uint64_t max_ticks, std::uint32_t still_ticks = task::kDefaultStillTicks,
+                      std::string* trajectory = nullptr);
 
   [[nodiscard]] const bb::DynamicState& state() const { return state_; }
   [[nodiscard]] bb::DynamicState& mutableState() { return state_; }
@@ -51,10 +63,14 @@ class InProcessRun {
   [[nodiscard]] const task::TaskModel& model() const { return *model_; }
 
  private:
-  void apply(const bb::Contribution& sum);
   bb::DynamicState state_;
   std::shared_ptr<const task::TaskModel> model_;
   std::vector<InProcessAgent> agents_;
+  master::Limits limits_;
+  std::vector<master::Post> posts_;
+  std::vector<master::AgentBook> books_;
+  std::vector<master::Verdict> verdicts_;
+  std::vector<std::size_t> due_;
 };
 
 }  // namespace mkp::agents

@@ -9,14 +9,21 @@
 namespace mkp::agents {
 
 RepulsionCore::RepulsionCore(std::shared_ptr<const task::TaskModel> model)
-    : model_(std::move(model)) {}
-
-void RepulsionCore::prepare(const bb::SceneView& scene) {
-  model_ = std::make_shared<const task::TaskModel>(task::TaskModel::fromSceneView(scene));
+    : model_(std::move(model)) {
+  if (!model_) throw std::invalid_argument("RepulsionCore needs a task model");
 }
 
-bb::Contribution RepulsionCore::compute(const bb::DynamicState& s) {
-  if (!model_) throw std::logic_error("RepulsionCore::compute before prepare");
+std::unique_ptr<const agent::Agent> RepulsionCore::make(const agent::Context& context) {
+  agent::rejectOptions("repulsion", context.args);
+  return std::make_unique<RepulsionCore>(
+      std::make_shared<const task::TaskModel>(task::TaskModel::fromScene(context.scene)));
+}
+
+agent::Output RepulsionCore::compute(const bb::DynamicState& s, const agent::Memory&) const {
+  return {contribution(s)};
+}
+
+bb::Contribution RepulsionCore::contribution(const bb::DynamicState& s) const {
   bb::Contribution c{};
   const task::ManikinContact k = model_->contact(s);
   if (!k.collides()) return c;

@@ -19,18 +19,21 @@
 // still, hence never "solved" there).
 #include <memory>
 
-#include "mkp/runtime/agent_shell.hpp"
+#include "mkp/agent/agent.hpp"
 #include "mkp/task/task_model.hpp"
 
 namespace mkp::agents {
 
-class RepulsionCore final : public runtime::AgentCore {
+class RepulsionCore final : public agent::Agent {
  public:
-  RepulsionCore() = default;
-  /// Shares a model already built (in-process use: tests, benchmarks).
+  /// Shares a model already built (in-process use: tests, benchmarks); throws on a null model.
   explicit RepulsionCore(std::shared_ptr<const task::TaskModel> model);
-  void prepare(const bb::SceneView& scene) override;
-  bb::Contribution compute(const bb::DynamicState& s) override;
+  /// The agent's factory (no options): builds the scene's collision model.
+  static std::unique_ptr<const agent::Agent> make(const agent::Context& context);
+  [[nodiscard]] agent::Output compute(const bb::DynamicState& s,
+                                      const agent::Memory& memory) const override;
+  /// The Δ contribution alone (raw, before the master's normalization).
+  [[nodiscard]] bb::Contribution contribution(const bb::DynamicState& s) const;
 
  private:
   std::shared_ptr<const task::TaskModel> model_;

@@ -21,16 +21,25 @@ constexpr double kNeedle = 1e-3;  // rad, half-angle of the cone that stands for
 }  // namespace
 
 VisibilityCore::VisibilityCore(std::shared_ptr<const task::TaskModel> model)
-    : model_(std::move(model)) {}
-
-void VisibilityCore::prepare(const bb::SceneView& scene) {
-  model_ = std::make_shared<const task::TaskModel>(task::TaskModel::fromSceneView(scene));
+    : model_(std::move(model)) {
+  if (!model_) throw std::invalid_argument("VisibilityCore needs a task model");
 }
 
-bb::Contribution VisibilityCore::compute(const bb::DynamicState& s) {
-  if (!model_) throw std::logic_error("VisibilityCore::compute before prepare");
+std::unique_ptr<const agent::Agent> VisibilityCore::make(const agent::Context& context) {
+  agent::rejectOptions("visibility", context.args);
+  return std::make_unique<VisibilityCore>(
+      std::make_shared<const task::TaskModel>(task::TaskModel::fromScene(context.scene)));
+}
+
+agent::Output VisibilityCore::compute(const bb::DynamicState& s, const agent::Memory&) const {
+  return {contribution(s)};
+}
+
+bb::Contribution VisibilityCore::contribution(const bb::DynamicState& s, Analysis* analysis) const {
   bb::Contribution c{};
-  last_ = {};
+  Analysis scratch;
+  Analysis& seen = analysis ? *analysis : scratch;
+  seen = {};
   const auto& p = model_->params();
   const double eps = std::max(s.eps, p.cone_min);
   const task::VisionCone cone = model_->cone(s, eps);
@@ -72,8 +81,8 @@ bb::Contribution VisibilityCore::compute(const bb::DynamicState& s) {
   collision::QueryOptions opt;
   opt.keep_segments = true;
   const auto line = collision::collisionLineGeneral(model_->environment(), cone.mesh_W, J, opt);
-  last_.length = line.length;
-  last_.inside = line.inside;
+  seen.length = line.length;
+  seen.inside = line.inside;
   const double dpos = s.delta_pos, dor = s.delta_or;
 
   if (line.collides()) {
@@ -81,9 +90,9 @@ bb::Contribution VisibilityCore::compute(const bb::DynamicState& s) {
     // Is the axis E -> G itself blocked? A needle cone answers through the same BVH query.
     const bool axis_blocked =
         model_->coneBlocked(task::makeVisionCone(E, G, s.target_radius, kNeedle, p.cone_facets));
-    last_.axis_blocked = axis_blocked;
+    seen.axis_blocked = axis_blocked;
     const bool body_clear = model_->collisionFree(s);
-    last_.body_contact = !body_clear;
+    seen.body_contact = !body_clear;
     if (axis_blocked) {
       if (body_clear) return c;  // hidden behind a wide occluder: nothing local to do
       // Blocked: slide along the contact toward the nearer end of the occluders' shadow.
@@ -107,7 +116,7 @@ bb::Contribution VisibilityCore::compute(const bb::DynamicState& s) {
       dir = dir.normalized() * dpos;
       c.v[bb::kX] = dir.x();
       c.v[bb::kY] = dir.y();
-      last_.shadow_slide = true;
+      seen.shadow_slide = true;
       return c;
     }
     if (!body_clear) return c;  // contact is the repulsion's business
@@ -121,7 +130,7 @@ bb::Contribution VisibilityCore::compute(const bb::DynamicState& s) {
         A += li / rho;
         B += li / (rho * rho);
       }
-      last_.criterion = A;
+      seen.criterion = A;
       const double w = A > 0 ? B / A : 0.0;
       const Eigen::Matrix<double, 1, kParams> uE = cone.u_W.transpose() * dE;
       for (int k = 0; k < kParams; ++k) {
@@ -137,7 +146,7 @@ bb::Contribution VisibilityCore::compute(const bb::DynamicState& s) {
       }
       task::addDescentStep(c, g, dpos, dor);
     }
-    for (int k = 0; k < kParams; ++k) last_.grad[k] = g[static_cast<std::size_t>(k)].d;
+    for (int k = 0; k < kParams; ++k) seen.grad[k] = g[static_cast<std::size_t>(k)].d;
     return c;
   }
 

@@ -42,20 +42,22 @@
 // The server clamps ε to [cone_min, cone_max].
 #include <memory>
 
-#include "mkp/runtime/agent_shell.hpp"
+#include "mkp/agent/agent.hpp"
 #include "mkp/task/task_model.hpp"
 
 namespace mkp::agents {
 
-class VisibilityCore final : public runtime::AgentCore {
+class VisibilityCore final : public agent::Agent {
  public:
-  VisibilityCore() = default;
+  /// Shares a model already built (in-process use: tests, benchmarks); throws on a null model.
   explicit VisibilityCore(std::shared_ptr<const task::TaskModel> model);
-  void prepare(const bb::SceneView& scene) override;
-  bb::Contribution compute(const bb::DynamicState& s) override;
+  /// The agent's factory (no options): builds the scene's collision model.
+  static std::unique_ptr<const agent::Agent> make(const agent::Context& context);
+  [[nodiscard]] agent::Output compute(const bb::DynamicState& s,
+                                      const agent::Memory& memory) const override;
 
-  /// What the last compute() saw (for tests and tools).
-  struct Last {
+  /// What a computation saw (for tests and tools).
+  struct Analysis {
     double length = 0.0;     // l, m
     double criterion = 0.0;  // J
     bool inside = false;
@@ -64,11 +66,18 @@ class VisibilityCore final : public runtime::AgentCore {
     bool axis_blocked = false;         // the axis E -> G itself was blocked
     double grad[5] = {0, 0, 0, 0, 0};  // dJ/d(x, y, θ, α_b, θ_b)
   };
-  [[nodiscard]] const Last& last() const { return last_; }
+  /// The Δ contribution alone (raw, before the master's normalization), and optionally what the
+  /// computation saw.
+  [[nodiscard]] bb::Contribution contribution(const bb::DynamicState& s,
+                                              Analysis* analysis = nullptr) const;
+  [[nodiscard]] Analysis analyze(const bb::DynamicState& s) const {
+    Analysis a;
+    (void)contribution(s, &a);
+    return a;
+  }
 
  private:
   std::shared_ptr<const task::TaskModel> model_;
-  Last last_;
 };
 
 }  // namespace mkp::agents

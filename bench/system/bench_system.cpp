@@ -21,7 +21,7 @@
 #include "bench_process.hpp"
 #include "head_orientation_core.hpp"
 #include "in_process_run.hpp"
-#include "mkp/blackboard/contribution.hpp"
+#include "mkp/master/master.hpp"
 #include "repulsion_core.hpp"
 #include "visibility_core.hpp"
 
@@ -56,7 +56,7 @@ nlohmann::json runLockstep(const std::filesystem::path& scene_file,
                                    "--session",
                                    session,
                                    "--agents",
-                                   std::string(MKP_SOURCE_DIR) + "/agents/default_set.json",
+                                   (bin / "default_set.json").string(),
                                    "--max-ticks",
                                    std::to_string(ticks),
                                    "--solve",
@@ -153,7 +153,7 @@ int main(int argc, char** argv) {
       bb::DynamicState s;
     };
     std::vector<Pose> poses;
-    auto s0 = task::initialState(sc);
+    auto s0 = master::initialState(sc);
     {
       auto s = s0;
       s.x = -1.5;
@@ -193,7 +193,7 @@ int main(int argc, char** argv) {
     agents::HeadOrientationCore head(model->params());
     struct Core {
       const char* name;
-      runtime::AgentCore* core;
+      const agent::Agent* core;
       std::uint32_t rate;
     };
     Core cores[] = {{"attraction", &att, 3},
@@ -217,7 +217,7 @@ int main(int argc, char** argv) {
       fmt::print("{:<18}", c.name);
       for (const auto& p : poses) {
         const auto t0 = Clock::now();
-        for (int i = 0; i < iterations; ++i) checksum += c.core->compute(p.s).v[bb::kX];
+        for (int i = 0; i < iterations; ++i) checksum += c.core->compute(p.s, {}).delta.v[bb::kX];
         const double us = usSince(t0) / iterations;
         out["core_us"][c.name][poseKey(p.name)] = us;
         fmt::print("{:>12.1f}", us);
@@ -250,7 +250,7 @@ int main(int argc, char** argv) {
         for (int i = 0; i < iterations; ++i) {
           s.tick = static_cast<std::uint64_t>(i);
           for (const auto& c : cores) {
-            if (bb::isDue(s.tick, c.rate)) checksum += c.core->compute(s).v[bb::kY];
+            if (master::isDue(s.tick, c.rate)) checksum += c.core->compute(s, {}).delta.v[bb::kY];
           }
           checksum += task::evaluate(*model, s, task::kDefaultStillTicks, true).solved;
         }
@@ -262,7 +262,10 @@ int main(int argc, char** argv) {
     }
 
     fmt::print("\nwhole run in-process from the start (the server's tick replica)\n");
-    auto run = agents::InProcessRun::defaultSet(s0, model);
+    scene::Scene refined = sc;  // the agents build their own models from the refined scene
+    for (std::size_t i = 0; i < sc.obstacles.size(); ++i)
+      refined.obstacles[i].mesh_W = refined_obstacles[i];
+    auto run = agents::InProcessRun::defaultSet(refined, model);
     const auto t0 = Clock::now();
     const auto r = run.run(smoke ? 200 : 6000);
     const double s_el = usSince(t0) * 1e-6;
@@ -279,7 +282,7 @@ int main(int argc, char** argv) {
     // each tick; the head starts neutral (a scene file has no start angles).
     const std::uint64_t lockstep_ticks = smoke ? 30 : 3000;
     fmt::print(
-        "\nwhole set as processes in lockstep (blackboard_server + agents/default_set.json), "
+        "\nwhole set as processes in lockstep (blackboard_server + the default agent set), "
         "{} ticks, head neutral\n",
         lockstep_ticks);
     fmt::print("{:<18}{:>12}{:>14}{:>14}{:>14}\n", "pose", "ticks/s", "repulsion us",

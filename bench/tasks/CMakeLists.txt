@@ -12,7 +12,7 @@ list(GET OMPL_LIBRARIES 0 MKP_OMPL_LIBRARY)
 add_library(mkp_random_rooms STATIC random_rooms.cpp)
 add_library(mkp::random_rooms ALIAS mkp_random_rooms)
 target_include_directories(mkp_random_rooms PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mkp_random_rooms PUBLIC mkp::task mkp::scene mkp::mesh PRIVATE mkp::options)
+target_link_libraries(mkp_random_rooms PUBLIC mkp::task mkp::master mkp::scene mkp::mesh PRIVATE mkp::options)
 
 # The OMPL baseline; OMPL stays out of its header.
 add_library(mkp_ompl_baseline STATIC ompl_baseline.cpp)

@@ -30,6 +30,7 @@
 #include <vector>
 
 #include "in_process_run.hpp"
+#include "mkp/master/master.hpp"
 #include "mkp/scene/scene.hpp"
 #include "ompl_baseline.hpp"
 #include "random_rooms.hpp"
@@ -151,7 +152,7 @@ Attempt runAgents(const scene::Scene& sc, const std::shared_ptr<const task::Task
   Attempt a;
   std::vector<double> times;
   for (int k = 0; k < repeats; ++k) {
-    auto run = agents::InProcessRun::defaultSet(task::initialState(sc), model);
+    auto run = agents::InProcessRun::defaultSet(sc, model);
     const auto t0 = Clock::now();
     const auto r = run.run(o.max_ticks);
     times.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
@@ -289,7 +290,7 @@ int main(int argc, char** argv) {
       SceneResult r;
       r.name = sc.name;
       r.agents.push_back(runAgents(sc, model, o, o.agent_repeats));
-      const bench::OmplBaseline b(task::initialState(sc), model);
+      const bench::OmplBaseline b(master::initialState(sc), model);
       for (int q = 0; q < o.queries; ++q) {
         const auto seed = static_cast<std::uint32_t>(o.seed + static_cast<std::uint64_t>(q));
         r.rrtc.push_back(runOmpl(b, bench::OmplPlanner::kRrtConnect, o.rrtc_limit_s, seed));
@@ -312,7 +313,7 @@ int main(int argc, char** argv) {
         continue;
       }
       const auto a = runAgents(room->scene, room->model, o, 1);
-      const bench::OmplBaseline b(task::initialState(room->scene), room->model);
+      const bench::OmplBaseline b(master::initialState(room->scene), room->model);
       const auto c = runOmpl(b, bench::OmplPlanner::kRrtConnect, o.rrtc_limit_s,
                              static_cast<std::uint32_t>(seed));
       const auto s = runOmpl(b, bench::OmplPlanner::kRrtStar, o.room_star_budget_s,

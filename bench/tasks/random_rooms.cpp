@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "mkp/master/master.hpp"
 #include "mkp/mesh/tri_mesh.hpp"
 
 namespace mkp::bench {
@@ -134,7 +135,7 @@ std::optional<RandomRoom> makeRandomRoom(std::uint64_t seed) {
   room.seed = seed;
   room.model = std::make_shared<const task::TaskModel>(task::TaskModel::fromScene(sc));
   room.scene = std::move(sc);
-  if (!room.model->collisionFree(task::initialState(room.scene))) return std::nullopt;
+  if (!room.model->collisionFree(master::initialState(room.scene))) return std::nullopt;
   return room;
 }
 

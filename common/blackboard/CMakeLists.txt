@@ -1,7 +1,5 @@
 add_library(mkp_blackboard
   src/blackboard.cpp
-  src/contribution.cpp
-  src/master.cpp
   src/segment.cpp
   src/sync.cpp)
 add_library(mkp::blackboard ALIAS mkp_blackboard)

@@ -1,8 +1,12 @@
 // operator_input: the human operator's agent (paper section 3.2). It owns the operator's slot and
 // posts at its own rate like every agent: the SpaceMouse (spacenavd or evdev), the keyboard or a
-// replayed recording move the manikin trunk (x_op, y_op, theta_op); button 0 drops an
-// intermediate target where the manikin looks on the floor, button 1 pauses/resumes every other
-// agent. An idle device posts zeros, so the automatic agents act alone.
+// replayed recording move the manikin trunk (x_op, y_op, theta_op); button 0 proposes an
+// intermediate target where the manikin looks on the floor (a proposal in its post, like any
+// agent's), button 1 pauses/resumes every other agent (a control command). An idle device posts
+// zeros, so the automatic agents act alone.
+// Unlike the automatic agents, its compute() reads input from outside the blackboard (the human,
+// or a replay clock): that is what the operator is. The state it keeps for that is held in
+// members marked mutable, each guarded for the device threads that feed it.
 //   operator_input --session S [--slot operator] [--rate N] [shell options] [operator options]
 // Operator options (see operator_input/README.md): --config FILE, --device auto|spnav|evdev|none,
 // --evdev-dir DIR, --keyboard, --replay FILE, --replay-ticks, --tick-hz HZ, --record FILE,
@@ -82,9 +86,20 @@ Options parseOptions(const std::vector<std::string>& extra) {
   return o;
 }
 
-/// Sends control commands from its own thread (control::send blocks until the server answers,
-/// which must not happen inside compute()). It opens its own handle to the session, so its
-/// lifetime does not depend on the shell's board.
+op::OperatorConfig loadOperatorConfig(const Options& o) {
+  op::OperatorConfig cfg;
+  try {
+    if (!o.config.empty()) cfg = op::loadConfig(o.config);
+  } catch (const op::ConfigError& e) {
+    throw std::invalid_argument(e.what());
+  }
+  if (!o.frame.empty()) cfg.frame = o.frame == "world" ? op::Frame::kWorld : op::Frame::kManikin;
+  return cfg;
+}
+
+/// Sends control commands (pause/resume all) from its own thread (control::send blocks until the
+/// server answers, which must not happen inside compute()). It opens its own handle to the
+/// session, so its lifetime does not depend on the shell's board.
 class ControlWorker {
  public:
   ControlWorker() : thread_([this] { run(); }) {}
@@ -138,19 +153,10 @@ class ControlWorker {
           board.emplace(bb::ClientBlackboard::open(session));
           board_session = session;
         }
-        bb::Command cmd;
-        std::string what;
-        if (a.kind == op::Action::Kind::kWaypoint) {
-          cmd =
-              mkp::control::makeCommand(bb::CommandKind::kWaypointAdd, {}, {a.p_W.x(), a.p_W.y()});
-          what = fmt::format("waypoint ({:.3f}, {:.3f}) ({})", a.p_W.x(), a.p_W.y(),
-                             a.on_gaze ? "gaze on the floor" : "gaze misses the floor: 1 m ahead");
-        } else {
-          const bool pause = a.kind == op::Action::Kind::kPauseAll;
-          cmd = mkp::control::makeCommand(
-              pause ? bb::CommandKind::kPauseAll : bb::CommandKind::kResumeAll, slot);
-          what = pause ? "pause all" : "resume all";
-        }
+        const bool pause = a.kind == op::Action::Kind::kPauseAll;
+        const bb::Command cmd = mkp::control::makeCommand(
+            pause ? bb::CommandKind::kPauseAll : bb::CommandKind::kResumeAll, slot);
+        const std::string what = pause ? "pause all" : "resume all";
         const auto r = mkp::control::send(*board, cmd);
         logLine(fmt::format("{}: {}{}", what, r.ok ? "" : "refused: ", r.message));
       } catch (const std::exception& e) {
@@ -168,11 +174,20 @@ class ControlWorker {
   std::thread thread_;
 };
 
-class OperatorAgent final : public mkp::runtime::AgentCore {
+class OperatorAgent final : public mkp::agent::Agent {
  public:
-  explicit OperatorAgent(const std::vector<std::string>& extra)
-      : opt_(parseOptions(extra)), cfg_(loadCfg(opt_)) {
+  explicit OperatorAgent(const mkp::agent::Context& context)
+      : opt_(parseOptions(context.args)), cfg_(loadOperatorConfig(opt_)) {
     core_.emplace(cfg_);
+    try {
+      core_->setStature(context.scene.manikin.stature);
+    } catch (const std::exception& e) {
+      logLine(fmt::format("scene stature {}: {}; keeping 1.75 m for the gaze",
+                          context.scene.manikin.stature, e.what()));
+    }
+    control_.setSession(context.session, context.slot);
+    session_ = context.session;
+    slot_ = context.slot;
     if (!opt_.replay.empty()) {
       auto log = op::loadEventLog(opt_.replay);
       for (const auto& w : log.warnings) logLine(w);
@@ -204,23 +219,12 @@ class OperatorAgent final : public mkp::runtime::AgentCore {
   OperatorAgent(const OperatorAgent&) = delete;
   OperatorAgent& operator=(const OperatorAgent&) = delete;
 
-  void prepare(const bb::SceneView& scene) override {
-    try {
-      core_->setStature(scene.params().stature);
-    } catch (const std::exception& e) {
-      logLine(fmt::format("scene stature {}: {}; keeping 1.75 m for the gaze",
-                          scene.params().stature, e.what()));
-    }
-  }
-
-  void connected(const bb::ClientBlackboard& board, const std::string& slot) override {
-    control_.setSession(board.session(), slot);
-    info(fmt::format("attached to session '{}' as '{}'", board.session(), slot));
-  }
-
-  bb::Contribution compute(const bb::DynamicState& s) override {
+  mkp::agent::Output compute(const bb::DynamicState& s, const mkp::agent::Memory&) const override {
+    mkp::agent::Output out;
     try {
       if (!started_) {
+        // The first due tick comes right after the attach.
+        info(fmt::format("attached to session '{}' as '{}'", session_, slot_));
         started_ = true;
         t0_ = Clock::now();
         tick0_ = s.tick;
@@ -240,26 +244,32 @@ class OperatorAgent final : public mkp::runtime::AgentCore {
         }
       }
       const auto st = core_->step(s);
-      for (const auto& a : st.actions) control_.post(a);
-      return st.c;
+      for (const auto& a : st.actions) {
+        if (a.kind == op::Action::Kind::kWaypoint) {
+          waypoints_.push_back(a);
+        } else {
+          control_.post(a);
+        }
+      }
+      out.delta = st.c;
+      // One intermediate target per post (the master applies one waypoint change per agent and
+      // tick); further presses wait for the next ticks.
+      if (!waypoints_.empty()) {
+        const op::Action a = waypoints_.front();
+        waypoints_.pop_front();
+        out.addWaypoint(a.p_W.x(), a.p_W.y());
+        info(fmt::format("tick {}: intermediate target ({:.3f}, {:.3f}) proposed ({})", s.tick,
+                         a.p_W.x(), a.p_W.y(),
+                         a.on_gaze ? "gaze on the floor" : "gaze misses the floor: 1 m ahead"));
+      }
+      return out;
     } catch (const std::exception& e) {
       logLine(fmt::format("tick {}: {}; posting zeros", s.tick, e.what()));
-      return bb::Contribution{};
+      return mkp::agent::Output{};
     }
   }
 
  private:
-  static op::OperatorConfig loadCfg(const Options& o) {
-    op::OperatorConfig cfg;
-    try {
-      if (!o.config.empty()) cfg = op::loadConfig(o.config);
-    } catch (const op::ConfigError& e) {
-      throw std::invalid_argument(e.what());
-    }
-    if (!o.frame.empty()) cfg.frame = o.frame == "world" ? op::Frame::kWorld : op::Frame::kManikin;
-    return cfg;
-  }
-
   double elapsed() const { return std::chrono::duration<double>(Clock::now() - t0_).count(); }
 
   void info(const std::string& s) const {
@@ -268,7 +278,7 @@ class OperatorAgent final : public mkp::runtime::AgentCore {
 
   /// Every event goes through here: into the core and, with --record, into the file, stamped
   /// with the time since the first compute() (0 before it).
-  void deliver(op::DeviceEvent e, bool stamp = true) {
+  void deliver(op::DeviceEvent e, bool stamp = true) const {
     if (stamp) {
       std::lock_guard lock(time_mu_);
       e.t = time_started_ ? std::max(0.0, elapsed()) : 0.0;
@@ -277,23 +287,26 @@ class OperatorAgent final : public mkp::runtime::AgentCore {
     if (recorder_) recorder_->write(e);
   }
 
-  void release() {
+  void release() const {
     op::DeviceEvent zero;
     deliver(zero);
   }
 
   Options opt_;
   op::OperatorConfig cfg_;
-  std::optional<op::OperatorCore> core_;
-  std::optional<op::ReplayCursor> replay_;
+  std::string session_, slot_;
+  // The input side (see the file comment): fed by the device threads, read by compute().
+  mutable std::optional<op::OperatorCore> core_;
+  mutable std::optional<op::ReplayCursor> replay_;
   std::unique_ptr<op::EventRecorder> recorder_;
-  ControlWorker control_;
-  bool started_ = false;
-  bool replay_done_said_ = false;
-  Clock::time_point t0_{};
-  std::uint64_t tick0_ = 0;
-  std::mutex time_mu_;
-  bool time_started_ = false;
+  mutable ControlWorker control_;
+  mutable std::deque<op::Action> waypoints_;  // pressed, not yet proposed (compute() only)
+  mutable bool started_ = false;
+  mutable bool replay_done_said_ = false;
+  mutable Clock::time_point t0_{};
+  mutable std::uint64_t tick0_ = 0;
+  mutable std::mutex time_mu_;
+  mutable bool time_started_ = false;
   // Declared last: destroyed first (their threads call deliver()).
   std::unique_ptr<op::DeviceHub> hub_;
   std::unique_ptr<op::KeyboardSource> keyboard_;
@@ -311,8 +324,11 @@ int main(int argc, char** argv) {
        "auto|spnav|evdev|none "
        "--evdev-dir DIR --keyboard --replay FILE [--replay-ticks --tick-hz HZ] --record FILE "
        "--frame world|manikin "
-       "--quiet"},
-      [](const std::vector<std::string>& extra) -> std::unique_ptr<mkp::runtime::AgentCore> {
-        return std::make_unique<OperatorAgent>(extra);
+       "--quiet",
+       [](const std::vector<std::string>& extra) {
+         (void)loadOperatorConfig(parseOptions(extra));
+       }},
+      [](const mkp::agent::Context& context) -> std::unique_ptr<const mkp::agent::Agent> {
+        return std::make_unique<OperatorAgent>(context);
       });
 }

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "mkp/blackboard/layout.hpp"
+#include "mkp/master/master.hpp"
 #include "mkp/scene/scene.hpp"
 #include "mkp/task/task_model.hpp"
 #include "process.hpp"

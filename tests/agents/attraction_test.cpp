@@ -27,7 +27,7 @@ bb::DynamicState state(double tx, double ty, double tz) {
 TEST(agents_Attraction, TurnsTowardATargetOnTheRightAndApproaches) {
   AttractionCore a(params());
   const auto s = state(3.0, 0.0, 1.5);  // facing +y, target along +x: turn clockwise (theta < 0)
-  const auto c = a.compute(s);
+  const auto c = a.contribution(s);
   EXPECT_NEAR(c.v[bb::kTheta], -90 * kDeg, 2 * kDeg);
   EXPECT_NEAR(c.v[bb::kX], 3.0 - 0.5, 1e-9);  // raw: the remaining distance
   EXPECT_NEAR(c.v[bb::kY], 0.0, 1e-12);
@@ -38,12 +38,12 @@ TEST(agents_Attraction, TurnsTowardATargetOnTheRightAndApproaches) {
 TEST(agents_Attraction, StopsAtTheStandingDistance) {
   AttractionCore a(params());
   auto s = state(0.0, 0.5, 1.5);
-  auto c = a.compute(s);
+  auto c = a.contribution(s);
   EXPECT_NEAR(c.v[bb::kX], 0.0, 1e-12);
   EXPECT_NEAR(c.v[bb::kY], 0.0, 1e-12);
   EXPECT_NEAR(c.v[bb::kTheta], 0.0, 1e-9);
   s.y = 0.3;  // closer than the standing distance: no push back
-  c = a.compute(s);
+  c = a.contribution(s);
   EXPECT_NEAR(c.v[bb::kY], 0.0, 1e-12);
 }
 
@@ -54,7 +54,7 @@ TEST(agents_Attraction, StopsFartherWhenTheTargetIsTooHighForTheNeck) {
   const auto s = state(0.0, 3.0, 2.6);  // ~1 m above the eyes
   const double d = a.stopDistance(s);
   EXPECT_GT(d, 1.0 / std::tan(29 * kDeg));
-  const auto c = a.compute(s);
+  const auto c = a.contribution(s);
   EXPECT_NEAR(c.v[bb::kY], 3.0 - d, 1e-9);
 }
 
@@ -64,11 +64,11 @@ TEST(agents_Attraction, HeadsForTheActiveWaypoint) {
   s.waypoints[0][0] = -2.0;
   s.waypoints[0][1] = 0.0;
   s.waypoint_count = 1;
-  auto c = a.compute(s);
+  auto c = a.contribution(s);
   EXPECT_NEAR(c.v[bb::kTheta], 90 * kDeg, 1e-9);  // -x is to the left
   EXPECT_NEAR(c.v[bb::kX], -2.0, 1e-12);          // all the way onto it
   s.waypoint_active = 1;                          // passed: back to the target
-  c = a.compute(s);
+  c = a.contribution(s);
   EXPECT_NEAR(c.v[bb::kY], 4.5, 1e-9);
 }
 

@@ -23,7 +23,7 @@ bb::DynamicState state(double tx, double ty, double tz) {
 
 TEST(agents_HeadOrientation, LooksDownAndLeftAtATargetLowOnTheLeft) {
   HeadOrientationCore h(params());
-  const auto c = h.compute(state(-1.0, 2.0, 1.0));
+  const auto c = h.contribution(state(-1.0, 2.0, 1.0));
   EXPECT_GT(c.v[bb::kAlpha], 0.0);   // flexion
   EXPECT_GT(c.v[bb::kThetaB], 0.0);  // to the left
   EXPECT_EQ(c.v[bb::kTheta], 0.0);   // within the limits: the trunk stays
@@ -35,7 +35,7 @@ TEST(agents_HeadOrientation, ConvergesOntoTheTarget) {
   auto s = state(0.5, 2.0, 2.0);
   manikin::Manikin m(1.75);
   for (int i = 0; i < 20; ++i) {
-    const auto c = h.compute(s);
+    const auto c = h.contribution(s);
     s.alpha += c.v[bb::kAlpha];
     s.theta_b += c.v[bb::kThetaB];
   }
@@ -49,7 +49,7 @@ TEST(agents_HeadOrientation, YawBeyondTheLimitTurnsTheTrunk) {
   HeadOrientationCore h(params());
   auto s = state(-2.0, -0.5, 1.6);  // ~104 deg to the left
   s.theta_b = 60 * kDeg;            // at the limit
-  const auto c = h.compute(s);
+  const auto c = h.contribution(s);
   EXPECT_NEAR(c.v[bb::kThetaB], 0.0, 1e-12);
   EXPECT_GT(c.v[bb::kTheta], 30 * kDeg);  // the rest, to the left
 }
@@ -58,7 +58,7 @@ TEST(agents_HeadOrientation, PitchBeyondTheLimitStepsBackFromAHighTarget) {
   HeadOrientationCore h(params());
   auto s = state(0.0, 0.4, 2.6);  // ~1 m above the eyes, 0.3 m ahead: 73 deg up
   s.alpha = -45 * kDeg;           // at the extension limit
-  const auto c = h.compute(s);
+  const auto c = h.contribution(s);
   EXPECT_NEAR(c.v[bb::kAlpha], 0.0, 1e-12);
   EXPECT_LT(c.v[bb::kY], 0.0);  // step back, away from the target
   EXPECT_NEAR(c.v[bb::kX], 0.0, 1e-9);

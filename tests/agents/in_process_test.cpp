@@ -14,7 +14,7 @@ InProcessResult solveScene(const std::string& name, std::uint64_t max_ticks, boo
   auto sc = scene::loadScene(testing::sourceDir() / "scenes" / (name + ".json"));
   for (const auto& w : waypoints) sc.waypoints.push_back(w);
   auto model = std::make_shared<const task::TaskModel>(task::TaskModel::fromScene(sc));
-  auto run = InProcessRun::defaultSet(task::initialState(sc), model);
+  auto run = InProcessRun::defaultSet(sc, model);
   const auto r = run.run(max_ticks);
   const auto& s = run.state();
   if (print) {
@@ -38,6 +38,42 @@ TEST(agents_InProcess, UTrapIsALocalMinimumWithoutWaypoint) {
 }
 TEST(agents_InProcess, UTrapSolvesWithTheWaypoint) {
   EXPECT_TRUE(solveScene("u_trap", 8000, true, {Eigen::Vector2d(2.4, 2.9)}).solved);
+}
+
+// The README's table of results per shipped scene ("Results of scripts/solve.sh"): the replica
+// runs the server's own master tick, so these are the real processes' figures too (the
+// byte-identical trajectory test in tests/system checks that). A change of any of them is a
+// change of behaviour: update the README with it.
+struct Pinned {
+  const char* scene;
+  std::vector<Eigen::Vector2d> waypoints;
+  bool solved;
+  std::uint64_t ticks;
+  double x, y, theta_deg;
+};
+TEST(agents_InProcess, ReadmeTickCountsAndFinalPosesArePinned) {
+  const std::vector<Pinned> pinned = {
+      {"aircraft_trap", {}, true, 651, -0.50, -0.04, -85},
+      {"open_room", {}, true, 480, 0.00, 1.50, 0},
+      {"shelf_blocks", {}, true, 975, 0.18, 2.78, 21},
+      {"u_trap", {}, false, 3000, NAN, NAN, NAN},
+      {"u_trap", {Eigen::Vector2d(2.4, 2.9)}, true, 3402, 0.48, 3.46, 73},
+  };
+  for (const auto& p : pinned) {
+    auto sc = scene::loadScene(testing::sourceDir() / "scenes" / (std::string(p.scene) + ".json"));
+    for (const auto& w : p.waypoints) sc.waypoints.push_back(w);
+    auto model = std::make_shared<const task::TaskModel>(task::TaskModel::fromScene(sc));
+    auto run = InProcessRun::defaultSet(sc, model);
+    const auto r = run.run(p.solved ? 20000 : p.ticks);
+    SCOPED_TRACE(p.scene);
+    EXPECT_EQ(r.solved, p.solved);
+    EXPECT_EQ(r.ticks, p.ticks);
+    if (!p.solved) continue;
+    const auto& s = run.state();
+    EXPECT_NEAR(s.x, p.x, 0.005);  // the README gives two decimals
+    EXPECT_NEAR(s.y, p.y, 0.005);
+    EXPECT_NEAR(s.theta * 180 / M_PI, p.theta_deg, 0.5);
+  }
 }
 
 }  // namespace

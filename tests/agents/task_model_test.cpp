@@ -37,7 +37,7 @@ TEST(task_Model, ConeVerticesFollowTheMeshLayout) {
 
 TEST(task_Model, StartOfTheOpenRoomIsNotStillButOtherwiseFine) {
   auto l = load("open_room");
-  auto s = initialState(l.scene);
+  auto s = master::initialState(l.scene);
   const auto e = evaluate(*l.model, s, kDefaultStillTicks, true);
   EXPECT_FALSE(e.solved);
   EXPECT_EQ(e.failed, "not_still");
@@ -66,7 +66,7 @@ TEST(task_Model, StartOfTheOpenRoomIsNotStillButOtherwiseFine) {
 
 TEST(task_Model, WallContactIsACollisionWithAGradientPointingIntoTheWall) {
   auto l = load("open_room");
-  auto s = initialState(l.scene);
+  auto s = master::initialState(l.scene);
   s.x = 4.9;  // east wall's inner face at x = 5.0
   const auto k = l.model->contact(s);
   EXPECT_TRUE(k.collides());
@@ -80,7 +80,7 @@ TEST(task_Model, WallContactIsACollisionWithAGradientPointingIntoTheWall) {
 
 TEST(task_Model, MemberInsideAnObstacleIsACollision) {
   auto l = load("aircraft_trap");
-  auto s = initialState(l.scene);
+  auto s = master::initialState(l.scene);
   s.x = -2.0;  // cart body x [-2.45, -1.55], y [0.475, 1.025], z [0.15, 0.85]: the legs inside it
   s.y = 0.75;
   EXPECT_FALSE(l.model->collisionFree(s));
@@ -89,7 +89,7 @@ TEST(task_Model, MemberInsideAnObstacleIsACollision) {
 
 TEST(task_Model, TargetBehindTheUBottomIsHidden) {
   auto l = load("u_trap");
-  auto s = initialState(l.scene);
+  auto s = master::initialState(l.scene);
   s.y = 1.9;  // in the pocket, clear of the walls
   ASSERT_TRUE(l.model->collisionFree(s));
   EXPECT_FALSE(l.model->coneFree(s, l.scene.cone.min_rad));
@@ -97,7 +97,7 @@ TEST(task_Model, TargetBehindTheUBottomIsHidden) {
 
 TEST(task_Model, LateralShadowOfTheShelfIsShorterOnThePlusXSide) {
   auto l = load("shelf_blocks");
-  auto s = initialState(l.scene);
+  auto s = master::initialState(l.scene);
   s.y = 1.1;
   const Eigen::Vector3d E = l.model->eye(s);
   const auto sh = lateralShadow(*l.model, E, targetOf(s), {0});  // obstacle 0: the shelf

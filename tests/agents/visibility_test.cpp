@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "agent_fixtures.hpp"
-#include "mkp/blackboard/contribution.hpp"
+#include "mkp/master/master.hpp"
 #include "mkp/task/task_model.hpp"
 #include "process.hpp"
 #include "visibility_core.hpp"
@@ -30,22 +30,22 @@ void aim(const task::TaskModel& m, bb::DynamicState& s) {
 TEST(agents_Visibility, WidensTheConeWhileTheGazeIsInsideAndTheConeFree) {
   auto f = load("open_room");
   VisibilityCore v(f.model);
-  auto s = task::initialState(f.scene);
+  auto s = master::initialState(f.scene);
   aim(*f.model, s);
-  const auto c = v.compute(s);
+  const auto c = v.contribution(s);
   EXPECT_NEAR(c.v[bb::kEps], s.delta_or, 1e-12);
   EXPECT_EQ(c.v[bb::kX], 0.0);
   s.eps = f.scene.cone.max_rad;  // at the maximum: hold
-  EXPECT_EQ(v.compute(s).v[bb::kEps], 0.0);
+  EXPECT_EQ(v.contribution(s).v[bb::kEps], 0.0);
 }
 
 TEST(agents_Visibility, ShrinksTheConeWhenTheGazeIsOutside) {
   auto f = load("open_room");
   VisibilityCore v(f.model);
-  auto s = task::initialState(f.scene);
+  auto s = master::initialState(f.scene);
   s.eps = 4 * kDeg;
   s.theta_b = 20 * kDeg;  // looking away
-  EXPECT_NEAR(v.compute(s).v[bb::kEps], -s.delta_or, 1e-12);
+  EXPECT_NEAR(v.contribution(s).v[bb::kEps], -s.delta_or, 1e-12);
 }
 
 TEST(agents_Visibility, ConeGrazingAnEdgeMovesOffTheOccluder) {
@@ -53,15 +53,16 @@ TEST(agents_Visibility, ConeGrazingAnEdgeMovesOffTheOccluder) {
   // its +x edge, the axis free, the cone's flank inside the shelf.
   auto f = load("shelf_blocks");
   VisibilityCore v(f.model);
-  auto s = task::initialState(f.scene);
+  auto s = master::initialState(f.scene);
   s.x = 0.45;
   s.y = 1.0;
   aim(*f.model, s);
   s.eps = 6 * kDeg;
   ASSERT_TRUE(f.model->collisionFree(s));
   ASSERT_FALSE(f.model->coneFree(s, s.eps));
-  const auto c = v.compute(s);
-  EXPECT_FALSE(v.last().axis_blocked);
+  VisibilityCore::Analysis seen;
+  const auto c = v.contribution(s, &seen);
+  EXPECT_FALSE(seen.axis_blocked);
   EXPECT_LT(c.v[bb::kEps], 0.0);  // colliding: shrink
   // Moving by the step lowers the criterion (the cone leaves the shelf).
   auto s2 = s;
@@ -71,21 +72,21 @@ TEST(agents_Visibility, ConeGrazingAnEdgeMovesOffTheOccluder) {
   s2.alpha += c.v[bb::kAlpha];
   s2.theta_b += c.v[bb::kThetaB];
   VisibilityCore v2(f.model);
-  (void)v2.compute(s2);
-  EXPECT_LT(v2.last().criterion, v.last().criterion);
+  EXPECT_LT(v2.analyze(s2).criterion, seen.criterion);
   EXPECT_GT(c.v[bb::kX], 0.0);  // off the +x edge
 }
 
 TEST(agents_Visibility, BlockedAgainstTheOccluderSlidesTowardTheNearerEndOfItsShadow) {
   auto f = load("shelf_blocks");
   VisibilityCore v(f.model);
-  auto s = task::initialState(f.scene);
+  auto s = master::initialState(f.scene);
   s.y = 1.2;  // the feet against the shelf's front face
   aim(*f.model, s);
   ASSERT_FALSE(f.model->collisionFree(s));
-  const auto c = v.compute(s);
-  EXPECT_TRUE(v.last().axis_blocked);
-  EXPECT_TRUE(v.last().shadow_slide);
+  VisibilityCore::Analysis seen;
+  const auto c = v.contribution(s, &seen);
+  EXPECT_TRUE(seen.axis_blocked);
+  EXPECT_TRUE(seen.shadow_slide);
   EXPECT_GT(c.v[bb::kX], 0.0);    // the +x end is nearer
   EXPECT_LE(c.v[bb::kY], 1e-12);  // never into the contact
   EXPECT_EQ(c.v[bb::kAlpha], 0.0);
@@ -94,11 +95,12 @@ TEST(agents_Visibility, BlockedAgainstTheOccluderSlidesTowardTheNearerEndOfItsSh
 TEST(agents_Visibility, HiddenBehindAWideOccluderWhileClearPostsNoMotion) {
   auto f = load("u_trap");
   VisibilityCore v(f.model);
-  auto s = task::initialState(f.scene);
+  auto s = master::initialState(f.scene);
   s.y = 1.9;
   aim(*f.model, s);
-  const auto c = v.compute(s);
-  EXPECT_TRUE(v.last().axis_blocked);
+  VisibilityCore::Analysis seen;
+  const auto c = v.contribution(s, &seen);
+  EXPECT_TRUE(seen.axis_blocked);
   EXPECT_EQ(c.v[bb::kX], 0.0);
   EXPECT_EQ(c.v[bb::kY], 0.0);
   EXPECT_LT(c.v[bb::kEps], 0.0);

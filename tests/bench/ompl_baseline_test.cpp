@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include "mkp/master/master.hpp"
 #include "process.hpp"
 
 namespace mkp::bench {
@@ -13,12 +14,12 @@ struct Fixture {
   scene::Scene sc = scene::loadScene(testing::sourceDir() / "scenes" / "open_room.json");
   std::shared_ptr<const task::TaskModel> model =
       std::make_shared<const task::TaskModel>(task::TaskModel::fromScene(sc));
-  OmplBaseline baseline{task::initialState(sc), model};
+  OmplBaseline baseline{master::initialState(sc), model};
 };
 
 TEST(bench_OmplBaseline, GoalPredicateAgreesWithTaskOnSolvedAndUnsolvedPoses) {
   Fixture f;
-  const auto s0 = task::initialState(f.sc);
+  const auto s0 = master::initialState(f.sc);
   // The start: not a solution for either.
   auto start = f.baseline.stateOf(s0.x, s0.y, s0.theta, 0, 0);
   EXPECT_FALSE(f.baseline.goalSatisfied(start));

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include "mkp/master/master.hpp"
+
 namespace mkp::bench {
 namespace {
 
@@ -28,7 +30,7 @@ TEST(bench_RandomRooms, KeptRoomsStartFreeAndTargetInRange) {
     const auto r = makeRandomRoom(seed);
     if (!r) continue;
     ++kept;
-    EXPECT_TRUE(r->model->collisionFree(task::initialState(r->scene))) << "seed " << seed;
+    EXPECT_TRUE(r->model->collisionFree(master::initialState(r->scene))) << "seed " << seed;
     EXPECT_GE(r->scene.target_W.z(), 1.0) << "seed " << seed;
     EXPECT_LE(r->scene.target_W.z(), 2.2) << "seed " << seed;
     EXPECT_GE(r->scene.obstacles.size(), 9u);  // 4 walls, the carrier, >= 4 items

@@ -321,16 +321,14 @@ TEST_F(operator_session, KeyboardFromStdin) {
 }
 
 TEST_F(operator_session, UTrapSolvedWithTheOperatorsHelp) {
-  const fs::path src = mkp::optest::sourceDir();
-  const fs::path set_file = src / "agents" / "default_set.json";
-  if (!fs::exists(set_file))
-    GTEST_SKIP() << "agents/default_set.json does not exist yet (automatic agents not ready)";
+  // The build's default set and its binaries (the test target depends on them).
+  const fs::path set_file = bin("default_set.json");
+  ASSERT_TRUE(fs::exists(set_file)) << set_file;
   json set = json::parse(mkp::optest::readFile(set_file));
   for (auto& a : set["agents"]) {
     const std::string b = a["binary"].get<std::string>();
     if (b.find('/') == std::string::npos) {
-      if (!fs::exists(bin(b)))
-        GTEST_SKIP() << "automatic agent binary " << b << " is not built in " << bin_;
+      ASSERT_TRUE(fs::exists(bin(b))) << "automatic agent binary " << b << " missing in " << bin_;
     } else if (fs::path(b).is_relative()) {
       a["binary"] = (set_file.parent_path() / b)
                         .lexically_normal()
@@ -354,8 +352,8 @@ TEST_F(operator_session, UTrapSolvedWithTheOperatorsHelp) {
   const auto replay = dir_.write("u_trap_operator.jsonl", r);
   set["agents"].push_back(
       operatorEntry(1, {"--replay", replay.string(), "--replay-ticks", "--frame", "world"}));
-  const auto s = startServer(src / "scenes" / "u_trap.json", set, 20000,
-                             {"--mode", "lockstep", "--solve", "auto"});
+  const auto s = startServer(fs::path(mkp::optest::sourceDir()) / "scenes" / "u_trap.json", set,
+                             20000, {"--mode", "lockstep", "--solve", "auto"});
   const int rc = waitServer(s, 110);
   ASSERT_EQ(rc, 0) << "u_trap not solved with the operator's help:\n" << logText();
   // Solved only after the operator acted: at tick 800 the automatic agents stood still in the

@@ -17,7 +17,7 @@
 
 namespace {
 
-class ProbeCore final : public mkp::runtime::AgentCore {
+class ProbeCore final : public mkp::agent::Agent {
  public:
   explicit ProbeCore(const std::vector<std::string>& args) {
     for (std::size_t i = 0; i < args.size(); ++i) {
@@ -51,16 +51,18 @@ class ProbeCore final : public mkp::runtime::AgentCore {
   ProbeCore(const ProbeCore&) = delete;
   ProbeCore& operator=(const ProbeCore&) = delete;
 
-  mkp::bb::Contribution compute(const mkp::bb::DynamicState& s) override {
+  mkp::agent::Output compute(const mkp::bb::DynamicState& s,
+                             const mkp::agent::Memory&) const override {
     if (log_) {
       fmt::print(log_, "tick {} {}\n", s.tick, exe_);
       std::fflush(log_);
     }
     if (sleep_us_ > 0) usleep(static_cast<useconds_t>(sleep_us_));
-    mkp::bb::Contribution c = c_;
+    mkp::agent::Output out;
+    out.delta = c_;
     if (nan_at_ >= 0 && s.tick == static_cast<std::uint64_t>(nan_at_))
-      c.v[0] = std::numeric_limits<double>::quiet_NaN();
-    return c;
+      out.delta.v[0] = std::numeric_limits<double>::quiet_NaN();
+    return out;
   }
 
  private:
@@ -79,11 +81,11 @@ class ProbeCore final : public mkp::runtime::AgentCore {
 int main(int argc, char** argv) {
   // The log names the executable, so a swap between two copies of the probe shows in the log.
   const std::string exe = std::filesystem::path(argv[0]).filename().string();
-  return mkp::runtime::runAgent(argc, argv,
-                                {"probe", "probe-1.0", "probe_agent: posts a fixed contribution"},
-                                [exe](const std::vector<std::string>& args) {
-                                  auto core = std::make_unique<ProbeCore>(args);
-                                  core->exe_ = exe;
-                                  return core;
-                                });
+  return mkp::runtime::runAgent(
+      argc, argv, {"probe", "probe-1.0", "probe_agent: posts a fixed contribution"},
+      [exe](const mkp::agent::Context& context) -> std::unique_ptr<const mkp::agent::Agent> {
+        auto core = std::make_unique<ProbeCore>(context.args);
+        core->exe_ = exe;
+        return core;
+      });
 }

@@ -3,4 +3,5 @@ mkp_gtest(system_tests
   SOURCES solve_e2e_test.cpp
   LIBS mkp_test_support nlohmann_json::nlohmann_json)
 # The e2e runs need the binaries they start.
-add_dependencies(system_tests blackboard_server bbctl attraction repulsion head_orientation visibility mkp_topview)
+get_property(agent_targets GLOBAL PROPERTY MKP_AGENT_TARGETS)
+add_dependencies(system_tests blackboard_server bbctl mkp_topview ${agent_targets})

@@ -1,5 +1,5 @@
 # The viewer: its pure parts, the real mkp_viewer against a real session, and the page in
-# headless Chromium (playwright-core from operator_input/viewer/node_modules).
+# headless Chromium (playwright-core from viewer/node_modules).
 add_library(mkp_viewer_test_support STATIC viewer_support.cpp)
 target_include_directories(mkp_viewer_test_support PUBLIC .)
 target_link_libraries(mkp_viewer_test_support PUBLIC mkp_test_support nlohmann_json::nlohmann_json Boost::headers
@@ -7,7 +7,7 @@ target_link_libraries(mkp_viewer_test_support PUBLIC mkp_test_support nlohmann_j
 
 mkp_gtest(viewer_core_tests
   SOURCES viewer_core_test.cpp
-  LIBS mkp::viewer_core mkp::viewer_server mkp::scene mkp_test_support)
+  LIBS mkp::viewer_core mkp::viewer_server mkp::master mkp::scene mkp_test_support)
 
 mkp_gtest(viewer_server_tests
   SOURCES viewer_server_test.cpp ${PROJECT_SOURCE_DIR}/tests/runtime/session.cpp

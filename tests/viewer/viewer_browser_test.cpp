@@ -1,5 +1,5 @@
 // The page in headless Chromium (Debian's /usr/bin/chromium driven by playwright-core from
-// operator_input/viewer/node_modules) against a real session and a real mkp_viewer: see
+// viewer/node_modules) against a real session and a real mkp_viewer: see
 // browser_test.mjs for the checks. Screenshots are kept in <build>/viewer-artifacts/.
 // Skips, naming the reason, when node, Chromium or playwright-core is not installed.
 #include <gtest/gtest.h>
@@ -34,14 +34,14 @@ TEST(viewer_Browser, PageShowsTheSceneAndDrivesTheAgents) {
   const fs::path chromium = std::getenv("MKP_CHROMIUM") != nullptr
                                 ? fs::path(std::getenv("MKP_CHROMIUM"))
                                 : fs::path("/usr/bin/chromium");
-  const fs::path modules = sourceDir() / "operator_input/viewer/node_modules";
+  const fs::path modules = sourceDir() / "viewer/node_modules";
   if (node.empty()) GTEST_SKIP() << "node is not installed (apt-get install nodejs)";
   if (!fs::exists(chromium)) GTEST_SKIP() << chromium << " is missing (apt-get install chromium)";
   if (!fs::exists(modules / "playwright-core/package.json")) {
-    GTEST_SKIP() << "playwright-core is missing: run npm ci in operator_input/viewer";
+    GTEST_SKIP() << "playwright-core is missing: run npm ci in viewer";
   }
   if (!fs::exists(modules / "three/build/three.module.js"))
-    GTEST_SKIP() << "three is missing: run npm ci in operator_input/viewer";
+    GTEST_SKIP() << "three is missing: run npm ci in viewer";
 
   becomeSubreaper();
   TempDir dir;

@@ -5,6 +5,7 @@
 #include <cstring>
 
 #include "mkp/blackboard/blackboard.hpp"
+#include "mkp/master/master.hpp"
 #include "mkp/scene/scene.hpp"
 #include "mkp/viewer/commands.hpp"
 #include "mkp/viewer/scene_codec.hpp"
@@ -133,7 +134,7 @@ TEST_F(viewer_Scene, BinarySceneRoundTripsWithAlignedBlocks) {
 TEST_F(viewer_Scene, StateFrameCarriesPoseConeCollisionsComfortAndAgents) {
   const auto view = board_->sceneView();
   const auto model = task::TaskModel::fromSceneView(view);
-  bb::DynamicState s = task::initialState(scene_);
+  bb::DynamicState s = master::initialState(scene_);
   s.alpha = 0.3;
   s.waypoint_count = 1;
   s.waypoints[0][0] = 0.5;

@@ -61,7 +61,7 @@ TEST_F(viewer_Server, ServesThePageAndNothingElse) {
   EXPECT_EQ(httpGet(port, "/main.js").status, 200);
   EXPECT_EQ(httpGet(port, "/style.css").status, 200);
   const auto three = httpGet(port, "/vendor/three/three.module.js");
-  EXPECT_EQ(three.status, 200) << "three.js from node_modules (npm ci in operator_input/viewer)";
+  EXPECT_EQ(three.status, 200) << "three.js from node_modules (npm ci in viewer)";
   EXPECT_EQ(httpGet(port, "/vendor/three/OrbitControls.js").status, 200);
   for (const char* bad :
        {"/../../../../etc/passwd", "/..%2f..%2f..%2fetc%2fpasswd", "/%2e%2e/%2e%2e/etc/passwd",

@@ -13,6 +13,7 @@
 #include <optional>
 #include <thread>
 
+#include "mkp/blackboard/blackboard.hpp"
 #include "mkp/blackboard/sync.hpp"
 
 namespace mkp::runtime {
@@ -80,7 +81,7 @@ class ChannelLease {
 };
 
 std::unique_ptr<ChannelLease> attach(const bb::ClientBlackboard& bb, const Options& opt,
-                                     const AgentInfo& info, std::uint64_t& generation) {
+                                     const agent::Info& info, std::uint64_t& generation) {
   auto& m = bb.mbox();
   if (!bb::lockRobust(m.attach_mutex))
     throw std::runtime_error("attach mutex of the session is unusable");
@@ -139,7 +140,8 @@ std::unique_ptr<ChannelLease> attach(const bb::ClientBlackboard& bb, const Optio
   return lease;
 }
 
-Outcome serve(const bb::ClientBlackboard& bb, AgentCore& core, const ChannelLease& lease) {
+Outcome serve(const bb::ClientBlackboard& bb, const agent::Agent& agent,
+              const ChannelLease& lease) {
   auto& m = bb.mbox();
   auto& ch = m.channels[lease.index()];
   const auto& wake = bb.state().wake[lease.index()];
@@ -147,6 +149,7 @@ Outcome serve(const bb::ClientBlackboard& bb, AgentCore& core, const ChannelLeas
   const std::uint32_t bit = 1U << lease.index();
   const auto& answer = bb.state().answers[lease.index()];
   std::uint64_t last_tick = UINT64_MAX;
+  agent::Memory memory{};  // the agent's memory between its ticks: zeros before the first
   std::uint64_t last_beat = 0;
   const std::uint64_t spin_ns = std::min<std::uint64_t>(bb.state().spin_ns, 10'000'000);
   for (;;) {
@@ -173,11 +176,12 @@ Outcome serve(const bb::ClientBlackboard& bb, AgentCore& core, const ChannelLeas
         const std::uint64_t generation =
             bb::atomicRef(answer.generation).load(std::memory_order_acquire);
         const auto t0 = std::chrono::steady_clock::now();
-        const bb::Contribution c = core.compute(s);
+        const agent::Output out = agent.compute(s, memory);
         const double us =
             std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0)
                 .count();
-        const bb::MailboxPost post{s.tick, generation, c, us};
+        memory = out.memory;
+        const bb::MailboxPost post{s.tick, generation, out.delta, us, out.proposals};
         bb::seqlockWrite(ch.post_seq, ch.post, post);
         postDone(m);
         continue;
@@ -197,7 +201,7 @@ Outcome serve(const bb::ClientBlackboard& bb, AgentCore& core, const ChannelLeas
 
 }  // namespace
 
-int runAgent(int argc, char** argv, const AgentInfo& info, const CoreFactory& factory) {
+int runAgent(int argc, char** argv, const agent::Info& info, const agent::Factory& factory) {
   Options opt;
   opt.slot = info.default_slot;
   CLI::App app{info.description};
@@ -205,7 +209,7 @@ int runAgent(int argc, char** argv, const AgentInfo& info, const CoreFactory& fa
   app.add_option("--session", opt.session, "Blackboard session to join")->required();
   app.add_option("--slot", opt.slot, "Registry slot name")->capture_default_str();
   app.add_option("--rate", opt.rate, "Rate of activity λ for a slot the server does not know yet")
-      ->check(CLI::Range(1, 1000000))
+      ->check(CLI::Range(bb::kRateMin, bb::kRateMax))
       ->capture_default_str();
   app.add_flag("--paused", opt.paused, "Start paused (for a new slot)");
   app.add_flag("--successor", opt.successor, "Take the slot over from its live process (swap)");
@@ -226,12 +230,13 @@ int runAgent(int argc, char** argv, const AgentInfo& info, const CoreFactory& fa
   std::signal(SIGPIPE, SIG_IGN);
 
   const std::string who = fmt::format("{} [{}]", opt.slot, getpid());
-  std::unique_ptr<AgentCore> core;
-  try {
-    core = factory(opt.extra);
-  } catch (const std::exception& e) {
-    fmt::print(stderr, "{}: {}\n", who, e.what());
-    return 2;
+  if (info.check_options) {
+    try {
+      info.check_options(opt.extra);
+    } catch (const std::exception& e) {
+      fmt::print(stderr, "{}: {}\n", who, e.what());
+      return 2;
+    }
   }
   for (;;) {
     std::optional<bb::ClientBlackboard> bb;
@@ -250,14 +255,21 @@ int runAgent(int argc, char** argv, const AgentInfo& info, const CoreFactory& fa
     }
     Outcome outcome;
     try {
-      // Prepare before attaching: the server starts ticking (and a swap hands over) only once the
-      // agent can answer, however long its geometry takes to build.
-      core->prepare(bb->sceneView());
+      // Build before attaching: the server starts ticking (and a swap hands over) only once the
+      // agent can answer, however long its geometry takes to build. Each server gets an agent
+      // built from its own scene.
+      std::unique_ptr<const agent::Agent> agent;
+      try {
+        const scene::Scene scene = bb::sceneOf(bb->sceneView());
+        agent = factory(agent::Context{scene, opt.extra, opt.session, opt.slot});
+      } catch (const std::invalid_argument& e) {
+        fmt::print(stderr, "{}: {}\n", who, e.what());
+        return 2;
+      }
       std::uint64_t generation = 0;
       auto lease = attach(*bb, opt, info, generation);
       if (!lease) return 0;
-      core->connected(*bb, opt.slot);
-      outcome = serve(*bb, *core, *lease);
+      outcome = serve(*bb, *agent, *lease);
     } catch (const bb::BlackboardError& e) {
       fmt::print(stderr, "{}: {}\n", who, e.what());
       if (e.code() == bb::ErrorCode::kRejected) return 2;

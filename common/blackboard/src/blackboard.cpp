@@ -4,6 +4,7 @@
 #include <signal.h>
 
 #include <cerrno>
+#include <cstddef>
 #include <cstring>
 
 #include "mkp/blackboard/sync.hpp"
@@ -72,6 +73,8 @@ void writeScene(void* base, StaticScene& out, const scene::Scene& s) {
     copyName(obstacles[i].kind, o.kind.c_str());
     obstacles[i].first_triangle = t0;
     obstacles[i].triangle_count = o.mesh_W.triangles.size();
+    obstacles[i].first_vertex = v0;
+    obstacles[i].vertex_count = o.mesh_W.vertices.size();
     for (const auto& p : o.mesh_W.vertices) vertices[v0++] = SceneVertex{{p.x(), p.y(), p.z()}};
     const auto base_vertex = static_cast<std::uint32_t>(v0 - o.mesh_W.vertices.size());
     for (const auto& t : o.mesh_W.triangles) {
@@ -81,16 +84,30 @@ void writeScene(void* base, StaticScene& out, const scene::Scene& s) {
   }
 }
 
+void checkVersion(std::uint32_t theirs, const std::string& session) {
+  if (theirs != kLayoutVersion) {
+    throw BlackboardError(ErrorCode::kLayoutMismatch,
+                          fmt::format("session '{}': layout version {}, server has {} (rebuild "
+                                      "this program and the server from the same sources)",
+                                      session, kLayoutVersion, theirs));
+  }
+}
+
+// Magic and version come first in both headers, so they can be read from a segment written by
+// any version before its size is trusted.
+struct SegmentPrefix {
+  std::uint64_t magic;
+  std::uint32_t layout_version;
+};
+static_assert(offsetof(StateHeader, layout_version) == offsetof(SegmentPrefix, layout_version) &&
+              offsetof(MboxHeader, layout_version) == offsetof(SegmentPrefix, layout_version));
+
 void checkHeader(const StateHeader& h, const std::string& session) {
   if (h.magic != kStateMagic) {
     throw BlackboardError(ErrorCode::kLayoutMismatch,
                           "session '" + session + "': segment is not a blackboard (bad magic)");
   }
-  if (h.layout_version != kLayoutVersion) {
-    throw BlackboardError(ErrorCode::kLayoutMismatch,
-                          fmt::format("session '{}': layout version {} but this program speaks {}",
-                                      session, h.layout_version, kLayoutVersion));
-  }
+  checkVersion(h.layout_version, session);
 }
 
 }  // namespace
@@ -116,6 +133,55 @@ mesh::TriMesh SceneView::environment(std::vector<std::uint32_t>* obstacle_of_tri
     if (obstacle_of_triangle) obstacle_of_triangle->push_back(t.obstacle);
   }
   return m;
+}
+
+scene::Scene sceneOf(const SceneView& view) {
+  const StaticScene& p = view.params();
+  scene::Scene s;
+  s.name = std::string(fixedString(p.name));
+  s.source = std::string(fixedString(p.source));
+  s.manikin.stature = p.stature;
+  s.manikin.start_x = p.start[0];
+  s.manikin.start_y = p.start[1];
+  s.manikin.start_theta = p.start[2];
+  s.manikin.start_z = p.start[3];
+  s.manikin.head_limits = view.headLimits();
+  s.cone.min_rad = p.cone_min;
+  s.cone.max_rad = p.cone_max;
+  s.cone.facets = static_cast<int>(p.cone_facets);
+  s.standing_distance = p.standing_distance;
+  const auto vertices = view.vertices();
+  const auto triangles = view.triangles();
+  for (const auto& r : view.obstacles()) {
+    if (r.first_vertex + r.vertex_count > vertices.size() ||
+        r.first_triangle + r.triangle_count > triangles.size()) {
+      throw BlackboardError(
+          ErrorCode::kLayoutMismatch,
+          fmt::format("obstacle '{}' lies outside the scene arrays", fixedString(r.name)));
+    }
+    scene::Obstacle o;
+    o.name = std::string(fixedString(r.name));
+    o.kind = std::string(fixedString(r.kind));
+    o.mesh_W.vertices.reserve(r.vertex_count);
+    for (std::uint64_t v = 0; v < r.vertex_count; ++v) {
+      const auto& q = vertices[r.first_vertex + v].p;
+      o.mesh_W.vertices.emplace_back(q[0], q[1], q[2]);
+    }
+    o.mesh_W.triangles.reserve(r.triangle_count);
+    const auto base = static_cast<std::uint32_t>(r.first_vertex);
+    for (std::uint64_t t = 0; t < r.triangle_count; ++t) {
+      const auto& v = triangles[r.first_triangle + t].v;
+      if (v[0] < base || v[1] < base || v[2] < base || v[0] - base >= r.vertex_count ||
+          v[1] - base >= r.vertex_count || v[2] - base >= r.vertex_count) {
+        throw BlackboardError(
+            ErrorCode::kLayoutMismatch,
+            fmt::format("obstacle '{}' has a triangle outside its vertices", fixedString(r.name)));
+      }
+      o.mesh_W.triangles.push_back({v[0] - base, v[1] - base, v[2] - base});
+    }
+    s.obstacles.push_back(std::move(o));
+  }
+  return s;
 }
 
 scene::HeadLimits SceneView::headLimits() const {
@@ -230,6 +296,10 @@ ClientBlackboard ClientBlackboard::open(const std::string& session) {
       throw;
     }
   }();
+  if (state_seg.size() >= sizeof(SegmentPrefix)) {
+    const auto& prefix = *static_cast<const SegmentPrefix*>(state_seg.data());
+    if (prefix.magic == kStateMagic) checkVersion(prefix.layout_version, session);
+  }
   if (state_seg.size() < sizeof(StateHeader)) {
     throw BlackboardError(ErrorCode::kLayoutMismatch,
                           "session '" + session + "': segment too small");
@@ -245,6 +315,7 @@ ClientBlackboard ClientBlackboard::open(const std::string& session) {
     throw BlackboardError(ErrorCode::kLayoutMismatch,
                           "session '" + session + "': bad mailbox segment");
   }
+  checkVersion(static_cast<const MboxHeader*>(mbox_seg.data())->layout_version, session);
   return ClientBlackboard(session, std::move(state_seg), std::move(mbox_seg));
 }
 

@@ -6,8 +6,6 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "mkp/blackboard/master.hpp"
-
 namespace mkp::task {
 
 namespace {
@@ -459,7 +457,5 @@ Evaluation evaluate(const TaskModel& model, const bb::DynamicState& s,
 comfort::ComfortReport comfortOf(const bb::DynamicState& s) {
   return comfort::assessHead(headAngles(s));
 }
-
-bb::DynamicState initialState(const scene::Scene& scene) { return bb::initialState(scene); }
 
 }  // namespace mkp::task

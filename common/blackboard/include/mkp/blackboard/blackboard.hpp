@@ -32,6 +32,12 @@ class SceneView {
   std::span<const SceneTriangle> triangles_;
 };
 
+/// The static scene as the scene library's value (obstacles with their world meshes, manikin,
+/// cone range, task parameters): exactly what the server wrote. Target, Δ values and intermediate
+/// targets live in the dynamic state and are left at their defaults. Throws BlackboardError
+/// (kLayoutMismatch) on inconsistent records.
+scene::Scene sceneOf(const SceneView& view);
+
 /// Bytes the state segment needs for this scene.
 std::size_t stateSegmentSize(const scene::Scene& scene);
 

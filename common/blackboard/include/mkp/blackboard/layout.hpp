@@ -19,7 +19,9 @@ namespace mkp::bb {
 
 inline constexpr std::uint64_t kStateMagic = 0x4d4b505354415445ULL;  // "MKPSTATE"
 inline constexpr std::uint64_t kMboxMagic = 0x4d4b504d424f5845ULL;   // "MKPMBOXE"
-inline constexpr std::uint32_t kLayoutVersion = 1;
+// Bumped with every change of any type below (each one's size is pinned at the end of the file).
+// 2: agents' proposals in the mailbox post.
+inline constexpr std::uint32_t kLayoutVersion = 2;
 
 inline constexpr std::size_t kMaxAgents = 16;    // logical agents (registry entries)
 inline constexpr std::size_t kMaxChannels = 32;  // attached processes (a swap briefly needs two)
@@ -32,9 +34,33 @@ inline constexpr std::size_t kCommandRing = 32;
 inline constexpr std::size_t kResultRing = 32;
 inline constexpr std::size_t kCacheLine = 64;
 
+/// The rate of activity λ_i (an agent acts every λ_i ticks): the one range every reader accepts.
+inline constexpr std::uint32_t kRateMin = 1;
+inline constexpr std::uint32_t kRateMax = 1000000;
+
 /// Contribution components, in this order: trunk translation (x, y), trunk rotation θ, trunk
 /// height z, head angles α, β, θ_b, cone half-angle ε. Metres and radians.
 enum Dof : std::uint32_t { kX = 0, kY, kTheta, kZ, kAlpha, kBeta, kThetaB, kEps, kDofCount };
+
+/// Which Δ normalizes a degree of freedom: written here once, for the master's normalization and
+/// for the agents that shape their steps to it.
+enum class DofClass { kTranslation, kRotation, kCone };
+constexpr DofClass dofClass(Dof d) {
+  switch (d) {
+    case kX:
+    case kY:
+    case kZ:
+      return DofClass::kTranslation;
+    case kEps:
+      return DofClass::kCone;
+    default:
+      return DofClass::kRotation;
+  }
+}
+/// Δ_pos for translation, Δ_or for rotation and for the cone half-angle.
+constexpr double deltaOf(Dof d, double delta_pos, double delta_or) {
+  return dofClass(d) == DofClass::kTranslation ? delta_pos : delta_or;
+}
 
 struct Contribution {
   double v[kDofCount];
@@ -131,6 +157,8 @@ struct ObstacleRecord {
   char kind[16];
   std::uint64_t first_triangle;
   std::uint64_t triangle_count;
+  std::uint64_t first_vertex;  // the obstacle's vertices are contiguous, so its mesh comes back
+  std::uint64_t vertex_count;  // exactly as it was written (see bb::sceneOf)
 };
 
 struct SceneVertex {
@@ -192,11 +220,27 @@ struct AttachRequest {
   std::uint32_t successor;  // 1: take the slot over from a live process at a tick boundary
 };
 
+enum class WaypointOp : std::uint32_t { kNone = 0, kReplace, kAdd, kClear };
+
+/// What an agent may propose beside its Δ contribution: the intermediate targets (replace the
+/// list, add one, clear them) and a cone half-angle. The server validates them like the
+/// contribution (finite, within the scene's bounds, rate-limited per agent) and applies them at
+/// the tick boundary, in registry order.
+struct Proposals {
+  std::uint32_t waypoint_op;     // WaypointOp
+  std::uint32_t waypoint_count;  // points used by kReplace (<= kMaxWaypoints) and kAdd (1)
+  double waypoints[kMaxWaypoints][2];
+  std::uint32_t cone_request;  // 1: set ε_c to cone_eps (clamped to the scene's range)
+  std::uint32_t pad;
+  double cone_eps;  // rad
+};
+
 struct MailboxPost {
   std::uint64_t tick;
   std::uint64_t generation;
   Contribution c;
   double compute_us;
+  Proposals proposals;
 };
 
 struct alignas(kCacheLine) Channel {
@@ -271,6 +315,7 @@ MKP_SHM_TYPE(DoubleBuffered<DynamicState>);
 MKP_SHM_TYPE(DoubleBuffered<Registry>);
 MKP_SHM_TYPE(StateHeader);
 MKP_SHM_TYPE(AttachRequest);
+MKP_SHM_TYPE(Proposals);
 MKP_SHM_TYPE(MailboxPost);
 MKP_SHM_TYPE(Channel);
 MKP_SHM_TYPE(Command);
@@ -281,11 +326,32 @@ MKP_SHM_TYPE(MboxHeader);
 static_assert(sizeof(DynamicState) % 8 == 0 && alignof(DynamicState) >= 8);
 static_assert(sizeof(Registry) % 8 == 0 && alignof(Registry) >= 8);
 static_assert(sizeof(MailboxPost) % 8 == 0 && alignof(MailboxPost) >= 8);
-// Fixed sizes: a change here is a layout change and must bump kLayoutVersion.
-static_assert(sizeof(Contribution) == 64);
-static_assert(sizeof(DynamicState) == 648);
-static_assert(sizeof(AgentEntry) == 400);
-static_assert(sizeof(SceneTriangle) == 16 && sizeof(SceneVertex) == 24);
-static_assert(sizeof(ChannelWake) == kCacheLine && sizeof(ChannelAnswer) % kCacheLine == 0);
+// Fixed sizes and alignments: a change to any of them is a layout change and must bump
+// kLayoutVersion (the pins below name the version they were measured at, so the compiler stops
+// whoever changes a type without deciding about the version).
+#define MKP_SHM_PIN(T, size, align)                                                  \
+  static_assert(kLayoutVersion == 2 && sizeof(T) == (size) && alignof(T) == (align), \
+                #T ": size or alignment changed; bump kLayoutVersion and update this pin")
+MKP_SHM_PIN(Contribution, 64, 8);
+MKP_SHM_PIN(DynamicState, 648, 8);
+MKP_SHM_PIN(AgentEntry, 400, 8);
+MKP_SHM_PIN(Registry, 6408, 8);
+MKP_SHM_PIN(ChannelWake, 64, 64);
+MKP_SHM_PIN(ChannelAnswer, 256, 64);
+MKP_SHM_PIN(CommandResult, 256, 64);
+MKP_SHM_PIN(ObstacleRecord, 96, 8);
+MKP_SHM_PIN(SceneVertex, 24, 8);
+MKP_SHM_PIN(SceneTriangle, 16, 4);
+MKP_SHM_PIN(StaticScene, 480, 8);
+MKP_SHM_PIN(DoubleBuffered<DynamicState>, 1320, 8);
+MKP_SHM_PIN(DoubleBuffered<Registry>, 12840, 8);
+MKP_SHM_PIN(StateHeader, 33280, 64);
+MKP_SHM_PIN(AttachRequest, 344, 8);
+MKP_SHM_PIN(Proposals, 536, 8);
+MKP_SHM_PIN(MailboxPost, 624, 8);
+MKP_SHM_PIN(Channel, 1024, 64);
+MKP_SHM_PIN(Command, 336, 8);
+MKP_SHM_PIN(MboxHeader, 43712, 64);
+#undef MKP_SHM_PIN
 
 }  // namespace mkp::bb

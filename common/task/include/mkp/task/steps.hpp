@@ -22,10 +22,7 @@ struct Partial {
   double d;  // dJ/dq (per m or per rad)
 };
 
-/// Scale Δ_i of a component: Δ_pos for x, y, z, Δ_or for the angles.
-inline double deltaOf(bb::Dof dof, double delta_pos, double delta_or) {
-  return (dof == bb::kX || dof == bb::kY || dof == bb::kZ) ? delta_pos : delta_or;
-}
+using bb::deltaOf;  // Δ_pos for x, y, z, Δ_or for the angles
 
 /// Norm of the gradient in scaled coordinates (the change of J per Δ step).
 template <std::size_t N>

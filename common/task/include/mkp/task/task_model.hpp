@@ -221,7 +221,4 @@ struct Evaluation {
 /// Comfort of the head posture (mkp::comfort), trunk upright.
 [[nodiscard]] comfort::ComfortReport comfortOf(const bb::DynamicState& s);
 
-/// The initial dynamic state the server would publish for `scene` (tests, tools, benchmarks).
-[[nodiscard]] bb::DynamicState initialState(const scene::Scene& scene);
-
 }  // namespace mkp::task

@@ -1,0 +1,113 @@
+#pragma once
+// The master process's tick, in one place for the blackboard server and for the in-process
+// replica (Bidault et al., section 3.1: "the master process collects the contributions and
+// updates the blackboard"). Pure: no shared memory, no processes, no clock.
+//
+// One tick, given the state at tick t and the posts of the agents due at t in registry order:
+//  1. validation of every post: the slot's generation, tick t, a finite non-negative compute
+//     time, finite components within ±kMaxComponent; a rejected post counts for nothing;
+//  2. normalization of each accepted contribution (translation to Δ_pos, rotation to Δ_or, ε to
+//     ±Δ_or; a part smaller than its Δ is kept);
+//  3. the sum in registry order and the step (applyStep: θ wraps, z ≥ 0, head angles and ε_c
+//     clamped, the still counter, the intermediate-target rule);
+//  4. the proposals of the accepted posts, in registry order (validated: known operation, finite
+//     points within the world bounds, at most one waypoint change per agent every
+//     `proposal_interval` ticks);
+//  5. tick t+1.
+// Commands (bbctl, the viewer) are applied by the caller between two ticks, never inside one.
+
+#include <cstdint>
+#include <span>
+#include <string>
+
+#include "mkp/blackboard/layout.hpp"
+#include "mkp/scene/scene.hpp"
+
+namespace mkp::master {
+
+/// Agent with rate λ is due at tick t when t mod λ = 0 (rate 1 = every tick).
+constexpr bool isDue(std::uint64_t tick, std::uint32_t rate) {
+  return rate > 0 && tick % rate == 0;
+}
+
+using bb::deltaOf;
+using bb::DofClass;
+using bb::dofClass;
+const char* dofName(bb::Dof d);
+
+/// Largest magnitude accepted for any raw component (m or rad). Agents post directions and
+/// magnitudes before normalization; anything beyond this is a bug, not a wish.
+inline constexpr double kMaxComponent = 1.0e3;
+
+/// Empty string when valid, else why not (non-finite or out-of-range component).
+std::string validateContribution(const bb::Contribution& c);
+
+/// The translational part (x, y, z) scaled to length Δ_pos when longer, the rotational part (θ, α,
+/// β, θ_b) to norm Δ_or when larger; ε clamped to ±Δ_or. A part smaller than its Δ is kept.
+bb::Contribution normalize(const bb::Contribution& c, double delta_pos, double delta_or);
+
+/// An axis-aligned box of the world (m) that floor points and targets must lie in.
+struct WorldBounds {
+  double min[3] = {-1e3, -1e3, -1e3};
+  double max[3] = {1e3, 1e3, 1e3};
+  [[nodiscard]] bool containsFloorPoint(double x, double y) const;
+  [[nodiscard]] bool contains(double x, double y, double z) const;
+};
+/// Metres around the scene's content that floor points and targets may still lie in.
+inline constexpr double kWorldMargin = 5.0;
+/// The box of the scene's obstacles, start pose, target and intermediate targets, grown by
+/// `margin` metres.
+WorldBounds worldBounds(const scene::Scene& scene, double margin = kWorldMargin);
+
+/// Ticks between two applied waypoint proposals of one agent.
+inline constexpr std::uint64_t kDefaultProposalInterval = 10;
+
+struct Limits {
+  scene::HeadLimits head{};
+  double eps_min = 0, eps_max = 0;
+  WorldBounds bounds{};
+  std::uint64_t proposal_interval = kDefaultProposalInterval;
+};
+Limits limitsOf(const scene::Scene& scene);
+
+/// The state at tick 0: the scene's start pose, head at neutral, ε_c at its minimum, its target,
+/// Δ values and intermediate targets.
+bb::DynamicState initialState(const scene::Scene& scene);
+
+/// Adds `sum` (already normalized per agent) to the state; θ wraps to (−π, π], z stays ≥ 0, head
+/// angles and ε_c are clamped to their limits. `still_ticks` counts consecutive ticks in which
+/// every applied step stayed below a twentieth of its Δ (the agent set is in balance). The current
+/// intermediate target is passed once the trunk stands within max(2 Δ_pos, 5 cm) of it.
+void applyStep(bb::DynamicState& state, const bb::Contribution& sum, const Limits& limits);
+
+/// A due agent's post, as the master sees it.
+struct Post {
+  std::uint64_t expected_generation = 0;  // the slot's generation
+  bool arrived = false;                   // false: nothing came in time (late)
+  bb::MailboxPost post{};
+};
+
+/// What the master keeps per agent across ticks (held by the caller, one per registry entry).
+struct AgentBook {
+  bool proposed = false;
+  std::uint64_t last_proposal_tick = 0;
+};
+
+struct Verdict {
+  bool accepted = false;           // the contribution counted
+  std::string rejected;            // why the post was refused (empty when accepted or late)
+  bool proposals_applied = false;  // some proposal of the post changed the state
+  std::string proposals_refused;   // why its proposals were refused
+};
+
+/// One master tick (see the header comment). `posts`, `books` and `verdicts` are parallel arrays
+/// in registry order (one entry per due agent).
+void tick(bb::DynamicState& state, std::span<const Post> posts, std::span<AgentBook> books,
+          std::span<Verdict> verdicts, const Limits& limits);
+
+/// The trajectory record of the state after a tick: one JSON object on one line (newline
+/// included), with the names of the agents whose posts were accepted. Server and replica write
+/// the same bytes.
+std::string trajectoryLine(const bb::DynamicState& state, std::span<const std::string_view> posted);
+
+}  // namespace mkp::master

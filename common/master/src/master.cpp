@@ -1,0 +1,285 @@
+#include "mkp/master/master.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <initializer_list>
+
+namespace mkp::master {
+
+namespace {
+
+const char* const kDofNames[bb::kDofCount] = {"x",     "y",    "theta",   "z",
+                                              "alpha", "beta", "theta_b", "eps"};
+
+void scaleToNorm(bb::Contribution& c, DofClass cls, double limit) {
+  double sq = 0;
+  for (std::uint32_t d = 0; d < bb::kDofCount; ++d) {
+    if (dofClass(static_cast<bb::Dof>(d)) == cls) sq += c.v[d] * c.v[d];
+  }
+  const double norm = std::sqrt(sq);
+  if (norm > limit && norm > 0) {
+    const double k = limit / norm;
+    for (std::uint32_t d = 0; d < bb::kDofCount; ++d) {
+      if (dofClass(static_cast<bb::Dof>(d)) == cls) c.v[d] *= k;
+    }
+  }
+}
+
+void grow(WorldBounds& b, double x, double y, double z) {
+  const double p[3] = {x, y, z};
+  for (int i = 0; i < 3; ++i) {
+    b.min[i] = std::min(b.min[i], p[i]);
+    b.max[i] = std::max(b.max[i], p[i]);
+  }
+}
+
+bool sameRoute(const bb::DynamicState& s, const bb::Proposals& p) {
+  if (s.waypoint_count - s.waypoint_active != p.waypoint_count) return false;
+  for (std::uint32_t i = 0; i < p.waypoint_count; ++i) {
+    const auto& w = s.waypoints[s.waypoint_active + i];
+    if (w[0] != p.waypoints[i][0] || w[1] != p.waypoints[i][1]) return false;
+  }
+  return true;
+}
+
+/// Why the proposals cannot be applied (empty when they can).
+std::string checkProposals(const bb::Proposals& p, const bb::DynamicState& s, const AgentBook& book,
+                           const Limits& limits) {
+  const auto op = static_cast<bb::WaypointOp>(p.waypoint_op);
+  if (op != bb::WaypointOp::kNone) {
+    if (p.waypoint_op > static_cast<std::uint32_t>(bb::WaypointOp::kClear))
+      return fmt::format("unknown waypoint operation {}", p.waypoint_op);
+    const std::uint32_t need = op == bb::WaypointOp::kAdd ? 1 : 0;
+    if (op == bb::WaypointOp::kReplace ? p.waypoint_count > bb::kMaxWaypoints
+                                       : p.waypoint_count != need) {
+      return fmt::format("{} points for waypoint operation {} (at most {})", p.waypoint_count,
+                         p.waypoint_op, bb::kMaxWaypoints);
+    }
+    for (std::uint32_t i = 0; i < p.waypoint_count; ++i) {
+      const double x = p.waypoints[i][0], y = p.waypoints[i][1];
+      if (!std::isfinite(x) || !std::isfinite(y) || !limits.bounds.containsFloorPoint(x, y)) {
+        return fmt::format(
+            "intermediate target ({}, {}) is outside the world x [{}, {}], y [{}, {}] m", x, y,
+            limits.bounds.min[0], limits.bounds.max[0], limits.bounds.min[1], limits.bounds.max[1]);
+      }
+    }
+    if (op == bb::WaypointOp::kAdd && s.waypoint_count >= bb::kMaxWaypoints)
+      return fmt::format("at most {} intermediate targets", bb::kMaxWaypoints);
+    if (book.proposed && s.tick - book.last_proposal_tick < limits.proposal_interval) {
+      return fmt::format("waypoint proposals at most every {} ticks (last at tick {})",
+                         limits.proposal_interval, book.last_proposal_tick);
+    }
+  }
+  if (p.cone_request != 0 && p.cone_request != 1)
+    return fmt::format("cone request flag {} (0 or 1)", p.cone_request);
+  if (p.cone_request && !std::isfinite(p.cone_eps))
+    return "the requested cone half-angle is not finite";
+  return {};
+}
+
+/// Applies checked proposals; true when the state changed.
+bool applyProposals(bb::DynamicState& s, const bb::Proposals& p, AgentBook& book,
+                    const Limits& limits) {
+  bool changed = false;
+  const auto op = static_cast<bb::WaypointOp>(p.waypoint_op);
+  if (op != bb::WaypointOp::kNone) {
+    book.proposed = true;
+    book.last_proposal_tick = s.tick;
+  }
+  switch (op) {
+    case bb::WaypointOp::kReplace:
+      if (sameRoute(s, p)) break;  // a re-posted route must not send the manikin back
+      for (std::uint32_t i = 0; i < p.waypoint_count; ++i) {
+        s.waypoints[i][0] = p.waypoints[i][0];
+        s.waypoints[i][1] = p.waypoints[i][1];
+      }
+      s.waypoint_count = p.waypoint_count;
+      s.waypoint_active = 0;
+      changed = true;
+      break;
+    case bb::WaypointOp::kAdd:
+      s.waypoints[s.waypoint_count][0] = p.waypoints[0][0];
+      s.waypoints[s.waypoint_count][1] = p.waypoints[0][1];
+      s.waypoint_count += 1;
+      changed = true;
+      break;
+    case bb::WaypointOp::kClear:
+      changed = s.waypoint_count != 0;
+      s.waypoint_count = 0;
+      s.waypoint_active = 0;
+      break;
+    case bb::WaypointOp::kNone:
+      break;
+  }
+  if (p.cone_request) {
+    const double eps = std::clamp(p.cone_eps, limits.eps_min, limits.eps_max);
+    changed = changed || eps != s.eps;
+    s.eps = eps;
+  }
+  if (changed) s.still_ticks = 0;
+  return changed;
+}
+
+}  // namespace
+
+const char* dofName(bb::Dof d) { return d < bb::kDofCount ? kDofNames[d] : "?"; }
+
+std::string validateContribution(const bb::Contribution& c) {
+  for (std::uint32_t i = 0; i < bb::kDofCount; ++i) {
+    if (!std::isfinite(c.v[i])) return fmt::format("component {} is not finite", kDofNames[i]);
+    if (std::abs(c.v[i]) > kMaxComponent) {
+      return fmt::format("component {} = {} exceeds the bound {}", kDofNames[i], c.v[i],
+                         kMaxComponent);
+    }
+  }
+  return {};
+}
+
+bb::Contribution normalize(const bb::Contribution& c, double delta_pos, double delta_or) {
+  bb::Contribution out = c;
+  scaleToNorm(out, DofClass::kTranslation, delta_pos);
+  scaleToNorm(out, DofClass::kRotation, delta_or);
+  out.v[bb::kEps] = std::clamp(out.v[bb::kEps], -delta_or, delta_or);
+  return out;
+}
+
+bool WorldBounds::containsFloorPoint(double x, double y) const {
+  return x >= min[0] && x <= max[0] && y >= min[1] && y <= max[1];
+}
+bool WorldBounds::contains(double x, double y, double z) const {
+  return containsFloorPoint(x, y) && z >= min[2] && z <= max[2];
+}
+
+WorldBounds worldBounds(const scene::Scene& scene, double margin) {
+  WorldBounds b;
+  for (int i = 0; i < 3; ++i) {
+    b.min[i] = INFINITY;
+    b.max[i] = -INFINITY;
+  }
+  for (const auto& o : scene.obstacles) {
+    for (const auto& v : o.mesh_W.vertices) grow(b, v.x(), v.y(), v.z());
+  }
+  const auto& m = scene.manikin;
+  grow(b, m.start_x, m.start_y, m.start_z);
+  grow(b, m.start_x, m.start_y, m.start_z + m.stature);
+  grow(b, scene.target_W.x(), scene.target_W.y(), scene.target_W.z());
+  for (const auto& w : scene.waypoints) grow(b, w.x(), w.y(), 0.0);
+  for (int i = 0; i < 3; ++i) {
+    b.min[i] -= margin;
+    b.max[i] += margin;
+  }
+  return b;
+}
+
+Limits limitsOf(const scene::Scene& scene) {
+  Limits l;
+  l.head = scene.manikin.head_limits;
+  l.eps_min = scene.cone.min_rad;
+  l.eps_max = scene.cone.max_rad;
+  l.bounds = worldBounds(scene);
+  return l;
+}
+
+bb::DynamicState initialState(const scene::Scene& scene) {
+  bb::DynamicState state{};
+  const auto& m = scene.manikin;
+  state.x = m.start_x;
+  state.y = m.start_y;
+  state.theta = m.start_theta;
+  state.z = m.start_z;
+  state.eps = scene.cone.min_rad;
+  state.target[0] = scene.target_W.x();
+  state.target[1] = scene.target_W.y();
+  state.target[2] = scene.target_W.z();
+  state.target_radius = scene.target_radius;
+  state.delta_pos = scene.deltas.pos;
+  state.delta_or = scene.deltas.or_rad;
+  for (const auto& w : scene.waypoints) {
+    if (state.waypoint_count >= bb::kMaxWaypoints) break;
+    state.waypoints[state.waypoint_count][0] = w.x();
+    state.waypoints[state.waypoint_count][1] = w.y();
+    state.waypoint_count += 1;
+  }
+  state.status = static_cast<std::uint32_t>(bb::RunStatus::kRunning);
+  return state;
+}
+
+void applyStep(bb::DynamicState& s, const bb::Contribution& sum, const Limits& limits) {
+  const auto& lim = limits.head;
+  const double old[bb::kDofCount] = {s.x, s.y, s.theta, s.z, s.alpha, s.beta, s.theta_b, s.eps};
+  s.x += sum.v[bb::kX];
+  s.y += sum.v[bb::kY];
+  s.theta = std::remainder(s.theta + sum.v[bb::kTheta], 2 * M_PI);
+  s.z = std::max(0.0, s.z + sum.v[bb::kZ]);
+  s.alpha = std::clamp(s.alpha + sum.v[bb::kAlpha], lim.alpha_min, lim.alpha_max);
+  s.beta = std::clamp(s.beta + sum.v[bb::kBeta], lim.beta_min, lim.beta_max);
+  s.theta_b = std::clamp(s.theta_b + sum.v[bb::kThetaB], lim.theta_min, lim.theta_max);
+  s.eps = std::clamp(s.eps + sum.v[bb::kEps], limits.eps_min, limits.eps_max);
+  const double now[bb::kDofCount] = {s.x, s.y, s.theta, s.z, s.alpha, s.beta, s.theta_b, s.eps};
+  bool still = true;
+  for (std::uint32_t i = 0; i < bb::kDofCount; ++i) {
+    double step = std::abs(now[i] - old[i]);
+    if (i == bb::kTheta) step = std::abs(std::remainder(now[i] - old[i], 2 * M_PI));
+    if (step > 0.05 * deltaOf(static_cast<bb::Dof>(i), s.delta_pos, s.delta_or)) still = false;
+  }
+  s.still_ticks = still ? s.still_ticks + 1 : 0;
+  if (s.waypoint_active < s.waypoint_count) {
+    const double dx = s.x - s.waypoints[s.waypoint_active][0];
+    const double dy = s.y - s.waypoints[s.waypoint_active][1];
+    if (std::hypot(dx, dy) <= std::max(2 * s.delta_pos, 0.05)) {
+      s.waypoint_active += 1;
+      s.still_ticks = 0;
+    }
+  }
+}
+
+void tick(bb::DynamicState& state, std::span<const Post> posts, std::span<AgentBook> books,
+          std::span<Verdict> verdicts, const Limits& limits) {
+  bb::Contribution sum{};
+  for (std::size_t i = 0; i < posts.size(); ++i) {
+    const Post& p = posts[i];
+    Verdict& v = verdicts[i];
+    v = Verdict{};
+    if (!p.arrived) continue;
+    const bb::MailboxPost& m = p.post;
+    if (m.generation != p.expected_generation) {
+      v.rejected =
+          fmt::format("generation {} but the slot is at {}", m.generation, p.expected_generation);
+    } else if (m.tick != state.tick) {
+      v.rejected = fmt::format("posted for tick {}, the master is at {}", m.tick, state.tick);
+    } else if (!std::isfinite(m.compute_us) || m.compute_us < 0) {
+      v.rejected = "compute time is not a finite non-negative number";
+    } else {
+      v.rejected = validateContribution(m.c);
+    }
+    if (!v.rejected.empty()) continue;
+    v.accepted = true;
+    const bb::Contribution n = normalize(m.c, state.delta_pos, state.delta_or);
+    for (std::uint32_t d = 0; d < bb::kDofCount; ++d) sum.v[d] += n.v[d];
+  }
+  applyStep(state, sum, limits);
+  for (std::size_t i = 0; i < posts.size(); ++i) {
+    Verdict& v = verdicts[i];
+    if (!v.accepted) continue;
+    const bb::Proposals& pr = posts[i].post.proposals;
+    if (pr.waypoint_op == 0 && pr.cone_request == 0) continue;
+    v.proposals_refused = checkProposals(pr, state, books[i], limits);
+    if (v.proposals_refused.empty())
+      v.proposals_applied = applyProposals(state, pr, books[i], limits);
+  }
+  state.tick += 1;
+}
+
+std::string trajectoryLine(const bb::DynamicState& s, std::span<const std::string_view> posted) {
+  std::string names;
+  for (const auto& n : posted)
+    fmt::format_to(std::back_inserter(names), "{}\"{}\"", names.empty() ? "" : ",", n);
+  return fmt::format(
+      "{{\"tick\":{},\"x\":{},\"y\":{},\"theta\":{},\"z\":{},\"alpha\":{},\"beta\":{},"
+      "\"theta_b\":{},\"eps\":{},\"waypoint\":{},\"posted\":[{}]}}\n",
+      s.tick, s.x, s.y, s.theta, s.z, s.alpha, s.beta, s.theta_b, s.eps, s.waypoint_active, names);
+}
+
+}  // namespace mkp::master

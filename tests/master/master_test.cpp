@@ -1,0 +1,328 @@
+#include "mkp/master/master.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+namespace mkp::master {
+namespace {
+
+using bb::Contribution;
+using bb::kAlpha;
+using bb::kBeta;
+using bb::kDofCount;
+using bb::kEps;
+using bb::kTheta;
+using bb::kThetaB;
+using bb::kX;
+using bb::kY;
+using bb::kZ;
+
+Contribution make(std::initializer_list<double> v) {
+  Contribution c{};
+  int i = 0;
+  for (double x : v) c.v[i++] = x;
+  return c;
+}
+
+TEST(master_Schedule, RateOneIsEveryTickRateThreeEveryThird) {
+  for (std::uint64_t t = 0; t < 20; ++t) EXPECT_TRUE(isDue(t, 1));
+  std::vector<std::uint64_t> due;
+  for (std::uint64_t t = 0; t < 10; ++t) {
+    if (isDue(t, 3)) due.push_back(t);
+  }
+  EXPECT_EQ(due, (std::vector<std::uint64_t>{0, 3, 6, 9}));
+  EXPECT_FALSE(isDue(5, 0));  // a zero rate never acts (and is refused elsewhere)
+}
+
+TEST(master_Normalize, TranslationLongerThanDeltaIsScaledToDelta) {
+  const Contribution n = normalize(make({3, 4, 0, 0, 0, 0, 0, 0}), 0.01, 0.1);
+  EXPECT_NEAR(n.v[kX], 0.006, 1e-15);
+  EXPECT_NEAR(n.v[kY], 0.008, 1e-15);
+  EXPECT_NEAR(std::hypot(n.v[kX], n.v[kY]), 0.01, 1e-15);
+}
+
+TEST(master_Normalize, SmallerThanDeltaIsKept) {
+  const Contribution c = make({0.001, -0.002, 0.01, 0.0005, 0.02, 0, -0.01, 0.001});
+  const Contribution n = normalize(c, 0.01, 0.1);
+  for (std::uint32_t i = 0; i < kDofCount; ++i) EXPECT_DOUBLE_EQ(n.v[i], c.v[i]) << i;
+}
+
+TEST(master_Normalize, ZIsPartOfTheTranslation) {
+  const Contribution n = normalize(make({0, 0, 0, 2, 0, 0, 0, 0}), 0.01, 0.1);
+  EXPECT_DOUBLE_EQ(n.v[kZ], 0.01);
+}
+
+TEST(master_Normalize, RotationTrunkAndHeadShareDeltaOr) {
+  const Contribution n = normalize(make({0, 0, 1, 0, 1, 1, 1, 0}), 0.01, 0.2);
+  const double norm = std::sqrt(n.v[kTheta] * n.v[kTheta] + n.v[kAlpha] * n.v[kAlpha] +
+                                n.v[kBeta] * n.v[kBeta] + n.v[kThetaB] * n.v[kThetaB]);
+  EXPECT_NEAR(norm, 0.2, 1e-15);
+  EXPECT_NEAR(n.v[kTheta], 0.1, 1e-15);
+  EXPECT_DOUBLE_EQ(n.v[kX], 0.0);
+}
+
+TEST(master_Normalize, ConeWidthClampedOnItsOwn) {
+  const Contribution n = normalize(make({5, 0, 5, 0, 0, 0, 0, -3}), 0.01, 0.05);
+  EXPECT_DOUBLE_EQ(n.v[kEps], -0.05);
+  EXPECT_DOUBLE_EQ(n.v[kTheta], 0.05);
+  EXPECT_DOUBLE_EQ(n.v[kX], 0.01);
+}
+
+TEST(master_Validate, FiniteWithinBoundsIsAccepted) {
+  EXPECT_EQ(validateContribution(make({1, -1, 0.5, 0, 0, 0, 0, 0})), "");
+  EXPECT_EQ(validateContribution(make({kMaxComponent, 0, 0, 0, 0, 0, 0, -kMaxComponent})), "");
+}
+
+TEST(master_Validate, NonFiniteOrOutOfBoundsIsRejectedWithTheComponentNamed) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(validateContribution(make({nan, 0, 0, 0, 0, 0, 0, 0})), "component x is not finite");
+  EXPECT_EQ(validateContribution(make({0, 0, 0, 0, 0, 0, -inf, 0})),
+            "component theta_b is not finite");
+  EXPECT_NE(validateContribution(make({0, 0, 0, 0, 2 * kMaxComponent, 0, 0, 0})).find("alpha"),
+            std::string::npos);
+}
+
+// ------------------------------------------------------------------ the tick
+
+Limits wideLimits() {
+  Limits l;
+  l.head = {-1, 1, -1, 1, -1, 1};
+  l.eps_min = 0.01;
+  l.eps_max = 0.5;
+  l.bounds.min[0] = l.bounds.min[1] = l.bounds.min[2] = -10;
+  l.bounds.max[0] = l.bounds.max[1] = l.bounds.max[2] = 10;
+  l.proposal_interval = 10;
+  return l;
+}
+
+bb::DynamicState startState() {
+  bb::DynamicState s{};
+  s.tick = 7;
+  s.delta_pos = 0.01;
+  s.delta_or = 0.05;
+  s.eps = 0.1;
+  return s;
+}
+
+Post postOf(std::uint64_t tick, std::initializer_list<double> v, std::uint64_t generation = 1) {
+  Post p;
+  p.expected_generation = 1;
+  p.arrived = true;
+  p.post.tick = tick;
+  p.post.generation = generation;
+  p.post.c = make(v);
+  return p;
+}
+
+struct Tick {
+  std::vector<Post> posts;
+  std::vector<AgentBook> books;
+  std::vector<Verdict> verdicts;
+  void run(bb::DynamicState& s, const Limits& l) {
+    books.resize(posts.size());
+    verdicts.resize(posts.size());
+    tick(s, posts, books, verdicts, l);
+  }
+};
+
+TEST(master_Tick, SumsNormalizedContributionsInRegistryOrderAndAdvances) {
+  auto s = startState();
+  Tick t;
+  t.posts = {postOf(7, {3, 4, 0, 0, 0, 0, 0, 0}), postOf(7, {0, 0.001, 0, 0, 0, 0, 0, 0})};
+  t.run(s, wideLimits());
+  EXPECT_EQ(s.tick, 8u);
+  EXPECT_TRUE(t.verdicts[0].accepted);
+  EXPECT_TRUE(t.verdicts[1].accepted);
+  EXPECT_NEAR(s.x, 0.006, 1e-15);
+  EXPECT_NEAR(s.y, 0.008 + 0.001, 1e-15);
+}
+
+TEST(master_Tick, RejectsWrongGenerationTickComputeTimeAndComponentsWithTheReason) {
+  auto s = startState();
+  Tick t;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  t.posts = {postOf(7, {1, 0, 0, 0, 0, 0, 0, 0}, /*generation=*/2),
+             postOf(8, {1, 0, 0, 0, 0, 0, 0, 0}), postOf(7, {nan, 0, 0, 0, 0, 0, 0, 0}),
+             postOf(7, {1, 0, 0, 0, 0, 0, 0, 0})};
+  t.posts[3].post.compute_us = -1;
+  Post late;  // nothing arrived: not rejected, just not counted
+  t.posts.push_back(late);
+  t.run(s, wideLimits());
+  EXPECT_EQ(t.verdicts[0].rejected, "generation 2 but the slot is at 1");
+  EXPECT_EQ(t.verdicts[1].rejected, "posted for tick 8, the master is at 7");
+  EXPECT_EQ(t.verdicts[2].rejected, "component x is not finite");
+  EXPECT_EQ(t.verdicts[3].rejected, "compute time is not a finite non-negative number");
+  EXPECT_FALSE(t.verdicts[4].accepted);
+  EXPECT_EQ(t.verdicts[4].rejected, "");
+  EXPECT_EQ(s.x, 0.0);  // nothing counted
+  EXPECT_EQ(s.tick, 8u);
+}
+
+TEST(master_Tick, ClampsHeadAndConeAndWrapsTheta) {
+  auto s = startState();
+  s.theta = M_PI - 0.01;
+  s.alpha = 0.99;
+  s.eps = 0.49;
+  Tick t;
+  t.posts = {postOf(7, {0, 0, 0.03, 0, 0.04, 0, 0, 0.05})};
+  t.run(s, wideLimits());
+  EXPECT_NEAR(s.theta, -M_PI + 0.02, 1e-12);  // (0.03, 0.04) has norm Δ_or: kept as it is
+  EXPECT_DOUBLE_EQ(s.alpha, 1.0);
+  EXPECT_DOUBLE_EQ(s.eps, 0.5);
+}
+
+TEST(master_Tick, StillCounterAndIntermediateTargetRule) {
+  auto s = startState();
+  s.waypoint_count = 2;
+  s.waypoints[0][0] = 0.03;  // within max(2 Δ_pos, 5 cm) of the trunk
+  s.waypoints[1][0] = 3.0;
+  Tick t;
+  t.posts = {postOf(7, {0, 0, 0, 0, 0, 0, 0, 0})};
+  s.still_ticks = 4;
+  t.run(s, wideLimits());
+  EXPECT_EQ(s.waypoint_active, 1u);
+  EXPECT_EQ(s.still_ticks, 0u);  // passing a waypoint is not stillness
+  t.posts = {postOf(8, {0, 0, 0, 0, 0, 0, 0, 0})};
+  t.run(s, wideLimits());
+  EXPECT_EQ(s.waypoint_active, 1u);
+  EXPECT_EQ(s.still_ticks, 1u);
+}
+
+TEST(master_Proposals, ReplaceAddClearAndConeAreAppliedAfterTheStep) {
+  auto s = startState();
+  Tick t;
+  t.posts = {postOf(7, {0.5, 0, 0, 0, 0, 0, 0, 0})};
+  auto& p = t.posts[0].post.proposals;
+  p.waypoint_op = static_cast<std::uint32_t>(bb::WaypointOp::kReplace);
+  p.waypoint_count = 2;
+  p.waypoints[0][0] = 1;
+  p.waypoints[1][0] = 2;
+  p.cone_request = 1;
+  p.cone_eps = 9;  // clamped to the scene's range
+  t.run(s, wideLimits());
+  EXPECT_TRUE(t.verdicts[0].proposals_applied);
+  EXPECT_EQ(s.waypoint_count, 2u);
+  EXPECT_EQ(s.waypoint_active, 0u);
+  EXPECT_DOUBLE_EQ(s.waypoints[1][0], 2.0);
+  EXPECT_DOUBLE_EQ(s.eps, 0.5);
+  EXPECT_NEAR(s.x, 0.01, 1e-15);  // the step came first: the new waypoint was not yet passed
+  EXPECT_EQ(s.still_ticks, 0u);
+
+  // Add and clear, each after the proposal interval.
+  s.tick = 20;
+  t.posts = {postOf(20, {0, 0, 0, 0, 0, 0, 0, 0})};
+  t.posts[0].post.proposals.waypoint_op = static_cast<std::uint32_t>(bb::WaypointOp::kAdd);
+  t.posts[0].post.proposals.waypoint_count = 1;
+  t.posts[0].post.proposals.waypoints[0][1] = -3;
+  t.run(s, wideLimits());
+  EXPECT_EQ(s.waypoint_count, 3u);
+  EXPECT_DOUBLE_EQ(s.waypoints[2][1], -3.0);
+  s.tick = 40;
+  t.posts = {postOf(40, {0, 0, 0, 0, 0, 0, 0, 0})};
+  t.posts[0].post.proposals.waypoint_op = static_cast<std::uint32_t>(bb::WaypointOp::kClear);
+  t.run(s, wideLimits());
+  EXPECT_EQ(s.waypoint_count, 0u);
+}
+
+TEST(master_Proposals, RefusedOutsideTheWorldNonFiniteTooOftenOrFromARejectedPost) {
+  auto s = startState();
+  Tick t;
+  auto propose = [&](std::uint64_t tick, double x) {
+    t.posts = {postOf(tick, {0, 0, 0, 0, 0, 0, 0, 0})};
+    auto& p = t.posts[0].post.proposals;
+    p.waypoint_op = static_cast<std::uint32_t>(bb::WaypointOp::kAdd);
+    p.waypoint_count = 1;
+    p.waypoints[0][0] = x;
+    s.tick = tick;
+  };
+  propose(7, 1e300);
+  t.run(s, wideLimits());
+  EXPECT_NE(t.verdicts[0].proposals_refused.find("outside the world x [-10, 10]"),
+            std::string::npos)
+      << t.verdicts[0].proposals_refused;
+  EXPECT_EQ(s.waypoint_count, 0u);
+  propose(8, std::numeric_limits<double>::quiet_NaN());
+  t.run(s, wideLimits());
+  EXPECT_FALSE(t.verdicts[0].proposals_refused.empty());
+  propose(9, 1.0);
+  t.run(s, wideLimits());
+  EXPECT_EQ(s.waypoint_count, 1u);
+  propose(12, 2.0);  // 3 ticks later: within the interval of 10
+  t.run(s, wideLimits());
+  EXPECT_NE(t.verdicts[0].proposals_refused.find("at most every 10 ticks"), std::string::npos);
+  EXPECT_EQ(s.waypoint_count, 1u);
+  propose(19, 2.0);
+  t.posts[0].post.generation = 5;  // a rejected post brings no proposals
+  t.run(s, wideLimits());
+  EXPECT_FALSE(t.verdicts[0].accepted);
+  EXPECT_EQ(s.waypoint_count, 1u);
+  propose(19, 2.0);
+  t.posts[0].post.proposals.waypoint_op = 17;
+  t.run(s, wideLimits());
+  EXPECT_NE(t.verdicts[0].proposals_refused.find("unknown waypoint operation 17"),
+            std::string::npos);
+}
+
+TEST(master_Proposals, ReplacingWithTheRemainingRouteChangesNothing) {
+  auto s = startState();
+  s.waypoint_count = 3;
+  s.waypoint_active = 1;
+  s.waypoints[1][0] = 1;
+  s.waypoints[2][0] = 2;
+  s.still_ticks = 5;
+  Tick t;
+  t.posts = {postOf(7, {0, 0, 0, 0, 0, 0, 0, 0})};
+  auto& p = t.posts[0].post.proposals;
+  p.waypoint_op = static_cast<std::uint32_t>(bb::WaypointOp::kReplace);
+  p.waypoint_count = 2;
+  p.waypoints[0][0] = 1;
+  p.waypoints[1][0] = 2;
+  t.run(s, wideLimits());
+  EXPECT_FALSE(t.verdicts[0].proposals_applied);
+  EXPECT_EQ(s.waypoint_active, 1u);  // the manikin is not sent back
+  EXPECT_EQ(s.still_ticks, 6u);
+}
+
+TEST(master_WorldBounds, SceneContentGrownByTheMargin) {
+  scene::Scene sc;
+  scene::Obstacle o;
+  o.mesh_W.vertices = {{-1, 0, 0}, {2, 3, 1}};
+  sc.obstacles.push_back(o);
+  sc.manikin.stature = 1.5;
+  sc.target_W = {0, 4, 1};
+  const WorldBounds b = worldBounds(sc, 1.0);
+  EXPECT_DOUBLE_EQ(b.min[0], -2);
+  EXPECT_DOUBLE_EQ(b.max[0], 3);
+  EXPECT_DOUBLE_EQ(b.max[1], 5);
+  EXPECT_DOUBLE_EQ(b.max[2], 2.5);  // the manikin's head
+  EXPECT_TRUE(b.containsFloorPoint(2.9, -0.9));
+  EXPECT_FALSE(b.containsFloorPoint(3.1, 0));
+}
+
+TEST(master_Dof, ClassesAndDeltas) {
+  EXPECT_EQ(dofClass(kX), DofClass::kTranslation);
+  EXPECT_EQ(dofClass(kZ), DofClass::kTranslation);
+  EXPECT_EQ(dofClass(kTheta), DofClass::kRotation);
+  EXPECT_EQ(dofClass(kThetaB), DofClass::kRotation);
+  EXPECT_EQ(dofClass(kEps), DofClass::kCone);
+  EXPECT_EQ(deltaOf(kY, 0.01, 0.2), 0.01);
+  EXPECT_EQ(deltaOf(kAlpha, 0.01, 0.2), 0.2);
+  EXPECT_STREQ(dofName(kThetaB), "theta_b");
+}
+
+TEST(master_Trajectory, OneLineWithThePosters) {
+  auto s = startState();
+  s.x = 0.5;
+  const std::string_view names[] = {"a", "b"};
+  const std::string line = trajectoryLine(s, names);
+  EXPECT_EQ(line.back(), '\n');
+  EXPECT_EQ(std::count(line.begin(), line.end(), '\n'), 1);
+  EXPECT_NE(line.find("\"tick\":7,\"x\":0.5,"), std::string::npos) << line;
+  EXPECT_NE(line.find("\"posted\":[\"a\",\"b\"]}"), std::string::npos) << line;
+}
+
+}  // namespace
+}  // namespace mkp::master
