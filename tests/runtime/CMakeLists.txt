@@ -5,4 +5,4 @@ mkp_executable(probe_agent)
 mkp_gtest(runtime_tests
   SOURCES runtime_test.cpp bad_input_test.cpp scripts_test.cpp session.cpp
   LIBS mkp::blackboard mkp_test_support nlohmann_json::nlohmann_json)
-add_dependencies(runtime_tests probe_agent blackboard_server bbctl)
+add_dependencies(runtime_tests probe_agent route_scout blackboard_server bbctl)

@@ -102,6 +102,41 @@ TEST_F(Runtime, LockstepTrajectoryIsBitIdenticalAcrossRuns) {
   }
 }
 
+// The agent contract's proposals, end to end: the sample agent (tests/agents/sample_agent, one
+// mkp_agent() registration) proposes a route and a cone width through its mailbox at tick 0; the
+// server applies them at the tick boundary; a walker passes both intermediate targets. A second
+// scout proposing a point far outside the world is refused, and the route stays as it was.
+TEST_F(Runtime, AgentProposesIntermediateTargetsThroughItsMailbox) {
+  Session s(dir,
+            {{"scout", 1, {"--route", "0.5,0;1,0", "--cone", "3"}},
+             {"rogue", 1, {"--route", "1e6,0"}},
+             {"walker", 1, {"--contrib", "1,0,0,0,0,0,0,0"}}},
+            {"--max-ticks", "150", "--solve", "none"}, {},
+            {{"scout", "route_scout"}, {"rogue", "route_scout"}});
+  ASSERT_EQ(s.waitEnd(), 1) << s.serverErr();
+  const auto traj = s.trajectory();
+  ASSERT_EQ(traj.size(), 150u);
+  EXPECT_NEAR(traj[0]["eps"].get<double>(), 3 * M_PI / 180, 1e-12);  // the cone request
+  // Walking +x at Δ_pos = 1 cm a tick: within 5 cm of (0.5, 0) at x = 0.45, of (1, 0) at 0.95.
+  std::uint64_t first_at = 0, second_at = 0;
+  for (const auto& line : traj) {
+    const auto w = line["waypoint"].get<std::uint32_t>();
+    const auto t = line["tick"].get<std::uint64_t>();
+    if (w >= 1 && !first_at) first_at = t;
+    if (w >= 2 && !second_at) second_at = t;
+  }
+  EXPECT_EQ(first_at, 45u);
+  EXPECT_EQ(second_at, 95u);
+  const std::string err = s.serverErr();
+  EXPECT_NE(err.find("refused proposals of 'rogue' at tick 0: intermediate target (1000000, 0) "
+                     "is outside the world"),
+            std::string::npos)
+      << err;
+  const auto rep = s.report();
+  EXPECT_EQ(rep["agents"][1]["rejected"], 0);  // its contribution still counted
+  EXPECT_TRUE(shmLeftovers(s.name()).empty());
+}
+
 TEST_F(Runtime, PauseStopsTheProcessAndResumeContinuesIt) {
   Session s(dir,
             {{"mover", 1, {"--contrib", "0.001,0,0,0,0,0,0,0"}},

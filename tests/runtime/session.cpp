@@ -10,15 +10,18 @@ namespace mkp::testing {
 namespace fs = std::filesystem;
 
 Session::Session(const TempDir& dir, const std::vector<ProbeSpec>& agents,
-                 const std::vector<std::string>& extra, const std::string& scene)
+                 const std::vector<std::string>& extra, const std::string& scene,
+                 const std::map<std::string, std::string>& binaries)
     : session_(uniqueSession("rt")), dir_(dir.path()) {
   nlohmann::json set = {{"agents", nlohmann::json::array()}};
   for (const auto& a : agents) {
-    set["agents"].push_back({{"name", a.name},
-                             {"binary", (binDir() / "probe_agent").string()},
-                             {"rate", a.rate},
-                             {"paused", a.paused},
-                             {"args", a.args}});
+    set["agents"].push_back(
+        {{"name", a.name},
+         {"binary",
+          (binDir() / (binaries.count(a.name) ? binaries.at(a.name) : "probe_agent")).string()},
+         {"rate", a.rate},
+         {"paused", a.paused},
+         {"args", a.args}});
   }
   const fs::path set_file = dir_ / (session_ + ".agents.json");
   std::ofstream(set_file) << set.dump(2);

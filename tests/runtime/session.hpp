@@ -1,6 +1,7 @@
 #pragma once
 // A real session for integration tests: the real blackboard_server with real agent processes.
 
+#include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -21,8 +22,10 @@ struct ProbeSpec {
 class Session {
  public:
   /// Writes the agent set, starts blackboard_server with `extra` arguments.
+  /// `binaries` names another agent binary of the build for some slots (default: probe_agent).
   Session(const TempDir& dir, const std::vector<ProbeSpec>& agents,
-          const std::vector<std::string>& extra, const std::string& scene = {});
+          const std::vector<std::string>& extra, const std::string& scene = {},
+          const std::map<std::string, std::string>& binaries = {});
   ~Session();
   Session(const Session&) = delete;
   Session& operator=(const Session&) = delete;

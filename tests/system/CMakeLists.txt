@@ -5,3 +5,9 @@ mkp_gtest(system_tests
 # The e2e runs need the binaries they start.
 get_property(agent_targets GLOBAL PROPERTY MKP_AGENT_TARGETS)
 add_dependencies(system_tests blackboard_server bbctl mkp_topview ${agent_targets})
+
+# The server and the in-process replica share one master tick: byte-identical trajectories.
+mkp_gtest(replica_identity_tests
+  SOURCES replica_identity_test.cpp
+  LIBS mkp::agents_in_process mkp_test_support)
+add_dependencies(replica_identity_tests blackboard_server ${agent_targets})
