@@ -36,6 +36,17 @@ json agentsJson(const bb::Registry& r) {
   return out;
 }
 
+/// The server's solve predicate, as it publishes it.
+json solveJson(const bb::StateHeader& h) {
+  const auto kind = static_cast<bb::SolveKind>(h.solve_kind);
+  const char* name = kind == bb::SolveKind::kTask    ? "task"
+                     : kind == bb::SolveKind::kStill ? "still"
+                                                     : "none";
+  json j = {{"kind", name}};
+  if (kind != bb::SolveKind::kNone) j["still_ticks"] = h.solve_still_ticks;
+  return j;
+}
+
 json statusJson(const bb::ClientBlackboard& board) {
   const bb::DynamicState s = board.snapshot();
   json wps = json::array();
@@ -60,7 +71,8 @@ json statusJson(const bb::ClientBlackboard& board) {
           {"waypoint_active", s.waypoint_active},
           {"delta_pos", s.delta_pos},
           {"delta_or_deg", s.delta_or * 180 / M_PI},
-          {"still_ticks", s.still_ticks}};
+          {"still_ticks", s.still_ticks},
+          {"solve", solveJson(h)}};
 }
 
 }  // namespace
@@ -145,6 +157,8 @@ int main(int argc, char** argv) {
         fmt::print("target {}; waypoints {} (active {}); delta pos {} m, or {:.3f} deg\n",
                    j["target"].dump(), j["waypoints"].dump(), j["waypoint_active"].get<int>(),
                    j["delta_pos"].get<double>(), j["delta_or_deg"].get<double>());
+        fmt::print("solve: {}; still for {} ticks\n", j["solve"].dump(),
+                   j["still_ticks"].get<std::uint32_t>());
       }
       return 0;
     }

@@ -380,7 +380,26 @@ struct Server::Impl {
     answers_on_publish.clear();
   }
 
-  void processCommands() {
+  /// Commands that change the dynamic state (Δ, target, intermediate targets), the run (stop)
+  /// or the registry's membership at a tick (swap) wait for a tick boundary: posts computed on a
+  /// snapshot are always normalized with that snapshot's Δ values.
+  static bool needsTickBoundary(const bb::Command& cmd) {
+    switch (static_cast<bb::CommandKind>(cmd.kind)) {
+      case bb::CommandKind::kPause:
+      case bb::CommandKind::kResume:
+      case bb::CommandKind::kPauseAll:
+      case bb::CommandKind::kResumeAll:
+      case bb::CommandKind::kRate:
+        return false;
+      default:
+        return true;
+    }
+  }
+
+  /// Executes queued commands in order. Inside a tick (`at_boundary` false: the collector's quiet
+  /// slice, so that pausing a stuck agent frees the tick) only registry commands run, and none
+  /// past the first command that needs a tick boundary, so the order is kept.
+  void processCommands(bool at_boundary = true) {
     const std::uint64_t write = bb::atomicRef(mbox().command_write).load(std::memory_order_acquire);
     std::uint64_t read = header().command_read;
     if (write == read) return;
@@ -388,6 +407,7 @@ struct Server::Impl {
       read = write > bb::kCommandRing ? write - bb::kCommandRing : 0;
     for (; read < write; ++read) {
       const bb::Command cmd = mbox().commands[read % bb::kCommandRing];
+      if (!at_boundary && needsTickBoundary(cmd)) break;
       execute(cmd);
     }
     bb::atomicRef(header().command_read).store(read, std::memory_order_release);
@@ -659,7 +679,7 @@ struct Server::Impl {
           // A quiet slice: look for deaths, pauses and commands so that nobody waits on a corpse.
           bb::atomicRef(m.server_waiting).store(0, std::memory_order_relaxed);
           probeLiveness();
-          processCommands();
+          processCommands(/*at_boundary=*/false);
           reapChildren();
           board->heartbeat();
           for (auto& d : due) {
@@ -966,6 +986,8 @@ int Server::run() {
   h.mode = s.cfg.mode == Mode::kLockstep ? 0 : 1;
   h.hz = static_cast<std::uint32_t>(s.cfg.hz);
   h.spin_ns = static_cast<std::uint64_t>(s.cfg.spin_us * 1000);
+  h.solve_kind = static_cast<std::uint32_t>(s.check->kind());
+  h.solve_still_ticks = s.check->stillTicks();
   s.declareAgents();
   s.board->publishState(s.state);
   s.publishRegistry(true);

@@ -12,6 +12,9 @@ namespace mkp::server {
 class SolveCheck {
  public:
   virtual ~SolveCheck() = default;
+  /// What the predicate is, published in the state header for every reader.
+  [[nodiscard]] virtual bb::SolveKind kind() const { return bb::SolveKind::kNone; }
+  [[nodiscard]] virtual std::uint32_t stillTicks() const { return 0; }
   /// Called once with the static scene before the first tick.
   virtual void prepare(const bb::SceneView& scene) { (void)scene; }
   /// True when the task is solved in this state.
@@ -38,6 +41,8 @@ class NeverSolved final : public SolveCheck {
 class StillFor final : public SolveCheck {
  public:
   explicit StillFor(std::uint32_t ticks) : ticks_(ticks) {}
+  [[nodiscard]] bb::SolveKind kind() const override { return bb::SolveKind::kStill; }
+  [[nodiscard]] std::uint32_t stillTicks() const override { return ticks_; }
   bool solved(const bb::DynamicState& s) override { return s.still_ticks >= ticks_; }
 
  private:

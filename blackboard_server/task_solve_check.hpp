@@ -15,6 +15,8 @@ class TaskSolveCheck final : public SolveCheck {
  public:
   explicit TaskSolveCheck(std::uint32_t still_ticks = task::kDefaultStillTicks)
       : still_ticks_(still_ticks) {}
+  [[nodiscard]] bb::SolveKind kind() const override { return bb::SolveKind::kTask; }
+  [[nodiscard]] std::uint32_t stillTicks() const override { return still_ticks_; }
   void prepare(const bb::SceneView& scene) override;
   bool solved(const bb::DynamicState& state) override;
   nlohmann::json report(const bb::DynamicState& state) override;

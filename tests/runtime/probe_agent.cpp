@@ -1,8 +1,10 @@
 // probe_agent: an agent that posts a known contribution, for the runtime's multi-process tests.
 //   probe_agent --session S --slot NAME [--rate N] -- [--contrib dx,dy,dth,dz,da,db,dtb,de]
-//               [--sleep-us N] [--nan-at TICK] [--log FILE] [--tag TEXT]
+//               [--sleep-us N] [--nan-at TICK] [--log FILE] [--tag TEXT] [--log-delta FILE]
 // --log appends "tick <t> <tag>" per computed tick and flushes, so a test sees exactly which
-// ticks the process acted on, even if it is killed right after.
+// ticks the process acted on, even if it is killed right after. --log-delta appends
+// "<tick> <delta_pos>" per computed tick: the Δ_pos of the snapshot the contribution was computed
+// on.
 #include <fmt/format.h>
 #include <unistd.h>
 
@@ -38,6 +40,9 @@ class ProbeCore final : public mkp::agent::Agent {
       } else if (args[i] == "--log") {
         log_ = std::fopen(next().c_str(), "a");
         if (!log_) throw std::invalid_argument("cannot open the log file");
+      } else if (args[i] == "--log-delta") {
+        delta_log_ = std::fopen(next().c_str(), "a");
+        if (!delta_log_) throw std::invalid_argument("cannot open the delta log file");
       } else if (args[i] == "--tag") {
         tag_ = next();
       } else if (args[i] != "--") {
@@ -47,6 +52,7 @@ class ProbeCore final : public mkp::agent::Agent {
   }
   ~ProbeCore() override {
     if (log_) std::fclose(log_);
+    if (delta_log_) std::fclose(delta_log_);
   }
   ProbeCore(const ProbeCore&) = delete;
   ProbeCore& operator=(const ProbeCore&) = delete;
@@ -56,6 +62,10 @@ class ProbeCore final : public mkp::agent::Agent {
     if (log_) {
       fmt::print(log_, "tick {} {}\n", s.tick, exe_);
       std::fflush(log_);
+    }
+    if (delta_log_) {
+      fmt::print(delta_log_, "{} {:.17g}\n", s.tick, s.delta_pos);
+      std::fflush(delta_log_);
     }
     if (sleep_us_ > 0) usleep(static_cast<useconds_t>(sleep_us_));
     mkp::agent::Output out;
@@ -70,6 +80,7 @@ class ProbeCore final : public mkp::agent::Agent {
   int sleep_us_ = 0;
   long long nan_at_ = -1;
   std::FILE* log_ = nullptr;
+  std::FILE* delta_log_ = nullptr;
   std::string tag_ = "-";
 
  public:

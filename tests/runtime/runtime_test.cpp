@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -135,6 +136,44 @@ TEST_F(Runtime, AgentProposesIntermediateTargetsThroughItsMailbox) {
   const auto rep = s.report();
   EXPECT_EQ(rep["agents"][1]["rejected"], 0);  // its contribution still counted
   EXPECT_TRUE(shmLeftovers(s.name()).empty());
+}
+
+// Commands take effect at tick boundaries only: a Δ change sent while the server waits for a slow
+// agent must not renormalize the post that agent computed on the old Δ. Every step equals the Δ_pos
+// of the snapshot its contribution was computed on (before: the change landed in the middle of the
+// tick, and that tick's step used the new Δ).
+TEST_F(Runtime, CommandsTakeEffectAtTickBoundariesOnly) {
+  const std::string deltas = (dir.path() / "deltas.log").string();
+  Session s(dir,
+            {{"slow",
+              1,
+              {"--contrib", "1,0,0,0,0,0,0,0", "--sleep-us", "150000", "--log-delta", deltas}}},
+            {"--max-ticks", "0", "--solve", "still:7", "--deadline-ms", "5000"});
+  ASSERT_TRUE(s.waitAttached({"slow"})) << s.serverErr();
+  ASSERT_TRUE(eventually([&] { return s.tick() >= 2; }, 10s));
+  std::this_thread::sleep_for(50ms);  // well inside a 150 ms tick
+  ASSERT_EQ(s.ctl({"delta", "pos", "0.002"}).code, 0);
+  const auto status = nlohmann::json::parse(s.ctl({"status", "--json"}).out);
+  EXPECT_EQ(status["solve"], (nlohmann::json{{"kind", "still"}, {"still_ticks", 7}}));
+  ASSERT_TRUE(eventually([&] { return s.tick() >= 8; }, 10s));
+  ASSERT_EQ(s.ctl({"stop"}).code, 0);
+  ASSERT_TRUE(s.waitEnd().has_value());
+  std::map<std::uint64_t, double> seen;  // tick -> Δ_pos of the snapshot computed on
+  std::ifstream in(deltas);
+  std::uint64_t t = 0;
+  double d = 0;
+  while (in >> t >> d) seen[t] = d;
+  double prev_x = 0;
+  int changed = 0;
+  for (const auto& line : s.trajectory()) {
+    const auto tick = line["tick"].get<std::uint64_t>() - 1;
+    const double x = line["x"].get<double>();
+    ASSERT_TRUE(seen.count(tick)) << "tick " << tick;
+    EXPECT_NEAR(x - prev_x, seen[tick], 1e-12) << "tick " << tick;
+    changed += seen[tick] == 0.002;
+    prev_x = x;
+  }
+  EXPECT_GT(changed, 0);
 }
 
 TEST_F(Runtime, PauseStopsTheProcessAndResumeContinuesIt) {

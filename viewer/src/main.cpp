@@ -29,7 +29,6 @@ int main(int argc, char** argv) {
   std::string session, bind = "127.0.0.1", web_root;
   unsigned port = 8080;
   double hz = 30.0;
-  unsigned still = 30;
   std::size_t max_queue = 8;
   int slow_ms = 5000;
   int send_buffer_kb = 256;
@@ -43,9 +42,6 @@ int main(int argc, char** argv) {
   app.add_option("--bind", bind,
                  "Address to listen on (anything but loopback exposes the controls)");
   app.add_option("--hz", hz, "State frames per second")->check(CLI::Range(1.0, 240.0));
-  app.add_option("--still-ticks", still,
-                 "Still ticks the solve conditions need (the server's --solve still:K)")
-      ->check(CLI::Range(1u, 1000000u));
   app.add_option("--allow-origin", allow_origins,
                  "Further accepted WebSocket Origin, e.g. http://myhost:8080");
   app.add_option("--web-root", web_root,
@@ -91,7 +87,7 @@ int main(int argc, char** argv) {
           return sampler_ptr != nullptr ? sampler_ptr->hello()
                                         : std::string("{\"type\":\"hello\"}");
         });
-    mkp::viewer::Sampler sampler({session, hz, still, quiet}, server);
+    mkp::viewer::Sampler sampler({session, hz, quiet}, server);
     sampler_ptr = &sampler;
 
     struct sigaction sa {};

@@ -165,7 +165,11 @@ struct Sampler::Impl {
           e.what()));
     }
     manikin.emplace(scene.params().stature);
-    deriver.reset(model, options.still_ticks);
+    // The server publishes its solve predicate: the conditions shown are the server's own.
+    const auto& h = board->state();
+    const auto kind = static_cast<bb::SolveKind>(h.solve_kind);
+    deriver.reset(model,
+                  kind == bb::SolveKind::kNone ? task::kDefaultStillTicks : h.solve_still_ticks);
     std::uint64_t gen = 0;
     {
       std::lock_guard lk(m);

@@ -22,7 +22,6 @@ namespace mkp::viewer {
 struct SamplerOptions {
   std::string session;
   double hz = 30.0;
-  std::uint32_t still_ticks = 30;  // for the solve conditions shown (the server's --solve still:K)
   bool quiet = false;
 };
 

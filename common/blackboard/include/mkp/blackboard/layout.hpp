@@ -207,7 +207,13 @@ struct alignas(kCacheLine) StateHeader {
   std::uint32_t mode;  // 0 lockstep, 1 realtime
   std::uint32_t hz;
   std::uint64_t spin_ns;  // how long waiters yield-spin before they sleep (0: sleep at once)
+  // The server's solve predicate, so that every reader agrees on "solved" (SolveKind; with kTask
+  // and kStill, the ticks of stillness it needs).
+  std::uint32_t solve_kind;
+  std::uint32_t solve_still_ticks;
 };
+
+enum class SolveKind : std::uint32_t { kNone = 0, kStill, kTask };
 
 struct AttachRequest {
   std::uint64_t seq;  // bumped by the process for each request
