@@ -2,6 +2,7 @@
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
+#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -63,6 +64,33 @@ json statusJson(const bb::ClientBlackboard& board) {
           {"still_ticks", s.still_ticks}};
 }
 
+/// A bad value on the command line: one line naming it and the valid range, exit 2.
+class UsageError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+double number(const std::string& text, const std::string& what) {
+  double v = 0;
+  const char* begin = text.data() + (text.size() > 1 && text[0] == '+' ? 1 : 0);
+  const char* end = text.data() + text.size();
+  const auto [ptr, ec] = std::from_chars(begin, end, v);
+  if (text.empty() || ec != std::errc() || ptr != end) {
+    throw UsageError(fmt::format("{} must be a number, got '{}'", what, text));
+  }
+  return v;
+}
+
+int rateOf(const std::string& text) {
+  long long v = 0;
+  const char* end = text.data() + text.size();
+  const auto [ptr, ec] = std::from_chars(text.data(), end, v);
+  if (text.empty() || ec != std::errc() || ptr != end || v < 1 || v > 1000000) {
+    throw UsageError(fmt::format("rate must be an integer from 1 to 1000000, got '{}'", text));
+  }
+  return static_cast<int>(v);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -74,12 +102,14 @@ int main(int argc, char** argv) {
   bool as_json = false;
   double timeout = 3.0;
   app.add_option("--session", session, "Session name")->required();
-  app.add_option("--timeout", timeout, "Seconds to wait for the server's answer")
-      ->check(CLI::PositiveNumber);
+  auto* timeout_opt =
+      app.add_option("--timeout", timeout,
+                     "Seconds to wait for the server's answer (default 3; swap: until the server "
+                     "answers)")
+          ->check(CLI::PositiveNumber);
 
-  std::string agent, which, binary;
-  double value = 0, x = 0, y = 0, z = 0;
-  int rate = 0;
+  // Values are read as text and converted here, so that a bad one gets one line with its range.
+  std::string agent, which, binary, value, x, y, z, rate;
   auto* status = app.add_subcommand("status", "Tick, pose, head, cone, target, run status");
   auto* agents = app.add_subcommand("agents", "The registry: one row per agent");
   for (auto* sc : {status, agents}) sc->add_flag("--json", as_json, "Print as JSON");
@@ -96,7 +126,7 @@ int main(int argc, char** argv) {
   rate_cmd->add_option("agent", agent)->required();
   rate_cmd->add_option("rate", rate)->required();
   auto* delta = app.add_subcommand("delta", "Set Δ_pos (metres) or Δ_or (degrees)");
-  delta->add_option("which", which)->required()->check(CLI::IsMember({"pos", "or"}));
+  delta->add_option("which", which, "pos or or")->required();
   delta->add_option("value", value)->required();
   auto* target = app.add_subcommand("target", "Move the target to X Y Z (metres)");
   target->add_option("x", x)->required();
@@ -116,10 +146,48 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    fmt::print(stderr, "bbctl: {} (see bbctl --help)\n", e.what());
+    return 2;
   }
 
+  const bool timeout_given = timeout_opt->count() > 0;
   try {
+    if (delta->parsed() && which != "pos" && which != "or")
+      throw UsageError(fmt::format("delta takes pos or or, got '{}'", which));
+    // Every value is checked before the session is touched.
+    using K = bb::CommandKind;
+    bb::Command cmd{};
+    double wait_s = timeout;
+    if (pause->parsed()) cmd = mkp::control::makeCommand(K::kPause, agent);
+    if (resume->parsed()) cmd = mkp::control::makeCommand(K::kResume, agent);
+    if (pause_all->parsed()) cmd = mkp::control::makeCommand(K::kPauseAll, agent);
+    if (resume_all->parsed()) cmd = mkp::control::makeCommand(K::kResumeAll, agent);
+    if (rate_cmd->parsed())
+      cmd = mkp::control::makeCommand(K::kRate, agent, {static_cast<double>(rateOf(rate))});
+    if (delta->parsed()) {
+      const double v = number(value, "delta " + which);
+      if (!std::isfinite(v)) throw UsageError("delta value must be finite");
+      cmd = which == "pos" ? mkp::control::makeCommand(K::kDeltaPos, {}, {v})
+                           : mkp::control::makeCommand(K::kDeltaOr, {}, {v * M_PI / 180});
+    }
+    if (target->parsed()) {
+      cmd = mkp::control::makeCommand(
+          K::kTarget, {}, {number(x, "target x"), number(y, "target y"), number(z, "target z")});
+    }
+    if (wp_add->parsed()) {
+      cmd = mkp::control::makeCommand(K::kWaypointAdd, {},
+                                      {number(x, "waypoint x"), number(y, "waypoint y")});
+    }
+    if (wp_clear->parsed()) cmd = mkp::control::makeCommand(K::kWaypointClear);
+    if (swap->parsed()) {
+      const auto path = std::filesystem::absolute(binary).lexically_normal();
+      cmd = mkp::control::makeCommand(K::kSwap, agent, {}, path.string());
+      // The server answers a swap once the new process holds the slot, or fails it after its
+      // --startup-timeout (at most 600 s); bbctl still stops waiting if the server dies.
+      if (!timeout_given) wait_s = 660;
+    }
+    if (stop->parsed()) cmd = mkp::control::makeCommand(K::kStop);
     const auto board = bb::ClientBlackboard::open(session);
     if (!board.serverAlive(2'000'000'000ULL)) {
       throw std::runtime_error(
@@ -168,35 +236,14 @@ int main(int argc, char** argv) {
       }
       return 0;
     }
-    using K = bb::CommandKind;
-    bb::Command cmd{};
-    if (pause->parsed()) cmd = mkp::control::makeCommand(K::kPause, agent);
-    if (resume->parsed()) cmd = mkp::control::makeCommand(K::kResume, agent);
-    if (pause_all->parsed()) cmd = mkp::control::makeCommand(K::kPauseAll, agent);
-    if (resume_all->parsed()) cmd = mkp::control::makeCommand(K::kResumeAll, agent);
-    if (rate_cmd->parsed())
-      cmd = mkp::control::makeCommand(K::kRate, agent, {static_cast<double>(rate)});
-    if (delta->parsed()) {
-      if (!std::isfinite(value)) throw std::invalid_argument("delta value must be finite");
-      cmd = which == "pos" ? mkp::control::makeCommand(K::kDeltaPos, {}, {value})
-                           : mkp::control::makeCommand(K::kDeltaOr, {}, {value * M_PI / 180});
-    }
-    if (target->parsed()) cmd = mkp::control::makeCommand(K::kTarget, {}, {x, y, z});
-    if (wp_add->parsed()) cmd = mkp::control::makeCommand(K::kWaypointAdd, {}, {x, y});
-    if (wp_clear->parsed()) cmd = mkp::control::makeCommand(K::kWaypointClear);
-    if (swap->parsed()) {
-      const auto path = std::filesystem::absolute(binary).lexically_normal();
-      cmd = mkp::control::makeCommand(K::kSwap, agent, {}, path.string());
-    }
-    if (stop->parsed()) cmd = mkp::control::makeCommand(K::kStop);
-    const auto res = mkp::control::send(board, cmd, timeout);
+    const auto res = mkp::control::send(board, cmd, wait_s);
     if (!res.ok) {
       fmt::print(stderr, "bbctl: session '{}': {}\n", session, res.message);
       return 1;
     }
     fmt::print("{}\n", res.message);
     return 0;
-  } catch (const std::exception& e) {
+  } catch (const std::exception& e) {  // UsageError included: exit 2 as for bad input
     fmt::print(stderr, "bbctl: {}\n", e.what());
     return 2;
   }

@@ -1,5 +1,6 @@
 #include "server.hpp"
 
+#include <fcntl.h>
 #include <fmt/format.h>
 #include <sched.h>
 #include <signal.h>
@@ -12,13 +13,16 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 
 #include "mkp/blackboard/blackboard.hpp"
 #include "mkp/blackboard/contribution.hpp"
 #include "mkp/blackboard/master.hpp"
 #include "mkp/blackboard/sync.hpp"
+#include "world_bounds.hpp"
 
 extern char** environ;
 
@@ -45,8 +49,19 @@ struct AgentRt {
   // For respawn and swaps: the binary and args the slot was declared with.
   std::filesystem::path binary;
   std::vector<std::string> args;
-  bool paused_intent = false;  // paused before its process attached
+  bool paused_intent = false;  // paused before its process attached (or when it died)
   double total_us = 0;
+  pid_t spawned_pid = 0;  // the process the server last started for this slot at startup
+};
+
+/// A swap whose answer waits for the new process: ok once it holds the slot, an error when it
+/// exits first or does not attach in time (the old process then keeps the slot).
+struct PendingSwap {
+  std::uint64_t command_id;
+  std::uint32_t agent;
+  pid_t pid;
+  std::string binary;
+  std::uint64_t deadline_ns;
 };
 
 }  // namespace
@@ -61,6 +76,9 @@ struct Server::Impl {
   std::array<ChannelRt, bb::kMaxChannels> ch{};
   std::array<AgentRt, bb::kMaxAgents> art{};
   std::vector<pid_t> children;
+  std::vector<std::pair<pid_t, int>> exited;  // reaped children not yet accounted for: exit code
+  std::vector<PendingSwap> pending_swaps;
+  WorldBounds bounds{};
   bool registry_dirty = true;
   std::vector<std::pair<std::uint64_t, std::string>> answers_on_publish;  // see answerOnPublish
   std::uint64_t registry_published_ns = 0;
@@ -68,7 +86,8 @@ struct Server::Impl {
   bool stop_requested = false;
   std::string end_reason;
   bb::RunStatus end_status = bb::RunStatus::kRunning;
-  std::FILE* trajectory = nullptr;
+  int trajectory = -1;         // file descriptor, see flushTrajectory
+  std::string trajectory_buf;  // whole lines not yet written
   std::uint64_t trajectory_flushed_ns = 0;
   std::uint64_t start_ns = 0;
   std::uint64_t ticks_done = 0;
@@ -114,6 +133,18 @@ struct Server::Impl {
   }
 
   // ------------------------------------------------------------- processes
+  /// The exit code of a reaped child (and forgets it), nullopt while it runs.
+  std::optional<int> takeExit(pid_t pid) {
+    for (auto it = exited.begin(); it != exited.end(); ++it) {
+      if (it->first == pid) {
+        const int code = it->second;
+        exited.erase(it);
+        return code;
+      }
+    }
+    return std::nullopt;
+  }
+
   pid_t spawn(const std::filesystem::path& binary, const std::string& slot,
               const std::vector<std::string>& args, bool successor) {
     std::vector<std::string> argv_s = {binary.string(), "--session", cfg.session, "--slot", slot};
@@ -136,6 +167,10 @@ struct Server::Impl {
     for (auto it = children.begin(); it != children.end();) {
       int status = 0;
       if (waitpid(*it, &status, WNOHANG) == *it) {
+        // Kept for a pending swap or the startup wait; bounded by the number of spawns.
+        exited.emplace_back(*it, WIFEXITED(status)     ? WEXITSTATUS(status)
+                                 : WIFSIGNALED(status) ? 128 + WTERMSIG(status)
+                                                       : -1);
         it = children.erase(it);
       } else {
         ++it;
@@ -165,14 +200,26 @@ struct Server::Impl {
     return n;
   }
 
+  /// A dead process may have left its post half-written (post_seq odd): start the channel's post
+  /// protocol afresh, so the next process on it posts from an even count. Only while nobody
+  /// writes the channel: its holder is dead, or attached but not yet answered.
+  void resetPostProtocol(std::uint32_t c) {
+    bb::atomicRef(mbox().channels[c].post_seq).store(0, std::memory_order_release);
+    ch[c].post_seen = 0;
+  }
+
   void markDead(std::uint32_t agent, const char* why) {
     auto& e = entry(agent);
     if (e.channel < kNoChannel) {
       const std::uint32_t c = e.channel;
       ch[c] = ChannelRt{};
       ch[c].status = bb::ChannelStatus::kFree;
+      resetPostProtocol(c);
       bb::atomicRef(header().answers[c].status).store(0, std::memory_order_release);
     }
+    // A paused slot stays paused for the next process (the registry shows it dead meanwhile).
+    if (static_cast<bb::AgentState>(e.state) == bb::AgentState::kPaused)
+      art[agent].paused_intent = true;
     e.channel = kNoChannel;
     e.state = static_cast<std::uint32_t>(bb::AgentState::kDead);
     registry_dirty = true;
@@ -238,6 +285,7 @@ struct Server::Impl {
         return reject(fmt::format("slot '{}' already has a swap pending", name));
       e.successor_channel = c;
       ch[c].status = bb::ChannelStatus::kStandby;
+      resetPostProtocol(c);
       registry_dirty = true;
       log(fmt::format("agent '{}' successor pid {} on standby", name, req.pid));
       answer(c, bb::ChannelStatus::kStandby, a, e.generation + 1, "standby", rseq);
@@ -254,6 +302,7 @@ struct Server::Impl {
         static_cast<std::uint32_t>(paused ? bb::AgentState::kPaused : bb::AgentState::kWorking);
     art[a].paused_intent = false;
     ch[c].status = bb::ChannelStatus::kActive;
+    resetPostProtocol(c);
     registry_dirty = true;
     if (paused) kill(req.pid, SIGSTOP);
     log(fmt::format("agent '{}' attached: pid {}, rate {}, generation {}{}", name, req.pid, e.rate,
@@ -476,13 +525,15 @@ struct Server::Impl {
         return answerOnPublish(cmd.id, "ok");
       }
       case bb::CommandKind::kTarget: {
-        if (!finite(3)) return result(cmd.id, false, "target coordinates must be finite");
+        const std::string why = validateTarget(bounds, cmd.args[0], cmd.args[1], cmd.args[2]);
+        if (!why.empty()) return result(cmd.id, false, why);
         std::copy(cmd.args, cmd.args + 3, state.target);
         state.still_ticks = 0;
         return answerOnPublish(cmd.id, "ok");
       }
       case bb::CommandKind::kWaypointAdd: {
-        if (!finite(2)) return result(cmd.id, false, "waypoint coordinates must be finite");
+        const std::string why = validateFloorPoint(bounds, cmd.args[0], cmd.args[1]);
+        if (!why.empty()) return result(cmd.id, false, why);
         if (state.waypoint_count >= bb::kMaxWaypoints) {
           return result(cmd.id, false, fmt::format("at most {} waypoints", bb::kMaxWaypoints));
         }
@@ -503,15 +554,19 @@ struct Server::Impl {
         if (!bin.is_absolute() || access(bin.c_str(), X_OK) != 0) {
           return result(cmd.id, false, fmt::format("'{}' is not an executable file", bin.string()));
         }
-        if (entry(a).successor_channel < kNoChannel) {
+        const bool pending = std::any_of(pending_swaps.begin(), pending_swaps.end(),
+                                         [&](const PendingSwap& p) { return p.agent == a; });
+        if (entry(a).successor_channel < kNoChannel || pending) {
           return result(cmd.id, false, "a swap is already pending for this agent");
         }
         const pid_t pid = spawn(bin, std::string(bb::fixedString(entry(a).name)), art[a].args,
                                 entry(a).channel < kNoChannel);
         if (pid == 0) return result(cmd.id, false, fmt::format("cannot start '{}'", bin.string()));
-        art[a].binary = bin;
-        return result(cmd.id, true,
-                      fmt::format("started pid {} for {}", pid, bb::fixedString(entry(a).name)));
+        // Answered by superviseSwaps once the new process holds the slot, exits, or times out.
+        pending_swaps.push_back(PendingSwap{
+            cmd.id, a, pid, bin.string(),
+            bb::monotonicNs() + static_cast<std::uint64_t>(cfg.startup_timeout_s * 1e9)});
+        return;
       }
       case bb::CommandKind::kStop:
         stop_requested = true;
@@ -523,12 +578,70 @@ struct Server::Impl {
     result(cmd.id, false, fmt::format("unknown command kind {}", cmd.kind));
   }
 
-  void flushTrajectoryIfDue() {
-    const std::uint64_t now = bb::monotonicNs();
-    if (trajectory && now - trajectory_flushed_ns > 500 * kMs) {
-      std::fflush(trajectory);
-      trajectory_flushed_ns = now;
+  void superviseSwaps() {
+    for (auto it = pending_swaps.begin(); it != pending_swaps.end();) {
+      auto& e = entry(it->agent);
+      const std::string name(bb::fixedString(e.name));
+      std::string failure;
+      if (e.pid == it->pid && e.channel < kNoChannel) {
+        art[it->agent].binary = it->binary;
+        result(it->command_id, true,
+               fmt::format("{} swapped to pid {} (generation {})", name, e.pid, e.generation));
+        it = pending_swaps.erase(it);
+        continue;
+      }
+      if (const auto code = takeExit(it->pid)) {
+        failure = fmt::format("{} exited with code {} before attaching", it->binary, *code);
+      } else if (bb::monotonicNs() > it->deadline_ns) {
+        failure = fmt::format("{} did not attach within {} s", it->binary, cfg.startup_timeout_s);
+        kill(it->pid, SIGKILL);  // reaped by reapChildren
+        if (e.successor_channel < kNoChannel && ch[e.successor_channel].pid == it->pid) {
+          ch[e.successor_channel] = ChannelRt{};
+          e.successor_channel = kNoChannel;
+        }
+      }
+      if (failure.empty()) {
+        ++it;
+        continue;
+      }
+      const std::string keeper = e.channel < kNoChannel
+                                     ? fmt::format("pid {} keeps the slot", e.pid)
+                                     : std::string("the slot stays empty");
+      result(it->command_id, false,
+             fmt::format("swap of '{}' failed: {}; {}", name, failure, keeper));
+      registry_dirty = true;
+      it = pending_swaps.erase(it);
     }
+  }
+
+  /// Writes the buffered lines. Lines are only ever written whole, in one write(2) per flush, so
+  /// a crash loses at most the last half second and leaves no torn line (except the rare write
+  /// the kernel cuts short at a page boundary when the process is killed during it:
+  /// mkp::report::readCompleteLines drops such a tail).
+  void flushTrajectory() {
+    std::size_t done = 0;
+    while (trajectory >= 0 && done < trajectory_buf.size()) {
+      const ssize_t n =
+          ::write(trajectory, trajectory_buf.data() + done, trajectory_buf.size() - done);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) {
+        log(fmt::format("cannot write the trajectory {}: {}", cfg.trajectory.string(),
+                        std::strerror(errno)));
+        ::close(trajectory);
+        trajectory = -1;
+        break;
+      }
+      done += static_cast<std::size_t>(n);
+    }
+    trajectory_buf.clear();
+    trajectory_flushed_ns = bb::monotonicNs();
+  }
+
+  void flushTrajectoryIfDue() {
+    // Half a second at most, and at most ~1 MiB held (at 100,000 ticks/s that is 20 ms).
+    if (trajectory >= 0 && (bb::monotonicNs() - trajectory_flushed_ns > 500 * kMs ||
+                            trajectory_buf.size() > (1U << 20)))
+      flushTrajectory();
   }
 
   void housekeeping() {
@@ -539,6 +652,7 @@ struct Server::Impl {
     if (!answers_on_publish.empty()) publishState();  // between ticks: no agent is reading for one
     probeLiveness();
     superviseRetired();
+    superviseSwaps();
     board->heartbeat();
   }
 
@@ -567,8 +681,19 @@ struct Server::Impl {
       if (g_stop || stop_requested) return true;
       std::vector<std::string> missing;
       for (const auto& spec : cfg.agents) {
-        const auto& e = entry(static_cast<std::uint32_t>(bb::findAgent(reg, spec.name)));
-        if (e.channel >= kNoChannel) missing.push_back(spec.name);
+        const auto a = static_cast<std::uint32_t>(bb::findAgent(reg, spec.name));
+        const auto& e = entry(a);
+        if (e.channel < kNoChannel) continue;
+        missing.push_back(spec.name);
+        // A spawned agent that is already gone will not attach: say so now, not at the timeout.
+        const pid_t pid = art[a].spawned_pid;
+        if (const auto code = pid > 0 ? takeExit(pid) : std::nullopt) {
+          end_reason =
+              fmt::format("agent '{}' exited with code {} before attaching", spec.name, *code);
+          log(fmt::format("agent '{}' (pid {}) exited with code {} before attaching", spec.name,
+                          pid, *code));
+          return false;
+        }
       }
       publishRegistry(false);
       if (missing.empty()) return true;
@@ -710,18 +835,18 @@ struct Server::Impl {
   }
 
   void writeTrajectory(const std::vector<Due>& due) {
-    if (!trajectory) return;
+    if (trajectory < 0) return;
     std::string posted;
     for (const auto& d : due) {
       if (!d.accepted) continue;
       posted +=
           fmt::format("{}\"{}\"", posted.empty() ? "" : ",", bb::fixedString(entry(d.agent).name));
     }
-    fmt::print(trajectory,
-               "{{\"tick\":{},\"x\":{},\"y\":{},\"theta\":{},\"z\":{},\"alpha\":{},\"beta\":{},"
-               "\"theta_b\":{},\"eps\":{},\"waypoint\":{},\"posted\":[{}]}}\n",
-               state.tick, state.x, state.y, state.theta, state.z, state.alpha, state.beta,
-               state.theta_b, state.eps, state.waypoint_active, posted);
+    fmt::format_to(std::back_inserter(trajectory_buf),
+                   "{{\"tick\":{},\"x\":{},\"y\":{},\"theta\":{},\"z\":{},\"alpha\":{},\"beta\":{},"
+                   "\"theta_b\":{},\"eps\":{},\"waypoint\":{},\"posted\":[{}]}}\n",
+                   state.tick, state.x, state.y, state.theta, state.z, state.alpha, state.beta,
+                   state.theta_b, state.eps, state.waypoint_active, posted);
     flushTrajectoryIfDue();
   }
 
@@ -809,6 +934,12 @@ struct Server::Impl {
   }
 
   void shutdownAgents() {
+    for (const auto& p : pending_swaps) {
+      result(p.command_id, false,
+             fmt::format("swap of '{}' failed: the run ended before {} attached",
+                         bb::fixedString(entry(p.agent).name), p.binary));
+    }
+    pending_swaps.clear();
     state.status = static_cast<std::uint32_t>(end_status);
     publishState();
     bb::atomicRef(header().run_status)
@@ -939,9 +1070,11 @@ Server::Server(ServerConfig config, scene::Scene scene, std::unique_ptr<SolveChe
     throw AgentSetError(fmt::format("at most {} agents per session", bb::kMaxAgents));
   }
   impl_->board.emplace(bb::ServerBlackboard::create(impl_->cfg.session, impl_->scene));
+  impl_->bounds = worldBounds(impl_->scene);
   if (!impl_->cfg.trajectory.empty()) {
-    impl_->trajectory = std::fopen(impl_->cfg.trajectory.c_str(), "w");
-    if (!impl_->trajectory) {
+    impl_->trajectory =
+        ::open(impl_->cfg.trajectory.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (impl_->trajectory < 0) {
       throw std::runtime_error(
           fmt::format("cannot write the trajectory file {}", impl_->cfg.trajectory.string()));
     }
@@ -949,7 +1082,7 @@ Server::Server(ServerConfig config, scene::Scene scene, std::unique_ptr<SolveChe
 }
 
 Server::~Server() {
-  if (impl_->trajectory) std::fclose(impl_->trajectory);
+  if (impl_->trajectory >= 0) ::close(impl_->trajectory);
 }
 
 void Server::requestStop() { g_stop = 1; }
@@ -970,9 +1103,9 @@ int Server::run() {
   bb::atomicRef(h.ready).store(1, std::memory_order_release);
   if (!s.cfg.no_spawn) {
     for (const auto& spec : s.cfg.agents) {
-      if (s.spawn(spec.binary, spec.name, spec.args, false) == 0) {
-        s.end_reason = "cannot start agent " + spec.name;
-      }
+      const pid_t pid = s.spawn(spec.binary, spec.name, spec.args, false);
+      if (pid == 0) s.end_reason = "cannot start agent " + spec.name;
+      s.art[bb::findAgent(s.reg, spec.name)].spawned_pid = pid;
     }
   }
   bool ok = s.end_reason.empty() && s.waitForStartup();
@@ -984,7 +1117,7 @@ int Server::run() {
   }
   const double wall = static_cast<double>(bb::monotonicNs() - s.start_ns) / 1e9;
   s.shutdownAgents();
-  if (s.trajectory) std::fflush(s.trajectory);
+  s.flushTrajectory();
   s.writeReport(wall);
   if (s.end_status == bb::RunStatus::kFailed) return 3;
   return s.end_status == bb::RunStatus::kSolved ? 0 : 1;

@@ -1,13 +1,14 @@
 #!/usr/bin/env bash
 # Starts a session in the background: the blackboard server and an agent set.
 #   scripts/launch.sh --scene FILE [--agents SET.json] [--session NAME] [--lockstep] [--hz N]
-#                     [-- more blackboard_server options]
-# Defaults: agents/default_set.json, realtime at 100 Hz (interactive: runs until stopped).
+#                     [--solve auto|none|still:K] [-- more blackboard_server options]
+# Defaults: agents/default_set.json, realtime at 100 Hz with --solve none (interactive: runs until
+# stopped, also once solved); --lockstep defaults to --solve auto (ends when solved).
 # Files go to runs/<session>/ (server.log, report.json, trajectory.jsonl, server.pid).
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
-usage() { sed -n '2,6p' "$0" | sed 's/^# \{0,1\}//'; }
-scene="" agents="$MKP_ROOT/agents/default_set.json" session="s$$" mode=realtime hz=100 extra=()
+usage() { sed -n '2,7p' "$0" | sed 's/^# \{0,1\}//'; }
+scene="" agents="$MKP_ROOT/agents/default_set.json" session="s$$" mode=realtime hz=100 solve="" extra=()
 while (($#)); do
   case "$1" in
     --scene) scene="${2:?--scene needs a file}"; shift 2;;
@@ -15,6 +16,7 @@ while (($#)); do
     --session) session="${2:?--session needs a name}"; shift 2;;
     --lockstep) mode=lockstep; shift;;
     --hz) hz="${2:?--hz needs a number}"; shift 2;;
+    --solve) solve="${2:?--solve needs auto, none or still:K}"; shift 2;;
     -h|--help) usage; exit 0;;
     --) shift; extra=("$@"); break;;
     *) echo "launch.sh: unknown option '$1' (see --help)" >&2; exit 2;;
@@ -29,6 +31,9 @@ mkdir -p "$out"
 args=(--scene "$scene" --session "$session" --agents "$agents" --mode "$mode" --report "$out/report.json"
       --trajectory "$out/trajectory.jsonl")
 [[ "$mode" == realtime ]] && args+=(--hz "$hz" --max-ticks 0)
+# Realtime is interactive: it runs until stopped, even once solved (the viewer keeps a session).
+[[ -z "$solve" ]] && { [[ "$mode" == realtime ]] && solve=none || solve=auto; }
+args+=(--solve "$solve")
 nohup "$MKP_BIN/blackboard_server" "${args[@]}" "${extra[@]}" >"$out/server.log" 2>&1 </dev/null &
 pid=$!
 echo "$pid" >"$out/server.pid"

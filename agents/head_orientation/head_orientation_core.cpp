@@ -20,7 +20,8 @@ bb::Contribution HeadOrientationCore::compute(const bb::DynamicState& s) {
   const auto pose = task::trunkPose(s);
   const Eigen::Vector3d p_WE = manikin_->p_WE(pose, task::headAngles(s));
   const Eigen::Vector3d u_W = task::targetOf(s) - p_WE;
-  if (!(u_W.norm() > 1e-9)) return c;  // eye on the target: nothing to aim at
+  // Eye on the target (or a target too far for the arithmetic): nothing to aim at.
+  if (!(u_W.norm() > 1e-9) || !std::isfinite(u_W.norm())) return c;
   const Eigen::Vector3d u_T = manikin::Manikin::X_WT(pose).linear().transpose() * u_W;
   const manikin::HeadAngles want = manikin::headAnglesToward(u_T);
   const auto& lim = params_.head_limits;

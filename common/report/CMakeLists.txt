@@ -1,5 +1,5 @@
 # Run reports: an SVG top view of a run (obstacle footprints, target, path, final manikin, cone).
-add_library(mkp_report src/topview.cpp)
+add_library(mkp_report src/topview.cpp src/jsonl.cpp)
 add_library(mkp::report ALIAS mkp_report)
 target_include_directories(mkp_report PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(mkp_report

@@ -3,6 +3,7 @@ target_link_libraries(probe_agent PRIVATE mkp::agent_runtime fmt::fmt mkp::optio
 mkp_executable(probe_agent)
 
 mkp_gtest(runtime_tests
-  SOURCES runtime_test.cpp bad_input_test.cpp scripts_test.cpp session.cpp
-  LIBS mkp::blackboard mkp_test_support nlohmann_json::nlohmann_json)
-add_dependencies(runtime_tests probe_agent blackboard_server bbctl)
+  SOURCES runtime_test.cpp bad_input_test.cpp scripts_test.cpp faults_test.cpp session.cpp
+  LIBS mkp::blackboard mkp::report mkp_test_support nlohmann_json::nlohmann_json)
+add_dependencies(runtime_tests probe_agent blackboard_server bbctl head_orientation visibility
+  attraction repulsion)

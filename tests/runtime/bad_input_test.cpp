@@ -90,6 +90,33 @@ TEST_F(BadInput, ControlWithoutServer) {
   expectOneLineError(r, 2, "no blackboard server runs session");
 }
 
+// Checked before the session is touched: one line with the valid range, exit 2.
+TEST_F(BadInput, BbctlValuesThatDoNotParseAreOneLineWithTheValidRange) {
+  const std::string bbctl = (binDir() / "bbctl").string();
+  struct Case {
+    std::vector<std::string> args;
+    std::string needle;
+  };
+  const std::vector<Case> cases = {
+      {{"rate", "a", "1e9"}, "rate must be an integer from 1 to 1000000, got '1e9'"},
+      {{"rate", "a", "abc"}, "rate must be an integer from 1 to 1000000, got 'abc'"},
+      {{"rate", "a", "2.5"}, "rate must be an integer from 1 to 1000000, got '2.5'"},
+      {{"rate", "a", "0"}, "rate must be an integer from 1 to 1000000, got '0'"},
+      {{"target", "abc", "0", "1"}, "target x must be a number, got 'abc'"},
+      {{"target", "0", "0", "1m"}, "target z must be a number, got '1m'"},
+      {{"waypoint", "add", "1", ""}, "waypoint y must be a number, got ''"},
+      {{"delta", "pos", "x"}, "delta pos must be a number, got 'x'"},
+      {{"delta", "sideways", "1"}, "delta takes pos or or, got 'sideways'"},
+      {{"rate", "a"}, "rate is required"},
+      {{"frobnicate"}, "A subcommand is required (see bbctl --help)"},
+  };
+  for (const auto& c : cases) {
+    std::vector<std::string> argv = {bbctl, "--session", session};
+    argv.insert(argv.end(), c.args.begin(), c.args.end());
+    expectOneLineError(run(argv), 2, c.needle);
+  }
+}
+
 TEST_F(BadInput, AgentWithoutServer) {
   const auto r = run({(binDir() / "probe_agent").string(), "--session", session});
   expectOneLineError(r, 3, "no blackboard server runs session");

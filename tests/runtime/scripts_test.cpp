@@ -73,5 +73,29 @@ TEST(runtime_Scripts, LaunchPauseResumeSwapStop) {
   fs::remove_all(sourceDir() / "runs" / session);
 }
 
+// The README's recipe: a realtime launch runs until stopped, also once the pose is solved (the
+// default agents solve open_room in about 500 ticks).
+TEST(runtime_Scripts, RealtimeLaunchRunsUntilStoppedEvenOnceSolved) {
+  becomeSubreaper();
+  setenv("MKP_BIN_DIR", binDir().c_str(), 1);
+  const std::string session = uniqueSession("scr");
+  const fs::path scripts = sourceDir() / "scripts";
+  auto r =
+      run({(scripts / "launch.sh").string(), "--scene",
+           (sourceDir() / "scenes/open_room.json").string(), "--session", session, "--hz", "1000"},
+          60s);
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  auto board = bb::ClientBlackboard::open(session);
+  const bool ran_on =
+      eventually([&] { return board.snapshot().tick > 2000 && board.serverAlive(); }, 20s);
+  EXPECT_TRUE(ran_on) << "tick " << board.snapshot().tick << "\n"
+                      << readFile(sourceDir() / "runs" / session / "server.log");
+  EXPECT_GT(board.snapshot().still_ticks, 30u) << "solved and still: auto would have ended it";
+  r = run({(scripts / "stop.sh").string(), session}, 30s);
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(shmLeftovers(session).empty());
+  fs::remove_all(sourceDir() / "runs" / session);
+}
+
 }  // namespace
 }  // namespace mkp::testing

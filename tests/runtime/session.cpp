@@ -5,6 +5,8 @@
 #include <fstream>
 #include <thread>
 
+#include "mkp/report/jsonl.hpp"
+
 namespace mkp::testing {
 
 namespace fs = std::filesystem;
@@ -14,11 +16,12 @@ Session::Session(const TempDir& dir, const std::vector<ProbeSpec>& agents,
     : session_(uniqueSession("rt")), dir_(dir.path()) {
   nlohmann::json set = {{"agents", nlohmann::json::array()}};
   for (const auto& a : agents) {
-    set["agents"].push_back({{"name", a.name},
-                             {"binary", (binDir() / "probe_agent").string()},
-                             {"rate", a.rate},
-                             {"paused", a.paused},
-                             {"args", a.args}});
+    set["agents"].push_back(
+        {{"name", a.name},
+         {"binary", (binDir() / (a.binary.empty() ? "probe_agent" : a.binary)).string()},
+         {"rate", a.rate},
+         {"paused", a.paused},
+         {"args", a.args}});
   }
   const fs::path set_file = dir_ / (session_ + ".agents.json");
   std::ofstream(set_file) << set.dump(2);
@@ -121,9 +124,8 @@ nlohmann::json Session::report() const {
 
 std::vector<nlohmann::json> Session::trajectory() const {
   std::vector<nlohmann::json> out;
-  std::ifstream in(trajectory_);
-  std::string line;
-  while (std::getline(in, line)) out.push_back(nlohmann::json::parse(line));
+  for (const auto& line : report::readCompleteLines(trajectory_))
+    out.push_back(nlohmann::json::parse(line));
   return out;
 }
 

@@ -16,6 +16,8 @@ struct ProbeSpec {
   int rate = 1;
   std::vector<std::string> args;  // probe_agent options (after the shell's own)
   bool paused = false;
+  std::string binary =
+      {};  // empty: probe_agent; a name without '/' is looked up in the build's bin
 };
 
 class Session {

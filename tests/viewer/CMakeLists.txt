@@ -11,13 +11,13 @@ mkp_gtest(viewer_core_tests
 
 mkp_gtest(viewer_server_tests
   SOURCES viewer_server_test.cpp ${PROJECT_SOURCE_DIR}/tests/runtime/session.cpp
-  LIBS mkp::viewer_core mkp::blackboard mkp_viewer_test_support)
+  LIBS mkp::viewer_core mkp::blackboard mkp::report mkp_viewer_test_support)
 target_include_directories(viewer_server_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/runtime)
 add_dependencies(viewer_server_tests mkp_viewer probe_agent blackboard_server bbctl)
 
 mkp_gtest(viewer_browser_tests
   SOURCES viewer_browser_test.cpp ${PROJECT_SOURCE_DIR}/tests/runtime/session.cpp
-  LIBS mkp::blackboard mkp_viewer_test_support)
+  LIBS mkp::blackboard mkp::report mkp_viewer_test_support)
 target_include_directories(viewer_browser_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/runtime)
 target_compile_definitions(viewer_browser_tests PRIVATE MKP_VIEWER_ARTIFACTS="${CMAKE_BINARY_DIR}/viewer-artifacts")
 add_dependencies(viewer_browser_tests mkp_viewer probe_agent blackboard_server bbctl)

@@ -10,10 +10,12 @@
 #include <chrono>
 #include <climits>
 #include <csignal>
+#include <cstdlib>
 #include <optional>
 #include <thread>
 
 #include "mkp/blackboard/sync.hpp"
+#include "pause_watchdog.hpp"
 
 namespace mkp::runtime {
 
@@ -34,6 +36,19 @@ struct Options {
 };
 
 enum class Outcome { kEnded, kServerGone, kRejected };
+
+// Test-only hook: MKP_TEST_STOP_AT=attach-locked|attach-sent|mid-post makes the process stop
+// itself (SIGSTOP) once at that point, so a test can SIGKILL it there deterministically:
+//   attach-locked  holding the session's attach mutex, its request written but not announced;
+//   attach-sent    the request announced, before the server's answer is read;
+//   mid-post       between the two stores of a post's seqlock (post_seq left odd).
+// Read once at start; unset (the normal case) it costs one string compare per point.
+std::string g_stop_at;
+void testStopAt(const char* point) {
+  if (g_stop_at.empty() || g_stop_at != point) return;
+  g_stop_at.clear();
+  raise(SIGSTOP);
+}
 
 std::string selfExe() {
   char buf[PATH_MAX];
@@ -91,6 +106,9 @@ std::unique_ptr<ChannelLease> attach(const bb::ClientBlackboard& bb, const Optio
     const auto r = bb::tryLockRobust(ch.liveness);
     if (r != bb::TryLock::kAcquired && r != bb::TryLock::kOwnerDied) continue;
     lease = std::make_unique<ChannelLease>(m, c);
+    // The previous holder may have died mid-post (post_seq odd). Nobody posts on a channel whose
+    // lease we hold, and the server reads it only once it answers this attach: start afresh.
+    bb::atomicRef(ch.post_seq).store(0, std::memory_order_release);
     bb::AttachRequest req{};
     req.seq = bb::atomicRef(ch.request.seq).load(std::memory_order_relaxed) + 1;
     bb::copyName(req.name, opt.slot.c_str());
@@ -107,10 +125,12 @@ std::unique_ptr<ChannelLease> attach(const bb::ClientBlackboard& bb, const Optio
     bb::atomicRef(ch.request.seq).store(new_seq, std::memory_order_release);
     seq = new_seq;
   }
+  if (lease) testStopAt("attach-locked");
   if (lease) bb::atomicRef(m.attach_seq).fetch_add(1, std::memory_order_release);
   bb::unlockRobust(m.attach_mutex);
   if (!lease) throw std::runtime_error("all channels of the session are in use");
   ringDoorbell(m);
+  testStopAt("attach-sent");
 
   const auto& answer = bb.state().answers[lease->index()];
   const auto& word = bb.state().wake_word;
@@ -178,6 +198,11 @@ Outcome serve(const bb::ClientBlackboard& bb, AgentCore& core, const ChannelLeas
             std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0)
                 .count();
         const bb::MailboxPost post{s.tick, generation, c, us};
+        if (g_stop_at == "mid-post") {  // the first store of seqlockWrite, then stop (test hook)
+          bb::atomicRef(ch.post_seq).fetch_add(1, std::memory_order_seq_cst);
+          testStopAt("mid-post");
+          bb::atomicRef(ch.post_seq).fetch_sub(1, std::memory_order_seq_cst);
+        }
         bb::seqlockWrite(ch.post_seq, ch.post, post);
         postDone(m);
         continue;
@@ -220,12 +245,14 @@ int runAgent(int argc, char** argv, const AgentInfo& info, const CoreFactory& fa
     return app.exit(e) == 0 ? 0 : 2;
   }
   opt.extra = app.remaining();
+  const std::string who = fmt::format("{} [{}]", opt.slot, getpid());
+  if (const char* stop_at = std::getenv("MKP_TEST_STOP_AT")) g_stop_at = stop_at;
+  startPauseWatchdog(opt.session, who);  // before the core exists: still single-threaded
 
   std::signal(SIGTERM, onTerminate);
   std::signal(SIGINT, onTerminate);
   std::signal(SIGPIPE, SIG_IGN);
 
-  const std::string who = fmt::format("{} [{}]", opt.slot, getpid());
   std::unique_ptr<AgentCore> core;
   try {
     core = factory(opt.extra);

@@ -11,6 +11,7 @@
 
 #include "mkp/manikin/manikin.hpp"
 #include "mkp/mesh/tri_mesh.hpp"
+#include "mkp/report/jsonl.hpp"
 
 namespace mkp::report {
 
@@ -65,12 +66,11 @@ struct View {
 }  // namespace
 
 std::vector<PoseSample> readTrajectory(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  if (!in) throw std::runtime_error(fmt::format("{}: cannot read the trajectory", file.string()));
+  if (!std::ifstream(file))
+    throw std::runtime_error(fmt::format("{}: cannot read the trajectory", file.string()));
   std::vector<PoseSample> out;
-  std::string line;
   int n = 0;
-  while (std::getline(in, line)) {
+  for (const std::string& line : readCompleteLines(file)) {  // a crash's torn tail is dropped
     ++n;
     if (line.empty()) continue;
     try {

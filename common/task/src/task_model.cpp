@@ -32,7 +32,8 @@ VisionCone makeVisionCone(const Eigen::Vector3d& p_WE, const Eigen::Vector3d& p_
   const Eigen::Vector3d d = p_WG - p_WE;
   c.eye_target = d.norm();
   const double s = coneShortening(target_radius);
-  if (!(c.eye_target > s + 1e-6)) return c;  // eye at the target: nothing can hide it
+  // Eye at the target: nothing can hide it; a distance beyond double range: no cone to build.
+  if (!(c.eye_target > s + 1e-6) || !std::isfinite(c.eye_target)) return c;
   c.u_W = d / c.eye_target;
   c.height = c.eye_target - s;
   c.p_WB = p_WE + c.height * c.u_W;
