@@ -1,5 +1,5 @@
 add_library(mkp_server_core STATIC server.cpp agent_set.cpp solve_factory.cpp task_solve_check.cpp
-  world_bounds.cpp)
+  world_bounds.cpp resume.cpp)
 target_include_directories(mkp_server_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mkp_server_core
   PUBLIC mkp::blackboard mkp::scene mkp::task nlohmann_json::nlohmann_json

@@ -36,7 +36,7 @@ int main(int argc, char** argv) {
   double hz = 100, deadline_ms = 2000, startup_timeout = 15,
          spin_us = mkp::server::ServerConfig{}.spin_us;
   std::uint64_t max_ticks = 100000;
-  bool no_spawn = false, quiet = false;
+  bool no_spawn = false, quiet = false, resume = false;
   app.add_option("--scene", scene_file, "Scene file (JSON)")->required();
   app.add_option("--session", session, "Session name (names the shared-memory segments)")
       ->required();
@@ -69,6 +69,9 @@ int main(int argc, char** argv) {
   app.add_flag("--no-spawn", no_spawn,
                "Declare the agent set's slots but do not start the processes");
   app.add_flag("--quiet", quiet, "No log lines and no summary");
+  app.add_flag("--resume", resume,
+               "Continue from the last complete line of --trajectory (tick, pose, head, cone, "
+               "waypoints, target, deltas; e.g. after a crash) and append to it");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -89,6 +92,7 @@ int main(int argc, char** argv) {
     cfg.no_spawn = no_spawn;
     cfg.spin_us = spin_us;
     cfg.quiet = quiet;
+    cfg.resume = resume;
     auto scene = mkp::scene::loadScene(scene_file);
     if (!agents_file.empty()) cfg.agents = mkp::server::loadAgentSet(agents_file, selfDir());
     auto check = mkp::server::makeSolveCheck(solve, scene);

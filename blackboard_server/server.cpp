@@ -22,6 +22,7 @@
 #include "mkp/blackboard/contribution.hpp"
 #include "mkp/blackboard/master.hpp"
 #include "mkp/blackboard/sync.hpp"
+#include "resume.hpp"
 #include "world_bounds.hpp"
 
 extern char** environ;
@@ -89,6 +90,8 @@ struct Server::Impl {
   int trajectory = -1;         // file descriptor, see flushTrajectory
   std::string trajectory_buf;  // whole lines not yet written
   std::uint64_t trajectory_flushed_ns = 0;
+  bool control_dirty = true;  // the next trajectory line carries the control state (see resume.hpp)
+  std::optional<ResumePoint> resume_point;
   std::uint64_t start_ns = 0;
   std::uint64_t ticks_done = 0;
   std::vector<std::string> warnings;
@@ -522,6 +525,7 @@ struct Server::Impl {
                         fmt::format("delta must be finite and in (0, {}], got {}", limit, v));
         }
         (kind == bb::CommandKind::kDeltaPos ? state.delta_pos : state.delta_or) = v;
+        control_dirty = true;
         return answerOnPublish(cmd.id, "ok");
       }
       case bb::CommandKind::kTarget: {
@@ -529,6 +533,7 @@ struct Server::Impl {
         if (!why.empty()) return result(cmd.id, false, why);
         std::copy(cmd.args, cmd.args + 3, state.target);
         state.still_ticks = 0;
+        control_dirty = true;
         return answerOnPublish(cmd.id, "ok");
       }
       case bb::CommandKind::kWaypointAdd: {
@@ -541,11 +546,13 @@ struct Server::Impl {
         state.waypoints[state.waypoint_count][1] = cmd.args[1];
         state.waypoint_count += 1;
         state.still_ticks = 0;
+        control_dirty = true;
         return answerOnPublish(cmd.id, fmt::format("waypoint {} added", state.waypoint_count));
       }
       case bb::CommandKind::kWaypointClear:
         state.waypoint_count = 0;
         state.waypoint_active = 0;
+        control_dirty = true;
         return answerOnPublish(cmd.id, "waypoints cleared");
       case bb::CommandKind::kSwap: {
         const std::uint32_t a = agentByName(cmd, error);
@@ -657,7 +664,13 @@ struct Server::Impl {
   }
 
   // -------------------------------------------------------------- tick loop
-  void initState() { state = bb::initialState(scene); }
+  void initState() {
+    state = bb::initialState(scene);
+    if (!resume_point) return;
+    state = resume_point->state;
+    log(fmt::format("resumed at tick {} from {} lines of {}", state.tick, resume_point->lines,
+                    cfg.trajectory.string()));
+  }
 
   void declareAgents() {
     for (const auto& spec : cfg.agents) {
@@ -844,9 +857,11 @@ struct Server::Impl {
     }
     fmt::format_to(std::back_inserter(trajectory_buf),
                    "{{\"tick\":{},\"x\":{},\"y\":{},\"theta\":{},\"z\":{},\"alpha\":{},\"beta\":{},"
-                   "\"theta_b\":{},\"eps\":{},\"waypoint\":{},\"posted\":[{}]}}\n",
+                   "\"theta_b\":{},\"eps\":{},\"waypoint\":{},\"still\":{},\"posted\":[{}]{}}}\n",
                    state.tick, state.x, state.y, state.theta, state.z, state.alpha, state.beta,
-                   state.theta_b, state.eps, state.waypoint_active, posted);
+                   state.theta_b, state.eps, state.waypoint_active, state.still_ticks, posted,
+                   control_dirty ? controlFields(state) : std::string());
+    control_dirty = false;
     flushTrajectoryIfDue();
   }
 
@@ -1071,9 +1086,23 @@ Server::Server(ServerConfig config, scene::Scene scene, std::unique_ptr<SolveChe
   }
   impl_->board.emplace(bb::ServerBlackboard::create(impl_->cfg.session, impl_->scene));
   impl_->bounds = worldBounds(impl_->scene);
+  if (impl_->cfg.resume) {
+    if (impl_->cfg.trajectory.empty()) throw std::runtime_error("--resume needs --trajectory");
+    impl_->resume_point = readResumePoint(impl_->cfg.trajectory, bb::initialState(impl_->scene));
+    // Its control state is in the file already: the resumed lines match an uninterrupted run's.
+    impl_->control_dirty = impl_->resume_point->lines == 0;
+  }
   if (!impl_->cfg.trajectory.empty()) {
+    // Resuming appends after the last complete line (a torn tail is cut off first).
     impl_->trajectory =
-        ::open(impl_->cfg.trajectory.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+        ::open(impl_->cfg.trajectory.c_str(),
+               O_WRONLY | O_CREAT | O_CLOEXEC | (impl_->cfg.resume ? 0 : O_TRUNC), 0644);
+    if (impl_->trajectory >= 0 && impl_->resume_point &&
+        (::ftruncate(impl_->trajectory, static_cast<off_t>(impl_->resume_point->bytes)) != 0 ||
+         ::lseek(impl_->trajectory, 0, SEEK_END) < 0)) {
+      ::close(impl_->trajectory);
+      impl_->trajectory = -1;
+    }
     if (impl_->trajectory < 0) {
       throw std::runtime_error(
           fmt::format("cannot write the trajectory file {}", impl_->cfg.trajectory.string()));

@@ -30,6 +30,7 @@ struct ServerConfig {
                                      // lockstep round keeps agents off the futex (5 agents: ~35 us)
   bool no_spawn = false;
   bool quiet = false;
+  bool resume = false;  // continue from the trajectory's last complete line (see resume.hpp)
 };
 
 class Server {

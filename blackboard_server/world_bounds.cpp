@@ -21,8 +21,9 @@ std::string check(const WorldBounds& b, const char* what, int axis, double v) {
   static constexpr const char* kAxis[3] = {"x", "y", "z"};
   if (std::isfinite(v) && v >= b.min[axis] && v <= b.max[axis]) return {};
   return fmt::format(
-      "{} {} = {} {} [{}, {}] m (the scene bounds: obstacles, start pose, target and waypoints, "
-      "plus {} m)",
+      "{} {} = {} {} [{:g}, {:g}] m (the scene bounds: obstacles, start pose, target and "
+      "waypoints, "
+      "plus {:g} m)",
       what, kAxis[axis], v,
       std::isfinite(v) ? "m is outside" : "is not finite; valid:", b.min[axis], b.max[axis],
       b.margin);

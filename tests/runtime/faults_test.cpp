@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <iostream>
 #include <thread>
 
 #include "mkp/blackboard/sync.hpp"
@@ -356,6 +357,80 @@ TEST_F(Faults, DeathWhilePausedLeavesTheSlotPausedAndARestartPostsOnResume) {
   ASSERT_EQ(s.ctl({"stop"}).code, 0);
   EXPECT_EQ(s.waitEnd(), 1);
   EXPECT_EQ(waitExit(again.pid, 5s), 0);
+}
+
+}  // namespace
+}  // namespace mkp::testing
+
+namespace mkp::testing {
+namespace {
+
+// A lockstep run killed mid-way and resumed with --resume ends bit-identical to an uninterrupted
+// one: same trajectory bytes, same final state. The real agents solve open_room in ~480 ticks; a
+// probe that sleeps 2 ms per tick (and contributes nothing) gives time to kill the server.
+TEST(runtime_Resume, LockstepRunKilledAndResumedIsBitIdenticalToAnUninterruptedOne) {
+  using namespace std::chrono_literals;
+  becomeSubreaper();
+  TempDir dir;
+  const std::vector<ProbeSpec> set = {{"repulsion", 1, {}, false, "repulsion"},
+                                      {"visibility", 1, {}, false, "visibility"},
+                                      {"head_orientation", 1, {}, false, "head_orientation"},
+                                      {"attraction", 3, {}, false, "attraction"},
+                                      {"pacer", 1, {"--sleep-us", "2000"}}};
+  const std::string scene = (sourceDir() / "scenes/open_room.json").string();
+  const std::vector<std::string> opts = {"--solve", "auto", "--max-ticks", "5000"};
+  std::string uninterrupted;
+  nlohmann::json final_a;
+  {
+    Session a(dir, set, opts, scene);
+    ASSERT_EQ(a.waitEnd(60s), 0) << a.serverErr();
+    uninterrupted = readFile(a.trajectoryPath());
+    final_a = a.report();
+  }
+  Session b(dir, set, opts, scene);
+  ASSERT_TRUE(eventually(
+      [&] {
+        try {
+          return b.tick() > 300;
+        } catch (const bb::BlackboardError&) {
+          return false;  // still starting
+        }
+      },
+      30s))
+      << b.serverErr();
+  kill(b.serverPid(), SIGKILL);
+  ASSERT_TRUE(b.waitEnd(5s).has_value());
+  const auto killed_lines = report::readCompleteLines(b.trajectoryPath()).size();
+  ASSERT_GT(killed_lines, 0u) << "something to resume from";
+  std::vector<std::string> argv = {(binDir() / "blackboard_server").string(),
+                                   "--scene",
+                                   scene,
+                                   "--session",
+                                   b.name(),
+                                   "--agents",
+                                   b.agentSetPath().string(),
+                                   "--report",
+                                   b.reportPath().string(),
+                                   "--trajectory",
+                                   b.trajectoryPath().string(),
+                                   "--resume"};
+  argv.insert(argv.end(), opts.begin(), opts.end());
+  Child resumed = spawn(argv, dir.path(), "resumed");
+  ASSERT_EQ(waitExit(resumed.pid, 60s), 0) << readFile(resumed.err);
+  const std::string err = readFile(resumed.err);
+  EXPECT_NE(err.find("resumed at tick " + std::to_string(killed_lines) + " from " +
+                     std::to_string(killed_lines) + " lines"),
+            std::string::npos)
+      << err;
+  EXPECT_TRUE(readFile(b.trajectoryPath()) == uninterrupted) << "trajectories differ";
+  const auto final_b = b.report();
+  EXPECT_EQ(final_b["ticks"], final_a["ticks"]);
+  EXPECT_LT(killed_lines + 50, final_a["ticks"].get<std::size_t>()) << "killed well before the end";
+  std::cout << "killed at line " << killed_lines << " of " << final_a["ticks"] << "\n";
+  EXPECT_EQ(final_b["state"], final_a["state"]);
+  EXPECT_EQ(final_b["final"], final_a["final"]);
+  EXPECT_EQ(final_b["solved"], true);
+  EXPECT_TRUE(shmLeftovers(b.name()).empty());
 }
 
 }  // namespace

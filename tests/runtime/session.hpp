@@ -45,6 +45,9 @@ class Session {
   std::string serverErr() const { return readFile(server_.err); }
   [[nodiscard]] std::filesystem::path reportPath() const { return report_; }
   [[nodiscard]] std::filesystem::path trajectoryPath() const { return trajectory_; }
+  [[nodiscard]] std::filesystem::path agentSetPath() const {
+    return dir_ / (session_ + ".agents.json");
+  }
   const bb::ClientBlackboard& board();
 
  private:
