@@ -701,10 +701,10 @@ struct Server::Impl {
         // A spawned agent that is already gone will not attach: say so now, not at the timeout.
         const pid_t pid = art[a].spawned_pid;
         if (const auto code = pid > 0 ? takeExit(pid) : std::nullopt) {
-          end_reason =
-              fmt::format("agent '{}' exited with code {} before attaching", spec.name, *code);
-          log(fmt::format("agent '{}' (pid {}) exited with code {} before attaching", spec.name,
-                          pid, *code));
+          const char* when = e.generation == 0 ? "before attaching" : "during the startup";
+          end_reason = fmt::format("agent '{}' exited with code {} {}", spec.name, *code, when);
+          log(fmt::format("agent '{}' (pid {}) exited with code {} {}", spec.name, pid, *code,
+                          when));
           return false;
         }
       }

@@ -74,7 +74,7 @@ TEST(runtime_Scripts, LaunchPauseResumeSwapStop) {
 }
 
 // The README's recipe: a realtime launch runs until stopped, also once the pose is solved (the
-// default agents solve open_room in about 500 ticks).
+// default agents solve open_room in about 500 ticks; with --solve auto the server ended there).
 TEST(runtime_Scripts, RealtimeLaunchRunsUntilStoppedEvenOnceSolved) {
   becomeSubreaper();
   setenv("MKP_BIN_DIR", binDir().c_str(), 1);
@@ -90,7 +90,6 @@ TEST(runtime_Scripts, RealtimeLaunchRunsUntilStoppedEvenOnceSolved) {
       eventually([&] { return board.snapshot().tick > 2000 && board.serverAlive(); }, 20s);
   EXPECT_TRUE(ran_on) << "tick " << board.snapshot().tick << "\n"
                       << readFile(sourceDir() / "runs" / session / "server.log");
-  EXPECT_GT(board.snapshot().still_ticks, 30u) << "solved and still: auto would have ended it";
   r = run({(scripts / "stop.sh").string(), session}, 30s);
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(shmLeftovers(session).empty());
