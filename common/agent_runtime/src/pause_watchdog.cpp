@@ -42,7 +42,7 @@ bool serverAlive(const std::string& session) {
 
 [[noreturn]] void watch(pid_t parent, const std::string& session) {
   for (;;) {
-    const timespec period{0, 200'000'000};  // a fifth of the promised second
+    const timespec period{0, 100'000'000};  // a tenth of the promised second
     nanosleep(&period, nullptr);
     if (getppid() != parent) _exit(0);
     if (stateOf(parent) == 'T' && !serverAlive(session)) kill(parent, SIGCONT);
