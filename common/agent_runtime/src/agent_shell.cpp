@@ -106,9 +106,6 @@ std::unique_ptr<ChannelLease> attach(const bb::ClientBlackboard& bb, const Optio
     const auto r = bb::tryLockRobust(ch.liveness);
     if (r != bb::TryLock::kAcquired && r != bb::TryLock::kOwnerDied) continue;
     lease = std::make_unique<ChannelLease>(m, c);
-    // The previous holder may have died mid-post (post_seq odd). Nobody posts on a channel whose
-    // lease we hold, and the server reads it only once it answers this attach: start afresh.
-    bb::atomicRef(ch.post_seq).store(0, std::memory_order_release);
     bb::AttachRequest req{};
     req.seq = bb::atomicRef(ch.request.seq).load(std::memory_order_relaxed) + 1;
     bb::copyName(req.name, opt.slot.c_str());
@@ -156,6 +153,11 @@ std::unique_ptr<ChannelLease> attach(const bb::ClientBlackboard& bb, const Optio
                                           opt.slot, bb::fixedString(answer.message)));
   }
   generation = bb::atomicRef(answer.generation).load(std::memory_order_acquire);
+  // The previous holder may have died mid-post (post_seq odd). The server starts the channel's
+  // post protocol afresh before it answers; so does this side, in case the server did not: from
+  // here on this process is the channel's only writer and nothing was posted yet. (Not earlier:
+  // until the server has seen this attach it may still read the dead holder's half-written post.)
+  bb::atomicRef(m.channels[lease->index()].post_seq).store(0, std::memory_order_release);
   return lease;
 }
 
