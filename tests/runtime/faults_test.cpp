@@ -433,5 +433,96 @@ TEST(runtime_Resume, LockstepRunKilledAndResumedIsBitIdenticalToAnUninterruptedO
   EXPECT_TRUE(shmLeftovers(b.name()).empty());
 }
 
+// A realtime session resumed after a crash: the state goes on from the last line, and an agent
+// started with --wait-server rejoins by itself.
+TEST(runtime_Resume, WaitServerAgentRejoinsAResumedRealtimeSession) {
+  using namespace std::chrono_literals;
+  becomeSubreaper();
+  TempDir dir;
+  const std::string session = uniqueSession("resume");
+  const fs::path traj = dir.path() / "t.jsonl";
+  const fs::path rep = dir.path() / "r.json";
+  auto server = [&](bool resume, const std::string& tag) {
+    std::vector<std::string> argv = {(binDir() / "blackboard_server").string(),
+                                     "--scene",
+                                     (sourceDir() / "tests/data/runtime_scene.json").string(),
+                                     "--session",
+                                     session,
+                                     "--mode",
+                                     "realtime",
+                                     "--hz",
+                                     "500",
+                                     "--max-ticks",
+                                     "0",
+                                     "--solve",
+                                     "none",
+                                     "--trajectory",
+                                     traj.string(),
+                                     "--report",
+                                     rep.string()};
+    if (resume) argv.emplace_back("--resume");
+    return spawn(argv, dir.path(), tag);
+  };
+  Child first = server(false, "first");
+  Child agent = spawn({(binDir() / "probe_agent").string(), "--session", session, "--slot",
+                       "patient", "--wait-server", "--", "--contrib", "0.001,0,0,0,0,0,0,0"},
+                      dir.path(), "agent");
+  std::optional<bb::ClientBlackboard> board;
+  auto state = [&]() -> std::optional<bb::DynamicState> {
+    try {
+      if (!board) board.emplace(bb::ClientBlackboard::open(session));
+      return board->snapshot();
+    } catch (const bb::BlackboardError&) {
+      board.reset();
+      return std::nullopt;
+    }
+  };
+  ASSERT_TRUE(eventually([&] { return state() && state()->tick > 700; }, 20s))
+      << readFile(agent.err);
+  board.reset();
+  kill(first.pid, SIGKILL);
+  ASSERT_TRUE(waitExit(first.pid, 5s).has_value());
+  const auto lines = report::readCompleteLines(traj);
+  ASSERT_FALSE(lines.empty());
+  const auto last = nlohmann::json::parse(lines.back());
+  Child second = server(true, "second");
+  ASSERT_TRUE(eventually(
+      [&] {
+        const auto s = state();
+        if (s && board->state().server_pid != second.pid) {
+          board.reset();  // the first server's stale segments: look again
+          return false;
+        }
+        return s && s->tick > last["tick"].get<std::uint64_t>() + 200;
+      },
+      20s))
+      << readFile(second.err);
+  const auto s = *state();
+  EXPECT_GT(s.x, last["x"].get<double>()) << "the pose went on from the last line";
+  auto patient = [&] {
+    const auto r = board->registry();
+    const auto i = bb::findAgent(r, "patient");
+    return i < bb::kMaxAgents ? r.agents[i] : bb::AgentEntry{};
+  };
+  EXPECT_TRUE(eventually([&] { return patient().activations > 100; }, 10s)) << readFile(agent.err);
+  EXPECT_EQ(patient().pid, agent.pid) << "the same process rejoined";
+  board.reset();
+  kill(second.pid, SIGTERM);
+  EXPECT_EQ(waitExit(second.pid, 10s), 1);
+  const auto report = nlohmann::json::parse(readFile(rep));
+  EXPECT_GT(report["ticks"].get<std::uint64_t>(), last["tick"].get<std::uint64_t>() + 200);
+  for (const char* key : {"session", "mode", "ticks", "wall_s", "ticks_per_s", "solved", "reason",
+                          "agents", "state"}) {
+    EXPECT_TRUE(report.contains(key)) << key;
+  }
+  // The trajectory is one run: ticks 1, 2, 3, ... across the crash.
+  const auto all = report::readCompleteLines(traj);
+  for (std::size_t k = 0; k < all.size(); ++k)
+    ASSERT_EQ(nlohmann::json::parse(all[k])["tick"], k + 1) << "line " << k;
+  kill(agent.pid, SIGTERM);
+  EXPECT_EQ(waitExit(agent.pid, 5s), 0);
+  EXPECT_TRUE(shmLeftovers(session).empty());
+}
+
 }  // namespace
 }  // namespace mkp::testing
