@@ -416,7 +416,9 @@ TEST(runtime_Resume, LockstepRunKilledAndResumedIsBitIdenticalToAnUninterruptedO
                                    "--resume"};
   argv.insert(argv.end(), opts.begin(), opts.end());
   Child resumed = spawn(argv, dir.path(), "resumed");
-  ASSERT_EQ(waitExit(resumed.pid, 60s), 0) << readFile(resumed.err);
+  const auto code = waitExit(resumed.pid, 60s);
+  if (!code) killAndReap(resumed.pid);  // never left running (Session b removes the segments)
+  ASSERT_EQ(code, 0) << readFile(resumed.err);
   const std::string err = readFile(resumed.err);
   EXPECT_NE(err.find("resumed at tick " + std::to_string(killed_lines) + " from " +
                      std::to_string(killed_lines) + " lines"),
@@ -467,6 +469,16 @@ TEST(runtime_Resume, WaitServerAgentRejoinsAResumedRealtimeSession) {
   Child agent = spawn({(binDir() / "probe_agent").string(), "--session", session, "--slot",
                        "patient", "--wait-server", "--", "--contrib", "0.001,0,0,0,0,0,0,0"},
                       dir.path(), "agent");
+  Child second;
+  // Whatever fails below, nothing outlives the test: no server, no waiting agent, no segment.
+  struct Cleanup {
+    std::vector<pid_t*> pids;
+    std::string session;
+    ~Cleanup() {
+      for (pid_t* p : pids) killAndReap(*p);
+      for (const auto& name : shmLeftovers(session)) fs::remove("/dev/shm/" + name);
+    }
+  } cleanup{{&second.pid, &first.pid, &agent.pid}, session};
   std::optional<bb::ClientBlackboard> board;
   auto state = [&]() -> std::optional<bb::DynamicState> {
     try {
@@ -482,10 +494,11 @@ TEST(runtime_Resume, WaitServerAgentRejoinsAResumedRealtimeSession) {
   board.reset();
   kill(first.pid, SIGKILL);
   ASSERT_TRUE(waitExit(first.pid, 5s).has_value());
+  first.pid = 0;  // reaped: never to be killed again (its pid may be reused)
   const auto lines = report::readCompleteLines(traj);
   ASSERT_FALSE(lines.empty());
   const auto last = nlohmann::json::parse(lines.back());
-  Child second = server(true, "second");
+  second = server(true, "second");
   ASSERT_TRUE(eventually(
       [&] {
         const auto s = state();
@@ -509,6 +522,7 @@ TEST(runtime_Resume, WaitServerAgentRejoinsAResumedRealtimeSession) {
   board.reset();
   kill(second.pid, SIGTERM);
   EXPECT_EQ(waitExit(second.pid, 10s), 1);
+  second.pid = 0;
   const auto report = nlohmann::json::parse(readFile(rep));
   EXPECT_GT(report["ticks"].get<std::uint64_t>(), last["tick"].get<std::uint64_t>() + 200);
   for (const char* key : {"session", "mode", "ticks", "wall_s", "ticks_per_s", "solved", "reason",
@@ -521,6 +535,7 @@ TEST(runtime_Resume, WaitServerAgentRejoinsAResumedRealtimeSession) {
     ASSERT_EQ(nlohmann::json::parse(all[k])["tick"], k + 1) << "line " << k;
   kill(agent.pid, SIGTERM);
   EXPECT_EQ(waitExit(agent.pid, 5s), 0);
+  agent.pid = 0;
   EXPECT_TRUE(shmLeftovers(session).empty());
 }
 
