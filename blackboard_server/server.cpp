@@ -1,5 +1,6 @@
 #include "server.hpp"
 
+#include <fcntl.h>
 #include <fmt/format.h>
 #include <sched.h>
 #include <signal.h>
@@ -12,12 +13,15 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 
 #include "mkp/blackboard/blackboard.hpp"
 #include "mkp/blackboard/sync.hpp"
 #include "mkp/master/master.hpp"
+#include "resume.hpp"
 
 extern char** environ;
 
@@ -44,9 +48,20 @@ struct AgentRt {
   // For respawn and swaps: the binary and args the slot was declared with.
   std::filesystem::path binary;
   std::vector<std::string> args;
-  bool paused_intent = false;  // paused before its process attached
+  bool paused_intent = false;  // paused before its process attached (or when it died)
   double total_us = 0;
   master::AgentBook book;  // the master's per-agent memory (proposal rate limit)
+  pid_t spawned_pid = 0;   // the process the server last started for this slot at startup
+};
+
+/// A swap whose answer waits for the new process: ok once it holds the slot, an error when it
+/// exits first or does not attach in time (the old process then keeps the slot).
+struct PendingSwap {
+  std::uint64_t command_id;
+  std::uint32_t agent;
+  pid_t pid;
+  std::string binary;
+  std::uint64_t deadline_ns;
 };
 
 }  // namespace
@@ -61,6 +76,9 @@ struct Server::Impl {
   std::array<ChannelRt, bb::kMaxChannels> ch{};
   std::array<AgentRt, bb::kMaxAgents> art{};
   std::vector<pid_t> children;
+  std::vector<std::pair<pid_t, int>> exited;  // reaped children not yet accounted for: exit code
+  std::vector<PendingSwap> pending_swaps;
+  master::WorldBounds bounds{};
   bool registry_dirty = true;
   std::vector<std::pair<std::uint64_t, std::string>> answers_on_publish;  // see answerOnPublish
   std::uint64_t registry_published_ns = 0;
@@ -68,8 +86,11 @@ struct Server::Impl {
   bool stop_requested = false;
   std::string end_reason;
   bb::RunStatus end_status = bb::RunStatus::kRunning;
-  std::FILE* trajectory = nullptr;
+  int trajectory = -1;         // file descriptor, see flushTrajectory
+  std::string trajectory_buf;  // whole lines not yet written
   std::uint64_t trajectory_flushed_ns = 0;
+  bool control_dirty = true;  // the next trajectory line carries the control state (see resume.hpp)
+  std::optional<ResumePoint> resume_point;
   std::uint64_t start_ns = 0;
   std::uint64_t ticks_done = 0;
   std::vector<std::string> warnings;
@@ -114,6 +135,18 @@ struct Server::Impl {
   }
 
   // ------------------------------------------------------------- processes
+  /// The exit code of a reaped child (and forgets it), nullopt while it runs.
+  std::optional<int> takeExit(pid_t pid) {
+    for (auto it = exited.begin(); it != exited.end(); ++it) {
+      if (it->first == pid) {
+        const int code = it->second;
+        exited.erase(it);
+        return code;
+      }
+    }
+    return std::nullopt;
+  }
+
   pid_t spawn(const std::filesystem::path& binary, const std::string& slot,
               const std::vector<std::string>& args, bool successor) {
     std::vector<std::string> argv_s = {binary.string(), "--session", cfg.session, "--slot", slot};
@@ -136,6 +169,10 @@ struct Server::Impl {
     for (auto it = children.begin(); it != children.end();) {
       int status = 0;
       if (waitpid(*it, &status, WNOHANG) == *it) {
+        // Kept for a pending swap or the startup wait; bounded by the number of spawns.
+        exited.emplace_back(*it, WIFEXITED(status)     ? WEXITSTATUS(status)
+                                 : WIFSIGNALED(status) ? 128 + WTERMSIG(status)
+                                                       : -1);
         it = children.erase(it);
       } else {
         ++it;
@@ -165,14 +202,26 @@ struct Server::Impl {
     return n;
   }
 
+  /// A dead process may have left its post half-written (post_seq odd): start the channel's post
+  /// protocol afresh, so the next process on it posts from an even count. Only while nobody
+  /// writes the channel: its holder is dead, or attached but not yet answered.
+  void resetPostProtocol(std::uint32_t c) {
+    bb::atomicRef(mbox().channels[c].post_seq).store(0, std::memory_order_release);
+    ch[c].post_seen = 0;
+  }
+
   void markDead(std::uint32_t agent, const char* why) {
     auto& e = entry(agent);
     if (e.channel < kNoChannel) {
       const std::uint32_t c = e.channel;
       ch[c] = ChannelRt{};
       ch[c].status = bb::ChannelStatus::kFree;
+      resetPostProtocol(c);
       bb::atomicRef(header().answers[c].status).store(0, std::memory_order_release);
     }
+    // A paused slot stays paused for the next process (the registry shows it dead meanwhile).
+    if (static_cast<bb::AgentState>(e.state) == bb::AgentState::kPaused)
+      art[agent].paused_intent = true;
     e.channel = kNoChannel;
     e.state = static_cast<std::uint32_t>(bb::AgentState::kDead);
     registry_dirty = true;
@@ -239,6 +288,7 @@ struct Server::Impl {
         return reject(fmt::format("slot '{}' already has a swap pending", name));
       e.successor_channel = c;
       ch[c].status = bb::ChannelStatus::kStandby;
+      resetPostProtocol(c);
       registry_dirty = true;
       log(fmt::format("agent '{}' successor pid {} on standby", name, req.pid));
       answer(c, bb::ChannelStatus::kStandby, a, e.generation + 1, "standby", rseq);
@@ -255,6 +305,7 @@ struct Server::Impl {
         static_cast<std::uint32_t>(paused ? bb::AgentState::kPaused : bb::AgentState::kWorking);
     art[a].paused_intent = false;
     ch[c].status = bb::ChannelStatus::kActive;
+    resetPostProtocol(c);
     registry_dirty = true;
     if (paused) kill(req.pid, SIGSTOP);
     log(fmt::format("agent '{}' attached: pid {}, rate {}, generation {}{}", name, req.pid, e.rate,
@@ -495,16 +546,21 @@ struct Server::Impl {
                         fmt::format("delta must be finite and in (0, {}], got {}", limit, v));
         }
         (kind == bb::CommandKind::kDeltaPos ? state.delta_pos : state.delta_or) = v;
+        control_dirty = true;
         return answerOnPublish(cmd.id, "ok");
       }
       case bb::CommandKind::kTarget: {
-        if (!finite(3)) return result(cmd.id, false, "target coordinates must be finite");
+        const std::string why =
+            master::validateTarget(bounds, cmd.args[0], cmd.args[1], cmd.args[2]);
+        if (!why.empty()) return result(cmd.id, false, why);
         std::copy(cmd.args, cmd.args + 3, state.target);
         state.still_ticks = 0;
+        control_dirty = true;
         return answerOnPublish(cmd.id, "ok");
       }
       case bb::CommandKind::kWaypointAdd: {
-        if (!finite(2)) return result(cmd.id, false, "waypoint coordinates must be finite");
+        const std::string why = master::validateFloorPoint(bounds, cmd.args[0], cmd.args[1]);
+        if (!why.empty()) return result(cmd.id, false, why);
         if (state.waypoint_count >= bb::kMaxWaypoints) {
           return result(cmd.id, false, fmt::format("at most {} waypoints", bb::kMaxWaypoints));
         }
@@ -512,11 +568,13 @@ struct Server::Impl {
         state.waypoints[state.waypoint_count][1] = cmd.args[1];
         state.waypoint_count += 1;
         state.still_ticks = 0;
+        control_dirty = true;
         return answerOnPublish(cmd.id, fmt::format("waypoint {} added", state.waypoint_count));
       }
       case bb::CommandKind::kWaypointClear:
         state.waypoint_count = 0;
         state.waypoint_active = 0;
+        control_dirty = true;
         return answerOnPublish(cmd.id, "waypoints cleared");
       case bb::CommandKind::kSwap: {
         const std::uint32_t a = agentByName(cmd, error);
@@ -525,15 +583,19 @@ struct Server::Impl {
         if (!bin.is_absolute() || access(bin.c_str(), X_OK) != 0) {
           return result(cmd.id, false, fmt::format("'{}' is not an executable file", bin.string()));
         }
-        if (entry(a).successor_channel < kNoChannel) {
+        const bool pending = std::any_of(pending_swaps.begin(), pending_swaps.end(),
+                                         [&](const PendingSwap& p) { return p.agent == a; });
+        if (entry(a).successor_channel < kNoChannel || pending) {
           return result(cmd.id, false, "a swap is already pending for this agent");
         }
         const pid_t pid = spawn(bin, std::string(bb::fixedString(entry(a).name)), art[a].args,
                                 entry(a).channel < kNoChannel);
         if (pid == 0) return result(cmd.id, false, fmt::format("cannot start '{}'", bin.string()));
-        art[a].binary = bin;
-        return result(cmd.id, true,
-                      fmt::format("started pid {} for {}", pid, bb::fixedString(entry(a).name)));
+        // Answered by superviseSwaps once the new process holds the slot, exits, or times out.
+        pending_swaps.push_back(PendingSwap{
+            cmd.id, a, pid, bin.string(),
+            bb::monotonicNs() + static_cast<std::uint64_t>(cfg.startup_timeout_s * 1e9)});
+        return;
       }
       case bb::CommandKind::kStop:
         stop_requested = true;
@@ -545,12 +607,70 @@ struct Server::Impl {
     result(cmd.id, false, fmt::format("unknown command kind {}", cmd.kind));
   }
 
-  void flushTrajectoryIfDue() {
-    const std::uint64_t now = bb::monotonicNs();
-    if (trajectory && now - trajectory_flushed_ns > 500 * kMs) {
-      std::fflush(trajectory);
-      trajectory_flushed_ns = now;
+  void superviseSwaps() {
+    for (auto it = pending_swaps.begin(); it != pending_swaps.end();) {
+      auto& e = entry(it->agent);
+      const std::string name(bb::fixedString(e.name));
+      std::string failure;
+      if (e.pid == it->pid && e.channel < kNoChannel) {
+        art[it->agent].binary = it->binary;
+        result(it->command_id, true,
+               fmt::format("{} swapped to pid {} (generation {})", name, e.pid, e.generation));
+        it = pending_swaps.erase(it);
+        continue;
+      }
+      if (const auto code = takeExit(it->pid)) {
+        failure = fmt::format("{} exited with code {} before attaching", it->binary, *code);
+      } else if (bb::monotonicNs() > it->deadline_ns) {
+        failure = fmt::format("{} did not attach within {} s", it->binary, cfg.startup_timeout_s);
+        kill(it->pid, SIGKILL);  // reaped by reapChildren
+        if (e.successor_channel < kNoChannel && ch[e.successor_channel].pid == it->pid) {
+          ch[e.successor_channel] = ChannelRt{};
+          e.successor_channel = kNoChannel;
+        }
+      }
+      if (failure.empty()) {
+        ++it;
+        continue;
+      }
+      const std::string keeper = e.channel < kNoChannel
+                                     ? fmt::format("pid {} keeps the slot", e.pid)
+                                     : std::string("the slot stays empty");
+      result(it->command_id, false,
+             fmt::format("swap of '{}' failed: {}; {}", name, failure, keeper));
+      registry_dirty = true;
+      it = pending_swaps.erase(it);
     }
+  }
+
+  /// Writes the buffered lines. Lines are only ever written whole, in one write(2) per flush, so
+  /// a crash loses at most the last half second and leaves no torn line (except the rare write
+  /// the kernel cuts short at a page boundary when the process is killed during it:
+  /// mkp::report::readCompleteLines drops such a tail).
+  void flushTrajectory() {
+    std::size_t done = 0;
+    while (trajectory >= 0 && done < trajectory_buf.size()) {
+      const ssize_t n =
+          ::write(trajectory, trajectory_buf.data() + done, trajectory_buf.size() - done);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) {
+        log(fmt::format("cannot write the trajectory {}: {}", cfg.trajectory.string(),
+                        std::strerror(errno)));
+        ::close(trajectory);
+        trajectory = -1;
+        break;
+      }
+      done += static_cast<std::size_t>(n);
+    }
+    trajectory_buf.clear();
+    trajectory_flushed_ns = bb::monotonicNs();
+  }
+
+  void flushTrajectoryIfDue() {
+    // Half a second at most, and at most ~1 MiB held (at 100,000 ticks/s that is 20 ms).
+    if (trajectory >= 0 && (bb::monotonicNs() - trajectory_flushed_ns > 500 * kMs ||
+                            trajectory_buf.size() > (1U << 20)))
+      flushTrajectory();
   }
 
   void housekeeping() {
@@ -561,11 +681,18 @@ struct Server::Impl {
     if (!answers_on_publish.empty()) publishState();  // between ticks: no agent is reading for one
     probeLiveness();
     superviseRetired();
+    superviseSwaps();
     board->heartbeat();
   }
 
   // -------------------------------------------------------------- tick loop
-  void initState() { state = master::initialState(scene); }
+  void initState() {
+    state = master::initialState(scene);
+    if (!resume_point) return;
+    state = resume_point->state;
+    log(fmt::format("resumed at tick {} from {} lines of {}", state.tick, resume_point->lines,
+                    cfg.trajectory.string()));
+  }
 
   void declareAgents() {
     for (const auto& spec : cfg.agents) {
@@ -589,8 +716,19 @@ struct Server::Impl {
       if (g_stop || stop_requested) return true;
       std::vector<std::string> missing;
       for (const auto& spec : cfg.agents) {
-        const auto& e = entry(static_cast<std::uint32_t>(bb::findAgent(reg, spec.name)));
-        if (e.channel >= kNoChannel) missing.push_back(spec.name);
+        const auto a = static_cast<std::uint32_t>(bb::findAgent(reg, spec.name));
+        const auto& e = entry(a);
+        if (e.channel < kNoChannel) continue;
+        missing.push_back(spec.name);
+        // A spawned agent that is already gone will not attach: say so now, not at the timeout.
+        const pid_t pid = art[a].spawned_pid;
+        if (const auto code = pid > 0 ? takeExit(pid) : std::nullopt) {
+          const char* when = e.generation == 0 ? "before attaching" : "during the startup";
+          end_reason = fmt::format("agent '{}' exited with code {} {}", spec.name, *code, when);
+          log(fmt::format("agent '{}' (pid {}) exited with code {} {}", spec.name, pid, *code,
+                          when));
+          return false;
+        }
       }
       publishRegistry(false);
       if (missing.empty()) return true;
@@ -725,6 +863,7 @@ struct Server::Impl {
         log(fmt::format("refused proposals of '{}' at tick {}: {}", bb::fixedString(e.name),
                         state.tick - 1, v.proposals_refused));
       }
+      if (v.proposals_applied) control_dirty = true;  // the trajectory carries the new route
       if (!v.accepted) continue;
       const double us = posts[i].post.compute_us;
       e.activations += 1;
@@ -735,13 +874,13 @@ struct Server::Impl {
   }
 
   void writeTrajectory(const std::vector<Due>& due) {
-    if (!trajectory) return;
+    if (trajectory < 0) return;
     posted_names.clear();
     for (std::size_t i = 0; i < due.size(); ++i) {
       if (verdicts[i].accepted) posted_names.push_back(bb::fixedString(entry(due[i].agent).name));
     }
-    const std::string line = master::trajectoryLine(state, posted_names);
-    std::fwrite(line.data(), 1, line.size(), trajectory);
+    trajectory_buf += master::trajectoryLine(state, posted_names, control_dirty);
+    control_dirty = false;
     flushTrajectoryIfDue();
   }
   std::vector<std::string_view> posted_names;
@@ -833,6 +972,12 @@ struct Server::Impl {
   }
 
   void shutdownAgents() {
+    for (const auto& p : pending_swaps) {
+      result(p.command_id, false,
+             fmt::format("swap of '{}' failed: the run ended before {} attached",
+                         bb::fixedString(entry(p.agent).name), p.binary));
+    }
+    pending_swaps.clear();
     state.status = static_cast<std::uint32_t>(end_status);
     publishState();
     bb::atomicRef(header().run_status)
@@ -963,9 +1108,26 @@ Server::Server(ServerConfig config, scene::Scene scene, std::unique_ptr<SolveChe
     throw AgentSetError(fmt::format("at most {} agents per session", bb::kMaxAgents));
   }
   impl_->board.emplace(bb::ServerBlackboard::create(impl_->cfg.session, impl_->scene));
+  impl_->bounds = master::worldBounds(impl_->scene);
+  if (impl_->cfg.resume) {
+    if (impl_->cfg.trajectory.empty()) throw std::runtime_error("--resume needs --trajectory");
+    impl_->resume_point =
+        readResumePoint(impl_->cfg.trajectory, master::initialState(impl_->scene));
+    // Its control state is in the file already: the resumed lines match an uninterrupted run's.
+    impl_->control_dirty = impl_->resume_point->lines == 0;
+  }
   if (!impl_->cfg.trajectory.empty()) {
-    impl_->trajectory = std::fopen(impl_->cfg.trajectory.c_str(), "w");
-    if (!impl_->trajectory) {
+    // Resuming appends after the last complete line (a torn tail is cut off first).
+    impl_->trajectory =
+        ::open(impl_->cfg.trajectory.c_str(),
+               O_WRONLY | O_CREAT | O_CLOEXEC | (impl_->cfg.resume ? 0 : O_TRUNC), 0644);
+    if (impl_->trajectory >= 0 && impl_->resume_point &&
+        (::ftruncate(impl_->trajectory, static_cast<off_t>(impl_->resume_point->bytes)) != 0 ||
+         ::lseek(impl_->trajectory, 0, SEEK_END) < 0)) {
+      ::close(impl_->trajectory);
+      impl_->trajectory = -1;
+    }
+    if (impl_->trajectory < 0) {
       throw std::runtime_error(
           fmt::format("cannot write the trajectory file {}", impl_->cfg.trajectory.string()));
     }
@@ -973,7 +1135,7 @@ Server::Server(ServerConfig config, scene::Scene scene, std::unique_ptr<SolveChe
 }
 
 Server::~Server() {
-  if (impl_->trajectory) std::fclose(impl_->trajectory);
+  if (impl_->trajectory >= 0) ::close(impl_->trajectory);
 }
 
 void Server::requestStop() { g_stop = 1; }
@@ -996,9 +1158,9 @@ int Server::run() {
   bb::atomicRef(h.ready).store(1, std::memory_order_release);
   if (!s.cfg.no_spawn) {
     for (const auto& spec : s.cfg.agents) {
-      if (s.spawn(spec.binary, spec.name, spec.args, false) == 0) {
-        s.end_reason = "cannot start agent " + spec.name;
-      }
+      const pid_t pid = s.spawn(spec.binary, spec.name, spec.args, false);
+      if (pid == 0) s.end_reason = "cannot start agent " + spec.name;
+      s.art[bb::findAgent(s.reg, spec.name)].spawned_pid = pid;
     }
   }
   bool ok = s.end_reason.empty() && s.waitForStartup();
@@ -1010,7 +1172,7 @@ int Server::run() {
   }
   const double wall = static_cast<double>(bb::monotonicNs() - s.start_ns) / 1e9;
   s.shutdownAgents();
-  if (s.trajectory) std::fflush(s.trajectory);
+  s.flushTrajectory();
   s.writeReport(wall);
   if (s.end_status == bb::RunStatus::kFailed) return 3;
   return s.end_status == bb::RunStatus::kSolved ? 0 : 1;

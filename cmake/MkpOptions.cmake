@@ -10,6 +10,13 @@ if(MKP_SANITIZE)
   target_compile_options(mkp_options INTERFACE -fsanitize=${MKP_SANITIZE} -fno-omit-frame-pointer
     -Wno-maybe-uninitialized)
   target_link_options(mkp_options INTERFACE -fsanitize=${MKP_SANITIZE})
+  if(MKP_SANITIZE MATCHES "thread")
+    # GCC warns that TSan does not model std::atomic_thread_fence. Our fences order plain futex
+    # words and seqlock counters whose every access is itself atomic (atomic_ref), so TSan still
+    # sees each shared access as atomic; the warning would only say that it cannot use the fence
+    # for happens-before, which costs nothing here but possible reports to look at.
+    target_compile_options(mkp_options INTERFACE -Wno-tsan)
+  endif()
 endif()
 
 # Where the binaries land, so scripts find them at one place per build tree.

@@ -51,13 +51,17 @@ void InProcessRun::tick(std::string* trajectory) {
   verdicts_.resize(due_.size());
   for (std::size_t k = 0; k < due_.size(); ++k) books_[k] = agents_[due_[k]].book;
   master::tick(state_, posts_, books_, verdicts_, limits_);
-  for (std::size_t k = 0; k < due_.size(); ++k) agents_[due_[k]].book = books_[k];
+  for (std::size_t k = 0; k < due_.size(); ++k) {
+    agents_[due_[k]].book = books_[k];
+    if (verdicts_[k].proposals_applied) controls_changed_ = true;
+  }
   if (trajectory) {
     std::vector<std::string_view> posted;
     for (std::size_t k = 0; k < due_.size(); ++k) {
       if (verdicts_[k].accepted) posted.emplace_back(agents_[due_[k]].name);
     }
-    *trajectory += master::trajectoryLine(state_, posted);
+    *trajectory += master::trajectoryLine(state_, posted, controls_changed_);
+    controls_changed_ = false;
   }
 }
 

@@ -71,6 +71,7 @@ class InProcessRun {
   std::vector<master::AgentBook> books_;
   std::vector<master::Verdict> verdicts_;
   std::vector<std::size_t> due_;
+  bool controls_changed_ = true;  // the first trajectory line carries the control fields too
 };
 
 }  // namespace mkp::agents

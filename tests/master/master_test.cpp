@@ -92,8 +92,7 @@ Limits wideLimits() {
   l.head = {-1, 1, -1, 1, -1, 1};
   l.eps_min = 0.01;
   l.eps_max = 0.5;
-  l.bounds.min[0] = l.bounds.min[1] = l.bounds.min[2] = -10;
-  l.bounds.max[0] = l.bounds.max[1] = l.bounds.max[2] = 10;
+  l.bounds = {{-10, -10, -10}, {10, 10, 10}, 0.0};
   l.proposal_interval = 10;
   return l;
 }
@@ -240,7 +239,8 @@ TEST(master_Proposals, RefusedOutsideTheWorldNonFiniteTooOftenOrFromARejectedPos
   };
   propose(7, 1e300);
   t.run(s, wideLimits());
-  EXPECT_NE(t.verdicts[0].proposals_refused.find("outside the world x [-10, 10]"),
+  EXPECT_NE(t.verdicts[0].proposals_refused.find(
+                "intermediate target x = 1e+300 m is outside [-10, 10] m"),
             std::string::npos)
       << t.verdicts[0].proposals_refused;
   EXPECT_EQ(s.waypoint_count, 0u);
@@ -298,8 +298,8 @@ TEST(master_WorldBounds, SceneContentGrownByTheMargin) {
   EXPECT_DOUBLE_EQ(b.max[0], 3);
   EXPECT_DOUBLE_EQ(b.max[1], 5);
   EXPECT_DOUBLE_EQ(b.max[2], 2.5);  // the manikin's head
-  EXPECT_TRUE(b.containsFloorPoint(2.9, -0.9));
-  EXPECT_FALSE(b.containsFloorPoint(3.1, 0));
+  EXPECT_EQ(validateFloorPoint(b, 2.9, -0.9), "");
+  EXPECT_NE(validateFloorPoint(b, 3.1, 0), "");
 }
 
 TEST(master_Dof, ClassesAndDeltas) {
@@ -317,11 +317,13 @@ TEST(master_Trajectory, OneLineWithThePosters) {
   auto s = startState();
   s.x = 0.5;
   const std::string_view names[] = {"a", "b"};
-  const std::string line = trajectoryLine(s, names);
+  const std::string line = trajectoryLine(s, names, false);
+  EXPECT_EQ(line.find("delta_pos"), std::string::npos);
+  EXPECT_NE(trajectoryLine(s, names, true).find(",\"delta_pos\":0.01,"), std::string::npos);
   EXPECT_EQ(line.back(), '\n');
   EXPECT_EQ(std::count(line.begin(), line.end(), '\n'), 1);
   EXPECT_NE(line.find("\"tick\":7,\"x\":0.5,"), std::string::npos) << line;
-  EXPECT_NE(line.find("\"posted\":[\"a\",\"b\"]}"), std::string::npos) << line;
+  EXPECT_NE(line.find("\"still\":0,\"posted\":[\"a\",\"b\"]}"), std::string::npos) << line;
 }
 
 }  // namespace

@@ -129,8 +129,8 @@ TEST_F(Runtime, AgentProposesIntermediateTargetsThroughItsMailbox) {
   EXPECT_EQ(first_at, 45u);
   EXPECT_EQ(second_at, 95u);
   const std::string err = s.serverErr();
-  EXPECT_NE(err.find("refused proposals of 'rogue' at tick 0: intermediate target (1000000, 0) "
-                     "is outside the world"),
+  EXPECT_NE(err.find("refused proposals of 'rogue' at tick 0: intermediate target x = 1000000 m "
+                     "is outside"),
             std::string::npos)
       << err;
   const auto rep = s.report();

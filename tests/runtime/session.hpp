@@ -17,6 +17,8 @@ struct ProbeSpec {
   int rate = 1;
   std::vector<std::string> args;  // probe_agent options (after the shell's own)
   bool paused = false;
+  std::string binary =
+      {};  // empty: probe_agent; a name without '/' is looked up in the build's bin
 };
 
 class Session {
@@ -46,6 +48,9 @@ class Session {
   std::string serverErr() const { return readFile(server_.err); }
   [[nodiscard]] std::filesystem::path reportPath() const { return report_; }
   [[nodiscard]] std::filesystem::path trajectoryPath() const { return trajectory_; }
+  [[nodiscard]] std::filesystem::path agentSetPath() const {
+    return dir_ / (session_ + ".agents.json");
+  }
   const bb::ClientBlackboard& board();
 
  private:

@@ -10,11 +10,13 @@
 #include <chrono>
 #include <climits>
 #include <csignal>
+#include <cstdlib>
 #include <optional>
 #include <thread>
 
 #include "mkp/blackboard/blackboard.hpp"
 #include "mkp/blackboard/sync.hpp"
+#include "pause_watchdog.hpp"
 
 namespace mkp::runtime {
 
@@ -35,6 +37,19 @@ struct Options {
 };
 
 enum class Outcome { kEnded, kServerGone, kRejected };
+
+// Test-only hook: MKP_TEST_STOP_AT=attach-locked|attach-sent|mid-post makes the process stop
+// itself (SIGSTOP) once at that point, so a test can SIGKILL it there deterministically:
+//   attach-locked  holding the session's attach mutex, its request written but not announced;
+//   attach-sent    the request announced, before the server's answer is read;
+//   mid-post       between the two stores of a post's seqlock (post_seq left odd).
+// Read once at start; unset (the normal case) it costs one string compare per point.
+std::string g_stop_at;
+void testStopAt(const char* point) {
+  if (g_stop_at.empty() || g_stop_at != point) return;
+  g_stop_at.clear();
+  raise(SIGSTOP);
+}
 
 std::string selfExe() {
   char buf[PATH_MAX];
@@ -108,10 +123,12 @@ std::unique_ptr<ChannelLease> attach(const bb::ClientBlackboard& bb, const Optio
     bb::atomicRef(ch.request.seq).store(new_seq, std::memory_order_release);
     seq = new_seq;
   }
+  if (lease) testStopAt("attach-locked");
   if (lease) bb::atomicRef(m.attach_seq).fetch_add(1, std::memory_order_release);
   bb::unlockRobust(m.attach_mutex);
   if (!lease) throw std::runtime_error("all channels of the session are in use");
   ringDoorbell(m);
+  testStopAt("attach-sent");
 
   const auto& answer = bb.state().answers[lease->index()];
   const auto& word = bb.state().wake_word;
@@ -137,6 +154,11 @@ std::unique_ptr<ChannelLease> attach(const bb::ClientBlackboard& bb, const Optio
                                           opt.slot, bb::fixedString(answer.message)));
   }
   generation = bb::atomicRef(answer.generation).load(std::memory_order_acquire);
+  // The previous holder may have died mid-post (post_seq odd). The server starts the channel's
+  // post protocol afresh before it answers; so does this side, in case the server did not: from
+  // here on this process is the channel's only writer and nothing was posted yet. (Not earlier:
+  // until the server has seen this attach it may still read the dead holder's half-written post.)
+  bb::atomicRef(m.channels[lease->index()].post_seq).store(0, std::memory_order_release);
   return lease;
 }
 
@@ -182,6 +204,11 @@ Outcome serve(const bb::ClientBlackboard& bb, const agent::Agent& agent,
                 .count();
         memory = out.memory;
         const bb::MailboxPost post{s.tick, generation, out.delta, us, out.proposals};
+        if (g_stop_at == "mid-post") {  // the first store of seqlockWrite, then stop (test hook)
+          bb::atomicRef(ch.post_seq).fetch_add(1, std::memory_order_seq_cst);
+          testStopAt("mid-post");
+          bb::atomicRef(ch.post_seq).fetch_sub(1, std::memory_order_seq_cst);
+        }
         bb::seqlockWrite(ch.post_seq, ch.post, post);
         postDone(m);
         continue;
@@ -224,12 +251,14 @@ int runAgent(int argc, char** argv, const agent::Info& info, const agent::Factor
     return app.exit(e) == 0 ? 0 : 2;
   }
   opt.extra = app.remaining();
+  const std::string who = fmt::format("{} [{}]", opt.slot, getpid());
+  if (const char* stop_at = std::getenv("MKP_TEST_STOP_AT")) g_stop_at = stop_at;
+  startPauseWatchdog(opt.session, who);  // before the core exists: still single-threaded
 
   std::signal(SIGTERM, onTerminate);
   std::signal(SIGINT, onTerminate);
   std::signal(SIGPIPE, SIG_IGN);
 
-  const std::string who = fmt::format("{} [{}]", opt.slot, getpid());
   if (info.check_options) {
     try {
       info.check_options(opt.extra);

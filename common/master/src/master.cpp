@@ -27,14 +27,6 @@ void scaleToNorm(bb::Contribution& c, DofClass cls, double limit) {
   }
 }
 
-void grow(WorldBounds& b, double x, double y, double z) {
-  const double p[3] = {x, y, z};
-  for (int i = 0; i < 3; ++i) {
-    b.min[i] = std::min(b.min[i], p[i]);
-    b.max[i] = std::max(b.max[i], p[i]);
-  }
-}
-
 bool sameRoute(const bb::DynamicState& s, const bb::Proposals& p) {
   if (s.waypoint_count - s.waypoint_active != p.waypoint_count) return false;
   for (std::uint32_t i = 0; i < p.waypoint_count; ++i) {
@@ -58,12 +50,9 @@ std::string checkProposals(const bb::Proposals& p, const bb::DynamicState& s, co
                          p.waypoint_op, bb::kMaxWaypoints);
     }
     for (std::uint32_t i = 0; i < p.waypoint_count; ++i) {
-      const double x = p.waypoints[i][0], y = p.waypoints[i][1];
-      if (!std::isfinite(x) || !std::isfinite(y) || !limits.bounds.containsFloorPoint(x, y)) {
-        return fmt::format(
-            "intermediate target ({}, {}) is outside the world x [{}, {}], y [{}, {}] m", x, y,
-            limits.bounds.min[0], limits.bounds.max[0], limits.bounds.min[1], limits.bounds.max[1]);
-      }
+      std::string why = validateFloorPoint(limits.bounds, p.waypoints[i][0], p.waypoints[i][1],
+                                           "intermediate target");
+      if (!why.empty()) return why;
     }
     if (op == bb::WaypointOp::kAdd && s.waypoint_count >= bb::kMaxWaypoints)
       return fmt::format("at most {} intermediate targets", bb::kMaxWaypoints);
@@ -143,34 +132,6 @@ bb::Contribution normalize(const bb::Contribution& c, double delta_pos, double d
   scaleToNorm(out, DofClass::kRotation, delta_or);
   out.v[bb::kEps] = std::clamp(out.v[bb::kEps], -delta_or, delta_or);
   return out;
-}
-
-bool WorldBounds::containsFloorPoint(double x, double y) const {
-  return x >= min[0] && x <= max[0] && y >= min[1] && y <= max[1];
-}
-bool WorldBounds::contains(double x, double y, double z) const {
-  return containsFloorPoint(x, y) && z >= min[2] && z <= max[2];
-}
-
-WorldBounds worldBounds(const scene::Scene& scene, double margin) {
-  WorldBounds b;
-  for (int i = 0; i < 3; ++i) {
-    b.min[i] = INFINITY;
-    b.max[i] = -INFINITY;
-  }
-  for (const auto& o : scene.obstacles) {
-    for (const auto& v : o.mesh_W.vertices) grow(b, v.x(), v.y(), v.z());
-  }
-  const auto& m = scene.manikin;
-  grow(b, m.start_x, m.start_y, m.start_z);
-  grow(b, m.start_x, m.start_y, m.start_z + m.stature);
-  grow(b, scene.target_W.x(), scene.target_W.y(), scene.target_W.z());
-  for (const auto& w : scene.waypoints) grow(b, w.x(), w.y(), 0.0);
-  for (int i = 0; i < 3; ++i) {
-    b.min[i] -= margin;
-    b.max[i] += margin;
-  }
-  return b;
 }
 
 Limits limitsOf(const scene::Scene& scene) {
@@ -272,14 +233,25 @@ void tick(bb::DynamicState& state, std::span<const Post> posts, std::span<AgentB
   state.tick += 1;
 }
 
-std::string trajectoryLine(const bb::DynamicState& s, std::span<const std::string_view> posted) {
+std::string controlFields(const bb::DynamicState& s) {
+  std::string wps;
+  for (std::uint32_t i = 0; i < s.waypoint_count && i < bb::kMaxWaypoints; ++i)
+    fmt::format_to(std::back_inserter(wps), "{}[{},{}]", i ? "," : "", s.waypoints[i][0],
+                   s.waypoints[i][1]);
+  return fmt::format(",\"target\":[{},{},{}],\"waypoints\":[{}],\"delta_pos\":{},\"delta_or\":{}",
+                     s.target[0], s.target[1], s.target[2], wps, s.delta_pos, s.delta_or);
+}
+
+std::string trajectoryLine(const bb::DynamicState& s, std::span<const std::string_view> posted,
+                           bool with_controls) {
   std::string names;
   for (const auto& n : posted)
     fmt::format_to(std::back_inserter(names), "{}\"{}\"", names.empty() ? "" : ",", n);
   return fmt::format(
       "{{\"tick\":{},\"x\":{},\"y\":{},\"theta\":{},\"z\":{},\"alpha\":{},\"beta\":{},"
-      "\"theta_b\":{},\"eps\":{},\"waypoint\":{},\"posted\":[{}]}}\n",
-      s.tick, s.x, s.y, s.theta, s.z, s.alpha, s.beta, s.theta_b, s.eps, s.waypoint_active, names);
+      "\"theta_b\":{},\"eps\":{},\"waypoint\":{},\"still\":{},\"posted\":[{}]{}}}\n",
+      s.tick, s.x, s.y, s.theta, s.z, s.alpha, s.beta, s.theta_b, s.eps, s.waypoint_active,
+      s.still_ticks, names, with_controls ? controlFields(s) : std::string());
 }
 
 }  // namespace mkp::master

@@ -21,6 +21,7 @@
 #include <string>
 
 #include "mkp/blackboard/layout.hpp"
+#include "mkp/master/world_bounds.hpp"
 #include "mkp/scene/scene.hpp"
 
 namespace mkp::master {
@@ -46,26 +47,13 @@ std::string validateContribution(const bb::Contribution& c);
 /// β, θ_b) to norm Δ_or when larger; ε clamped to ±Δ_or. A part smaller than its Δ is kept.
 bb::Contribution normalize(const bb::Contribution& c, double delta_pos, double delta_or);
 
-/// An axis-aligned box of the world (m) that floor points and targets must lie in.
-struct WorldBounds {
-  double min[3] = {-1e3, -1e3, -1e3};
-  double max[3] = {1e3, 1e3, 1e3};
-  [[nodiscard]] bool containsFloorPoint(double x, double y) const;
-  [[nodiscard]] bool contains(double x, double y, double z) const;
-};
-/// Metres around the scene's content that floor points and targets may still lie in.
-inline constexpr double kWorldMargin = 5.0;
-/// The box of the scene's obstacles, start pose, target and intermediate targets, grown by
-/// `margin` metres.
-WorldBounds worldBounds(const scene::Scene& scene, double margin = kWorldMargin);
-
 /// Ticks between two applied waypoint proposals of one agent.
 inline constexpr std::uint64_t kDefaultProposalInterval = 10;
 
 struct Limits {
   scene::HeadLimits head{};
   double eps_min = 0, eps_max = 0;
-  WorldBounds bounds{};
+  WorldBounds bounds = {{-1e3, -1e3, -1e3}, {1e3, 1e3, 1e3}, 0.0};
   std::uint64_t proposal_interval = kDefaultProposalInterval;
 };
 Limits limitsOf(const scene::Scene& scene);
@@ -106,8 +94,13 @@ void tick(bb::DynamicState& state, std::span<const Post> posts, std::span<AgentB
           std::span<Verdict> verdicts, const Limits& limits);
 
 /// The trajectory record of the state after a tick: one JSON object on one line (newline
-/// included), with the names of the agents whose posts were accepted. Server and replica write
-/// the same bytes.
-std::string trajectoryLine(const bb::DynamicState& state, std::span<const std::string_view> posted);
+/// included) with the pose, head, ε, waypoint index and stillness in shortest round-trip form,
+/// and the names of the agents whose posts were accepted; with `with_controls` (the first line and
+/// the lines after a control or proposal change) also the control fields (controlFields), so that
+/// `blackboard_server --resume` gets the whole state back. Server and replica write the same bytes.
+std::string trajectoryLine(const bb::DynamicState& state, std::span<const std::string_view> posted,
+                           bool with_controls);
+/// `,"target":[…],"waypoints":[[…]…],"delta_pos":…,"delta_or":…`
+std::string controlFields(const bb::DynamicState& s);
 
 }  // namespace mkp::master
