@@ -36,6 +36,7 @@ add_subdirectory(common)
 add_subdirectory(blackboard_server)
 add_subdirectory(agents)
 add_subdirectory(operator_input)
+add_subdirectory(study)
 
 if(MKP_BUILD_TESTS)
   enable_testing()

@@ -1,0 +1,50 @@
+#pragma once
+// One study job: a real lockstep session, exactly what scripts/solve.sh runs (blackboard_server
+// --mode lockstep --solve auto with the agent set, which spawns one process per agent; then
+// mkp_topview), on the job's own copy of the scene, with its outputs in the job's directory.
+
+#include <atomic>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace mkp::study {
+
+struct RunConfig {
+  std::filesystem::path bin_dir;  // blackboard_server, the agents, mkp_topview
+  std::filesystem::path agents;   // agent-set file
+  std::uint64_t max_ticks = 20000;
+  double timeout_s = 600;  // whole job; then the server is stopped (SIGTERM, then SIGKILL)
+};
+
+struct JobSpec {
+  std::size_t index = 0;  // in the study's order: target-major
+  std::string target, manikin;
+  double stature = 0;
+  nlohmann::json scene;       // the job's scene (jobScene)
+  std::filesystem::path dir;  // DIR/jobs/<target>/<manikin>
+  std::string session;        // unique per host, rank, job and attempt
+};
+
+/// What became of a job. ran: the session ran to its end (solved or not); otherwise reason says
+/// why it could not run (bad input, crash, timeout, interrupted).
+struct JobOutcome {
+  bool ran = false;
+  std::string reason;
+  double wall_s = 0;      // the whole job: session start, solve, stop, top view
+  nlohmann::json report;  // the server's report (null when none was written)
+};
+
+/// Runs one job. The outputs are written in a private directory beside spec.dir and moved into
+/// place at the end, so two attempts never mix their files. `poll` is called about every 20 ms
+/// while the session runs (an MPI worker sends its heartbeat from it); when `cancel` becomes true
+/// the session is stopped and the outcome says "interrupted". Never throws for a job's failure.
+JobOutcome runJob(const RunConfig& cfg, const JobSpec& spec, const std::atomic<bool>& cancel,
+                  const std::function<void()>& poll = {});
+
+/// The job's session name: "<prefix><pid>_<index>_<attempt>" (valid, at most 48 characters).
+std::string sessionName(const std::string& prefix, std::size_t index, int attempt);
+
+}  // namespace mkp::study

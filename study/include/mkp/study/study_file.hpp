@@ -1,0 +1,62 @@
+#pragma once
+// The study file contract (JSON, strict like the scene reader; format in study/README.md):
+// a scene, the targets to check in it and the manikin family that checks them. Each (target x
+// manikin) pair is one job: a real lockstep session on a per-job copy of the scene.
+
+#include <cstdint>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace mkp::study {
+
+/// Thrown for a bad study file; what() is one line: "<file>: <JSON path or line>: <problem>".
+class StudyError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct Target {
+  std::string name;           // [A-Za-z0-9_.-]{1,64}: it names a directory
+  double xyz[3] = {0, 0, 0};  // m, world frame
+  nlohmann::json overrides;   // the scene keys it replaces: {"target": {...}, "task": {...}}
+};
+
+struct Manikin {
+  std::string name;       // [A-Za-z0-9_.-]{1,64}
+  double stature = 0;     // m (the scene's when the study does not give one)
+  nlohmann::json fields;  // scene "manikin" keys given by the study (merged per key)
+};
+
+struct Study {
+  std::filesystem::path source;  // the study file, absolute
+  std::string name;
+  std::string description;
+  std::filesystem::path scene;   // absolute
+  std::filesystem::path agents;  // absolute; empty: the caller's default agent set
+  std::uint64_t max_ticks = 20000;
+  std::vector<Target> targets;
+  std::vector<Manikin> manikins;
+  nlohmann::json scene_json;  // the scene file as read, mesh paths made absolute
+};
+
+/// The default family when a study names none: F5, F50, M50, M95 (statures cited in the .cpp).
+std::vector<Manikin> defaultFamily();
+
+/// Reads and validates a study file and its scene (the scene with mkp::scene::loadScene, whose
+/// one-line error is passed on). Throws StudyError.
+Study loadStudy(const std::filesystem::path& path);
+
+/// The scene JSON of job (target t, manikin m): the study's scene with the target, the standing
+/// distance and the manikin fields replaced.
+nlohmann::json jobScene(const Study& study, std::size_t t, std::size_t m);
+
+/// A fingerprint of everything that decides the jobs' results (resume refuses another study).
+std::string fingerprint(const Study& study);
+
+/// Whether a name can be a directory name of its own ([A-Za-z0-9_.-]{1,64}, not "." or "..").
+bool validName(const std::string& name);
+
+}  // namespace mkp::study

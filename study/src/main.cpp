@@ -1,0 +1,180 @@
+// mkp_study: every (target x manikin) job of a study file, each a real lockstep session, on a
+// local pool of concurrent sessions or under MPI; journal, --resume, results and report.html.
+#include <fmt/format.h>
+#include <mpi.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <climits>
+#include <csignal>
+#include <ctime>
+#include <thread>
+
+#include "mkp/study/results.hpp"
+#include "runner.hpp"
+
+namespace fs = std::filesystem;
+using namespace mkp::study;
+
+namespace {
+
+void onSignal(int) { g_interrupted.store(true); }
+
+fs::path selfDir() {
+  char buf[PATH_MAX];
+  const ssize_t n = readlink("/proc/self/exe", buf, sizeof(buf) - 1);
+  if (n <= 0) return fs::current_path();
+  return fs::path(std::string(buf, static_cast<std::size_t>(n))).parent_path();
+}
+
+std::string utcNow() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof(buf), "%Y-%m-%d %H:%M UTC", &tm);
+  return buf;
+}
+
+/// Ends MPI (when it was started) and returns the exit code.
+int finish(bool mpi, int code) {
+  if (mpi) MPI_Finalize();
+  return code;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "mkp_study: runs every (target x manikin) job of a study file, each a real lockstep session "
+      "(blackboard_server and one process per agent, as scripts/solve.sh), and writes "
+      "results.csv, results.json, report.html and jobs/<target>/<manikin>/ in the output "
+      "directory. Exit 0: every job ran (solved or not); 1: some job could not run (or the study "
+      "was interrupted: --resume finishes it); 2: bad input."};
+  std::string study_file, out_dir, session_prefix = "st";
+  unsigned jobs = std::max(1u, std::thread::hardware_concurrency());
+  bool resume = false, mpi = false, quiet = false;
+  double job_timeout = 600, lost_after = 10;
+  app.add_option("STUDY", study_file, "Study file (JSON)")->required();
+  app.add_option("--out", out_dir, "Output directory (default: runs/<study file name>)");
+  app.add_option("--jobs,-j", jobs, "Concurrent sessions of the local pool (default: the cores)")
+      ->check(CLI::Range(1u, 1024u));
+  app.add_flag("--resume", resume,
+               "Finish the study whose journal is in the output directory: each job it lacks "
+               "runs once");
+  app.add_flag("--mpi", mpi,
+               "Run under mpirun/srun: rank 0 coordinates, the other ranks run the jobs");
+  app.add_option("--job-timeout", job_timeout, "Seconds one job may take before it is stopped")
+      ->check(CLI::Range(1.0, 1e6))
+      ->capture_default_str();
+  app.add_option("--lost-after", lost_after,
+                 "MPI: seconds of silence after which a rank holding a job is taken as dead")
+      ->check(CLI::Range(0.5, 3600.0))
+      ->capture_default_str();
+  app.add_option("--session-prefix", session_prefix,
+                 "Session names are <prefix><pid>_<job>_<attempt> (letters, digits, _ . -)")
+      ->capture_default_str();
+  app.add_flag("--quiet", quiet, "No progress lines");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+
+  int rank = 0, size = 1;
+  if (mpi) {
+    MPI_Init(&argc, &argv);
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    MPI_Comm_size(MPI_COMM_WORLD, &size);
+    if (rank > 0) session_prefix += fmt::format("r{}_", rank);
+  }
+  // Every rank reads the study (the file system is shared); only rank 0 says what is wrong.
+  auto bad = [&](const std::string& line) {
+    if (rank == 0) fmt::print(stderr, "mkp_study: {}\n", line);
+    return finish(mpi, 2);
+  };
+
+  Context ctx;
+  try {
+    if (!validName(session_prefix) || session_prefix.size() > 16) {
+      return bad(
+          fmt::format("--session-prefix '{}' is invalid: use 1 to 16 characters among "
+                      "A-Z a-z 0-9 _ . -",
+                      session_prefix));
+    }
+    ctx.session_prefix = session_prefix;
+    ctx.study = loadStudy(study_file);
+    const char* env_bin = std::getenv("MKP_BIN_DIR");
+    ctx.cfg.bin_dir = env_bin && *env_bin ? fs::path(env_bin) : selfDir();
+    for (const char* b : {"blackboard_server", "mkp_topview"}) {
+      if (access((ctx.cfg.bin_dir / b).c_str(), X_OK) != 0) {
+        return bad(fmt::format("{} is missing: build the project first (or set MKP_BIN_DIR)",
+                               (ctx.cfg.bin_dir / b).string()));
+      }
+    }
+    if (ctx.study.agents.empty()) ctx.study.agents = MKP_DEFAULT_AGENT_SET;
+    if (!fs::is_regular_file(ctx.study.agents)) {
+      return bad(
+          fmt::format("{}: agents: the default agent set {} is not there; name one in the "
+                      "study",
+                      ctx.study.source.string(), ctx.study.agents.string()));
+    }
+    ctx.cfg.agents = ctx.study.agents;
+    ctx.cfg.max_ticks = ctx.study.max_ticks;
+    ctx.cfg.timeout_s = job_timeout;
+    ctx.out = fs::absolute(out_dir.empty() ? fs::path("runs") / fs::path(study_file).stem()
+                                           : fs::path(out_dir))
+                  .lexically_normal();
+    if (rank == 0) {
+      std::error_code ec;
+      fs::create_directories(ctx.out / "jobs", ec);
+      if (ec) return bad(fmt::format("cannot create {}: {}", ctx.out.string(), ec.message()));
+      ctx.journal =
+          Journal::open(ctx.out, ctx.study.name, fingerprint(ctx.study), ctx.jobCount(), resume);
+    }
+  } catch (const std::exception& e) {
+    return bad(e.what());
+  }
+
+  struct sigaction sa {};
+  sa.sa_handler = onSignal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  std::signal(SIGPIPE, SIG_IGN);
+
+  if (mpi) MPI_Barrier(MPI_COMM_WORLD);  // rank 0 made the directories before anyone runs a job
+  int code = 0;
+  try {
+    if (rank == 0) {
+      const std::size_t total = ctx.jobCount(), before = ctx.journal->done().size();
+      fmt::print("study '{}': {} target(s) x {} manikin(s) = {} jobs{}; output {}\n",
+                 ctx.study.name, ctx.study.targets.size(), ctx.study.manikins.size(), total,
+                 before ? fmt::format(" ({} already done, resuming)", before) : "",
+                 ctx.out.string());
+      std::fflush(stdout);
+      ctx.progress.emplace(total, before, quiet);
+    }
+    if (mpi) {
+      runMpi(ctx, rank, size, lost_after);
+    } else {
+      runPool(ctx, jobs);
+    }
+    if (rank == 0) {
+      ctx.progress->finish();
+      const Summary sum = writeResults(ctx.study, ctx.out, ctx.journal->done(), utcNow());
+      for (const auto& line : sum.lines) fmt::print("{}\n", line);
+      fmt::print("results: {}\nreport: {}\n", (ctx.out / "results.csv").string(),
+                 (ctx.out / "report.html").string());
+      if (sum.done < sum.jobs) {
+        fmt::print("interrupted: {} of {} jobs done; run again with --resume to finish\n", sum.done,
+                   sum.jobs);
+      }
+      code = (sum.done == sum.jobs && sum.not_run == 0) ? 0 : 1;
+    }
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "mkp_study: {}\n", e.what());
+    code = 1;
+  }
+  return finish(mpi, code);
+}

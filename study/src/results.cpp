@@ -1,0 +1,329 @@
+#include "mkp/study/results.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace mkp::study {
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+std::string csvField(const std::string& s) {
+  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"') out += '"';
+    out += (c == '\n' || c == '\r') ? ' ' : c;
+  }
+  return out + "\"";
+}
+
+std::string html(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
+    }
+  }
+  return out;
+}
+
+// Fixed decimals: the text of a value does not depend on how it was printed elsewhere.
+std::string num(const json& v, int decimals) {
+  return v.is_number() ? fmt::format("{:.{}f}", v.get<double>(), decimals) : "";
+}
+std::string integer(const json& v) {
+  return v.is_number() ? fmt::format("{}", v.get<long long>()) : "";
+}
+std::string text(const json& v) { return v.is_string() ? v.get<std::string>() : ""; }
+
+int isoSeverity(const std::string& iso) {
+  return iso == "acceptable" ? 0 : iso == "conditional" ? 1 : iso == "not_acceptable" ? 2 : -1;
+}
+
+void writeFile(const fs::path& path, const std::string& content) {
+  // Write beside, then rename: a reader never sees half a file, a crash never leaves one.
+  const fs::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    out << content;
+    if (!out) throw std::runtime_error("cannot write " + tmp.string());
+  }
+  fs::rename(tmp, path);
+}
+
+std::string join(const std::vector<std::string>& items, const char* sep = ", ") {
+  std::string out;
+  for (const auto& s : items) out += (out.empty() ? "" : sep) + s;
+  return out;
+}
+
+}  // namespace
+
+const char* toString(Verdict v) {
+  switch (v) {
+    case Verdict::kAcceptable:
+      return "solved, ISO 11226 acceptable";
+    case Verdict::kUncomfortable:
+      return "solved, ISO 11226 conditional or not acceptable";
+    case Verdict::kNotSolved:
+      return "not solved";
+    case Verdict::kNotRun:
+      return "could not run";
+    case Verdict::kMissing:
+      return "not run yet";
+  }
+  return "";
+}
+
+json journalEntry(std::size_t index, const std::string& target, const std::string& manikin,
+                  double stature, bool ran, const std::string& reason, double wall_s,
+                  const json& report) {
+  return {{"job", index}, {"target", target}, {"manikin", manikin}, {"stature_m", stature},
+          {"ran", ran},   {"reason", reason}, {"wall_s", wall_s},   {"report", report}};
+}
+
+json record(const json& e) {
+  const json& r = e.value("report", json());
+  const bool ran = e.value("ran", false) && r.is_object();
+  json rec;
+  rec["target"] = e.value("target", "");
+  rec["manikin"] = e.value("manikin", "");
+  rec["stature_m"] = e.value("stature_m", 0.0);
+  rec["ran"] = ran;
+  rec["solved"] = ran && r.value("solved", false);
+  if (!ran) {
+    rec["reason"] = "could not run: " + e.value("reason", std::string("unknown"));
+  } else {
+    std::string reason = r.value("reason", "");
+    if (!rec["solved"].get<bool>() && r.contains("failed") && r["failed"].is_string()) {
+      reason += "; failed: " + r["failed"].get<std::string>();
+    }
+    rec["reason"] = reason;
+  }
+  rec["wall_s"] = e.value("wall_s", 0.0);
+  const json none;
+  const json& f = ran && r.contains("final") ? r["final"] : none;
+  const json& c = ran && r.contains("comfort") ? r["comfort"] : none;
+  auto get = [](const json& o, const char* k) {
+    return o.is_object() && o.contains(k) ? o[k] : json();
+  };
+  rec["ticks"] = ran ? r.value("ticks", json()) : json();
+  for (const char* k :
+       {"x", "y", "theta_deg", "alpha_deg", "beta_deg", "theta_b_deg", "eye_target_m"}) {
+    rec[k] = get(f, k);
+  }
+  rec["rula_neck"] = get(c, "rula_neck");
+  rec["iso11226"] = get(c, "iso11226");
+  return rec;
+}
+
+Verdict verdictOf(const json& rec) {
+  if (!rec.value("ran", false)) return Verdict::kNotRun;
+  if (!rec.value("solved", false)) return Verdict::kNotSolved;
+  return text(rec["iso11226"]) == "acceptable" ? Verdict::kAcceptable : Verdict::kUncomfortable;
+}
+
+std::string csvText(const Study& study, const std::map<std::size_t, json>& entries) {
+  std::string out = std::string(kCsvHeader) + "\n";
+  for (const auto& [index, entry] : entries) {
+    (void)index;
+    const json rec = record(entry);
+    out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+                       csvField(text(rec["target"])), csvField(text(rec["manikin"])),
+                       num(rec["stature_m"], 3), rec["solved"].get<bool>() ? "true" : "false",
+                       csvField(text(rec["reason"])), integer(rec["ticks"]), num(rec["wall_s"], 3),
+                       num(rec["x"], 4), num(rec["y"], 4), num(rec["theta_deg"], 3),
+                       num(rec["alpha_deg"], 3), num(rec["beta_deg"], 3),
+                       num(rec["theta_b_deg"], 3), num(rec["eye_target_m"], 4),
+                       integer(rec["rula_neck"]), csvField(text(rec["iso11226"])));
+  }
+  (void)study;
+  return out;
+}
+
+Summary writeResults(const Study& study, const fs::path& dir,
+                     const std::map<std::size_t, json>& entries, const std::string& date) {
+  const std::size_t nt = study.targets.size(), nm = study.manikins.size();
+  Summary sum;
+  sum.jobs = nt * nm;
+  std::vector<json> recs(sum.jobs);
+  for (const auto& [index, entry] : entries) {
+    if (index < sum.jobs) recs[index] = record(entry);
+  }
+
+  // ---- The summary in words ----
+  std::vector<std::string> none_see, all_see, some_see, comfort, not_run;
+  for (std::size_t t = 0; t < nt; ++t) {
+    std::vector<std::string> yes, no, unknown;
+    const json* worst = nullptr;
+    for (std::size_t m = 0; m < nm; ++m) {
+      const json& rec = recs[t * nm + m];
+      const std::string& mname = study.manikins[m].name;
+      if (rec.is_null()) {
+        unknown.push_back(mname);
+        continue;
+      }
+      ++sum.done;
+      const Verdict v = verdictOf(rec);
+      if (v == Verdict::kNotRun) {
+        ++sum.not_run;
+        unknown.push_back(mname);
+        not_run.push_back(
+            fmt::format("{}/{} ({})", study.targets[t].name, mname, text(rec["reason"])));
+        continue;
+      }
+      if (v == Verdict::kNotSolved) {
+        no.push_back(mname);
+        continue;
+      }
+      ++sum.solved;
+      yes.push_back(mname);
+      const auto key = [](const json& r) {
+        return std::pair{r["rula_neck"].is_number() ? r["rula_neck"].get<int>() : 0,
+                         isoSeverity(text(r["iso11226"]))};
+      };
+      if (!worst || key(rec) > key(*worst)) worst = &rec;
+    }
+    const std::string& tname = study.targets[t].name;
+    const std::string tail =
+        unknown.empty() ? "" : fmt::format(" (no result for {})", join(unknown));
+    if (yes.empty() && !no.empty())
+      none_see.push_back(tname + tail);
+    else if (!yes.empty() && no.empty())
+      all_see.push_back(tname + tail);
+    else if (!yes.empty())
+      some_see.push_back(
+          fmt::format("{} (seen by {}; not by {}){}", tname, join(yes), join(no), tail));
+    if (worst) {
+      comfort.push_back(fmt::format("{}: RULA neck {}, ISO 11226 {} ({})", tname,
+                                    integer((*worst)["rula_neck"]), text((*worst)["iso11226"]),
+                                    text((*worst)["manikin"])));
+    }
+  }
+  auto sentence = [&](const std::string& head, const std::vector<std::string>& items) {
+    if (!items.empty()) sum.lines.push_back(head + join(items, "; ") + ".");
+  };
+  sum.lines.push_back(fmt::format("{} of {} jobs done, {} solved, {} could not run.", sum.done,
+                                  sum.jobs, sum.solved, sum.not_run));
+  sentence("No manikin of the family can see: ", none_see);
+  sentence("Only some can see: ", some_see);
+  sentence("Every manikin can see: ", all_see);
+  sentence("Worst comfort per target (among the solved): ", comfort);
+  sentence("Could not run: ", not_run);
+
+  // ---- results.csv ----
+  writeFile(dir / "results.csv", csvText(study, entries));
+
+  // ---- results.json ----
+  json jobs = json::array();
+  for (const auto& [index, entry] : entries) {
+    json rec = record(entry);
+    rec["job"] = index;
+    rec["dir"] = fmt::format("jobs/{}/{}", text(rec["target"]), text(rec["manikin"]));
+    rec["report"] = entry.value("report", json());
+    jobs.push_back(std::move(rec));
+  }
+  json doc = {{"study", study.name},           {"study_file", study.source.string()},
+              {"scene", study.scene.string()}, {"date", date},
+              {"jobs_total", sum.jobs},        {"jobs_done", sum.done},
+              {"summary", sum.lines},          {"targets", json::array()},
+              {"manikins", json::array()},     {"jobs", jobs}};
+  for (const auto& t : study.targets) doc["targets"].push_back({{"name", t.name}, {"xyz", t.xyz}});
+  for (const auto& m : study.manikins)
+    doc["manikins"].push_back({{"name", m.name}, {"stature_m", m.stature}});
+  writeFile(dir / "results.json", doc.dump(1) + "\n");
+
+  // ---- report.html (offline: inline style, top views linked from the job directories) ----
+  std::ostringstream h;
+  h << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>Study "
+    << html(study.name) << "</title>\n<style>\n"
+    << "body{font-family:sans-serif;margin:1.5em;color:#222}table{border-collapse:collapse}\n"
+    << "th,td{border:1px solid #999;padding:.4em;vertical-align:top;text-align:left}\n"
+    << "td.acceptable{background:#c8f0c8}td.uncomfortable{background:#ffe4a0}\n"
+    << "td.not_solved{background:#f4b8b8}td.not_run{background:#d8d8d8}td.missing{background:#fff}"
+       "\n"
+    << "td img{width:220px;display:block;margin-top:.3em;background:#fff}.small{font-size:85%}\n"
+    << ".legend span{display:inline-block;padding:.2em .5em;margin-right:.5em;border:1px solid "
+       "#999}\n"
+    << "</style></head><body>\n";
+  h << "<h1>Study: " << html(study.name) << "</h1>\n<p>Scene: <code>" << html(study.scene.string())
+    << "</code><br>Study file: <code>" << html(study.source.string())
+    << "</code><br>Date: " << html(date) << "<br>" << sum.done << " of " << sum.jobs
+    << " jobs done.</p>\n";
+  if (!study.description.empty()) h << "<p>" << html(study.description) << "</p>\n";
+  h << "<h2>Summary</h2>\n<ul id=\"summary\">\n";
+  for (const auto& line : sum.lines) h << "<li>" << html(line) << "</li>\n";
+  h << "</ul>\n<p class=\"legend\"><span class=\"acceptable\" style=\"background:#c8f0c8\">solved, "
+       "ISO 11226 acceptable</span><span style=\"background:#ffe4a0\">solved, conditional or not "
+       "acceptable</span><span style=\"background:#f4b8b8\">not solved</span><span "
+       "style=\"background:#d8d8d8\">could not run</span></p>\n";
+  h << "<h2>Targets &times; manikins</h2>\n<table id=\"results\">\n<thead><tr><th>target</th>";
+  for (const auto& m : study.manikins) {
+    h << "<th>" << html(m.name) << "<br><span class=\"small\">" << fmt::format("{:.3f}", m.stature)
+      << " m</span></th>";
+  }
+  h << "</tr></thead>\n<tbody>\n";
+  for (std::size_t t = 0; t < nt; ++t) {
+    const auto& tg = study.targets[t];
+    h << "<tr data-target=\"" << html(tg.name) << "\"><th>" << html(tg.name)
+      << "<br><span class=\"small\">"
+      << fmt::format("({:.3f}, {:.3f}, {:.3f})", tg.xyz[0], tg.xyz[1], tg.xyz[2]) << "</span></th>";
+    for (std::size_t m = 0; m < nm; ++m) {
+      const json& rec = recs[t * nm + m];
+      const Verdict v = rec.is_null() ? Verdict::kMissing : verdictOf(rec);
+      const char* cls = v == Verdict::kAcceptable      ? "acceptable"
+                        : v == Verdict::kUncomfortable ? "uncomfortable"
+                        : v == Verdict::kNotSolved     ? "not_solved"
+                        : v == Verdict::kNotRun        ? "not_run"
+                                                       : "missing";
+      h << "<td class=\"" << cls << "\" data-manikin=\"" << html(study.manikins[m].name) << "\"><b>"
+        << toString(v) << "</b>";
+      if (!rec.is_null()) {
+        const std::string jd = fmt::format("jobs/{}/{}", tg.name, study.manikins[m].name);
+        if (v == Verdict::kAcceptable || v == Verdict::kUncomfortable) {
+          h << "<br>RULA neck " << integer(rec["rula_neck"]) << ", ISO 11226 "
+            << html(text(rec["iso11226"])) << "<br>" << integer(rec["ticks"]) << " ticks, trunk ("
+            << num(rec["x"], 2) << ", " << num(rec["y"], 2) << ", " << num(rec["theta_deg"], 0)
+            << "&deg;), head &alpha; " << num(rec["alpha_deg"], 0) << "&deg;";
+        } else {
+          h << "<br><span class=\"small\">" << html(text(rec["reason"])) << "</span>";
+        }
+        if (v != Verdict::kNotRun && fs::exists(dir / jd / "topview.svg")) {
+          h << "<a href=\"" << html(jd)
+            << "/topview.svg\"><img loading=\"lazy\" alt=\"top view\" src=\"" << html(jd)
+            << "/topview.svg\"></a>";
+        }
+        h << "<span class=\"small\"><a href=\"" << html(jd) << "/report.json\">report</a></span>";
+      }
+      h << "</td>";
+    }
+    h << "</tr>\n";
+  }
+  h << "</tbody></table>\n<p class=\"small\">Each job is a lockstep session of the agents "
+       "(blackboard_server and one process per agent); its scene, report, trajectory and top view "
+       "are in jobs/&lt;target&gt;/&lt;manikin&gt;/. results.csv and results.json hold the same "
+       "records.</p>\n</body></html>\n";
+  writeFile(dir / "report.html", h.str());
+  return sum;
+}
+
+}  // namespace mkp::study
