@@ -153,7 +153,7 @@ int main(int argc, char** argv) {
                  before ? fmt::format(" ({} already done, resuming)", before) : "",
                  ctx.out.string());
       std::fflush(stdout);
-      ctx.progress.emplace(total, before, quiet);
+      ctx.progress.emplace(total, before, quiet, mpi);
     }
     if (mpi) {
       runMpi(ctx, rank, size, lost_after);

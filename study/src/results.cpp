@@ -48,7 +48,11 @@ std::string html(const std::string& s) {
 
 // Fixed decimals: the text of a value does not depend on how it was printed elsewhere.
 std::string num(const json& v, int decimals) {
-  return v.is_number() ? fmt::format("{:.{}f}", v.get<double>(), decimals) : "";
+  if (!v.is_number()) return "";
+  std::string s = fmt::format("{:.{}f}", v.get<double>(), decimals);
+  // "-0.000" is zero: one text for one value.
+  if (s[0] == '-' && s.find_first_not_of("-0.") == std::string::npos) s.erase(0, 1);
+  return s;
 }
 std::string integer(const json& v) {
   return v.is_number() ? fmt::format("{}", v.get<long long>()) : "";

@@ -19,8 +19,11 @@ std::string clock(double s) {
 }
 }  // namespace
 
-Progress::Progress(std::size_t total, std::size_t already_done, bool quiet)
-    : total_(total), done_(already_done), tty_(isatty(STDOUT_FILENO) == 1), quiet_(quiet) {}
+Progress::Progress(std::size_t total, std::size_t already_done, bool quiet, bool plain)
+    : total_(total),
+      done_(already_done),
+      tty_(!plain && isatty(STDOUT_FILENO) == 1),
+      quiet_(quiet) {}
 
 std::string Progress::line() const {
   const double elapsed =

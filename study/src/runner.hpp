@@ -25,7 +25,8 @@ extern std::atomic<bool> g_interrupted;
 /// "jobs D/T, S solved, F could not run, elapsed, ETA".
 class Progress {
  public:
-  Progress(std::size_t total, std::size_t already_done, bool quiet);
+  /// plain: one line per job even on a terminal (under mpirun, whose output goes through a pty).
+  Progress(std::size_t total, std::size_t already_done, bool quiet, bool plain);
   void jobEnded(const std::string& what, bool solved, bool ran);
   void redraw();  // on a terminal: the elapsed time moves on
   void finish();

@@ -1,0 +1,451 @@
+// mkp_study end to end: every job is a real lockstep session (blackboard_server and the agent
+// processes). Results do not depend on --jobs, on the order of the jobs, or on MPI; --resume
+// after a SIGKILL runs each missing job exactly once; a killed MPI rank loses only its job; bad
+// study files get one line and exit 2; the report page in headless Chromium has one row per
+// target and every cell. Nothing may be left in /dev/shm.
+#include <dirent.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "process.hpp"
+
+namespace mkp::testing {
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+using namespace std::chrono_literals;
+
+std::string studyBin() { return (binDir() / "mkp_study").string(); }
+std::string scene(const char* name) {
+  return (sourceDir() / "scenes" / (std::string(name) + ".json")).string();
+}
+
+/// 2 targets x 2 manikins on the open room: one target seen from the start, one behind a wall
+/// (never solved: the job runs to max_ticks).
+json smallStudy() {
+  return {
+      {"name", "test study"},
+      {"scene", scene("open_room")},
+      {"targets",
+       {{{"name", "ahead"}, {"xyz", {0.0, 2.0, 1.5}}},
+        {{"name", "behind_wall"}, {"xyz", {6.0, 0.0, 1.5}}, {"standing_distance", 0.6}}}},
+      {"manikins", {{{"name", "F5"}, {"stature", 1.525}}, {{"name", "M95"}, {"stature", 1.87}}}},
+      {"max_ticks", 2500}};
+}
+
+fs::path writeStudy(const TempDir& dir, const std::string& name, const json& study) {
+  const fs::path p = dir.path() / name;
+  std::ofstream(p) << study.dump(1);
+  return p;
+}
+
+/// A session prefix unique to this test process, so leftovers can be looked for.
+std::string prefix() { return "ts" + std::to_string(getpid() % 100000) + "x"; }
+
+std::vector<std::string> shmWithPrefix(const std::string& p) {
+  std::vector<std::string> out;
+  for (const auto& e : fs::directory_iterator("/dev/shm")) {
+    const std::string n = e.path().filename().string();
+    if (n.rfind("mkp." + p, 0) == 0) out.push_back(n);
+  }
+  return out;
+}
+
+std::vector<std::string> lines(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string l; std::getline(in, l);) out.push_back(l);
+  return out;
+}
+
+/// results.csv with the wall_s column (the 7th) removed: what must not depend on how it ran.
+std::string csvWithoutWall(const fs::path& csv) {
+  std::string out;
+  for (const auto& l : lines(readFile(csv))) {
+    std::vector<std::string> f;
+    std::string cur;
+    bool quoted = false;
+    for (char c : l) {
+      if (c == '"') quoted = !quoted;
+      if (c == ',' && !quoted) {
+        f.push_back(cur);
+        cur.clear();
+      } else {
+        cur += c;
+      }
+    }
+    f.push_back(cur);
+    for (std::size_t i = 0; i < f.size(); ++i) {
+      if (i == 6) continue;
+      out += f[i] + (i + 1 < f.size() ? "," : "\n");
+    }
+  }
+  return out;
+}
+
+/// The job indices of the journal's entries (line 1 is the header).
+std::vector<std::size_t> journalJobs(const fs::path& dir) {
+  std::vector<std::size_t> out;
+  const auto ls = lines(readFile(dir / "journal.jsonl"));
+  for (std::size_t i = 1; i < ls.size(); ++i) out.push_back(json::parse(ls[i]).at("job"));
+  return out;
+}
+
+RunResult runStudy(const fs::path& study, const fs::path& out, std::vector<std::string> extra) {
+  std::vector<std::string> argv = {studyBin(),   study.string(),     "--out",
+                                   out.string(), "--session-prefix", prefix()};
+  argv.insert(argv.end(), extra.begin(), extra.end());
+  return run(argv, 240s);
+}
+
+void expectCompleteResults(const fs::path& out, std::size_t jobs) {
+  const auto csv = lines(readFile(out / "results.csv"));
+  ASSERT_EQ(csv.size(), jobs + 1) << readFile(out / "results.csv");
+  EXPECT_EQ(csv[0],
+            "target,manikin,stature_m,solved,reason,ticks,wall_s,x,y,theta_deg,alpha_deg,beta_deg,"
+            "theta_b_deg,eye_target_m,rula_neck,iso11226");
+  const json results = json::parse(readFile(out / "results.json"));
+  ASSERT_EQ(results.at("jobs").size(), jobs);
+  for (const auto& j : results["jobs"]) {
+    EXPECT_TRUE(j.at("ran").get<bool>()) << j.dump();
+    EXPECT_TRUE(j.at("report").is_object());
+    const fs::path jd = out / j.at("dir").get<std::string>();
+    for (const char* f : {"report.json", "trajectory.jsonl", "topview.svg", "scene.json"}) {
+      EXPECT_TRUE(fs::exists(jd / f)) << jd / f;
+    }
+  }
+  // No attempt's private directory is left behind.
+  for (const auto& e : fs::recursive_directory_iterator(out / "jobs")) {
+    EXPECT_EQ(e.path().filename().string().find(".part-"), std::string::npos) << e.path();
+  }
+  // The journal holds each job exactly once.
+  auto js = journalJobs(out);
+  std::sort(js.begin(), js.end());
+  std::vector<std::size_t> want(jobs);
+  for (std::size_t i = 0; i < jobs; ++i) want[i] = i;
+  EXPECT_EQ(js, want);
+}
+
+class Study : public ::testing::Test {
+ protected:
+  void SetUp() override { becomeSubreaper(); }
+  void TearDown() override { EXPECT_TRUE(shmWithPrefix(prefix()).empty()) << "segments left"; }
+  TempDir dir;
+};
+
+TEST_F(Study, ResultsDoNotDependOnJobsOrOrder) {
+  const fs::path study = writeStudy(dir, "study.json", smallStudy());
+  const auto r1 = runStudy(study, dir.path() / "one", {"--jobs", "1"});
+  ASSERT_EQ(r1.code, 0) << r1.out << r1.err;
+  expectCompleteResults(dir.path() / "one", 4);
+  const auto r2 = runStudy(study, dir.path() / "two", {"--jobs", "2"});
+  ASSERT_EQ(r2.code, 0) << r2.out << r2.err;
+  expectCompleteResults(dir.path() / "two", 4);
+  EXPECT_EQ(csvWithoutWall(dir.path() / "one/results.csv"),
+            csvWithoutWall(dir.path() / "two/results.csv"));
+
+  // The same jobs listed in the other order: the same rows, in the study's (new) order.
+  json reversed = smallStudy();
+  std::reverse(reversed["targets"].begin(), reversed["targets"].end());
+  std::reverse(reversed["manikins"].begin(), reversed["manikins"].end());
+  const auto r3 =
+      runStudy(writeStudy(dir, "reversed.json", reversed), dir.path() / "rev", {"--jobs", "2"});
+  ASSERT_EQ(r3.code, 0) << r3.out << r3.err;
+  auto a = lines(csvWithoutWall(dir.path() / "one/results.csv"));
+  auto b = lines(csvWithoutWall(dir.path() / "rev/results.csv"));
+  EXPECT_EQ(b[1].substr(0, b[1].find(',', b[1].find(',') + 1)), "behind_wall,M95");
+  std::sort(a.begin(), a.end());
+  std::sort(b.begin(), b.end());
+  EXPECT_EQ(a, b);
+
+  // What the run found: the target ahead is seen by both, the one behind the wall by none.
+  const auto csv = lines(readFile(dir.path() / "one/results.csv"));
+  EXPECT_EQ(csv[1].rfind("ahead,F5,1.525,true,solved,", 0), 0u) << csv[1];
+  EXPECT_EQ(csv[3].rfind("behind_wall,F5,1.525,false,max ticks (2500) reached", 0), 0u) << csv[3];
+  EXPECT_NE(r1.out.find("No manikin of the family can see: behind_wall."), std::string::npos)
+      << r1.out;
+  EXPECT_NE(r1.out.find("Every manikin can see: ahead."), std::string::npos) << r1.out;
+  EXPECT_NE(r1.out.find("[4/4]"), std::string::npos) << "plain progress lines: " << r1.out;
+}
+
+TEST_F(Study, ResumeAfterSigkillRunsEachMissingJobOnce) {
+  json s = smallStudy();
+  s["targets"].push_back({{"name", "left_high"}, {"xyz", {-1.0, 2.0, 1.8}}});  // 6 jobs
+  const fs::path study = writeStudy(dir, "study.json", s), out = dir.path() / "out";
+  const Child c = spawn({studyBin(), study.string(), "--out", out.string(), "--jobs", "1",
+                         "--session-prefix", prefix()},
+                        dir.path(), "first");
+  // Kill it once two jobs are journaled (the third is then running, or about to).
+  ASSERT_TRUE(eventually(
+      [&] { return fs::exists(out / "journal.jsonl") && journalJobs(out).size() >= 2; }, 120s))
+      << readFile(c.out) << readFile(c.err);
+  kill(c.pid, SIGKILL);
+  ASSERT_TRUE(waitExit(c.pid, 10s).has_value());
+  const auto before = journalJobs(out);
+  ASSERT_LT(before.size(), 6u);
+  // The killed study's session ends too (its server gets SIGTERM when its parent dies).
+  EXPECT_TRUE(eventually([&] { return shmWithPrefix(prefix()).empty(); }, 20s));
+  // A torn last line, as a kill inside the write would leave, is tolerated.
+  { std::ofstream(out / "journal.jsonl", std::ios::app) << R"({"job": 5, "target": "left_hi)"; }
+
+  // Without --resume the journal is not overwritten.
+  const auto refused = runStudy(study, out, {});
+  EXPECT_EQ(refused.code, 2);
+  EXPECT_NE(refused.err.find("--resume"), std::string::npos) << refused.err;
+
+  const auto r = runStudy(study, out, {"--resume", "--jobs", "2"});
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find(std::to_string(before.size()) + " already done, resuming"),
+            std::string::npos)
+      << r.out;
+  expectCompleteResults(out, 6);
+  const auto after = journalJobs(out);
+  ASSERT_EQ(after.size(), 6u);
+  EXPECT_TRUE(std::equal(before.begin(), before.end(), after.begin())) << "journal kept as it was";
+  // Only the missing jobs ran: the progress lines name 6 - before of them.
+  std::size_t ran = 0;
+  for (const auto& l : lines(r.out)) ran += l.rfind("[", 0) == 0 ? 1 : 0;
+  EXPECT_EQ(ran, 6 - before.size()) << r.out;
+
+  // A resume of a complete study runs nothing and still succeeds.
+  const auto again = runStudy(study, out, {"--resume"});
+  EXPECT_EQ(again.code, 0) << again.out << again.err;
+  EXPECT_EQ(journalJobs(out).size(), 6u);
+
+  // Another study cannot resume into this journal.
+  json other = s;
+  other["max_ticks"] = 2600;
+  const auto wrong = runStudy(writeStudy(dir, "other.json", other), out, {"--resume"});
+  EXPECT_EQ(wrong.code, 2);
+  EXPECT_NE(wrong.err.find("belongs to another study"), std::string::npos) << wrong.err;
+}
+
+TEST_F(Study, AFailingJobDoesNotStopTheOthers) {
+  // An agent set naming a missing binary: every server rejects its input; the study records why
+  // for each job, runs them all and exits 1.
+  const fs::path agents = dir.path() / "agents.json";
+  std::ofstream(agents)
+      << R"({"agents": [{"name": "a", "binary": "/nonexistent/agent", "rate": 1}]})";
+  json s = smallStudy();
+  s["agents"] = agents.string();
+  const auto r = runStudy(writeStudy(dir, "study.json", s), dir.path() / "out",
+                          {"--jobs", "2", "--job-timeout", "60"});
+  EXPECT_EQ(r.code, 1) << r.out << r.err;
+  const auto csv = lines(readFile(dir.path() / "out/results.csv"));
+  ASSERT_EQ(csv.size(), 5u);
+  for (std::size_t i = 1; i < csv.size(); ++i) {
+    EXPECT_NE(csv[i].find("could not run: the server rejected the input"), std::string::npos)
+        << csv[i];
+    EXPECT_NE(csv[i].find("agents[0].binary"), std::string::npos) << csv[i];
+  }
+  EXPECT_EQ(journalJobs(dir.path() / "out").size(), 4u);
+}
+
+struct BadCase {
+  std::string text;    // the study file
+  std::string needle;  // in the one error line, after the file name
+};
+
+TEST_F(Study, BadStudyFilesGetOneLineAndExitTwo) {
+  const std::string sc = scene("open_room");
+  const std::string ok_targets = R"("targets": [{"name": "a", "xyz": [0, 2, 1.5]}])";
+  const std::vector<BadCase> cases = {
+      {"", "file: study file is empty"},
+      {"{\"scene\": \"" + sc + "\",\n  " + ok_targets + ",\n  \"max_ticks\": }",
+       "line 3, column 16: JSON syntax error"},
+      {"{\"scene\": \"" + sc + "\", \"scene\": \"x\", " + ok_targets + "}", "scene: duplicate key"},
+      {"{\"scene\": \"" + sc + "\", \"targts\": []}", "targts: unknown key"},
+      {"{\"scene\": \"" + sc + "\"}", "targets: missing required field"},
+      {"{\"scene\": \"nowhere.json\", " + ok_targets + "}",
+       "scene: scene file 'nowhere.json' not found"},
+      {"{\"scene\": 3, " + ok_targets + "}", "scene: expected a string, got number"},
+      {"{\"scene\": \"" + sc + "\", \"targets\": []}", "targets: at least one target"},
+      {"{\"scene\": \"" + sc + "\", \"targets\": [{\"name\": \"a\", \"xyz\": [0, 2]}]}",
+       "targets[0].xyz: expected an array of 3 numbers, got 2 elements"},
+      {"{\"scene\": \"" + sc + "\", \"targets\": [{\"name\": \"a\", \"xyz\": [0, 2, \"1\"]}]}",
+       "targets[0].xyz[2]: expected a number, got string"},
+      {"{\"scene\": \"" + sc + "\", \"targets\": [{\"name\": \"a/b\", \"xyz\": [0, 2, 1]}]}",
+       "targets[0].name: name 'a/b' is invalid"},
+      {"{\"scene\": \"" + sc +
+           "\", \"targets\": [{\"name\": \"a\", \"xyz\": [0, 2, 1]}, {\"name\": \"a\", \"xyz\": "
+           "[0, 1, 1]}]}",
+       "targets[1].name: duplicate target name 'a'"},
+      {"{\"scene\": \"" + sc +
+           "\", \"targets\": [{\"name\": \"a\", \"xyz\": [0, 2, 1], \"radius\": 0}]}",
+       "targets[0].radius: must be > 0, got 0"},
+      {"{\"scene\": \"" + sc + "\", " + ok_targets +
+           ", \"manikins\": [{\"name\": \"F5\", \"stature\": 3}]}",
+       "manikins[0].stature: must be in [1, 2.3] m, got 3"},
+      {"{\"scene\": \"" + sc + "\", " + ok_targets +
+           ", \"manikins\": [{\"name\": \"F5\", \"head_limits_deg\": {\"alpha\": [10, -10]}}]}",
+       "manikins[0].head_limits_deg.alpha: min 10 > max -10"},
+      {"{\"scene\": \"" + sc + "\", " + ok_targets +
+           ", \"manikins\": [{\"name\": \"F5\", \"start\": {\"w\": 1}}]}",
+       "manikins[0].start.w: unknown key"},
+      {"{\"scene\": \"" + sc + "\", " + ok_targets + ", \"manikins\": []}",
+       "manikins: at least one manikin"},
+      {"{\"scene\": \"" + sc + "\", " + ok_targets + ", \"max_ticks\": 2.5}",
+       "max_ticks: expected an integer from 1"},
+      {"{\"scene\": \"" + sc + "\", " + ok_targets + ", \"agents\": \"none.json\"}",
+       "agents: agent-set file 'none.json' not found"},
+      {"[1, 2]", "(top level): expected an object, got array"},
+  };
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const fs::path p = dir.path() / ("bad" + std::to_string(i) + ".json");
+    std::ofstream(p) << cases[i].text;
+    const auto r = runStudy(p, dir.path() / ("out" + std::to_string(i)), {});
+    EXPECT_EQ(r.code, 2) << cases[i].text << "\n" << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_NE(r.err.find(p.string() + ": " + cases[i].needle), std::string::npos)
+        << "want '" << cases[i].needle << "' in: " << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+  }
+  // A bad scene is reported with the scene's own one line.
+  const fs::path bad_scene = dir.path() / "scene.json";
+  std::ofstream(bad_scene) << R"({"obstacles": [], "target": {"xyz": [0, 0, 1]}})";
+  const fs::path p = dir.path() / "with_bad_scene.json";
+  std::ofstream(p) << "{\"scene\": \"scene.json\", " + ok_targets + "}";
+  const auto r = runStudy(p, dir.path() / "outs", {});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find(p.string() + ": scene: " + bad_scene.string() + ": obstacles: at least one"),
+            std::string::npos)
+      << r.err;
+  // Missing file, bad option.
+  EXPECT_EQ(runStudy(dir.path() / "none.json", dir.path() / "o", {}).code, 2);
+  EXPECT_EQ(runStudy(p, dir.path() / "o", {"--jobs", "0"}).code, 2);
+  EXPECT_EQ(run({studyBin(), "--help"}).code, 0);
+}
+
+std::string findOnPath(const std::string& name) {
+  std::istringstream path(std::getenv("PATH") ? std::getenv("PATH") : "/usr/bin:/bin");
+  for (std::string d; std::getline(path, d, ':');) {
+    if (fs::exists(fs::path(d) / name)) return (fs::path(d) / name).string();
+  }
+  return {};
+}
+
+TEST_F(Study, ReportPageInHeadlessChromium) {
+  const std::string node = findOnPath("node");
+  const fs::path chromium = std::getenv("MKP_CHROMIUM") ? fs::path(std::getenv("MKP_CHROMIUM"))
+                                                        : fs::path("/usr/bin/chromium");
+  const fs::path modules = sourceDir() / "operator_input/viewer/node_modules";
+  if (node.empty()) GTEST_SKIP() << "node is not installed (apt-get install nodejs)";
+  if (!fs::exists(chromium)) GTEST_SKIP() << chromium << " is missing (apt-get install chromium)";
+  if (!fs::exists(modules / "playwright-core/package.json")) {
+    GTEST_SKIP() << "playwright-core is missing: run npm ci in operator_input/viewer";
+  }
+  json s = smallStudy();
+  s["targets"].push_back({{"name", "left_high"}, {"xyz", {-1.0, 2.0, 1.8}}});
+  const fs::path out = dir.path() / "out";
+  const auto r = runStudy(writeStudy(dir, "study.json", s), out, {"--jobs", "2"});
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  const auto page =
+      run({node, (sourceDir() / "tests/study/report_page.mjs").string(), "--page",
+           (out / "report.html").string(), "--chromium", chromium.string(), "--modules",
+           modules.string(), "--profile", (dir.path() / "profile").string(), "--targets",
+           "ahead,behind_wall,left_high", "--manikins", "F5,M95"},
+          90s);
+  std::cout << page.out;
+  if (page.code == 77) GTEST_SKIP() << "Chromium could not start here: " << page.err;
+  EXPECT_EQ(page.code, 0) << page.out << page.err;
+}
+
+// ---- MPI ----
+
+std::vector<std::string> mpirun(int ranks) {
+  std::vector<std::string> argv = {
+      findOnPath("mpirun"), "--oversubscribe", "--bind-to", "none", "--enable-recovery", "-np",
+      std::to_string(ranks)};
+  if (geteuid() == 0) argv.insert(argv.begin() + 1, "--allow-run-as-root");
+  return argv;
+}
+
+bool haveMpirun() { return !findOnPath("mpirun").empty(); }
+
+TEST_F(Study, MpiGivesTheLocalPoolsResults) {
+  if (!haveMpirun()) GTEST_SKIP() << "mpirun is missing (apt-get install openmpi-bin)";
+  const fs::path study = writeStudy(dir, "study.json", smallStudy());
+  const auto local = runStudy(study, dir.path() / "local", {"--jobs", "2"});
+  ASSERT_EQ(local.code, 0) << local.out << local.err;
+  auto argv = mpirun(3);
+  for (const auto& a : {studyBin(), std::string("--mpi"), study.string(), std::string("--out"),
+                        (dir.path() / "mpi").string(), std::string("--session-prefix"), prefix()}) {
+    argv.push_back(a);
+  }
+  const auto r = run(argv, 240s);
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("MPI study: 3 ranks, 2 worker(s)"), std::string::npos) << r.out;
+  expectCompleteResults(dir.path() / "mpi", 4);
+  EXPECT_EQ(csvWithoutWall(dir.path() / "local/results.csv"),
+            csvWithoutWall(dir.path() / "mpi/results.csv"));
+}
+
+/// Processes whose parent is ppid and whose name is comm.
+std::vector<pid_t> childrenNamed(pid_t ppid, const std::string& comm) {
+  std::vector<pid_t> out;
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    const std::string n = e.path().filename().string();
+    if (n.find_first_not_of("0123456789") != std::string::npos) continue;
+    const std::string stat = readFile(e.path() / "stat");
+    const auto open = stat.find('('), close = stat.rfind(')');
+    if (open == std::string::npos || close == std::string::npos) continue;
+    std::istringstream rest(stat.substr(close + 2));
+    char state = 0;
+    pid_t parent = 0;
+    rest >> state >> parent;
+    if (parent == ppid && stat.substr(open + 1, close - open - 1) == comm)
+      out.push_back(std::stoi(n));
+  }
+  return out;
+}
+
+TEST_F(Study, AKilledRankStillYieldsTheCompleteResults) {
+  if (!haveMpirun()) GTEST_SKIP() << "mpirun is missing (apt-get install openmpi-bin)";
+  json s = smallStudy();
+  s["targets"].push_back({{"name", "left_high"}, {"xyz", {-1.0, 2.0, 1.8}}});
+  const fs::path study = writeStudy(dir, "study.json", s), out = dir.path() / "mpi";
+  auto argv = mpirun(3);
+  for (const auto& a :
+       {studyBin(), std::string("--mpi"), study.string(), std::string("--out"), out.string(),
+        std::string("--session-prefix"), prefix(), std::string("--lost-after"), std::string("3")}) {
+    argv.push_back(a);
+  }
+  const Child c = spawn(argv, dir.path(), "mpirun");
+  // Find a worker rank (a child of mpirun) while it runs a job (it has a blackboard_server child),
+  // and SIGKILL it.
+  pid_t victim = 0;
+  ASSERT_TRUE(eventually(
+      [&] {
+        for (pid_t rank : childrenNamed(c.pid, "mkp_study")) {
+          if (!childrenNamed(rank, "blackboard_serv").empty()) {
+            victim = rank;
+            return true;
+          }
+        }
+        return false;
+      },
+      120s))
+      << readFile(c.out) << readFile(c.err);
+  // Rank 0 does not run jobs while it has workers, so this is a worker.
+  kill(victim, SIGKILL);
+  const auto code = waitExit(c.pid, 240s);
+  if (!code) killAndReap(c.pid);
+  ASSERT_TRUE(code.has_value()) << "mpirun hung: " << readFile(c.out);
+  const std::string log = readFile(c.out);
+  EXPECT_EQ(*code, 0) << log << readFile(c.err);
+  EXPECT_NE(log.find("taken as dead"), std::string::npos) << log;
+  expectCompleteResults(out, 6);
+  // The killed rank's session ended with it.
+  EXPECT_TRUE(eventually([&] { return shmWithPrefix(prefix()).empty(); }, 20s));
+}
+
+}  // namespace
+}  // namespace mkp::testing
