@@ -36,8 +36,30 @@ std::string utcNow() {
   return buf;
 }
 
-/// Ends MPI (when it was started) and returns the exit code.
-int finish(bool mpi, int code) {
+/// Removes the private directories of attempts that did not end (a killed study, a lost rank):
+/// DIR/jobs/<target>/<manikin>.part-<session>.
+void removeAttemptDirs(const fs::path& out) {
+  std::error_code ec;
+  std::vector<fs::path> parts;
+  for (auto it = fs::recursive_directory_iterator(out / "jobs", ec);
+       !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+    if (it->path().filename().string().find(".part-") != std::string::npos) {
+      parts.push_back(it->path());
+      it.disable_recursion_pending();
+    }
+  }
+  for (const auto& p : parts) fs::remove_all(p, ec);
+}
+
+/// Ends MPI (when it was started) and returns the exit code. After a lost rank MPI_Finalize is
+/// skipped: OpenMPI 4.1's finalize fence can wait for the dead rank for ever (seen here); under
+/// mpirun --enable-recovery an exit without it is accepted and mpirun still exits 0.
+int finish(bool mpi, int code, bool lost_rank = false) {
+  if (mpi && lost_rank) {
+    std::fflush(stdout);
+    std::fflush(stderr);
+    _exit(code);
+  }
   if (mpi) MPI_Finalize();
   return code;
 }
@@ -131,6 +153,9 @@ int main(int argc, char** argv) {
       if (ec) return bad(fmt::format("cannot create {}: {}", ctx.out.string(), ec.message()));
       ctx.journal =
           Journal::open(ctx.out, ctx.study.name, fingerprint(ctx.study), ctx.jobCount(), resume);
+      // A killed study leaves the private directory of the job it was running: that job is not
+      // in the journal and runs again, in a directory of its own.
+      removeAttemptDirs(ctx.out);
     }
   } catch (const std::exception& e) {
     return bad(e.what());
@@ -145,6 +170,7 @@ int main(int argc, char** argv) {
 
   if (mpi) MPI_Barrier(MPI_COMM_WORLD);  // rank 0 made the directories before anyone runs a job
   int code = 0;
+  bool lost_rank = false;
   try {
     if (rank == 0) {
       const std::size_t total = ctx.jobCount(), before = ctx.journal->done().size();
@@ -156,12 +182,13 @@ int main(int argc, char** argv) {
       ctx.progress.emplace(total, before, quiet, mpi);
     }
     if (mpi) {
-      runMpi(ctx, rank, size, lost_after);
+      lost_rank = runMpi(ctx, rank, size, lost_after);
     } else {
       runPool(ctx, jobs);
     }
     if (rank == 0) {
       ctx.progress->finish();
+      removeAttemptDirs(ctx.out);  // of attempts whose rank was lost
       const Summary sum = writeResults(ctx.study, ctx.out, ctx.journal->done(), utcNow());
       for (const auto& line : sum.lines) fmt::print("{}\n", line);
       fmt::print("results: {}\nreport: {}\n", (ctx.out / "results.csv").string(),
@@ -176,5 +203,5 @@ int main(int argc, char** argv) {
     fmt::print(stderr, "mkp_study: {}\n", e.what());
     code = 1;
   }
-  return finish(mpi, code);
+  return finish(mpi, code, lost_rank);
 }

@@ -54,13 +54,14 @@ void receiveFromCoordinator(int* data, int count, int tag) {
   }
 }
 
-void worker(Context& ctx, int rank) {
+/// Returns whether rank 0 said a rank was lost (then nobody calls MPI_Finalize).
+bool worker(Context& ctx, int rank) {
   for (;;) {
     int ask = rank;
     MPI_Send(&ask, 1, MPI_INT, 0, kTagRequest, MPI_COMM_WORLD);
-    int job[2] = {-1, 0};  // job index (-1: stop), attempt
+    int job[2] = {-1, 0};  // job index (-1: stop), attempt (on stop: 1 when a rank was lost)
     receiveFromCoordinator(job, 2, kTagAssign);
-    if (job[0] < 0) return;
+    if (job[0] < 0) return job[1] == 1;
     const auto index = static_cast<std::size_t>(job[0]);
     const JobSpec spec = ctx.spec(index, job[1]);
     auto last = Clock::now();
@@ -76,7 +77,7 @@ void worker(Context& ctx, int rank) {
   }
 }
 
-void coordinator(Context& ctx, int size, double lost_after_s) {
+bool coordinator(Context& ctx, int size, double lost_after_s) {
   std::deque<std::size_t> queue;
   for (std::size_t i : ctx.missing()) queue.push_back(i);
   std::map<std::size_t, int> attempts;
@@ -87,6 +88,7 @@ void coordinator(Context& ctx, int size, double lost_after_s) {
   std::map<int, InFlight> busy;  // rank -> its job
   std::set<int> idle, lost;      // ranks waiting for work; ranks taken as dead
   std::size_t left = queue.size();
+  bool ever_lost = false;
 
   auto assign = [&](int r, int job, int attempt) {
     int msg[2] = {job, attempt};
@@ -142,6 +144,7 @@ void coordinator(Context& ctx, int size, double lost_after_s) {
                    it->first, lost_after_s, s.target, s.manikin);
         std::fflush(stdout);
         lost.insert(it->first);
+        ever_lost = true;
         requeue(it->second.job, fmt::format("lost its MPI rank"));
         it = busy.erase(it);
       } else {
@@ -172,8 +175,9 @@ void coordinator(Context& ctx, int size, double lost_after_s) {
   // interrupt, or a rank taken as dead that came back). A rank silent for lost_after_s is not
   // waited for.
   std::set<int> stopped;
+  const bool any_lost = ever_lost;
   for (int r : idle) {
-    assign(r, -1, 0);
+    assign(r, -1, any_lost ? 1 : 0);
     stopped.insert(r);
   }
   auto heard = Clock::now();
@@ -200,16 +204,17 @@ void coordinator(Context& ctx, int size, double lost_after_s) {
       int v = 0;
       MPI_Recv(&v, 1, MPI_INT, st.MPI_SOURCE, st.MPI_TAG, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
       if (st.MPI_TAG == kTagRequest) {
-        assign(st.MPI_SOURCE, -1, 0);
+        assign(st.MPI_SOURCE, -1, any_lost ? 1 : 0);
         stopped.insert(st.MPI_SOURCE);
       }
     }
   }
+  return any_lost;
 }
 
 }  // namespace
 
-void runMpi(Context& ctx, int rank, int size, double lost_after_s) {
+bool runMpi(Context& ctx, int rank, int size, double lost_after_s) {
   if (rank == 0) {
     const char* recovery = std::getenv("OMPI_MCA_orte_enable_recovery");
     if (size > 1 && (!recovery || std::string(recovery) != "1")) {
@@ -220,10 +225,9 @@ void runMpi(Context& ctx, int rank, int size, double lost_after_s) {
     fmt::print("MPI study: {} ranks, {} worker(s), {} job(s) to run\n", size, std::max(0, size - 1),
                ctx.missing().size());
     std::fflush(stdout);
-    coordinator(ctx, size, lost_after_s);
-  } else {
-    worker(ctx, rank);
+    return coordinator(ctx, size, lost_after_s);
   }
+  return worker(ctx, rank);
 }
 
 }  // namespace mkp::study

@@ -66,7 +66,8 @@ void runPool(Context& ctx, unsigned workers);
 
 /// The MPI study (MPI_Init done by the caller): rank 0 coordinates, the others run jobs.
 /// `lost_after_s`: a rank silent that long while it holds a job is taken as dead and its job goes
-/// back to the queue. Returns on every rank once the study is over.
-void runMpi(Context& ctx, int rank, int size, double lost_after_s);
+/// back to the queue. Returns on every rank once the study is over: true when a rank was lost, and
+/// then MPI_Finalize must not be called (its fence would wait for the dead rank for ever).
+bool runMpi(Context& ctx, int rank, int size, double lost_after_s);
 
 }  // namespace mkp::study
