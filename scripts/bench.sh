@@ -2,7 +2,8 @@
 # Runs the benchmarks on a Release build, prints their tables and writes the figures as JSON.
 #   scripts/bench.sh [--json FILE] [--smoke] [--no-setup]
 # JSON keys: ipc (bench_ipc), geometry (bench_geometry: query_us and segment_mb by triangle
-# count), system (bench_system), tasks (bench_tasks) — each when its benchmark is built.
+# count), system (bench_system), tasks (bench_tasks) — each when its benchmark is built — and
+# study (mkp_study on the aircraft trap: jobs/s with 1 and 2 workers, per-job overhead vs solve).
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 json="" smoke=() setup=1
@@ -52,6 +53,53 @@ for part in system tasks; do
     "$MKP_BIN/bench_$part" "${smoke[@]}" --json "$out"
   fi
 done
+if [[ -x "$MKP_BIN/mkp_study" ]]; then
+  echo "== study (mkp_study: real sessions on the aircraft trap, --jobs 1 and 2)"
+  python3 - "$MKP_BIN/mkp_study" "$MKP_ROOT/scenes/aircraft_trap.json" "$tmp" "$out" "${smoke[@]}" <<'PY'
+import json, os, subprocess, sys, time
+study_bin, scene, tmp, out = sys.argv[1:5]
+smoke = "--smoke" in sys.argv[5:]
+# Two targets of studies/aircraft_trap.json (one every manikin solves, one only the tallest)
+# for the default family: 8 jobs (smoke: 2).
+targets = [{"name": "avionics_connector", "xyz": [0.0, 0.0, 2.15]},
+           {"name": "pipe_clamp", "xyz": [0.42, 0.05, 2.08]}]
+study = {"name": "bench", "scene": scene, "targets": targets[:1] if smoke else targets,
+         "max_ticks": 4000}
+if smoke:
+    study["manikins"] = [{"name": "F5", "stature": 1.525}, {"name": "M95", "stature": 1.87}]
+path = os.path.join(tmp, "bench_study.json")
+json.dump(study, open(path, "w"))
+res = {}
+for workers in (1, 2):
+    d = os.path.join(tmp, f"study{workers}")
+    t0 = time.monotonic()
+    subprocess.run([study_bin, path, "--out", d, "--jobs", str(workers), "--quiet",
+                    "--session-prefix", "bench"], check=True, stdout=subprocess.DEVNULL)
+    wall = time.monotonic() - t0
+    jobs = json.load(open(os.path.join(d, "results.json")))["jobs"]
+    job_s = [j["wall_s"] for j in jobs]
+    solve_s = [j["report"]["wall_s"] for j in jobs]
+    ticks = sum(j["report"]["ticks"] for j in jobs)
+    res[workers] = {"jobs": len(jobs), "wall_s": wall, "jobs_per_s": len(jobs) / wall,
+                    "job_s": sum(job_s) / len(jobs), "solve_s": sum(solve_s) / len(jobs),
+                    "ticks_per_s": ticks / sum(solve_s)}
+one, two = res[1], res[2]
+overhead = one["job_s"] - one["solve_s"]
+doc = json.load(open(out))
+doc["study"] = {
+    "jobs": one["jobs"], "jobs_per_s_1": one["jobs_per_s"], "jobs_per_s_2": two["jobs_per_s"],
+    "speedup_2": two["jobs_per_s"] / one["jobs_per_s"], "job_s": one["job_s"],
+    "solve_s": one["solve_s"], "overhead_s": overhead,
+    "overhead_fraction": overhead / one["job_s"], "solve_ticks_per_s": one["ticks_per_s"],
+    "note": "1 worker: job_s = whole job (server start, scene load and BVH, agents attach, solve, "
+            "stop, report, top view); solve_s = the tick loop (report wall_s); overhead = the rest"}
+json.dump(doc, open(out, "w"), indent=2)
+s = doc["study"]
+print(f"{s['jobs']} jobs: {s['jobs_per_s_1']:.2f} jobs/s with 1 worker, {s['jobs_per_s_2']:.2f} with 2 "
+      f"(x{s['speedup_2']:.2f}); per job {s['job_s']:.2f} s = solve {s['solve_s']:.2f} s + overhead "
+      f"{s['overhead_s']:.2f} s ({100 * s['overhead_fraction']:.0f} %); solve {s['solve_ticks_per_s']:.0f} ticks/s")
+PY
+fi
 if [[ -n "$json" ]]; then
   cp "$out" "$json"
   echo "figures written to $json"

@@ -2,6 +2,6 @@
 # page in headless Chromium, and the MPI coordinator under mpirun.
 mkp_gtest(study_tests
   SOURCES study_test.cpp
-  LIBS mkp_test_support nlohmann_json::nlohmann_json)
+  LIBS mkp::study mkp_test_support nlohmann_json::nlohmann_json)
 add_dependencies(study_tests mkp_study blackboard_server mkp_topview attraction repulsion
   head_orientation visibility)

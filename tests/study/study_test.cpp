@@ -14,6 +14,7 @@
 #include <set>
 #include <sstream>
 
+#include "mkp/study/study_file.hpp"
 #include "process.hpp"
 
 namespace mkp::testing {
@@ -247,6 +248,73 @@ TEST_F(Study, AFailingJobDoesNotStopTheOthers) {
     EXPECT_NE(csv[i].find("agents[0].binary"), std::string::npos) << csv[i];
   }
   EXPECT_EQ(journalJobs(dir.path() / "out").size(), 4u);
+}
+
+TEST_F(Study, AJobOverItsTimeIsStoppedAndRecorded) {
+  json s = smallStudy();
+  s["targets"] = {{{"name", "behind_wall"}, {"xyz", {6.0, 0.0, 1.5}}}};
+  s["manikins"] = {{{"name", "M50"}, {"stature", 1.755}}};
+  s["max_ticks"] = 100000000;  // never reached: the job timeout stops it
+  const auto r =
+      runStudy(writeStudy(dir, "study.json", s), dir.path() / "out", {"--job-timeout", "2"});
+  EXPECT_EQ(r.code, 1) << r.out << r.err;
+  const auto csv = lines(readFile(dir.path() / "out/results.csv"));
+  ASSERT_EQ(csv.size(), 2u);
+  EXPECT_NE(csv[1].find("could not run: timeout after 2 s"), std::string::npos) << csv[1];
+}
+
+TEST(StudyFile, ShippedStudiesLoadAndDefaultFamily) {
+  std::size_t n = 0;
+  for (const auto& e : fs::directory_iterator(sourceDir() / "studies")) {
+    if (e.path().extension() != ".json") continue;
+    const auto st = mkp::study::loadStudy(e.path());
+    EXPECT_GE(st.targets.size(), 2u) << e.path();
+    ++n;
+  }
+  EXPECT_GE(n, 1u);
+  const auto st = mkp::study::loadStudy(sourceDir() / "studies/aircraft_trap.json");
+  ASSERT_EQ(st.manikins.size(), 4u);  // the default family, ANSUR II statures
+  EXPECT_EQ(st.manikins[0].name, "F5");
+  EXPECT_DOUBLE_EQ(st.manikins[0].stature, 1.525);
+  EXPECT_DOUBLE_EQ(st.manikins[1].stature, 1.626);
+  EXPECT_DOUBLE_EQ(st.manikins[2].stature, 1.755);
+  EXPECT_EQ(st.manikins[3].name, "M95");
+  EXPECT_DOUBLE_EQ(st.manikins[3].stature, 1.870);
+  // A job's scene: the target replaced, the scene's start pose and head limits kept, mesh paths
+  // made absolute.
+  const json scene = mkp::study::jobScene(st, 1, 3);
+  EXPECT_EQ(scene["target"]["xyz"],
+            st.scene_json["target"]["xyz"].is_array()
+                ? json({st.targets[1].xyz[0], st.targets[1].xyz[1], st.targets[1].xyz[2]})
+                : json());
+  EXPECT_DOUBLE_EQ(scene["manikin"]["stature"].get<double>(), 1.870);
+  EXPECT_EQ(scene["manikin"]["head_limits_deg"], st.scene_json["manikin"]["head_limits_deg"]);
+  EXPECT_TRUE(fs::path(scene["obstacles"][0]["mesh"].get<std::string>()).is_absolute());
+}
+
+TEST(StudyFile, ManikinFieldsMergeIntoTheScenes) {
+  TempDir dir;
+  const fs::path p = dir.path() / "s.json";
+  std::ofstream(p) << json{{"scene", (sourceDir() / "scenes/aircraft_trap.json").string()},
+                           {"targets",
+                            {{{"name", "a"},
+                              {"xyz", {0, 0, 2.1}},
+                              {"radius", 0.05},
+                              {"standing_distance", 0.7}}}},
+                           {"manikins",
+                            {{{"name", "stiff"},
+                              {"start", {{"x", -2.0}}},
+                              {"head_limits_deg", {{"alpha", {-30, 30}}}}}}}}
+                          .dump();
+  const auto st = mkp::study::loadStudy(p);
+  const json scene = mkp::study::jobScene(st, 0, 0);
+  EXPECT_DOUBLE_EQ(st.manikins[0].stature, 1.75);  // the scene's
+  EXPECT_EQ(scene["manikin"]["start"]["x"], -2.0);
+  EXPECT_EQ(scene["manikin"]["start"]["y"], -0.2);  // kept from the scene
+  EXPECT_EQ(scene["manikin"]["head_limits_deg"]["alpha"], json({-30, 30}));
+  EXPECT_EQ(scene["manikin"]["head_limits_deg"]["beta"], json({-40, 40}));  // kept
+  EXPECT_EQ(scene["target"]["radius"], 0.05);
+  EXPECT_EQ(scene["task"]["standing_distance"], 0.7);
 }
 
 struct BadCase {
