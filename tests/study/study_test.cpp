@@ -284,9 +284,7 @@ TEST(StudyFile, ShippedStudiesLoadAndDefaultFamily) {
   // made absolute.
   const json scene = mkp::study::jobScene(st, 1, 3);
   EXPECT_EQ(scene["target"]["xyz"],
-            st.scene_json["target"]["xyz"].is_array()
-                ? json({st.targets[1].xyz[0], st.targets[1].xyz[1], st.targets[1].xyz[2]})
-                : json());
+            json({st.targets[1].xyz[0], st.targets[1].xyz[1], st.targets[1].xyz[2]}));
   EXPECT_DOUBLE_EQ(scene["manikin"]["stature"].get<double>(), 1.870);
   EXPECT_EQ(scene["manikin"]["head_limits_deg"], st.scene_json["manikin"]["head_limits_deg"]);
   EXPECT_TRUE(fs::path(scene["obstacles"][0]["mesh"].get<std::string>()).is_absolute());
