@@ -300,7 +300,8 @@ Summary writeResults(const Study& study, const fs::path& dir,
                         : v == Verdict::kNotRun        ? "not_run"
                                                        : "missing";
       h << "<td class=\"" << cls << "\" data-manikin=\"" << html(study.manikins[m].name) << "\"><b>"
-        << toString(v) << "</b>";
+        << (v == Verdict::kAcceptable || v == Verdict::kUncomfortable ? "solved" : toString(v))
+        << "</b>";
       if (!rec.is_null()) {
         const std::string jd = fmt::format("jobs/{}/{}", tg.name, study.manikins[m].name);
         if (v == Verdict::kAcceptable || v == Verdict::kUncomfortable) {

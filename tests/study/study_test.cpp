@@ -426,10 +426,20 @@ TEST_F(Study, ReportPageInHeadlessChromium) {
 
 // ---- MPI ----
 
+/// mpirun on this machine: more ranks than cores, no binding (a rank's sessions use every core),
+/// recovery from a dead rank, and no cross-memory-attach copies (containers often forbid the
+/// ptrace they need; results messages are larger than the eager limit).
 std::vector<std::string> mpirun(int ranks) {
-  std::vector<std::string> argv = {
-      findOnPath("mpirun"), "--oversubscribe", "--bind-to", "none", "--enable-recovery", "-np",
-      std::to_string(ranks)};
+  std::vector<std::string> argv = {findOnPath("mpirun"),
+                                   "--oversubscribe",
+                                   "--bind-to",
+                                   "none",
+                                   "--enable-recovery",
+                                   "--mca",
+                                   "btl_vader_single_copy_mechanism",
+                                   "none",
+                                   "-np",
+                                   std::to_string(ranks)};
   if (geteuid() == 0) argv.insert(argv.begin() + 1, "--allow-run-as-root");
   return argv;
 }
