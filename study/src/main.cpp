@@ -108,35 +108,34 @@ int main(int argc, char** argv) {
     MPI_Init(&argc, &argv);
     MPI_Comm_rank(MPI_COMM_WORLD, &rank);
     MPI_Comm_size(MPI_COMM_WORLD, &size);
-    if (rank > 0) session_prefix += fmt::format("r{}_", rank);
   }
-  // Every rank reads the study (the file system is shared); only rank 0 says what is wrong.
-  auto bad = [&](const std::string& line) {
-    if (rank == 0) fmt::print(stderr, "mkp_study: {}\n", line);
-    return finish(mpi, 2);
-  };
+  // Every rank reads the study (the file system is shared). Under MPI the ranks agree on whether
+  // the input is good before any of them goes on (a rank that left alone would hang the others);
+  // rank 0 says what is wrong, or names the first rank that could not read it.
+  std::string error;
 
   Context ctx;
   try {
     if (!validName(session_prefix) || session_prefix.size() > 16) {
-      return bad(
+      throw std::runtime_error(
           fmt::format("--session-prefix '{}' is invalid: use 1 to 16 characters among "
                       "A-Z a-z 0-9 _ . -",
                       session_prefix));
     }
-    ctx.session_prefix = session_prefix;
+    ctx.session_prefix = rank > 0 ? fmt::format("{}r{}_", session_prefix, rank) : session_prefix;
     ctx.study = loadStudy(study_file);
     const char* env_bin = std::getenv("MKP_BIN_DIR");
     ctx.cfg.bin_dir = env_bin && *env_bin ? fs::path(env_bin) : selfDir();
     for (const char* b : {"blackboard_server", "mkp_topview"}) {
       if (access((ctx.cfg.bin_dir / b).c_str(), X_OK) != 0) {
-        return bad(fmt::format("{} is missing: build the project first (or set MKP_BIN_DIR)",
-                               (ctx.cfg.bin_dir / b).string()));
+        throw std::runtime_error(
+            fmt::format("{} is missing: build the project first (or set MKP_BIN_DIR)",
+                        (ctx.cfg.bin_dir / b).string()));
       }
     }
     if (ctx.study.agents.empty()) ctx.study.agents = MKP_DEFAULT_AGENT_SET;
     if (!fs::is_regular_file(ctx.study.agents)) {
-      return bad(
+      throw std::runtime_error(
           fmt::format("{}: agents: the default agent set {} is not there; name one in the "
                       "study",
                       ctx.study.source.string(), ctx.study.agents.string()));
@@ -150,7 +149,9 @@ int main(int argc, char** argv) {
     if (rank == 0) {
       std::error_code ec;
       fs::create_directories(ctx.out / "jobs", ec);
-      if (ec) return bad(fmt::format("cannot create {}: {}", ctx.out.string(), ec.message()));
+      if (ec)
+        throw std::runtime_error(
+            fmt::format("cannot create {}: {}", ctx.out.string(), ec.message()));
       ctx.journal =
           Journal::open(ctx.out, ctx.study.name, fingerprint(ctx.study), ctx.jobCount(), resume);
       // A killed study leaves the private directory of the job it was running: that job is not
@@ -158,7 +159,17 @@ int main(int argc, char** argv) {
       removeAttemptDirs(ctx.out);
     }
   } catch (const std::exception& e) {
-    return bad(e.what());
+    error = e.what();
+  }
+  int first_bad = error.empty() ? size : rank;
+  if (mpi) MPI_Allreduce(MPI_IN_PLACE, &first_bad, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
+  if (first_bad < size) {
+    if (rank == 0) {
+      fmt::print(
+          stderr, "mkp_study: {}\n",
+          !error.empty() ? error : fmt::format("rank {} could not read the study", first_bad));
+    }
+    return finish(mpi, 2);
   }
 
   struct sigaction sa {};
