@@ -39,7 +39,7 @@ json smallStudy() {
        {{{"name", "ahead"}, {"xyz", {0.0, 2.0, 1.5}}},
         {{"name", "behind_wall"}, {"xyz", {6.0, 0.0, 1.5}}, {"standing_distance", 0.6}}}},
       {"manikins", {{{"name", "F5"}, {"stature", 1.525}}, {{"name", "M95"}, {"stature", 1.87}}}},
-      {"max_ticks", 2500}};
+      {"max_ticks", 1500}};
 }
 
 fs::path writeStudy(const TempDir& dir, const std::string& name, const json& study) {
@@ -170,7 +170,7 @@ TEST_F(Study, ResultsDoNotDependOnJobsOrOrder) {
   // What the run found: the target ahead is seen by both, the one behind the wall by none.
   const auto csv = lines(readFile(dir.path() / "one/results.csv"));
   EXPECT_EQ(csv[1].rfind("ahead,F5,1.525,true,solved,", 0), 0u) << csv[1];
-  EXPECT_EQ(csv[3].rfind("behind_wall,F5,1.525,false,max ticks (2500) reached", 0), 0u) << csv[3];
+  EXPECT_EQ(csv[3].rfind("behind_wall,F5,1.525,false,max ticks (1500) reached", 0), 0u) << csv[3];
   EXPECT_NE(r1.out.find("No manikin of the family can see: behind_wall."), std::string::npos)
       << r1.out;
   EXPECT_NE(r1.out.find("Every manikin can see: ahead."), std::string::npos) << r1.out;
@@ -223,7 +223,7 @@ TEST_F(Study, ResumeAfterSigkillRunsEachMissingJobOnce) {
 
   // Another study cannot resume into this journal.
   json other = s;
-  other["max_ticks"] = 2600;
+  other["max_ticks"] = 1600;
   const auto wrong = runStudy(writeStudy(dir, "other.json", other), out, {"--resume"});
   EXPECT_EQ(wrong.code, 2);
   EXPECT_NE(wrong.err.find("belongs to another study"), std::string::npos) << wrong.err;
