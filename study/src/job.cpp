@@ -1,5 +1,6 @@
 // One job as a real session: fork/exec of blackboard_server (which spawns the agent processes),
-// bounded wait, stop on timeout or cancel, then mkp_topview. Mirrors scripts/solve.sh.
+// bounded wait, stop on timeout or cancel, then mkp_topview. Mirrors scripts/solve.sh, with a
+// longer lockstep deadline and agent start-up time (RunConfig says why).
 
 #include "mkp/study/job.hpp"
 
@@ -149,7 +150,11 @@ JobOutcome runJob(const RunConfig& cfg, const JobSpec& spec, const std::atomic<b
                                            "--trajectory",
                                            trajectory.string(),
                                            "--solve",
-                                           "auto"};
+                                           "auto",
+                                           "--deadline-ms",
+                                           fmt::format("{}", cfg.deadline_ms),
+                                           "--startup-timeout",
+                                           fmt::format("{}", cfg.startup_timeout_s)};
   const pid_t pid = spawn(server, summary, log);
   if (pid < 0) {
     out.reason = "cannot start blackboard_server (fork failed)";

@@ -1,7 +1,8 @@
 #pragma once
 // One study job: a real lockstep session, exactly what scripts/solve.sh runs (blackboard_server
 // --mode lockstep --solve auto with the agent set, which spawns one process per agent; then
-// mkp_topview), on the job's own copy of the scene, with its outputs in the job's directory.
+// mkp_topview), on the job's own copy of the scene, with its outputs in the job's directory;
+// only the lockstep deadline and the agents' start-up time are longer (RunConfig).
 
 #include <atomic>
 #include <cstdint>
@@ -17,6 +18,12 @@ struct RunConfig {
   std::filesystem::path agents;   // agent-set file
   std::uint64_t max_ticks = 20000;
   double timeout_s = 600;  // whole job; then the server is stopped (SIGTERM, then SIGKILL)
+  // Longer than the server's defaults (2 s, 15 s): lockstep waits at most deadline_ms for a due
+  // agent and then ticks without it, which would make a result depend on the load of the machine
+  // (two cores shared by many sessions under a sanitizer, say). A study promises the same result
+  // whatever runs beside it.
+  double deadline_ms = 60000;
+  double startup_timeout_s = 120;
 };
 
 struct JobSpec {
