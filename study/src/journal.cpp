@@ -83,7 +83,6 @@ Journal Journal::open(const fs::path& dir, const std::string& study_name,
       pos = nl + 1;
       keep = pos;
     }
-    if (line_no == 0 && !resume) keep = 0;
   } else if (resume) {
     throw std::runtime_error(fmt::format(
         "{}: no journal to resume (run the study without --resume first)", j.path_.string()));
@@ -104,6 +103,12 @@ Journal Journal::open(const fs::path& dir, const std::string& study_name,
     const json header = {
         {"study", study_name}, {"fingerprint", fingerprint}, {"jobs", jobs}, {"format", 1}};
     writeAll(j.fd_, header.dump() + "\n", j.path_);
+    // The new file's directory entry too, so a crash cannot lose the journal itself.
+    const int d = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (d >= 0) {
+      ::fsync(d);
+      ::close(d);
+    }
   }
   return j;
 }
