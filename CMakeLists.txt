@@ -37,6 +37,7 @@ add_subdirectory(blackboard_server)
 add_subdirectory(agents)
 add_subdirectory(operator_input)
 add_subdirectory(viewer)
+add_subdirectory(study)
 
 if(MKP_BUILD_TESTS)
   enable_testing()
