@@ -30,6 +30,7 @@ find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(assimp REQUIRED)
+find_package(OpenCASCADE REQUIRED)
 find_package(Threads REQUIRED)
 
 add_subdirectory(common)

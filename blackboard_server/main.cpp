@@ -90,6 +90,8 @@ int main(int argc, char** argv) {
     cfg.spin_us = spin_us;
     cfg.quiet = quiet;
     auto scene = mkp::scene::loadScene(scene_file);
+    // STEP loads (parts, triangles, cache, time) go to the log, not to the summary on stdout.
+    for (const auto& note : scene.notes) fmt::print(stderr, "blackboard_server: {}\n", note);
     if (!agents_file.empty()) cfg.agents = mkp::server::loadAgentSet(agents_file, selfDir());
     auto check = mkp::server::makeSolveCheck(solve, scene);
     for (const auto& out : {cfg.report, cfg.trajectory}) {

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -9,6 +10,23 @@ namespace mkp::server {
 
 namespace {
 double deg(double rad) { return rad * 180.0 / M_PI; }
+
+std::vector<std::string> namesOf(const task::TaskModel& m, const std::vector<std::uint32_t>& ids) {
+  std::vector<std::string> out;
+  for (auto id : ids) out.push_back(m.obstacleName(id));
+  return out;
+}
+
+std::string joined(const std::vector<std::string>& names) {
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out;
+}
+
+/// The half-angle evaluate() tests the cone at.
+double testedEps(const task::TaskModel& m, const bb::DynamicState& s) {
+  return std::max(s.eps, m.params().cone_min);
+}
 }  // namespace
 
 void TaskSolveCheck::prepare(const bb::SceneView& scene) {
@@ -34,7 +52,18 @@ nlohmann::json TaskSolveCheck::report(const bb::DynamicState& s) {
                      {"target_visible", e.target_visible},
                      {"gaze_in_cone", e.gaze_in_cone},
                      {"head_within_limits", e.head_within_limits}};
-  if (!e.collision_free) j["colliding_members"] = model_->collidingMembers(s);
+  if (!e.collision_free) {
+    j["colliding_members"] = model_->collidingMembers(s);
+    nlohmann::json list = nlohmann::json::array();
+    for (const auto& c : model_->memberCollisions(s)) {
+      list.push_back({{"member", c.member}, {"obstacles", namesOf(*model_, c.obstacles)}});
+    }
+    j["collisions"] = list;
+  }
+  if (!e.target_visible) {
+    j["cone_blocked_by"] =
+        namesOf(*model_, model_->coneObstacles(model_->cone(s, testedEps(*model_, s))));
+  }
   if (!e.solved) j["failed"] = e.failed;
   j["final"] = {{"x", s.x},
                 {"y", s.y},
@@ -76,6 +105,16 @@ std::string TaskSolveCheck::summary(const bb::DynamicState& s) {
       s.x, s.y, deg(s.theta), deg(s.alpha), deg(s.beta), deg(s.theta_b), deg(s.eps));
   out += fmt::format("  eye-target {:.3f} m, gaze error {:.2f} deg\n", e.eye_target_m,
                      deg(e.gaze_error_rad));
+  if (!e.collision_free) {
+    for (const auto& c : model_->memberCollisions(s)) {
+      out +=
+          fmt::format("  collision: {} with {}\n", c.member, joined(namesOf(*model_, c.obstacles)));
+    }
+  }
+  if (!e.target_visible) {
+    const auto blockers = model_->coneObstacles(model_->cone(s, testedEps(*model_, s)));
+    out += fmt::format("  cone blocked by {}\n", joined(namesOf(*model_, blockers)));
+  }
   out += fmt::format("  comfort: {}\n", comfort::describe(comfort));
   return out;
 }

@@ -10,6 +10,9 @@
 
 namespace mkp::bb {
 
+// The scene library keeps obstacle names short enough for the record (with its terminator).
+static_assert(sizeof(ObstacleRecord::name) > scene::kMaxObstacleNameBytes);
+
 namespace {
 
 std::size_t alignUp(std::size_t n, std::size_t a) { return (n + a - 1) / a * a; }

@@ -4,9 +4,11 @@
 #include "mkp/scene/scene.hpp"
 
 #include <fmt/format.h>
+#include <fnmatch.h>
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <initializer_list>
 #include <map>
@@ -16,6 +18,8 @@
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include "mkp/cad/step_file.hpp"
 
 namespace mkp::scene {
 namespace {
@@ -39,6 +43,30 @@ constexpr double kDefaultDeltaOrDeg = 0.5;
 constexpr double kDefaultStandingDistance = 0.5;  // m
 constexpr int kCylinderSegments = 24;
 constexpr int kSphereSubdivisions = 2;
+constexpr double kMinLinearDeflection = 1e-5;  // m: below, a mock-up's tessellation explodes
+constexpr double kMaxLinearDeflection = 0.5;   // m
+constexpr double kMinAngularDeflectionDeg = 0.5;
+constexpr double kMaxAngularDeflectionDeg = 90.0;
+constexpr std::size_t kListedParts = 8;  // part names quoted in an error
+
+/// Keeps a CAD part name within kMaxObstacleNameBytes: its head and tail around a hash of the
+/// whole, so two long names stay apart and the end of the path (the part itself) stays readable.
+std::string fitName(const std::string& name) {
+  if (name.size() <= kMaxObstacleNameBytes) return name;
+  std::uint64_t h = 1469598103934665603ULL;
+  for (unsigned char c : name) h = (h ^ c) * 1099511628211ULL;
+  const std::string mark = fmt::format("~{:08x}~", static_cast<std::uint32_t>(h ^ (h >> 32)));
+  const std::size_t head = 24;
+  std::size_t tail_from = name.size() - (kMaxObstacleNameBytes - head - mark.size());
+  std::size_t head_to = head;
+  // Cut on UTF-8 character boundaries (never inside a multi-byte sequence).
+  auto continuation = [&](std::size_t i) {
+    return (static_cast<unsigned char>(name[i]) & 0xC0) == 0x80;
+  };
+  while (head_to > 0 && continuation(head_to)) --head_to;
+  while (tail_from < name.size() && continuation(tail_from)) ++tail_from;
+  return name.substr(0, head_to) + mark + name.substr(tail_from);
+}
 
 /// Thrown by the parser callback for a key repeated within one object.
 struct DuplicateKey {
@@ -279,13 +307,20 @@ class Loader {
     return X_WO;
   }
 
-  Obstacle obstacle(const json& v, const std::string& path, std::size_t index) const {
+  /// One obstacle, or one per part for a STEP mesh.
+  std::vector<Obstacle> obstaclesOf(const json& v, const std::string& path, std::size_t index) {
     requireObject(v, path);
-    allowKeys(v, path, {"name", "mesh", "box", "cylinder", "sphere", "scale", "pose"});
+    allowKeys(v, path,
+              {"name", "mesh", "box", "cylinder", "sphere", "scale", "pose", "linear_deflection",
+               "angular_deflection_deg", "parts"});
     Obstacle ob;
-    ob.name = optional(v, "name") ? string(v["name"], child(path, "name"))
-                                  : fmt::format("obstacle_{}", index);
+    const bool named = optional(v, "name") != nullptr;
+    ob.name = named ? string(v["name"], child(path, "name")) : fmt::format("obstacle_{}", index);
     if (ob.name.empty()) fail(child(path, "name"), "name is empty");
+    if (ob.name.size() > kMaxObstacleNameBytes) {
+      fail(child(path, "name"),
+           fmt::format("name is longer than {} bytes ({})", kMaxObstacleNameBytes, ob.name.size()));
+    }
 
     std::vector<std::string> kinds;
     for (const char* k : {"mesh", "box", "cylinder", "sphere"}) {
@@ -309,13 +344,24 @@ class Loader {
     const Eigen::Isometry3d X_WO =
         v.contains("pose") ? pose(v["pose"], child(path, "pose")) : Eigen::Isometry3d::Identity();
 
-    mesh::TriMesh mesh_O;
+    fs::path mesh_path;
     if (ob.kind == "mesh") {
       const std::string rel = string(g, gpath);
       if (rel.empty()) fail(gpath, "mesh path is empty");
-      const double scale = v.contains("scale") ? positive(v["scale"], child(path, "scale")) : 1.0;
-      fs::path mesh_path = rel;
+      mesh_path = rel;
       if (mesh_path.is_relative()) mesh_path = file_.parent_path() / mesh_path;
+    }
+    const bool step = ob.kind == "mesh" && cad::isStepPath(mesh_path);
+    for (const char* k : {"linear_deflection", "angular_deflection_deg", "parts"}) {
+      if (v.contains(k) && !step) {
+        fail(child(path, k), fmt::format("'{}' applies to STEP meshes (.step, .stp) only", k));
+      }
+    }
+    if (step) return stepParts(v, path, gpath, mesh_path, named ? ob.name + "/" : "", X_WO);
+
+    mesh::TriMesh mesh_O;
+    if (ob.kind == "mesh") {
+      const double scale = v.contains("scale") ? positive(v["scale"], child(path, "scale")) : 1.0;
       try {
         mesh_O = mesh::loadMeshFile(mesh_path, scale);
       } catch (const mesh::MeshError& e) {
@@ -340,7 +386,102 @@ class Loader {
       mesh_O = mesh::makeSphere(radius, kSphereSubdivisions);
     }
     ob.mesh_W = mesh::transformed(mesh_O, X_WO);
-    return ob;
+    return {std::move(ob)};
+  }
+
+  /// Patterns of parts.keep or parts.drop; each must match some part (a typo must not pass).
+  std::vector<std::string> patterns(const json& parts, const char* key, const std::string& ppath,
+                                    const std::vector<cad::StepPart>& all) const {
+    std::vector<std::string> out;
+    const json* list = optional(parts, key);
+    if (!list) return out;
+    const std::string lp = child(ppath, key);
+    array(*list, lp);
+    if (list->empty()) fail(lp, "empty list (leave the key out instead)");
+    for (std::size_t i = 0; i < list->size(); ++i) {
+      const std::string pat = string((*list)[i], element(lp, i));
+      if (pat.empty()) fail(element(lp, i), "pattern is empty");
+      bool any = false;
+      for (const auto& p : all) any = any || partMatches(pat, p);
+      if (!any) {
+        std::string names;
+        for (std::size_t k = 0; k < all.size() && k < kListedParts; ++k) {
+          names += (k ? ", " : "") + all[k].name;
+        }
+        if (all.size() > kListedParts) names += fmt::format(", ... ({} parts)", all.size());
+        fail(element(lp, i), fmt::format("pattern '{}' matches no part (parts: {})", pat, names));
+      }
+      out.push_back(pat);
+    }
+    return out;
+  }
+
+  /// A glob (fnmatch: *, ?, [..]; '*' also crosses '/') against the part's name or its full path.
+  static bool partMatches(const std::string& pattern, const cad::StepPart& p) {
+    return fnmatch(pattern.c_str(), p.name.c_str(), 0) == 0 ||
+           fnmatch(pattern.c_str(), p.path.c_str(), 0) == 0;
+  }
+
+  std::vector<Obstacle> stepParts(const json& v, const std::string& path, const std::string& gpath,
+                                  const fs::path& file, const std::string& prefix,
+                                  const Eigen::Isometry3d& X_WO) {
+    const double scale = v.contains("scale") ? positive(v["scale"], child(path, "scale")) : 1.0;
+    cad::StepOptions opt;
+    // Deflections are given in the scene (after `scale`); the tessellation sees the file's metres.
+    const double lin = v.contains("linear_deflection")
+                           ? inRange(v["linear_deflection"], child(path, "linear_deflection"),
+                                     kMinLinearDeflection, kMaxLinearDeflection, "m")
+                           : cad::kDefaultLinearDeflection;
+    opt.linear_deflection = lin / scale;
+    opt.angular_deflection =
+        v.contains("angular_deflection_deg")
+            ? inRange(v["angular_deflection_deg"], child(path, "angular_deflection_deg"),
+                      kMinAngularDeflectionDeg, kMaxAngularDeflectionDeg, "deg") *
+                  kDegToRad
+            : cad::kDefaultAngularDeflection;
+    if (const char* c = std::getenv("MKP_STEP_CACHE"); c != nullptr && std::string(c) == "0") {
+      opt.use_cache = false;
+    }
+    cad::StepModel model;
+    try {
+      model = cad::loadStep(file, opt);
+    } catch (const cad::StepError& e) {
+      fail(gpath, e.what());
+    }
+
+    std::vector<std::string> keep, drop;
+    if (const json* parts = optional(v, "parts")) {
+      const std::string ppath = child(path, "parts");
+      requireObject(*parts, ppath);
+      allowKeys(*parts, ppath, {"keep", "drop"});
+      keep = patterns(*parts, "keep", ppath, model.parts);
+      drop = patterns(*parts, "drop", ppath, model.parts);
+    }
+    std::vector<Obstacle> out;
+    std::size_t triangles = 0;
+    for (auto& part : model.parts) {
+      auto any = [&](const std::vector<std::string>& pats) {
+        for (const auto& p : pats) {
+          if (partMatches(p, part)) return true;
+        }
+        return false;
+      };
+      if ((!keep.empty() && !any(keep)) || any(drop)) continue;
+      Obstacle ob;
+      ob.name = fitName(prefix + part.name);
+      ob.kind = "step";
+      for (auto& p : part.mesh_F.vertices) p *= scale;
+      ob.mesh_W = mesh::transformed(part.mesh_F, X_WO);
+      triangles += ob.mesh_W.triangles.size();
+      out.push_back(std::move(ob));
+    }
+    if (out.empty()) fail(child(path, "parts"), "every part is left out");
+    notes_.push_back(fmt::format(
+        "{}: {} of {} parts, {} triangles, {} in {:.3f} s{}", file.string(), out.size(),
+        model.parts.size(), triangles,
+        model.info.cache_hit ? "from the cache" : "read and tessellated", model.info.seconds,
+        model.info.cache_note.empty() ? "" : " (" + model.info.cache_note + ")"));
+    return out;
   }
 
   void limit(const json& limits, const char* key, const std::string& path, double& lo_rad,
@@ -439,7 +580,7 @@ class Loader {
     return d;
   }
 
-  Scene load() const {
+  Scene load() {
     const json root = parse();
     requireObject(root, "");
     allowKeys(root, "",
@@ -456,13 +597,14 @@ class Loader {
     std::map<std::string, std::size_t> seen;
     for (std::size_t i = 0; i < obstacles.size(); ++i) {
       const std::string p = element("obstacles", i);
-      Obstacle ob = obstacle(obstacles[i], p, i);
-      const auto [it, inserted] = seen.emplace(ob.name, i);
-      if (!inserted) {
-        fail(child(p, "name"),
-             fmt::format("duplicate obstacle name '{}' (also obstacles[{}])", ob.name, it->second));
+      for (Obstacle& ob : obstaclesOf(obstacles[i], p, i)) {
+        const auto [it, inserted] = seen.emplace(ob.name, i);
+        if (!inserted) {
+          fail(child(p, "name"), fmt::format("duplicate obstacle name '{}' (also obstacles[{}])",
+                                             ob.name, it->second));
+        }
+        scene.obstacles.push_back(std::move(ob));
       }
-      scene.obstacles.push_back(std::move(ob));
     }
 
     const json& target = required(root, "target", "");
@@ -501,11 +643,13 @@ class Loader {
         }
       }
     }
+    scene.notes = std::move(notes_);
     return scene;
   }
 
  private:
   fs::path file_;
+  std::vector<std::string> notes_;
 };
 
 }  // namespace

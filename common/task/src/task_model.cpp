@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "mkp/blackboard/master.hpp"
+#include "mkp/blackboard/sync.hpp"
 
 namespace mkp::task {
 
@@ -103,8 +104,9 @@ std::vector<Eigen::Vector2d> footprintHull(const mesh::TriMesh& mesh,
 }  // namespace
 
 struct TaskModel::Impl {
-  Impl(const mesh::TriMesh& env_W, std::vector<std::uint32_t> ids, const TaskParams& p)
-      : params(p), env_mesh(env_W), env(env_W, ids), man(p.stature) {
+  Impl(const mesh::TriMesh& env_W, std::vector<std::uint32_t> ids, const TaskParams& p,
+       std::vector<std::string> names)
+      : params(p), env_mesh(env_W), env(env_W, ids), man(p.stature), names(std::move(names)) {
     for (std::size_t t = 0; t < ids.size(); ++t) {
       if (ids[t] >= per_obstacle.size()) per_obstacle.resize(ids[t] + 1);
       per_obstacle[ids[t]].push_back(static_cast<std::uint32_t>(t));
@@ -121,16 +123,18 @@ struct TaskModel::Impl {
   std::vector<std::vector<Eigen::Vector2d>> footprints;  // per obstacle
   manikin::Manikin man;
   std::vector<collision::CollisionBody> bodies;
+  std::vector<std::string> names;  // per obstacle, may be shorter than the obstacle count
 };
 
 TaskModel::TaskModel(const mesh::TriMesh& env_W, std::vector<std::uint32_t> obstacle_of_triangle,
-                     const TaskParams& params) {
+                     const TaskParams& params, std::vector<std::string> obstacle_names) {
   if (env_W.empty()) throw std::invalid_argument("task model: the environment has no triangles");
   if (!(params.cone_facets >= 3)) {
     throw std::invalid_argument("task model: cone facets must be >= 3, got " +
                                 std::to_string(params.cone_facets));
   }
-  impl_ = std::make_unique<Impl>(env_W, std::move(obstacle_of_triangle), params);
+  impl_ = std::make_unique<Impl>(env_W, std::move(obstacle_of_triangle), params,
+                                 std::move(obstacle_names));
 }
 
 TaskParams TaskModel::paramsOf(const bb::SceneView& scene) {
@@ -148,7 +152,9 @@ TaskParams TaskModel::paramsOf(const bb::SceneView& scene) {
 TaskModel TaskModel::fromSceneView(const bb::SceneView& scene) {
   std::vector<std::uint32_t> ids;
   mesh::TriMesh env = scene.environment(&ids);
-  return TaskModel(env, std::move(ids), paramsOf(scene));
+  std::vector<std::string> names;
+  for (const auto& ob : scene.obstacles()) names.emplace_back(bb::fixedString(ob.name));
+  return TaskModel(env, std::move(ids), paramsOf(scene), std::move(names));
 }
 
 TaskParams TaskModel::paramsOf(const scene::Scene& scene) {
@@ -165,11 +171,13 @@ TaskParams TaskModel::paramsOf(const scene::Scene& scene) {
 TaskModel TaskModel::fromScene(const scene::Scene& scene) {
   mesh::TriMesh env;
   std::vector<std::uint32_t> ids;
+  std::vector<std::string> names;
   for (std::size_t i = 0; i < scene.obstacles.size(); ++i) {
     mesh::append(env, scene.obstacles[i].mesh_W);
     ids.resize(env.triangles.size(), static_cast<std::uint32_t>(i));
+    names.push_back(scene.obstacles[i].name);
   }
-  return TaskModel(env, std::move(ids), paramsOf(scene));
+  return TaskModel(env, std::move(ids), paramsOf(scene), std::move(names));
 }
 
 TaskModel::TaskModel(TaskModel&&) noexcept = default;
@@ -285,6 +293,48 @@ std::vector<std::string> TaskModel::collidingMembers(const bb::DynamicState& s) 
     }
   }
   return out;
+}
+
+namespace {
+/// Obstacles with a crossing length or a containment in a collision line, ascending.
+std::vector<std::uint32_t> obstaclesIn(const collision::CollisionLine& r) {
+  std::vector<std::uint32_t> out(r.inside_obstacles.begin(), r.inside_obstacles.end());
+  for (std::size_t o = 0; o < r.length_per_obstacle.size(); ++o) {
+    if (r.length_per_obstacle[o] > 0) out.push_back(static_cast<std::uint32_t>(o));
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+}  // namespace
+
+std::vector<MemberCollision> TaskModel::memberCollisions(const bb::DynamicState& s) const {
+  std::vector<MemberCollision> out;
+  const auto pose = trunkPose(s);
+  const auto head = headAngles(s);
+  for (std::size_t i = 0; i < impl_->bodies.size(); ++i) {
+    const Eigen::Isometry3d X_WM = impl_->man.X_WM(i, pose, head);
+    if (!collision::collides(impl_->env, impl_->bodies[i], X_WM, true)) continue;
+    MemberCollision m{impl_->man.members()[i].name,
+                      obstaclesIn(collision::collisionLine(impl_->env, impl_->bodies[i], X_WM))};
+    if (m.obstacles.empty()) {
+      m.obstacles.push_back(
+          collision::minimumDistance(impl_->env, impl_->bodies[i], X_WM).obstacle);
+    }
+    out.push_back(std::move(m));
+  }
+  return out;
+}
+
+std::vector<std::uint32_t> TaskModel::coneObstacles(const VisionCone& c) const {
+  return obstaclesIn(coneCollision(c));
+}
+
+std::string TaskModel::obstacleName(std::size_t obstacle) const {
+  if (obstacle < impl_->names.size() && !impl_->names[obstacle].empty()) {
+    return impl_->names[obstacle];
+  }
+  return "obstacle_" + std::to_string(obstacle);
 }
 
 collision::CollisionLine TaskModel::coneCollision(const VisionCone& c) const {

@@ -19,12 +19,13 @@ namespace mkp::bb {
 
 inline constexpr std::uint64_t kStateMagic = 0x4d4b505354415445ULL;  // "MKPSTATE"
 inline constexpr std::uint64_t kMboxMagic = 0x4d4b504d424f5845ULL;   // "MKPMBOXE"
-inline constexpr std::uint32_t kLayoutVersion = 1;
+inline constexpr std::uint32_t kLayoutVersion = 2;  // 2: ObstacleRecord names of 128 bytes
 
 inline constexpr std::size_t kMaxAgents = 16;    // logical agents (registry entries)
 inline constexpr std::size_t kMaxChannels = 32;  // attached processes (a swap briefly needs two)
 inline constexpr std::size_t kMaxWaypoints = 32;
 inline constexpr std::size_t kNameLen = 32;
+inline constexpr std::size_t kObstacleNameLen = 128;  // CAD part paths ("bay/rack_2/panel")
 inline constexpr std::size_t kPathLen = 256;
 inline constexpr std::size_t kVersionLen = 32;
 inline constexpr std::size_t kMessageLen = 192;
@@ -127,7 +128,7 @@ struct alignas(kCacheLine) CommandResult {
 };
 
 struct ObstacleRecord {
-  char name[48];
+  char name[kObstacleNameLen];
   char kind[16];
   std::uint64_t first_triangle;
   std::uint64_t triangle_count;
@@ -286,6 +287,7 @@ static_assert(sizeof(Contribution) == 64);
 static_assert(sizeof(DynamicState) == 648);
 static_assert(sizeof(AgentEntry) == 400);
 static_assert(sizeof(SceneTriangle) == 16 && sizeof(SceneVertex) == 24);
+static_assert(sizeof(ObstacleRecord) == 160);
 static_assert(sizeof(ChannelWake) == kCacheLine && sizeof(ChannelAnswer) % kCacheLine == 0);
 
 }  // namespace mkp::bb

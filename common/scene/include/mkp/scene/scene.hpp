@@ -18,9 +18,13 @@ class SceneError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// Longest obstacle name (bytes): names given in the file are checked, CAD part names are
+/// shortened to it (the blackboard's ObstacleRecord holds this many plus a terminator).
+inline constexpr std::size_t kMaxObstacleNameBytes = 127;
+
 struct Obstacle {
   std::string name;
-  std::string kind;      // "mesh", "box", "cylinder", "sphere"
+  std::string kind;      // "mesh", "box", "cylinder", "sphere", "step" (one part of a STEP file)
   mesh::TriMesh mesh_W;  // tessellated, scaled and posed: world coordinates
 };
 
@@ -56,6 +60,8 @@ struct Scene {
   Deltas deltas;
   std::vector<Eigen::Vector2d> waypoints;  // intermediate targets on the floor (x, y)
   double standing_distance = 0.0;          // m, attraction stops at this horizontal distance
+  /// One line per STEP file: parts kept, triangles, cache use and time (for logs).
+  std::vector<std::string> notes;
 };
 
 /// Reads and validates a scene file. Throws SceneError (one line naming file and field).

@@ -127,12 +127,19 @@ struct ManikinContact {
   [[nodiscard]] bool collides() const { return length > 0.0 || inside; }
 };
 
+/// A colliding manikin member and the obstacles it crosses or lies in (for reports).
+struct MemberCollision {
+  std::string member;
+  std::vector<std::uint32_t> obstacles;  // ascending
+};
+
 class TaskModel {
  public:
   /// Builds the environment BVH and the manikin's members. Throws std::invalid_argument for an
-  /// empty environment or a bad stature (message names the value).
+  /// empty environment or a bad stature (message names the value). `obstacle_names[i]` names
+  /// obstacle i in reports; missing ones are "obstacle_<i>".
   TaskModel(const mesh::TriMesh& env_W, std::vector<std::uint32_t> obstacle_of_triangle,
-            const TaskParams& params);
+            const TaskParams& params, std::vector<std::string> obstacle_names = {});
   [[nodiscard]] static TaskModel fromSceneView(const bb::SceneView& scene);
   [[nodiscard]] static TaskModel fromScene(const scene::Scene& scene);
   /// Parameters of a scene file, without the environment (for tests and tools).
@@ -169,6 +176,14 @@ class TaskModel {
   [[nodiscard]] bool collisionFree(const bb::DynamicState& s) const;
   /// Names of the members that collide (for reports).
   [[nodiscard]] std::vector<std::string> collidingMembers(const bb::DynamicState& s) const;
+  /// Each colliding member with the obstacles involved: those its surface crosses, those it lies
+  /// in (or that lie in it), else, for a touch that gives no crossing length (coplanar faces),
+  /// the nearest obstacle. Reports only: one full query per colliding member.
+  [[nodiscard]] std::vector<MemberCollision> memberCollisions(const bb::DynamicState& s) const;
+  /// The obstacles that block C (crossing it or inside it), ascending; empty when C is free.
+  [[nodiscard]] std::vector<std::uint32_t> coneObstacles(const VisionCone& c) const;
+  /// The name of obstacle i (from the scene), "obstacle_<i>" when the scene gave none.
+  [[nodiscard]] std::string obstacleName(std::size_t obstacle) const;
   /// Collision line of C (no gradient); an invalid cone has length 0.
   [[nodiscard]] collision::CollisionLine coneCollision(const VisionCone& c) const;
   /// Whether C is blocked (coneCollision(c).collides()), stopping at the first crossing.

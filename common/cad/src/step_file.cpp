@@ -1,0 +1,456 @@
+// STEP -> named, tessellated parts through OCCT (see step_file.hpp for the contract).
+
+#include "mkp/cad/step_file.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <unordered_map>
+
+// OCCT
+#include <BRepMesh_IncrementalMesh.hxx>
+#include <BRep_Tool.hxx>
+#include <IFSelect_ReturnStatus.hxx>
+#include <Message.hxx>
+#include <Message_Messenger.hxx>
+#include <Message_PrinterOStream.hxx>
+#include <Poly_Triangulation.hxx>
+#include <STEPCAFControl_Reader.hxx>
+#include <Standard_Failure.hxx>
+#include <TCollection_AsciiString.hxx>
+#include <TDF_Label.hxx>
+#include <TDF_LabelSequence.hxx>
+#include <TDataStd_Name.hxx>
+#include <TDocStd_Document.hxx>
+#include <TopExp_Explorer.hxx>
+#include <TopLoc_Location.hxx>
+#include <TopoDS.hxx>
+#include <TopoDS_Face.hxx>
+#include <TopoDS_Shape.hxx>
+#include <XCAFApp_Application.hxx>
+#include <XCAFDoc_DocumentTool.hxx>
+#include <XCAFDoc_ShapeTool.hxx>
+
+#include "step_cache.hpp"
+
+namespace mkp::cad {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+using Index = std::uint32_t;
+
+/// Triangles below this area (m^2) are degenerate and dropped (as in mesh_file.cpp).
+constexpr double kMinTriangleArea = 1e-12;
+/// Vertices of neighbouring faces closer than this (m) are one vertex: BRepMesh gives each face
+/// its own copy of the nodes on a shared edge.
+constexpr double kWeldTolerance = 1e-7;
+
+[[noreturn]] void fail(const fs::path& file, const std::string& problem) {
+  std::string line = fmt::format("{}: {}", file.string(), problem);
+  for (char& c : line) {
+    if (c == '\n' || c == '\r') c = ' ';
+  }
+  throw StepError(line);
+}
+
+std::mutex& occtMutex() {
+  static std::mutex m;
+  return m;
+}
+
+void silenceOcct() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    // The reader reports statistics through the default messenger's console printer (stdout).
+    Message::DefaultMessenger()->RemovePrinters(STANDARD_TYPE(Message_PrinterOStream));
+  });
+}
+
+std::string nameOf(const TDF_Label& label) {
+  Handle(TDataStd_Name) n;
+  if (!label.FindAttribute(TDataStd_Name::GetID(), n)) return {};
+  const TCollection_AsciiString ascii(n->Get(), '_');  // non-ASCII characters become '_'
+  std::string s = ascii.ToCString();
+  std::replace(s.begin(), s.end(), '/', '_');
+  for (char& c : s) {
+    if (std::iscntrl(static_cast<unsigned char>(c))) c = '_';
+  }
+  return s.empty() ? std::string("unnamed") : s;
+}
+
+/// The file's first and last statements: cheap checks that give better messages than the parser.
+void checkEnvelope(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) fail(file, "cannot open the STEP file");
+  std::string head(256, '\0');
+  in.read(head.data(), static_cast<std::streamsize>(head.size()));
+  head.resize(static_cast<std::size_t>(in.gcount()));
+  const auto start = head.find_first_not_of(" \t\r\n");
+  if (start == std::string::npos) fail(file, "STEP file is empty");
+  if (head.compare(start, 13, "ISO-10303-21;") != 0) {
+    fail(file, "not a STEP file (it does not start with ISO-10303-21;)");
+  }
+  in.clear();
+  in.seekg(0, std::ios::end);
+  const std::streamoff size = in.tellg();
+  const std::streamoff tail_len = std::min<std::streamoff>(size, 4096);
+  std::string tail(static_cast<std::size_t>(tail_len), '\0');
+  in.seekg(size - tail_len);
+  in.read(tail.data(), tail_len);
+  if (tail.find("END-ISO-10303-21;") == std::string::npos) {
+    fail(file, "truncated STEP file (no END-ISO-10303-21; at the end)");
+  }
+}
+
+/// A leaf occurrence of the assembly tree: its product shape and its placement in the file frame.
+struct Leaf {
+  std::vector<std::string> path;  // product names with sibling indices, root first
+  std::string product;            // the leaf's product name
+  TopoDS_Shape shape;             // the product shape (unplaced)
+  TopLoc_Location X_FL;           // placement in the file frame
+};
+
+void collectLeaves(const Handle(XCAFDoc_ShapeTool) & tool, const TDF_Label& product,
+                   std::vector<std::string> path, const TopLoc_Location& X_FP,
+                   std::vector<Leaf>& out) {
+  if (tool->IsAssembly(product)) {
+    TDF_LabelSequence comps;
+    tool->GetComponents(product, comps);
+    // Siblings of one product get _1, _2 ... in the order of the file.
+    std::map<std::string, int> count, seen;
+    for (int i = 1; i <= comps.Length(); ++i) {
+      TDF_Label ref;
+      if (tool->GetReferredShape(comps(i), ref)) ++count[nameOf(ref)];
+    }
+    for (int i = 1; i <= comps.Length(); ++i) {
+      TDF_Label ref;
+      if (!tool->GetReferredShape(comps(i), ref)) continue;
+      const std::string n = nameOf(ref);
+      std::vector<std::string> child = path;
+      child.push_back(count[n] > 1 ? fmt::format("{}_{}", n, ++seen[n]) : n);
+      collectLeaves(tool, ref, std::move(child), X_FP * tool->GetLocation(comps(i)), out);
+    }
+    return;
+  }
+  Leaf leaf;
+  leaf.path = std::move(path);
+  leaf.product = nameOf(product);
+  leaf.shape = tool->GetShape(product);
+  leaf.X_FL = X_FP;
+  if (!leaf.shape.IsNull()) out.push_back(std::move(leaf));
+}
+
+std::string joinPath(const std::vector<std::string>& path) {
+  std::string s;
+  for (const auto& p : path) s += (s.empty() ? "" : "/") + p;
+  return s;
+}
+
+/// Vertex welding within a tolerance: a hash grid of cell = tolerance, 27 neighbours searched.
+class Welder {
+ public:
+  explicit Welder(mesh::TriMesh& mesh) : mesh_(mesh) {}
+  Index add(const Eigen::Vector3d& p) {
+    const std::array<std::int64_t, 3> c = cell(p);
+    for (int dx = -1; dx <= 1; ++dx) {
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dz = -1; dz <= 1; ++dz) {
+          const auto it = grid_.find(keyOf({c[0] + dx, c[1] + dy, c[2] + dz}));
+          if (it == grid_.end()) continue;
+          for (Index i : it->second) {
+            if ((mesh_.vertices[i] - p).norm() <= kWeldTolerance) return i;
+          }
+        }
+      }
+    }
+    const auto i = static_cast<Index>(mesh_.vertices.size());
+    mesh_.vertices.push_back(p);
+    grid_[keyOf(c)].push_back(i);
+    return i;
+  }
+
+ private:
+  static std::array<std::int64_t, 3> cell(const Eigen::Vector3d& p) {
+    return {static_cast<std::int64_t>(std::floor(p.x() / kWeldTolerance)),
+            static_cast<std::int64_t>(std::floor(p.y() / kWeldTolerance)),
+            static_cast<std::int64_t>(std::floor(p.z() / kWeldTolerance))};
+  }
+  static std::uint64_t keyOf(const std::array<std::int64_t, 3>& c) {
+    std::uint64_t h = 1469598103934665603ULL;
+    for (auto v : c) h = (h ^ static_cast<std::uint64_t>(v)) * 1099511628211ULL;
+    return h;
+  }
+  mesh::TriMesh& mesh_;
+  std::unordered_map<std::uint64_t, std::vector<Index>> grid_;
+};
+
+struct FaceStats {
+  int faces = 0, failed = 0;
+};
+
+/// Triangles of every face of `shape` (already placed), in metres.
+mesh::TriMesh triangulate(const TopoDS_Shape& shape, double unit_m, FaceStats& stats) {
+  mesh::TriMesh out;
+  Welder weld(out);
+  for (TopExp_Explorer ex(shape, TopAbs_FACE); ex.More(); ex.Next()) {
+    const TopoDS_Face& face = TopoDS::Face(ex.Current());
+    ++stats.faces;
+    TopLoc_Location loc;
+    const Handle(Poly_Triangulation) tri = BRep_Tool::Triangulation(face, loc);
+    if (tri.IsNull() || tri->NbTriangles() == 0) {
+      ++stats.failed;
+      continue;
+    }
+    const gp_Trsf T = loc.Transformation();
+    // Triangles follow the face's surface normal; a reversed face (or a mirroring placement)
+    // points the other way.
+    const bool flip = (face.Orientation() == TopAbs_REVERSED) != T.IsNegative();
+    std::vector<Index> index(static_cast<std::size_t>(tri->NbNodes()) + 1, 0);
+    std::vector<Eigen::Vector3d> p(index.size());
+    for (int i = 1; i <= tri->NbNodes(); ++i) {
+      const gp_Pnt q = tri->Node(i).Transformed(T);
+      p[static_cast<std::size_t>(i)] = unit_m * Eigen::Vector3d(q.X(), q.Y(), q.Z());
+    }
+    std::vector<bool> welded(index.size(), false);
+    auto vertex = [&](int i) {
+      const auto k = static_cast<std::size_t>(i);
+      if (!welded[k]) {
+        index[k] = weld.add(p[k]);
+        welded[k] = true;
+      }
+      return index[k];
+    };
+    for (int t = 1; t <= tri->NbTriangles(); ++t) {
+      int n1 = 0, n2 = 0, n3 = 0;
+      tri->Triangle(t).Get(n1, n2, n3);
+      if (flip) std::swap(n2, n3);
+      const auto& a = p[static_cast<std::size_t>(n1)];
+      const auto& b = p[static_cast<std::size_t>(n2)];
+      const auto& c = p[static_cast<std::size_t>(n3)];
+      if (!(0.5 * (b - a).cross(c - a).norm() >= kMinTriangleArea)) continue;
+      const std::array<Index, 3> tr{vertex(n1), vertex(n2), vertex(n3)};
+      if (tr[0] == tr[1] || tr[1] == tr[2] || tr[2] == tr[0]) continue;
+      out.triangles.push_back(tr);
+    }
+  }
+  return out;
+}
+
+/// Solids, then shells that belong to no solid, of one placed leaf shape.
+std::vector<std::pair<std::string, TopoDS_Shape>> piecesOf(const TopoDS_Shape& shape) {
+  std::vector<std::pair<std::string, TopoDS_Shape>> out;
+  for (TopExp_Explorer ex(shape, TopAbs_SOLID); ex.More(); ex.Next()) {
+    out.emplace_back("solid", ex.Current());
+  }
+  for (TopExp_Explorer ex(shape, TopAbs_SHELL, TopAbs_SOLID); ex.More(); ex.Next()) {
+    out.emplace_back("shell", ex.Current());
+  }
+  return out;
+}
+
+detail::CachedModel readAndTessellate(const fs::path& file, const StepOptions& opt) {
+  silenceOcct();
+  Handle(XCAFApp_Application) app = XCAFApp_Application::GetApplication();
+  Handle(TDocStd_Document) doc;
+  app->NewDocument("MDTV-XCAF", doc);
+  struct Closer {
+    Handle(XCAFApp_Application) app;
+    Handle(TDocStd_Document) doc;
+    ~Closer() {
+      if (!doc.IsNull() && doc->IsOpened()) app->Close(doc);
+    }
+  } closer{app, doc};
+
+  STEPCAFControl_Reader reader;
+  reader.SetNameMode(true);
+  reader.SetColorMode(false);
+  reader.SetLayerMode(false);
+  const IFSelect_ReturnStatus status = reader.ReadFile(file.string().c_str());
+  if (status != IFSelect_RetDone) {
+    fail(file, status == IFSelect_RetVoid ? "STEP file holds no entities"
+                                          : "cannot parse the STEP file (syntax error)");
+  }
+  if (!reader.Transfer(doc)) fail(file, "cannot translate the STEP file into shapes");
+
+  double unit_m = 0.001;  // OCCT's default working unit, when the document does not say
+  double u = 0.0;
+  if (XCAFDoc_DocumentTool::GetLengthUnit(doc, u) && u > 0.0) unit_m = u;
+
+  const Handle(XCAFDoc_ShapeTool) tool = XCAFDoc_DocumentTool::ShapeTool(doc->Main());
+  TDF_LabelSequence roots;
+  tool->GetFreeShapes(roots);
+  std::vector<Leaf> leaves;
+  {
+    std::map<std::string, int> count, seen;
+    for (int i = 1; i <= roots.Length(); ++i) ++count[nameOf(roots(i))];
+    for (int i = 1; i <= roots.Length(); ++i) {
+      const std::string n = nameOf(roots(i));
+      collectLeaves(tool, roots(i), {count[n] > 1 ? fmt::format("{}_{}", n, ++seen[n]) : n},
+                    TopLoc_Location(), leaves);
+    }
+  }
+
+  // Tessellate each product shape once: its instances share the faces' triangulations.
+  const double lin = opt.linear_deflection / unit_m;
+  std::vector<TopoDS_Shape> meshed;
+  for (const Leaf& leaf : leaves) {
+    const bool done = std::any_of(meshed.begin(), meshed.end(),
+                                  [&](const TopoDS_Shape& s) { return s.IsSame(leaf.shape); });
+    if (done) continue;
+    BRepMesh_IncrementalMesh mesher(leaf.shape, lin, false, opt.angular_deflection, false);
+    (void)mesher;
+    meshed.push_back(leaf.shape);
+  }
+
+  struct Raw {
+    std::string product, path, kind;
+    mesh::TriMesh mesh;
+  };
+  std::vector<Raw> raw;
+  for (const Leaf& leaf : leaves) {
+    const auto pieces = piecesOf(leaf.shape.Moved(leaf.X_FL));
+    int si = 0, hi = 0;
+    for (const auto& [kind, shape] : pieces) {
+      std::string suffix;
+      if (kind == "solid" && pieces.size() > 1) suffix = fmt::format("/solid_{}", ++si);
+      if (kind == "shell" && pieces.size() > 1) suffix = fmt::format("/shell_{}", ++hi);
+      FaceStats stats;
+      Raw r{leaf.product + suffix, joinPath(leaf.path) + suffix, kind,
+            triangulate(shape, unit_m, stats)};
+      if (stats.failed > 0 || r.mesh.triangles.empty()) {
+        fail(file, fmt::format("tessellation failed for part '{}': {} of {} faces got no triangles",
+                               r.path, stats.failed > 0 ? stats.failed : stats.faces, stats.faces));
+      }
+      raw.push_back(std::move(r));
+    }
+  }
+  if (raw.empty()) {
+    int faces = 0;
+    for (const Leaf& leaf : leaves) {
+      for (TopExp_Explorer ex(leaf.shape, TopAbs_FACE); ex.More(); ex.Next()) ++faces;
+    }
+    fail(file, fmt::format("no solid or shell in the STEP file ({} shapes, {} loose faces)",
+                           leaves.size(), faces));
+  }
+
+  // Short names where unique, paths otherwise; a last resort "#k" keeps names unique.
+  std::map<std::string, int> uses;
+  for (const Raw& r : raw) ++uses[r.product];
+  detail::CachedModel model;
+  model.unit_m = unit_m;
+  std::map<std::string, int> taken;
+  for (Raw& r : raw) {
+    std::string name = uses[r.product] == 1 ? r.product : r.path;
+    if (taken[name]++ > 0) name = fmt::format("{}#{}", name, taken[name]);
+    model.parts.push_back(
+        StepPart{std::move(name), std::move(r.path), std::move(r.kind), std::move(r.mesh)});
+  }
+  return model;
+}
+
+std::string lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+bool writable(const fs::path& dir) {
+  std::error_code ec;
+  if (!fs::exists(dir, ec)) return true;  // created when needed
+  return ::access(dir.c_str(), W_OK) == 0;
+}
+
+}  // namespace
+
+bool isStepPath(const fs::path& file) {
+  const std::string ext = lower(file.extension().string());
+  return ext == ".step" || ext == ".stp";
+}
+
+fs::path defaultFallbackCacheDir() {
+  if (const char* x = std::getenv("XDG_CACHE_HOME"); x != nullptr && x[0] == '/') {
+    return fs::path(x) / "mkp" / "step";
+  }
+  if (const char* h = std::getenv("HOME"); h != nullptr && h[0] != '\0') {
+    return fs::path(h) / ".cache" / "mkp" / "step";
+  }
+  return fs::temp_directory_path() / "mkp-step-cache";
+}
+
+StepModel loadStep(const fs::path& file, const StepOptions& opt) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (!(std::isfinite(opt.linear_deflection) && opt.linear_deflection > 0.0)) {
+    fail(file, fmt::format("linear deflection must be > 0, got {}", opt.linear_deflection));
+  }
+  if (!(std::isfinite(opt.angular_deflection) && opt.angular_deflection > 0.0)) {
+    fail(file, fmt::format("angular deflection must be > 0, got {}", opt.angular_deflection));
+  }
+  std::error_code ec;
+  const auto st = fs::status(file, ec);
+  if (ec || !fs::exists(st)) fail(file, "STEP file not found");
+  if (!fs::is_regular_file(st)) fail(file, "not a regular file");
+  if (fs::file_size(file, ec) == 0 || ec) fail(file, "STEP file is empty");
+  checkEnvelope(file);
+
+  StepModel out;
+  const detail::CacheKey key = detail::keyOf(file, opt.linear_deflection, opt.angular_deflection);
+  const std::string entry = detail::entryName(file, key);
+  const fs::path beside = fs::absolute(file, ec).parent_path() / ".mkp_cache";
+  const fs::path fallback =
+      opt.fallback_cache_dir.empty() ? defaultFallbackCacheDir() : opt.fallback_cache_dir;
+  if (opt.use_cache) {
+    std::string why;
+    for (const fs::path& dir : {beside, fallback}) {
+      if (auto cached = detail::readEntry(dir / entry, key, why)) {
+        out.parts = std::move(cached->parts);
+        out.info.cache_hit = true;
+        out.info.cache_file = dir / entry;
+        out.info.unit_m = cached->unit_m;
+        out.info.seconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        return out;
+      }
+    }
+  }
+
+  detail::CachedModel model;
+  {
+    const std::lock_guard lock(occtMutex());
+    try {
+      model = readAndTessellate(file, opt);
+    } catch (const StepError&) {
+      throw;
+    } catch (const Standard_Failure& e) {
+      fail(file, fmt::format("OpenCASCADE failed: {} {}", e.DynamicType()->Name(),
+                             e.GetMessageString() ? e.GetMessageString() : ""));
+    }
+  }
+  if (opt.use_cache) {
+    std::string why_beside, why_fallback;
+    if (writable(beside) && detail::writeEntry(beside, entry, key, model, why_beside)) {
+      out.info.cache_file = beside / entry;
+      detail::pruneStale(beside, file, key);
+    } else if (detail::writeEntry(fallback, entry, key, model, why_fallback)) {
+      out.info.cache_file = fallback / entry;
+    } else {
+      out.info.cache_note = fmt::format(
+          "tessellation not cached: {}; {}",
+          why_beside.empty() ? beside.string() + " is not writable" : why_beside, why_fallback);
+    }
+  }
+  out.parts = std::move(model.parts);
+  out.info.unit_m = model.unit_m;
+  out.info.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+}  // namespace mkp::cad

@@ -1,0 +1,323 @@
+// mkp::cad::loadStep on files written by OCCT itself: names from the assembly tree, placements,
+// units, bounds to the deflection, triangle counts, the cache and every bad file.
+
+#include "mkp/cad/step_file.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <numbers>
+#include <random>
+
+#include "step_fixtures.hpp"
+
+namespace mkp::cad {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::ElementsAre;
+using ::testing::HasSubstr;
+using ::testing::Not;
+using ::testing::StartsWith;
+
+class cad_Step : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() /
+           ("mkp_cad_" + std::string(info->name()) + "_" + std::to_string(std::random_device{}()));
+    fs::create_directories(dir_);
+    options_.fallback_cache_dir = dir_ / "user_cache";
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::permissions(dir_ / "ro", fs::perms::owner_all, ec);
+    fs::remove_all(dir_, ec);
+  }
+  std::map<std::string, const StepPart*> byName(const StepModel& m) const {
+    std::map<std::string, const StepPart*> out;
+    for (const auto& p : m.parts) out[p.name] = &p;
+    return out;
+  }
+  /// Expects StepError with one line "<file>: ...<problem>...".
+  void expectError(const fs::path& file, const std::string& problem) {
+    try {
+      loadStep(file, options_);
+      ADD_FAILURE() << "no StepError for " << file;
+    } catch (const StepError& e) {
+      const std::string msg = e.what();
+      EXPECT_THAT(msg, StartsWith(file.string() + ": ")) << msg;
+      EXPECT_THAT(msg, HasSubstr(problem)) << msg;
+      EXPECT_THAT(msg, Not(HasSubstr("\n"))) << msg;
+    }
+  }
+  fs::path dir_;
+  StepOptions options_;
+};
+
+void expectNear(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double tol, const char* what) {
+  EXPECT_LE((a - b).cwiseAbs().maxCoeff(), tol)
+      << what << ": " << a.transpose() << " vs " << b.transpose();
+}
+
+TEST_F(cad_Step, AssemblyNamesPathsAndPlacements) {
+  const fs::path f = dir_ / "bay.step";
+  testing::writeBay(f);
+  const StepModel m = loadStep(f, options_);
+  std::vector<std::string> names;
+  for (const auto& p : m.parts) names.push_back(p.name);
+  // panel and pipe occur twice (two instances of rack): paths; floor_plate once: its name.
+  EXPECT_THAT(names, ElementsAre("bay/rack_1/panel", "bay/rack_1/pipe", "bay/rack_2/panel",
+                                 "bay/rack_2/pipe", "floor_plate"));
+  auto parts = byName(m);
+  EXPECT_EQ(parts["floor_plate"]->path, "bay/floor_plate");
+  EXPECT_NEAR(m.info.unit_m, 0.001, 1e-15);
+  for (const auto& p : m.parts) {
+    EXPECT_EQ(p.kind, "solid") << p.name;
+    EXPECT_TRUE(mesh::isClosedAndOriented(p.mesh_F)) << p.name;
+    EXPECT_GT(mesh::signedVolume(p.mesh_F), 0.0) << p.name;
+  }
+  // Boxes are exact; the pipe's facets lie within the linear deflection inside the true cylinder.
+  const double d = options_.linear_deflection;
+  auto [lo, hi] = mesh::bounds(parts["bay/rack_2/panel"]->mesh_F);
+  expectNear(lo, {-0.05, 1.9, 0.0}, 1e-9, "panel min");
+  expectNear(hi, {0.05, 2.1, 0.3}, 1e-9, "panel max");
+  std::tie(lo, hi) = mesh::bounds(parts["bay/rack_1/pipe"]->mesh_F);
+  expectNear(lo, {0.45, 0.95, 0.0}, d, "pipe min");
+  expectNear(hi, {0.55, 1.05, 0.4}, d, "pipe max");
+  EXPECT_NEAR(lo.z(), 0.0, 1e-9);  // the axis direction is exact
+  std::tie(lo, hi) = mesh::bounds(parts["floor_plate"]->mesh_F);
+  expectNear(lo, {-1.0, 0.0, -0.02}, 1e-9, "plate min");
+  expectNear(hi, {1.0, 3.0, 0.0}, 1e-9, "plate max");
+  // The cylinder's volume is within the deflection band of pi r^2 h.
+  const double r = 0.05, h = 0.4;
+  const double v = mesh::signedVolume(parts["bay/rack_1/pipe"]->mesh_F);
+  EXPECT_LE(v, std::numbers::pi * r * r * h + 1e-12);
+  EXPECT_GE(v, std::numbers::pi * (r - d) * (r - d) * h);
+}
+
+TEST_F(cad_Step, MillimetreAndMetreFilesGiveTheSameMetres) {
+  testing::StepBuilder mm;
+  mm.box("block", 1000, 2000, 3000);
+  mm.write(dir_ / "mm.step", "MM");
+  testing::StepBuilder m;
+  m.box("block", 1, 2, 3);
+  m.write(dir_ / "m.step", "M");
+  const StepModel a = loadStep(dir_ / "mm.step", options_);
+  const StepModel b = loadStep(dir_ / "m.step", options_);
+  ASSERT_EQ(a.parts.size(), 1u);
+  ASSERT_EQ(b.parts.size(), 1u);
+  for (const auto* model : {&a, &b}) {
+    const auto [lo, hi] = mesh::bounds(model->parts[0].mesh_F);
+    expectNear(lo, {-0.5, -1.0, -1.5}, 1e-9, "min");
+    expectNear(hi, {0.5, 1.0, 1.5}, 1e-9, "max");
+    EXPECT_NEAR(mesh::signedVolume(model->parts[0].mesh_F), 6.0, 1e-9);
+  }
+}
+
+// The documented bound (README "Scenes"): a box is 12 triangles; a closed cylinder of radius r
+// with N sides, N = max(ceil(2 pi / angular), ceil(pi / acos(1 - linear / r))), has at least
+// 2 N + 2 (N - 2) = 4 N - 4 triangles and at most 8 N.
+TEST_F(cad_Step, TriangleCountsWithinTheDocumentedBound) {
+  testing::StepBuilder b;
+  const auto asmb = b.assembly("set");
+  const auto box = b.box("box", 500, 500, 500);
+  const auto thin = b.cylinder("thin", 50, 400);
+  const auto drum = b.cylinder("drum", 500, 1000);
+  b.place(asmb, box, {0, 0, 0});
+  b.place(asmb, thin, {2000, 0, 0});
+  b.place(asmb, drum, {4000, 0, 0});
+  b.write(dir_ / "set.step");
+  struct Case {
+    double linear, angular_deg;
+  };
+  for (const Case c : {Case{0.002, 20}, Case{0.0005, 20}, Case{0.002, 5}, Case{0.01, 45}}) {
+    options_.linear_deflection = c.linear;
+    options_.angular_deflection = c.angular_deg * std::numbers::pi / 180;
+    const StepModel m = loadStep(dir_ / "set.step", options_);
+    auto parts = byName(m);
+    EXPECT_EQ(parts["box"]->mesh_F.triangles.size(), 12u);
+    for (const auto& [name, r] : {std::pair{"thin", 0.05}, std::pair{"drum", 0.5}}) {
+      const double n_ang = std::ceil(2 * std::numbers::pi / options_.angular_deflection);
+      const double n_lin = std::ceil(std::numbers::pi / std::acos(1 - c.linear / r));
+      const auto n = static_cast<std::size_t>(std::max(n_ang, n_lin));
+      const std::size_t t = parts[name]->mesh_F.triangles.size();
+      EXPECT_GE(t, 4 * n - 4) << name << " lin " << c.linear << " ang " << c.angular_deg;
+      EXPECT_LE(t, 8 * n) << name << " lin " << c.linear << " ang " << c.angular_deg;
+      EXPECT_TRUE(mesh::isClosedAndOriented(parts[name]->mesh_F)) << name;
+    }
+  }
+}
+
+TEST_F(cad_Step, ShellsAndSeveralSolidsPerPart) {
+  testing::StepBuilder b;
+  const auto asmb = b.assembly("kit");
+  b.place(asmb, b.sheet("cover", 200), {0, 0, 1000});
+  b.place(asmb, b.cubes("spacers", 2, 100), {0, 0, 0});
+  b.write(dir_ / "kit.step");
+  const StepModel m = loadStep(dir_ / "kit.step", options_);
+  auto parts = byName(m);
+  ASSERT_EQ(m.parts.size(), 3u);
+  ASSERT_TRUE(parts.count("cover"));
+  EXPECT_EQ(parts["cover"]->kind, "shell");
+  EXPECT_EQ(parts["cover"]->mesh_F.triangles.size(), 2u);
+  ASSERT_TRUE(parts.count("spacers/solid_1") && parts.count("spacers/solid_2"));
+  EXPECT_EQ(parts["spacers/solid_2"]->path, "kit/spacers/solid_2");
+  const auto [lo, hi] = mesh::bounds(parts["spacers/solid_2"]->mesh_F);
+  expectNear(lo, {0.2, 0.0, 0.0}, 1e-9, "second spacer min");
+  expectNear(hi, {0.3, 0.1, 0.1}, 1e-9, "second spacer max");
+}
+
+TEST_F(cad_Step, CacheColdWarmAndInvalidated) {
+  const fs::path f = dir_ / "bay.step";
+  testing::writeBay(f);
+  const StepModel cold = loadStep(f, options_);
+  EXPECT_FALSE(cold.info.cache_hit);
+  EXPECT_TRUE(cold.info.cache_note.empty()) << cold.info.cache_note;
+  EXPECT_EQ(cold.info.cache_file.parent_path(), dir_ / ".mkp_cache");
+  ASSERT_TRUE(fs::exists(cold.info.cache_file));
+
+  const StepModel warm = loadStep(f, options_);
+  EXPECT_TRUE(warm.info.cache_hit);
+  EXPECT_EQ(warm.info.cache_file, cold.info.cache_file);
+  EXPECT_EQ(warm.info.unit_m, cold.info.unit_m);
+  ASSERT_EQ(warm.parts.size(), cold.parts.size());
+  for (std::size_t i = 0; i < cold.parts.size(); ++i) {
+    EXPECT_EQ(warm.parts[i].name, cold.parts[i].name);
+    EXPECT_EQ(warm.parts[i].path, cold.parts[i].path);
+    EXPECT_EQ(warm.parts[i].kind, cold.parts[i].kind);
+    EXPECT_EQ(warm.parts[i].mesh_F.vertices, cold.parts[i].mesh_F.vertices);  // bit for bit
+    EXPECT_EQ(warm.parts[i].mesh_F.triangles, cold.parts[i].mesh_F.triangles);
+  }
+
+  // Another deflection is another entry.
+  StepOptions finer = options_;
+  finer.angular_deflection = 10 * std::numbers::pi / 180;  // the pipe's sides: 18 -> 36
+  const StepModel fine = loadStep(f, finer);
+  EXPECT_FALSE(fine.info.cache_hit);
+  EXPECT_NE(fine.info.cache_file, cold.info.cache_file);
+  EXPECT_GT(byName(fine)["bay/rack_1/pipe"]->mesh_F.triangles.size(),
+            byName(cold)["bay/rack_1/pipe"]->mesh_F.triangles.size());
+  EXPECT_TRUE(loadStep(f, finer).info.cache_hit);
+
+  // A changed file misses, and its stale entries are removed.
+  testing::StepBuilder b;
+  b.box("panel", 100, 100, 100);
+  b.write(f);
+  const StepModel changed = loadStep(f, options_);
+  EXPECT_FALSE(changed.info.cache_hit);
+  ASSERT_EQ(changed.parts.size(), 1u);
+  EXPECT_EQ(changed.parts[0].name, "panel");
+  EXPECT_FALSE(fs::exists(cold.info.cache_file));
+  EXPECT_FALSE(fs::exists(fine.info.cache_file));
+  EXPECT_TRUE(loadStep(f, options_).info.cache_hit);
+
+  // A damaged entry is a miss (and is rewritten), never an error.
+  {
+    std::ofstream(changed.info.cache_file, std::ios::binary | std::ios::trunc)
+        << "MKPSTEPC garbage";
+  }
+  const StepModel repaired = loadStep(f, options_);
+  EXPECT_FALSE(repaired.info.cache_hit);
+  EXPECT_EQ(repaired.parts.size(), 1u);
+  EXPECT_TRUE(loadStep(f, options_).info.cache_hit);
+}
+
+TEST_F(cad_Step, CacheFallsBackToTheUserCacheAndNeverFailsTheLoad) {
+  const fs::path f = dir_ / "bay.step";
+  testing::writeBay(f);
+  // The folder beside cannot be made: a file stands where it would go (works as root too).
+  std::ofstream(dir_ / ".mkp_cache") << "in the way";
+  const StepModel cold = loadStep(f, options_);
+  EXPECT_FALSE(cold.info.cache_hit);
+  EXPECT_EQ(cold.info.cache_file.parent_path(), options_.fallback_cache_dir);
+  EXPECT_TRUE(cold.info.cache_note.empty()) << cold.info.cache_note;
+  const StepModel warm = loadStep(f, options_);
+  EXPECT_TRUE(warm.info.cache_hit);
+  EXPECT_EQ(warm.info.cache_file, cold.info.cache_file);
+
+  // Neither place can be written: the load still succeeds and says why.
+  StepOptions nowhere = options_;
+  nowhere.fallback_cache_dir = dir_ / ".mkp_cache" / "below_a_file";
+  StepOptions finer = nowhere;
+  finer.linear_deflection = 0.001;
+  const StepModel uncached = loadStep(f, finer);
+  EXPECT_FALSE(uncached.info.cache_hit);
+  EXPECT_EQ(uncached.parts.size(), 5u);
+  EXPECT_TRUE(uncached.info.cache_file.empty());
+  EXPECT_THAT(uncached.info.cache_note, HasSubstr("not cached"));
+
+  // A read-only scene folder (only meaningful when not root: root writes anyway).
+  if (::geteuid() != 0) {
+    fs::create_directories(dir_ / "ro");
+    testing::writeBay(dir_ / "ro" / "bay.step");
+    fs::permissions(dir_ / "ro", fs::perms::owner_read | fs::perms::owner_exec);
+    const StepModel ro = loadStep(dir_ / "ro" / "bay.step", options_);
+    EXPECT_EQ(ro.info.cache_file.parent_path(), options_.fallback_cache_dir);
+  }
+}
+
+TEST_F(cad_Step, CacheCanBeSwitchedOff) {
+  const fs::path f = dir_ / "bay.step";
+  testing::writeBay(f);
+  options_.use_cache = false;
+  EXPECT_FALSE(loadStep(f, options_).info.cache_hit);
+  EXPECT_FALSE(loadStep(f, options_).info.cache_hit);
+  EXPECT_FALSE(fs::exists(dir_ / ".mkp_cache"));
+}
+
+TEST_F(cad_Step, BadFilesGiveOneLineNamingFileAndProblem) {
+  expectError(dir_ / "missing.step", "STEP file not found");
+  std::ofstream(dir_ / "empty.step").close();
+  expectError(dir_ / "empty.step", "STEP file is empty");
+  fs::create_directories(dir_ / "folder.step");
+  expectError(dir_ / "folder.step", "not a regular file");
+  for (const auto kind : testing::kAllBadSteps) {
+    const fs::path f = dir_ / ("bad_" + std::to_string(static_cast<int>(kind)) + ".step");
+    testing::writeBadStep(kind, f);
+    expectError(f, testing::expectedProblem(kind));
+  }
+  // A syntax error inside an otherwise whole file.
+  testing::writeBay(dir_ / "garbled.step");
+  std::string text;
+  {
+    std::ifstream in(dir_ / "garbled.step");
+    text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  const auto at = text.find("DATA;");
+  ASSERT_NE(at, std::string::npos);
+  text.insert(at + 5, "\n#1 = (((( not step ;\n");
+  std::ofstream(dir_ / "garbled.step", std::ios::trunc) << text;
+  try {
+    (void)loadStep(dir_ / "garbled.step", options_);
+    // OCCT skips some bad entities with a warning; then the rest must still be read.
+  } catch (const StepError& e) {
+    EXPECT_THAT(std::string(e.what()), StartsWith((dir_ / "garbled.step").string() + ": "));
+  }
+}
+
+TEST_F(cad_Step, BadOptionsAreErrors) {
+  testing::writeBay(dir_ / "bay.step");
+  options_.linear_deflection = 0;
+  expectError(dir_ / "bay.step", "linear deflection must be > 0");
+  options_.linear_deflection = 0.002;
+  options_.angular_deflection = std::nan("");
+  expectError(dir_ / "bay.step", "angular deflection must be > 0");
+}
+
+TEST(cad_StepPath, Extensions) {
+  EXPECT_TRUE(isStepPath("a/b.step"));
+  EXPECT_TRUE(isStepPath("a/b.STP"));
+  EXPECT_TRUE(isStepPath("b.Step"));
+  EXPECT_FALSE(isStepPath("b.obj"));
+  EXPECT_FALSE(isStepPath("step"));
+}
+
+}  // namespace
+}  // namespace mkp::cad

@@ -1,0 +1,66 @@
+#pragma once
+// STEP files for the tests, written by OpenCASCADE itself (STEPCAFControl_Writer on an XCAF
+// document), so the reader is checked against what a CAD exporter produces. OCCT stays in the .cpp.
+
+#include <array>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+namespace mkp::testing {
+
+/// Builds an XCAF document of products and assemblies and writes it as STEP (AP214).
+/// Lengths are in the file's unit (given to write()). Move-only.
+class StepBuilder {
+ public:
+  using Product = int;
+  StepBuilder();
+  ~StepBuilder();
+  StepBuilder(StepBuilder&&) noexcept;
+  StepBuilder& operator=(StepBuilder&&) noexcept;
+
+  /// A box centred on its origin (full edge lengths).
+  Product box(const std::string& name, double sx, double sy, double sz);
+  /// A cylinder along z, centred on its origin.
+  Product cylinder(const std::string& name, double radius, double length);
+  /// A product with an open shell only (one square face, side `size`, in the plane z = 0).
+  Product sheet(const std::string& name, double size);
+  /// A product made of an edge only (no face, no shell, no solid).
+  Product wire(const std::string& name, double length);
+  /// A product whose only face is bounded by a self-intersecting wire (a bow tie, side `size`):
+  /// valid STEP that BRepMesh cannot triangulate.
+  Product bowTie(const std::string& name, double size);
+  /// A product made of `count` cubes (edge `size`, side by side along x) in one compound.
+  Product cubes(const std::string& name, int count, double size);
+  /// An empty assembly.
+  Product assembly(const std::string& name);
+  /// Places `part` in `assembly` at translation xyz after a rotation of yaw_deg about z.
+  void place(Product assembly, Product part, std::array<double, 3> xyz, double yaw_deg = 0.0);
+  /// Writes the document with its lengths in `unit`, "MM" or "M" (written as millimetres, then
+  /// the file's unit is relabelled metre). Throws std::runtime_error on failure.
+  void write(const std::filesystem::path& file, const std::string& unit = "MM");
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// The shelf_blocks scene's obstacles as a millimetre STEP assembly:
+/// shelf_room { shelf_unit, gauge_panel, walls { back_wall, side_wall x 2 (rotated 90 deg) } }.
+void writeShelfRoom(const std::filesystem::path& file);
+
+/// The example: bay { rack x 2 { panel, pipe (cylinder r 50 mm) }, floor_plate }, in mm.
+/// Racks at y = 1000 and 2000 mm; panel 100 x 200 x 300 mm; pipe r 50, length 400 mm, at x = 500.
+void writeBay(const std::filesystem::path& file);
+
+/// Bad files for the error tests, each with the words its one-line error must contain.
+enum class BadStep { kNotStep, kTruncated, kNoSolid, kTessellationFails };
+inline constexpr BadStep kAllBadSteps[] = {BadStep::kNotStep, BadStep::kTruncated,
+                                           BadStep::kNoSolid, BadStep::kTessellationFails};
+/// kNotStep: an OBJ file named .step; kTruncated: the bay cut in the middle; kNoSolid: a file
+/// with an edge only; kTessellationFails: a cylinder whose CYLINDRICAL_SURFACE radius was set to 0
+/// in the text (valid STEP, a surface no mesher can triangulate).
+void writeBadStep(BadStep kind, const std::filesystem::path& file);
+const char* expectedProblem(BadStep kind);
+
+}  // namespace mkp::testing
