@@ -106,9 +106,18 @@ std::string TaskSolveCheck::summary(const bb::DynamicState& s) {
   out += fmt::format("  eye-target {:.3f} m, gaze error {:.2f} deg\n", e.eye_target_m,
                      deg(e.gaze_error_rad));
   if (!e.collision_free) {
+    // One line per set of obstacles, with the members that meet it (a body inside a part would
+    // otherwise give 16 lines naming the same part).
+    std::vector<std::pair<std::vector<std::uint32_t>, std::vector<std::string>>> groups;
     for (const auto& c : model_->memberCollisions(s)) {
-      out +=
-          fmt::format("  collision: {} with {}\n", c.member, joined(namesOf(*model_, c.obstacles)));
+      auto it = std::find_if(groups.begin(), groups.end(),
+                             [&](const auto& g) { return g.first == c.obstacles; });
+      if (it == groups.end()) it = groups.insert(groups.end(), {c.obstacles, {}});
+      it->second.push_back(c.member);
+    }
+    for (const auto& [obstacles, members] : groups) {
+      out += fmt::format("  collision: {} with {}\n", joined(members),
+                         joined(namesOf(*model_, obstacles)));
     }
   }
   if (!e.target_visible) {

@@ -10,3 +10,8 @@ mkp_gtest(shipped_scenes_test
   LIBS mkp::scene)
 target_compile_definitions(shipped_scenes_test PRIVATE
   MKP_SOURCE_DIR_FALLBACK="${PROJECT_SOURCE_DIR}")
+
+# STEP obstacles (files written by OCCT in tests/cad/step_fixtures.cpp).
+mkp_gtest(scene_step_test
+  SOURCES scene_step_test.cpp
+  LIBS mkp::scene mkp_step_fixtures)

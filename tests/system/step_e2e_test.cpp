@@ -1,0 +1,146 @@
+// STEP mock-ups end to end through scripts/solve.sh (real server and agent processes): the STEP
+// version of shelf_blocks solves like the primitive scene, the parts filter reaches the solve,
+// report lines name the part involved, and every bad STEP file is one line and exit 2.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "process.hpp"
+#include "step_fixtures.hpp"
+
+namespace mkp::testing {
+namespace {
+
+using namespace std::chrono_literals;
+namespace fs = std::filesystem;
+
+struct Solve {
+  RunResult run;
+  nlohmann::json report;
+};
+
+Solve solve(const TempDir& dir, const fs::path& scene, const std::string& tag,
+            std::vector<std::string> extra = {}) {
+  const fs::path out = dir.path() / tag;
+  fs::create_directories(out);
+  std::vector<std::string> argv = {(sourceDir() / "scripts" / "solve.sh").string(), scene.string(),
+                                   "--report", (out / "report.json").string()};
+  argv.insert(argv.end(), extra.begin(), extra.end());
+  Solve s;
+  s.run = run(argv, 90s);
+  std::ifstream in(out / "report.json");
+  if (in) s.report = nlohmann::json::parse(in, nullptr, false);
+  if (s.report.contains("session")) {
+    EXPECT_TRUE(shmLeftovers(s.report["session"].get<std::string>()).empty())
+        << "segments left in /dev/shm";
+  }
+  return s;
+}
+
+double num(const nlohmann::json& r, const char* key) { return r.at("final").at(key).get<double>(); }
+
+/// A scene file in `dir` around one obstacle entry; the target and start as given.
+fs::path writeScene(const fs::path& dir, const std::string& obstacle, const std::string& target,
+                    const std::string& start) {
+  const fs::path p = dir / "scene.json";
+  std::ofstream(p) << R"({"obstacles": [)" << obstacle << R"(], "target": {"xyz": )" << target
+                   << R"(}, "manikin": {"start": )" << start << "}}";
+  return p;
+}
+
+TEST(system_Step, ShelfBlocksFromStepSolvesLikeThePrimitiveScene) {
+  TempDir dir;
+  const auto cad = solve(dir, sourceDir() / "scenes" / "shelf_blocks_step.json", "step",
+                         {"--max-ticks", "4000"});
+  const auto prim =
+      solve(dir, sourceDir() / "scenes" / "shelf_blocks.json", "prim", {"--max-ticks", "4000"});
+  ASSERT_EQ(cad.run.code, 0) << cad.run.out << cad.run.err;
+  ASSERT_EQ(prim.run.code, 0) << prim.run.out << prim.run.err;
+  EXPECT_TRUE(cad.report.at("solved").get<bool>());
+  EXPECT_TRUE(cad.report.at("collision_free").get<bool>());
+  EXPECT_TRUE(cad.report.at("target_visible").get<bool>());
+  // Same boxes (to rounding of mm -> m): the same walk round the shelf to the same place.
+  EXPECT_NEAR(cad.report.at("ticks").get<double>(), prim.report.at("ticks").get<double>(),
+              0.05 * prim.report.at("ticks").get<double>());
+  for (const char* k : {"x", "y"}) EXPECT_NEAR(num(cad.report, k), num(prim.report, k), 0.02) << k;
+  EXPECT_NEAR(num(cad.report, "theta_deg"), num(prim.report, "theta_deg"), 1.0);
+  EXPECT_NEAR(num(cad.report, "alpha_deg"), num(prim.report, "alpha_deg"), 1.0);
+  EXPECT_GT(num(cad.report, "y"), 1.8);  // behind the shelf
+}
+
+TEST(system_Step, DroppedPartIsGoneFromTheSolve) {
+  TempDir dir;
+  writeShelfRoom(dir.path() / "room.step");
+  // Without the shelf the target is in sight from the start: straight ahead, no step aside.
+  const auto scene =
+      writeScene(dir.path(), R"({"mesh": "room.step", "parts": {"drop": ["shelf_unit"]}})",
+                 "[0.0, 3.25, 1.45]", R"({"x": 0, "y": 0})");
+  const auto s = solve(dir, scene, "drop", {"--max-ticks", "4000"});
+  ASSERT_EQ(s.run.code, 0) << s.run.out << s.run.err;
+  EXPECT_NEAR(num(s.report, "x"), 0.0, 0.05);
+  EXPECT_GT(num(s.report, "y"), 2.5);
+}
+
+TEST(system_Step, ReportNamesTheBlockingPart) {
+  TempDir dir;
+  writeBay(dir.path() / "bay.step");
+  // The bay at scale 5: rack_2's panel spans x [-0.25, 0.25], y [9.5, 10.5], z [0, 1.5]; the
+  // manikin at y = 12 looks (-y) at a target behind it.
+  const auto scene = writeScene(
+      dir.path(), R"({"mesh": "bay.step", "scale": 5, "parts": {"drop": ["floor_plate"]}})",
+      "[0.0, 8.0, 1.0]", R"({"x": 0, "y": 12, "theta_deg": 180})");
+  const auto s = solve(dir, scene, "cone", {"--max-ticks", "1"});
+  ASSERT_EQ(s.run.code, 1) << s.run.out << s.run.err;
+  EXPECT_FALSE(s.report.at("target_visible").get<bool>());
+  EXPECT_EQ(s.report.at("cone_blocked_by"), nlohmann::json::array({"bay/rack_2/panel"}));
+  EXPECT_NE(s.run.out.find("cone blocked by bay/rack_2/panel"), std::string::npos) << s.run.out;
+}
+
+TEST(system_Step, ReportNamesTheCollidingPart) {
+  TempDir dir;
+  writeBay(dir.path() / "bay.step");
+  // rack_1's pipe at scale 5: axis x = 2.5, y = 5, radius 0.25, height 2 m; the manikin in it.
+  const auto scene = writeScene(
+      dir.path(), R"({"mesh": "bay.step", "scale": 5, "parts": {"drop": ["floor_plate"]}})",
+      "[0.0, 8.0, 1.0]", R"({"x": 2.5, "y": 5.0})");
+  const auto s = solve(dir, scene, "collide", {"--max-ticks", "1"});
+  ASSERT_EQ(s.run.code, 1) << s.run.out << s.run.err;
+  EXPECT_FALSE(s.report.at("collision_free").get<bool>());
+  const auto& list = s.report.at("collisions");
+  ASSERT_FALSE(list.empty());
+  for (const auto& c : list) {
+    EXPECT_EQ(c.at("obstacles"), nlohmann::json::array({"bay/rack_1/pipe"})) << c.dump();
+  }
+  EXPECT_NE(s.run.out.find("with bay/rack_1/pipe"), std::string::npos) << s.run.out;
+}
+
+TEST(system_Step, BadStepFilesAreOneLineAndExit2) {
+  TempDir dir;
+  std::vector<std::pair<fs::path, std::string>> cases;
+  cases.emplace_back(dir.path() / "missing.step", "STEP file not found");
+  for (const auto kind : kAllBadSteps) {
+    const fs::path f = dir.path() / ("bad_" + std::to_string(static_cast<int>(kind)) + ".step");
+    writeBadStep(kind, f);
+    cases.emplace_back(f, expectedProblem(kind));
+  }
+  for (const auto& [file, problem] : cases) {
+    const auto scene = writeScene(dir.path(), R"({"mesh": ")" + file.filename().string() + "\"}",
+                                  "[0, 2, 1.5]", "{}");
+    const auto s = solve(dir, scene, "bad", {"--max-ticks", "10"});
+    EXPECT_EQ(s.run.code, 2) << file << "\n" << s.run.out << s.run.err;
+    // Exactly one line names the file and the problem (after solve.sh's own heading).
+    std::istringstream err(s.run.err);
+    int lines = 0;
+    for (std::string line; std::getline(err, line);) {
+      if (line.find(file.string() + ": " + problem) != std::string::npos) ++lines;
+    }
+    EXPECT_EQ(lines, 1) << s.run.err;
+    EXPECT_FALSE(s.report.is_object()) << "no report for bad input";
+  }
+}
+
+}  // namespace
+}  // namespace mkp::testing
