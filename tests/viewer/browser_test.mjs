@@ -103,6 +103,29 @@ try {
   check(info.meshes >= info.obstacles + 16 + 2, `meshes in the scene graph (${info.meshes}) >= obstacles + members + target + cone`);
   check(info.objects > 40, `objects in the scene graph (${info.objects}) > 40`);
 
+  // Obstacle names: the list holds every obstacle; hovering one in the view names it.
+  const listed = await page.locator('#obstacle-list li').count();
+  check(listed === info.obstacles, `the obstacle list shows all ${info.obstacles} obstacles (${listed})`);
+  const spot = await page.evaluate(() => {
+    const c = __mkp.renderer.domElement.getBoundingClientRect();
+    for (let y = 0.1; y < 0.95; y += 0.05) {
+      for (let x = 0.1; x < 0.95; x += 0.05) {
+        const p = __mkp.pick(x * c.width, y * c.height);
+        if (p && p.obstacle !== undefined) return { x: c.left + x * c.width, y: c.top + y * c.height, name: p.obstacle };
+      }
+    }
+    return null;
+  });
+  check(!!spot, 'an obstacle lies under some point of the view');
+  if (spot) {
+    await page.mouse.move(spot.x, spot.y);
+    const tip = page.locator('#hover-name');
+    check(await until(async () => (await tip.isVisible()) && (await tip.textContent()) === spot.name, 3000),
+      `hovering it shows its name (${spot.name})`);
+    check((await page.locator('#obstacle-list li.hover').textContent()) === spot.name, 'and marks it in the list');
+    await page.mouse.move(1, 1);
+  }
+
   const shot = await page.locator('#scene').screenshot({ path: out('viewer-loaded.png') });
   await page.screenshot({ path: out('viewer-page.png') });
   const st = pngStats(shot);

@@ -81,7 +81,7 @@ scene.add(gaze);
 const mkp = {
   scene, renderer, camera, THREE,
   connected: false, framesReceived: 0, scenesReceived: 0, sceneGeneration: -1, state: null, sceneInfo: null,
-  lastResult: null, results: [], errors: [], members: [],
+  lastResult: null, results: [], errors: [], members: [], obstacles: [], hovered: null,
   objectCount() { let n = 0; scene.traverse(() => { n++; }); return n; },
   meshCount() { let n = 0; scene.traverse((o) => { if (o.isMesh) n++; }); return n; },
   send: (req) => send(req),
@@ -217,6 +217,8 @@ function buildScene(buf) {
     world.remove(child);
     child.traverse((o) => { if (o.geometry) o.geometry.dispose(); });
   }
+  mkp.obstacles = [];
+  setHovered(null);
   info.obstacles.forEach((ob, i) => {
     const g = geometryFrom(buf, off, ob.vertices, ob.triangles);
     off += 12 * (ob.vertices + ob.triangles);
@@ -225,7 +227,9 @@ function buildScene(buf) {
     const mesh = new THREE.Mesh(g, mat);
     mesh.name = 'obstacle:' + ob.name;
     mesh.renderOrder = 1;
+    mesh.userData.obstacleName = ob.name;  // a CAD part's path, e.g. bay/rack_2/panel
     world.add(mesh);
+    mkp.obstacles.push(mesh);
     const edges = new THREE.LineSegments(new THREE.EdgesGeometry(g, 25), new THREE.LineBasicMaterial({ color: 0x1a1d22, transparent: true, opacity: 0.6 }));
     edges.name = 'edges:' + ob.name;
     world.add(edges);
@@ -252,6 +256,66 @@ function buildScene(buf) {
   }
   $('scene-name').textContent = `session ${info.session} · ${info.scene}`;
   buildGauges(info.head_limits_deg);
+  buildObstacleList(info.obstacles);
+}
+
+// ---- obstacle names: a list beside the view, the name under the pointer in the view ----------
+function buildObstacleList(obstacles) {
+  const list = $('obstacle-list');
+  list.textContent = '';
+  $('obstacle-count').textContent = `(${obstacles.length})`;
+  obstacles.forEach((ob) => {
+    const li = document.createElement('li');
+    li.dataset.obstacle = ob.name;
+    li.textContent = ob.name;
+    li.title = `${ob.kind}, ${ob.triangles} triangles`;
+    li.addEventListener('mouseenter', () => setHovered(ob.name));
+    li.addEventListener('mouseleave', () => setHovered(null));
+    list.appendChild(li);
+  });
+}
+
+function setHovered(name) {
+  if (mkp.hovered === name) return;
+  for (const m of mkp.obstacles) {
+    m.material.emissive.setHex(m.userData.obstacleName === name ? 0x3a5a7a : 0x000000);
+  }
+  for (const li of $('obstacle-list').children) li.classList.toggle('hover', li.dataset.obstacle === name);
+  mkp.hovered = name;
+}
+
+/// The obstacle (or manikin member) under canvas point (x, y) in CSS pixels, or null.
+function pick(x, y) {
+  const r = canvas.getBoundingClientRect();
+  const ndc = new THREE.Vector2((x / r.width) * 2 - 1, -(y / r.height) * 2 + 1);
+  const ray = new THREE.Raycaster();
+  ray.setFromCamera(ndc, camera);
+  const hit = ray.intersectObjects([...mkp.obstacles, ...mkp.members], false)[0];
+  if (!hit) return null;
+  const d = hit.object.userData;
+  return d.obstacleName !== undefined ? { obstacle: d.obstacleName } : { member: d.memberName };
+}
+mkp.pick = pick;
+
+let hoverAt = null;
+canvas.addEventListener('pointermove', (e) => {
+  const r = canvas.getBoundingClientRect();
+  hoverAt = { x: e.clientX - r.left, y: e.clientY - r.top };
+});
+canvas.addEventListener('pointerleave', () => { hoverAt = null; setHovered(null); $('hover-name').hidden = true; });
+
+function updateHover() {  // once per rendered frame, not per pointer event
+  if (!hoverAt) return;
+  const at = hoverAt;
+  hoverAt = null;
+  const p = pick(at.x, at.y);
+  const tip = $('hover-name');
+  setHovered(p && p.obstacle !== undefined ? p.obstacle : null);
+  if (!p) { tip.hidden = true; return; }
+  tip.textContent = p.obstacle !== undefined ? p.obstacle : `manikin: ${p.member}`;
+  tip.style.left = `${at.x + 14}px`;
+  tip.style.top = `${at.y + 10}px`;
+  tip.hidden = false;
 }
 
 function placeCamera(info) {
@@ -553,6 +617,7 @@ function frame() {
     try { applyState(s); } catch (e) { mkp.errors.push(String(e)); }
   }
   if (eyes.checked) updateEyeCamera(mkp.state);
+  updateHover();
   renderer.render(scene, camera);
   mkp.rendered = (mkp.rendered || 0) + 1;
   requestAnimationFrame(frame);
