@@ -52,6 +52,10 @@ for part in system tasks; do
     "$MKP_BIN/bench_$part" "${smoke[@]}" --json "$out"
   fi
 done
+if [[ -x "$MKP_BIN/bench_step" ]]; then
+  echo "== STEP loading (deflections against triangles and time; cold and warm cache)"
+  "$MKP_BIN/bench_step" "${smoke[@]}"
+fi
 if [[ -n "$json" ]]; then
   cp "$out" "$json"
   echo "figures written to $json"

@@ -272,6 +272,27 @@ TEST_F(cad_Step, CacheCanBeSwitchedOff) {
   EXPECT_FALSE(fs::exists(dir_ / ".mkp_cache"));
 }
 
+TEST_F(cad_Step, LargerAssemblyRoundTripsThroughTheCache) {
+  const fs::path f = dir_ / "hangar.step";
+  testing::writeHangar(f, 10);
+  const StepModel cold = loadStep(f, options_);
+  ASSERT_EQ(cold.parts.size(), 80u);
+  auto parts = byName(cold);
+  ASSERT_TRUE(parts.count("hangar/rack_7/bolt_3"));
+  ASSERT_TRUE(parts.count("hangar/rack_10/drum"));
+  // rack_7 stands at (2000 mm * (6 % 5), 2000 mm * (6 / 5)) = (2, 2) m; its drum r 0.3 m at +(0.1,
+  // 0.05).
+  const auto [lo, hi] = mesh::bounds(byName(cold)["hangar/rack_7/drum"]->mesh_F);
+  expectNear(0.5 * (lo + hi), {2.1, 2.05, 0.34}, options_.linear_deflection, "drum centre");
+  for (const auto& p : cold.parts) EXPECT_TRUE(mesh::isClosedAndOriented(p.mesh_F)) << p.name;
+  const StepModel warm = loadStep(f, options_);
+  EXPECT_TRUE(warm.info.cache_hit);
+  ASSERT_EQ(warm.parts.size(), cold.parts.size());
+  for (std::size_t i = 0; i < cold.parts.size(); ++i) {
+    EXPECT_EQ(warm.parts[i].mesh_F.vertices, cold.parts[i].mesh_F.vertices) << cold.parts[i].name;
+  }
+}
+
 TEST_F(cad_Step, BadFilesGiveOneLineNamingFileAndProblem) {
   expectError(dir_ / "missing.step", "STEP file not found");
   std::ofstream(dir_ / "empty.step").close();
@@ -283,7 +304,7 @@ TEST_F(cad_Step, BadFilesGiveOneLineNamingFileAndProblem) {
     testing::writeBadStep(kind, f);
     expectError(f, testing::expectedProblem(kind));
   }
-  // A syntax error inside an otherwise whole file.
+  // Syntax: OCCT skips a broken entity and reads the rest; a broken section is an error.
   testing::writeBay(dir_ / "garbled.step");
   std::string text;
   {
@@ -292,14 +313,13 @@ TEST_F(cad_Step, BadFilesGiveOneLineNamingFileAndProblem) {
   }
   const auto at = text.find("DATA;");
   ASSERT_NE(at, std::string::npos);
-  text.insert(at + 5, "\n#1 = (((( not step ;\n");
-  std::ofstream(dir_ / "garbled.step", std::ios::trunc) << text;
-  try {
-    (void)loadStep(dir_ / "garbled.step", options_);
-    // OCCT skips some bad entities with a warning; then the rest must still be read.
-  } catch (const StepError& e) {
-    EXPECT_THAT(std::string(e.what()), StartsWith((dir_ / "garbled.step").string() + ": "));
-  }
+  std::ofstream(dir_ / "garbled.step", std::ios::trunc)
+      << text.substr(0, at + 5) << "\n#99999 = PRODUCT('abc,(;\n"
+      << text.substr(at + 5);
+  EXPECT_EQ(loadStep(dir_ / "garbled.step", options_).parts.size(), 5u);
+  std::ofstream(dir_ / "nodata.step", std::ios::trunc)
+      << text.substr(0, at) << "DTAA;" << text.substr(at + 5);
+  expectError(dir_ / "nodata.step", "cannot parse the STEP file (syntax error)");
 }
 
 TEST_F(cad_Step, BadOptionsAreErrors) {

@@ -185,6 +185,21 @@ void writeBay(const std::filesystem::path& file) {
   b.write(file, "MM");
 }
 
+void writeHangar(const std::filesystem::path& file, int racks) {
+  StepBuilder b;
+  const auto hangar = b.assembly("hangar");
+  const auto rack = b.assembly("rack");
+  b.place(rack, b.box("frame", 800, 600, 40), {0, 0, 20});
+  b.place(rack, b.box("panel", 600, 40, 1200), {0, -280, 640});
+  b.place(rack, b.cylinder("pipe", 50, 1500), {-300, 200, 790});
+  b.place(rack, b.cylinder("drum", 300, 600), {100, 50, 340});
+  const auto bolt = b.cylinder("bolt", 6, 30);
+  for (int j = 0; j < 4; ++j)
+    b.place(rack, bolt, {-350.0 + 700.0 * (j % 2), -250.0 + 500.0 * (j / 2), 55});
+  for (int k = 0; k < racks; ++k) b.place(hangar, rack, {2000.0 * (k % 5), 2000.0 * (k / 5), 0});
+  b.write(file);
+}
+
 namespace {
 std::string slurp(const std::filesystem::path& file) {
   std::ifstream in(file, std::ios::binary);

@@ -95,6 +95,7 @@ void checkEnvelope(const fs::path& file) {
   std::string head(256, '\0');
   in.read(head.data(), static_cast<std::streamsize>(head.size()));
   head.resize(static_cast<std::size_t>(in.gcount()));
+  if (head.starts_with("\xEF\xBB\xBF")) head.erase(0, 3);  // a UTF-8 byte-order mark
   const auto start = head.find_first_not_of(" \t\r\n");
   if (start == std::string::npos) fail(file, "STEP file is empty");
   if (head.compare(start, 13, "ISO-10303-21;") != 0) {
