@@ -280,10 +280,11 @@ TEST_F(cad_Step, LargerAssemblyRoundTripsThroughTheCache) {
   auto parts = byName(cold);
   ASSERT_TRUE(parts.count("hangar/rack_7/bolt_3"));
   ASSERT_TRUE(parts.count("hangar/rack_10/drum"));
-  // rack_7 stands at (2000 mm * (6 % 5), 2000 mm * (6 / 5)) = (2, 2) m; its drum r 0.3 m at +(0.1,
-  // 0.05).
+  // rack_7 stands at (2000 mm * (6 % 5), 2000 mm * (6 / 5)) = (2, 2) m; its drum (r 0.31 m, 0.6 m
+  // long) at +(0.1, 0.05, 0.34).
   const auto [lo, hi] = mesh::bounds(byName(cold)["hangar/rack_7/drum"]->mesh_F);
   expectNear(0.5 * (lo + hi), {2.1, 2.05, 0.34}, options_.linear_deflection, "drum centre");
+  expectNear(hi - lo, {0.62, 0.62, 0.6}, options_.linear_deflection, "drum size");
   for (const auto& p : cold.parts) EXPECT_TRUE(mesh::isClosedAndOriented(p.mesh_F)) << p.name;
   const StepModel warm = loadStep(f, options_);
   EXPECT_TRUE(warm.info.cache_hit);

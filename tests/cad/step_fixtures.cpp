@@ -188,15 +188,22 @@ void writeBay(const std::filesystem::path& file) {
 void writeHangar(const std::filesystem::path& file, int racks) {
   StepBuilder b;
   const auto hangar = b.assembly("hangar");
-  const auto rack = b.assembly("rack");
-  b.place(rack, b.box("frame", 800, 600, 40), {0, 0, 20});
-  b.place(rack, b.box("panel", 600, 40, 1200), {0, -280, 640});
-  b.place(rack, b.cylinder("pipe", 50, 1500), {-300, 200, 790});
-  b.place(rack, b.cylinder("drum", 300, 600), {100, 50, 340});
+  const auto frame = b.box("frame", 800, 600, 40);
+  const auto panel = b.box("panel", 600, 40, 1200);
   const auto bolt = b.cylinder("bolt", 6, 30);
-  for (int j = 0; j < 4; ++j)
-    b.place(rack, bolt, {-350.0 + 700.0 * (j % 2), -250.0 + 500.0 * (j / 2), 55});
-  for (int k = 0; k < racks; ++k) b.place(hangar, rack, {2000.0 * (k % 5), 2000.0 * (k / 5), 0});
+  for (int k = 0; k < racks; ++k) {
+    // Each rack its own product, with its own pipe and drum (as a CAD export of distinct
+    // equipment would be): every rack is tessellated, not one rack instanced.
+    const auto rack = b.assembly("rack_" + std::to_string(k + 1));
+    b.place(rack, frame, {0, 0, 20});
+    b.place(rack, panel, {0, -280, 640});
+    b.place(rack, b.cylinder("pipe", 50, 1200 + 30 * (k % 10)), {-300, 200, 790});
+    b.place(rack, b.cylinder("drum", 250 + 10 * (k % 10), 600), {100, 50, 340});
+    for (int j = 0; j < 4; ++j) {
+      b.place(rack, bolt, {-350.0 + 700.0 * (j % 2), -250.0 + 500.0 * (j / 2), 55});
+    }
+    b.place(hangar, rack, {2000.0 * (k % 5), 2000.0 * (k / 5), 0});
+  }
   b.write(file);
 }
 

@@ -53,9 +53,10 @@ void writeShelfRoom(const std::filesystem::path& file);
 /// Racks at y = 1000 and 2000 mm; panel 100 x 200 x 300 mm; pipe r 50, length 400 mm, at x = 500.
 void writeBay(const std::filesystem::path& file);
 
-/// A larger mock-up for the cache test and bench_step: hangar { rack x `racks` on a 5-wide grid,
-/// 2 m apart, each rack { frame, panel (boxes), pipe (r 50 mm), drum (r 300 mm), bolt x 4
-/// (r 6 mm) } }, in mm: 8 parts per rack, named hangar/rack_<k>/<part> (bolts: bolt_<j>).
+/// A larger mock-up for the cache test and bench_step: hangar { rack_1 .. rack_<racks> on a
+/// 5-wide grid, 2 m apart, each { frame, panel (boxes shared by all racks), pipe (r 50 mm, its
+/// own length), drum (its own radius 250..340 mm), bolt x 4 (r 6 mm, shared) } }, in mm: 8 parts
+/// per rack, named hangar/rack_<k>/<part> (bolts: bolt_<j>).
 void writeHangar(const std::filesystem::path& file, int racks);
 
 /// Bad files for the error tests, each with the words its one-line error must contain.
