@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -63,6 +64,35 @@ TEST(scene_Shipped, AircraftTrapUsesAMesh) {
   bool has_mesh = false;
   for (const auto& ob : s.obstacles) has_mesh = has_mesh || ob.kind == "mesh";
   EXPECT_TRUE(has_mesh);
+}
+
+TEST(scene_Shipped, ShelfBlocksStepHasTheBoxesOfShelfBlocks) {
+  const Scene cad = loadScene(scenesDir() / "shelf_blocks_step.json");
+  const Scene prim = loadScene(scenesDir() / "shelf_blocks.json");
+  const std::vector<std::pair<std::string, std::string>> same = {
+      {"shelf_unit", "shelf_unit"},
+      {"gauge_panel", "gauge_panel"},
+      {"back_wall", "back_wall"},
+      {"shelf_room/walls/side_wall_1", "side_wall_west"},
+      {"shelf_room/walls/side_wall_2", "side_wall_east"}};
+  ASSERT_EQ(cad.obstacles.size(), same.size());
+  auto find = [](const Scene& s, const std::string& name) -> const Obstacle& {
+    for (const auto& o : s.obstacles) {
+      if (o.name == name) return o;
+    }
+    throw std::runtime_error("no obstacle " + name);
+  };
+  for (const auto& [c, p] : same) {
+    const Obstacle& a = find(cad, c);
+    const Obstacle& b = find(prim, p);
+    EXPECT_EQ(a.kind, "step");
+    EXPECT_EQ(a.mesh_W.triangles.size(), 12u) << c;
+    const auto [alo, ahi] = mesh::bounds(a.mesh_W);
+    const auto [blo, bhi] = mesh::bounds(b.mesh_W);
+    EXPECT_LE((alo - blo).cwiseAbs().maxCoeff(), 1e-9) << c;
+    EXPECT_LE((ahi - bhi).cwiseAbs().maxCoeff(), 1e-9) << c;
+  }
+  EXPECT_EQ(cad.target_W, prim.target_W);
 }
 
 TEST(scene_Shipped, UTrapHasNoWaypoints) {
