@@ -174,6 +174,17 @@ TEST_F(cad_Step, ShellsAndSeveralSolidsPerPart) {
   expectNear(hi, {0.3, 0.1, 0.1}, 1e-9, "second spacer max");
 }
 
+TEST_F(cad_Step, NonAsciiNamesStayUtf8AndSlashesAreReplaced) {
+  testing::StepBuilder b;
+  const auto top = b.assembly("Gerüst");
+  b.place(top, b.box("Träger/links", 100, 100, 100), {0, 0, 0});
+  b.write(dir_ / "utf8.step");
+  const StepModel m = loadStep(dir_ / "utf8.step", options_);
+  ASSERT_EQ(m.parts.size(), 1u);
+  EXPECT_EQ(m.parts[0].name, "Träger_links");
+  EXPECT_EQ(m.parts[0].path, "Gerüst/Träger_links");
+}
+
 TEST_F(cad_Step, CacheColdWarmAndInvalidated) {
   const fs::path f = dir_ / "bay.step";
   testing::writeBay(f);

@@ -11,6 +11,7 @@
 #include <Message_Messenger.hxx>
 #include <Message_PrinterOStream.hxx>
 #include <STEPCAFControl_Writer.hxx>
+#include <TCollection_ExtendedString.hxx>
 #include <TDF_Label.hxx>
 #include <TDataStd_Name.hxx>
 #include <TDocStd_Document.hxx>
@@ -46,7 +47,7 @@ struct StepBuilder::Impl {
   }
   Product add(const TopoDS_Shape& s, const std::string& name) {
     const TDF_Label l = tool->AddShape(s, false);
-    TDataStd_Name::Set(l, name.c_str());
+    TDataStd_Name::Set(l, TCollection_ExtendedString(name.c_str(), true));  // UTF-8
     labels.push_back(l);
     return static_cast<Product>(labels.size() - 1);
   }
@@ -108,7 +109,7 @@ StepBuilder::Product StepBuilder::cubes(const std::string& name, int count, doub
 
 StepBuilder::Product StepBuilder::assembly(const std::string& name) {
   const TDF_Label l = impl_->tool->NewShape();
-  TDataStd_Name::Set(l, name.c_str());
+  TDataStd_Name::Set(l, TCollection_ExtendedString(name.c_str(), true));
   impl_->labels.push_back(l);
   return static_cast<Product>(impl_->labels.size() - 1);
 }

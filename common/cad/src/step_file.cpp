@@ -14,6 +14,7 @@
 #include <map>
 #include <mutex>
 #include <unordered_map>
+#include <unordered_set>
 
 // OCCT
 #include <BRepMesh_IncrementalMesh.hxx>
@@ -79,8 +80,8 @@ void silenceOcct() {
 std::string nameOf(const TDF_Label& label) {
   Handle(TDataStd_Name) n;
   if (!label.FindAttribute(TDataStd_Name::GetID(), n)) return {};
-  const TCollection_AsciiString ascii(n->Get(), '_');  // non-ASCII characters become '_'
-  std::string s = ascii.ToCString();
+  const TCollection_AsciiString utf8(n->Get());  // no replacement character: UTF-8
+  std::string s = utf8.ToCString();
   std::replace(s.begin(), s.end(), '/', '_');
   for (char& c : s) {
     if (std::iscntrl(static_cast<unsigned char>(c))) c = '_';
@@ -302,15 +303,13 @@ detail::CachedModel readAndTessellate(const fs::path& file, const StepOptions& o
   }
 
   // Tessellate each product shape once: its instances share the faces' triangulations.
+  // (The triangulations live on the shared faces, whatever the instance's placement.) A face the
+  // mesher cannot triangulate is left without one: triangulate() counts those.
   const double lin = opt.linear_deflection / unit_m;
-  std::vector<TopoDS_Shape> meshed;
+  std::unordered_set<const void*> meshed;
   for (const Leaf& leaf : leaves) {
-    const bool done = std::any_of(meshed.begin(), meshed.end(),
-                                  [&](const TopoDS_Shape& s) { return s.IsSame(leaf.shape); });
-    if (done) continue;
-    BRepMesh_IncrementalMesh mesher(leaf.shape, lin, false, opt.angular_deflection, false);
-    (void)mesher;
-    meshed.push_back(leaf.shape);
+    if (!meshed.insert(leaf.shape.TShape().get()).second) continue;
+    BRepMesh_IncrementalMesh(leaf.shape, lin, false, opt.angular_deflection, false);
   }
 
   struct Raw {
