@@ -69,6 +69,11 @@ TEST(system_Step, ShelfBlocksFromStepSolvesLikeThePrimitiveScene) {
   EXPECT_NEAR(num(cad.report, "theta_deg"), num(prim.report, "theta_deg"), 1.0);
   EXPECT_NEAR(num(cad.report, "alpha_deg"), num(prim.report, "alpha_deg"), 1.0);
   EXPECT_GT(num(cad.report, "y"), 1.8);  // behind the shelf
+  // The server's log says what the STEP load gave.
+  EXPECT_NE(readFile(dir.path() / "step" / "server.log")
+                .find("shelf_room.step: 5 of 5 parts, 60 triangles"),
+            std::string::npos)
+      << readFile(dir.path() / "step" / "server.log");
 }
 
 TEST(system_Step, DroppedPartIsGoneFromTheSolve) {
