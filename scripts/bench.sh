@@ -100,6 +100,10 @@ print(f"{s['jobs']} jobs: {s['jobs_per_s_1']:.2f} jobs/s with 1 worker, {s['jobs
       f"{s['overhead_s']:.2f} s ({100 * s['overhead_fraction']:.0f} %); solve {s['solve_ticks_per_s']:.0f} ticks/s")
 PY
 fi
+if [[ -x "$MKP_BIN/bench_step" ]]; then
+  echo "== STEP loading (deflections against triangles and time; cold and warm cache)"
+  "$MKP_BIN/bench_step" "${smoke[@]}"
+fi
 if [[ -n "$json" ]]; then
   cp "$out" "$json"
   echo "figures written to $json"

@@ -11,3 +11,9 @@ mkp_gtest(replica_identity_tests
   SOURCES replica_identity_test.cpp
   LIBS mkp::agents_in_process mkp_test_support)
 add_dependencies(replica_identity_tests blackboard_server ${agent_targets})
+
+# STEP mock-ups end to end (fixtures written by OCCT, tests/cad/step_fixtures.cpp).
+mkp_gtest(step_system_tests
+  SOURCES step_e2e_test.cpp
+  LIBS mkp_test_support mkp_step_fixtures nlohmann_json::nlohmann_json)
+add_dependencies(step_system_tests blackboard_server mkp_topview ${agent_targets})

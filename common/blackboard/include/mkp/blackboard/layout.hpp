@@ -20,13 +20,14 @@ namespace mkp::bb {
 inline constexpr std::uint64_t kStateMagic = 0x4d4b505354415445ULL;  // "MKPSTATE"
 inline constexpr std::uint64_t kMboxMagic = 0x4d4b504d424f5845ULL;   // "MKPMBOXE"
 // Bumped with every change of any type below (each one's size is pinned at the end of the file).
-// 2: agents' proposals in the mailbox post.
+// 2: agents' proposals in the mailbox post; obstacle names of 128 bytes and vertex ranges.
 inline constexpr std::uint32_t kLayoutVersion = 2;
 
 inline constexpr std::size_t kMaxAgents = 16;    // logical agents (registry entries)
 inline constexpr std::size_t kMaxChannels = 32;  // attached processes (a swap briefly needs two)
 inline constexpr std::size_t kMaxWaypoints = 32;
 inline constexpr std::size_t kNameLen = 32;
+inline constexpr std::size_t kObstacleNameLen = 128;  // CAD part paths ("bay/rack_2/panel")
 inline constexpr std::size_t kPathLen = 256;
 inline constexpr std::size_t kVersionLen = 32;
 inline constexpr std::size_t kMessageLen = 192;
@@ -153,7 +154,7 @@ struct alignas(kCacheLine) CommandResult {
 };
 
 struct ObstacleRecord {
-  char name[48];
+  char name[kObstacleNameLen];
   char kind[16];
   std::uint64_t first_triangle;
   std::uint64_t triangle_count;
@@ -345,7 +346,7 @@ MKP_SHM_PIN(Registry, 6408, 8);
 MKP_SHM_PIN(ChannelWake, 64, 64);
 MKP_SHM_PIN(ChannelAnswer, 256, 64);
 MKP_SHM_PIN(CommandResult, 256, 64);
-MKP_SHM_PIN(ObstacleRecord, 96, 8);
+MKP_SHM_PIN(ObstacleRecord, 176, 8);
 MKP_SHM_PIN(SceneVertex, 24, 8);
 MKP_SHM_PIN(SceneTriangle, 16, 4);
 MKP_SHM_PIN(StaticScene, 480, 8);
