@@ -8,6 +8,7 @@
 #include <climits>
 #include <csignal>
 #include <ctime>
+#include <fstream>
 #include <thread>
 
 #include "mkp/study/results.hpp"
@@ -51,10 +52,17 @@ void removeAttemptDirs(const fs::path& out) {
   for (const auto& p : parts) fs::remove_all(p, ec);
 }
 
+/// Where rank 0 writes its exit code (--exit-code-file): mpirun --enable-recovery exits 0 whatever
+/// its processes return, so a script learns the study's code from this file.
+std::string g_exit_code_file;
+
 /// Ends MPI (when it was started) and returns the exit code. After a lost rank MPI_Finalize is
 /// skipped: OpenMPI 4.1's finalize fence can wait for the dead rank for ever (seen here); under
 /// mpirun --enable-recovery an exit without it is accepted and mpirun still exits 0.
-int finish(bool mpi, int code, bool lost_rank = false) {
+int finish(bool mpi, int code, int rank, bool lost_rank = false) {
+  if (rank == 0 && !g_exit_code_file.empty()) {
+    std::ofstream(g_exit_code_file) << code << "\n";
+  }
   if (mpi && lost_rank) {
     std::fflush(stdout);
     std::fflush(stderr);
@@ -97,6 +105,8 @@ int main(int argc, char** argv) {
                  "Session names are <prefix><pid>_<job>_<attempt> (letters, digits, _ . -)")
       ->capture_default_str();
   app.add_flag("--quiet", quiet, "No progress lines");
+  app.add_option("--exit-code-file", g_exit_code_file,
+                 "Rank 0 writes its exit code here (mpirun --enable-recovery always exits 0)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -169,7 +179,7 @@ int main(int argc, char** argv) {
           stderr, "mkp_study: {}\n",
           !error.empty() ? error : fmt::format("rank {} could not read the study", first_bad));
     }
-    return finish(mpi, 2);
+    return finish(mpi, 2, rank);
   }
 
   struct sigaction sa {};
@@ -214,5 +224,5 @@ int main(int argc, char** argv) {
     fmt::print(stderr, "mkp_study: {}\n", e.what());
     code = 1;
   }
-  return finish(mpi, code, lost_rank);
+  return finish(mpi, code, rank, lost_rank);
 }

@@ -446,18 +446,41 @@ std::vector<std::string> mpirun(int ranks) {
 
 bool haveMpirun() { return !findOnPath("mpirun").empty(); }
 
+/// The MPI tests' sanitizer settings. OpenMPI 4.1 leaks at init and finalize from components it
+/// has dlclose'd by then (the frames are "<unknown module>", so no suppression can name them), so
+/// leak checking is off in the mpirun'd processes only: the sessions they start run the same
+/// binaries as the other study tests, where it is on. ASan and UBSan errors still count: mpirun
+/// --enable-recovery hides a rank's exit code, so expectNoSanitizerErrors reads the output.
+void noLeakCheckUnderMpirun() {
+  std::string asan = std::getenv("ASAN_OPTIONS") ? std::getenv("ASAN_OPTIONS") : "";
+  setenv("ASAN_OPTIONS", (asan + (asan.empty() ? "" : ":") + "detect_leaks=0").c_str(), 1);
+}
+void expectNoSanitizerErrors(const std::string& output) {
+  EXPECT_EQ(output.find("ERROR: AddressSanitizer"), std::string::npos) << output;
+  EXPECT_EQ(output.find("runtime error:"), std::string::npos) << output;
+}
+
 TEST_F(Study, MpiGivesTheLocalPoolsResults) {
   if (!haveMpirun()) GTEST_SKIP() << "mpirun is missing (apt-get install openmpi-bin)";
   const fs::path study = writeStudy(dir, "study.json", smallStudy());
-  const auto local = runStudy(study, dir.path() / "local", {"--jobs", "2"});
+  // The local pool as the issue names it: scripts/study.sh --jobs 2.
+  const auto local =
+      run({(sourceDir() / "scripts/study.sh").string(), study.string(), "--out",
+           (dir.path() / "local").string(), "--jobs", "2", "--session-prefix", prefix()},
+          240s);
   ASSERT_EQ(local.code, 0) << local.out << local.err;
+  noLeakCheckUnderMpirun();
   auto argv = mpirun(3);
+  const fs::path rc = dir.path() / "rc";
   for (const auto& a : {studyBin(), std::string("--mpi"), study.string(), std::string("--out"),
-                        (dir.path() / "mpi").string(), std::string("--session-prefix"), prefix()}) {
+                        (dir.path() / "mpi").string(), std::string("--session-prefix"), prefix(),
+                        std::string("--exit-code-file"), rc.string()}) {
     argv.push_back(a);
   }
   const auto r = run(argv, 240s);
   ASSERT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_EQ(readFile(rc), "0\n") << r.out << r.err;
+  expectNoSanitizerErrors(r.out + r.err);
   EXPECT_NE(r.out.find("MPI study: 3 ranks, 2 worker(s)"), std::string::npos) << r.out;
   expectCompleteResults(dir.path() / "mpi", 4);
   EXPECT_EQ(csvWithoutWall(dir.path() / "local/results.csv"),
@@ -488,10 +511,13 @@ TEST_F(Study, AKilledRankStillYieldsTheCompleteResults) {
   json s = smallStudy();
   s["targets"].push_back({{"name", "left_high"}, {"xyz", {-1.0, 2.0, 1.8}}});
   const fs::path study = writeStudy(dir, "study.json", s), out = dir.path() / "mpi";
+  noLeakCheckUnderMpirun();
   auto argv = mpirun(3);
+  const fs::path rc = dir.path() / "rc";
   for (const auto& a :
        {studyBin(), std::string("--mpi"), study.string(), std::string("--out"), out.string(),
-        std::string("--session-prefix"), prefix(), std::string("--lost-after"), std::string("3")}) {
+        std::string("--session-prefix"), prefix(), std::string("--lost-after"), std::string("3"),
+        std::string("--exit-code-file"), rc.string()}) {
     argv.push_back(a);
   }
   const Child c = spawn(argv, dir.path(), "mpirun");
@@ -517,6 +543,8 @@ TEST_F(Study, AKilledRankStillYieldsTheCompleteResults) {
   ASSERT_TRUE(code.has_value()) << "mpirun hung: " << readFile(c.out);
   const std::string log = readFile(c.out);
   EXPECT_EQ(*code, 0) << log << readFile(c.err);
+  EXPECT_EQ(readFile(rc), "0\n") << "rank 0's exit code";
+  expectNoSanitizerErrors(log + readFile(c.err));
   EXPECT_NE(log.find("taken as dead"), std::string::npos) << log;
   expectCompleteResults(out, 6);
   // The killed rank's session ended with it.
