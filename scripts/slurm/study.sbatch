@@ -28,8 +28,13 @@ resume=()
 # OpenMPI's own runtime must not abort either: with srun the tasks are started by Slurm's PMIx,
 # so ask OpenMPI to keep going after a process failure as mpirun --enable-recovery does.
 export OMPI_MCA_orte_enable_recovery=1
+rcfile="$out.exit_code"
 srun --mpi=pmix --kill-on-bad-exit=0 --cpu-bind=none \
-  "$bin" --mpi "$study" --out "$out" --lost-after 30 "${resume[@]}"
+  "$bin" --mpi "$study" --out "$out" --lost-after 30 --exit-code-file "$rcfile" "${resume[@]}" || true
+# The study's code (0 every job ran, 1 some could not, 2 bad input), not the launcher's.
+rc="$(cat "$rcfile" 2>/dev/null || echo 2)"
+rm -f "$rcfile"
+exit "$rc"
 
 # The same allocation with mpirun instead of srun (OpenMPI starts its daemons through Slurm):
 #   mpirun --enable-recovery --bind-to none -np "$SLURM_NTASKS" "$bin" --mpi "$study" --out "$out"
