@@ -27,6 +27,7 @@
 #include <STEPCAFControl_Reader.hxx>
 #include <Standard_Failure.hxx>
 #include <TCollection_AsciiString.hxx>
+#include <TCollection_ExtendedString.hxx>
 #include <TDF_Label.hxx>
 #include <TDF_LabelSequence.hxx>
 #include <TDataStd_Name.hxx>
@@ -80,8 +81,36 @@ void silenceOcct() {
 std::string nameOf(const TDF_Label& label) {
   Handle(TDataStd_Name) n;
   if (!label.FindAttribute(TDataStd_Name::GetID(), n)) return {};
-  const TCollection_AsciiString utf8(n->Get());  // no replacement character: UTF-8
-  std::string s = utf8.ToCString();
+  // UTF-16 to UTF-8 by hand: OCCT 7.6's own conversions do not give the same bytes in every
+  // build (Latin-1 or UTF-8 seen for the same name).
+  const TCollection_ExtendedString& w = n->Get();
+  std::string s;
+  for (int i = 1; i <= w.Length(); ++i) {
+    std::uint32_t c = w.Value(i);
+    if (c >= 0xD800 && c < 0xDC00 && i < w.Length()) {  // a surrogate pair
+      const std::uint32_t lo = w.Value(i + 1);
+      if (lo >= 0xDC00 && lo < 0xE000) {
+        c = 0x10000 + ((c - 0xD800) << 10) + (lo - 0xDC00);
+        ++i;
+      }
+    }
+    if (c >= 0xD800 && c < 0xE000) c = '_';  // a lone surrogate
+    if (c < 0x80) {
+      s += static_cast<char>(c);
+    } else if (c < 0x800) {
+      s += static_cast<char>(0xC0 | (c >> 6));
+      s += static_cast<char>(0x80 | (c & 0x3F));
+    } else if (c < 0x10000) {
+      s += static_cast<char>(0xE0 | (c >> 12));
+      s += static_cast<char>(0x80 | ((c >> 6) & 0x3F));
+      s += static_cast<char>(0x80 | (c & 0x3F));
+    } else {
+      s += static_cast<char>(0xF0 | (c >> 18));
+      s += static_cast<char>(0x80 | ((c >> 12) & 0x3F));
+      s += static_cast<char>(0x80 | ((c >> 6) & 0x3F));
+      s += static_cast<char>(0x80 | (c & 0x3F));
+    }
+  }
   std::replace(s.begin(), s.end(), '/', '_');
   for (char& c : s) {
     if (std::iscntrl(static_cast<unsigned char>(c))) c = '_';
