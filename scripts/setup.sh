@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # Installs the Debian packages the project needs (idempotent) and builds one preset.
-#   scripts/setup.sh [release|asan|debug]      (default: release)
+#   scripts/setup.sh [release|asan|tsan|debug]      (default: release; tsan builds only the targets
+#                                                    of the ThreadSanitizer test preset)
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 preset="${1:-release}"
-case "$preset" in release|asan|debug) ;; *) echo "setup.sh: unknown preset '$preset' (release, asan, debug)" >&2; exit 2;; esac
+case "$preset" in release|asan|tsan|debug) ;; *) echo "setup.sh: unknown preset '$preset' (release, asan, tsan, debug)" >&2; exit 2;; esac
 
 mapfile -t wanted < <(grep -v '^\s*#' "$root/scripts/packages.txt" | sed 's/\s.*//' | grep -v '^$' | sort -u)
 missing=()

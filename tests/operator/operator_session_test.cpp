@@ -287,7 +287,9 @@ TEST_F(operator_session, SpacenavdVanishesMidRunAndComesBack) {
   const json report = readReport();
   for (const auto& a : report["agents"]) {
     EXPECT_EQ(a["generation"].get<int>(), 1);
-    EXPECT_EQ(a["activations"].get<std::uint64_t>(), report["ticks"].get<std::uint64_t>());
+    EXPECT_EQ(a["activations"].get<std::uint64_t>(), report["ticks"].get<std::uint64_t>())
+        << a.dump() << "\n"
+        << logText();
   }
 }
 
