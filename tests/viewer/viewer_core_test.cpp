@@ -133,7 +133,7 @@ TEST_F(viewer_Scene, BinarySceneRoundTripsWithAlignedBlocks) {
 
 TEST_F(viewer_Scene, StateFrameCarriesPoseConeCollisionsComfortAndAgents) {
   const auto view = board_->sceneView();
-  const auto model = task::TaskModel::fromSceneView(view);
+  const auto model = task::TaskModel::fromScene(bb::sceneOf(view));
   bb::DynamicState s = master::initialState(scene_);
   s.alpha = 0.3;
   s.waypoint_count = 1;

@@ -158,7 +158,8 @@ struct Sampler::Impl {
     const bb::SceneView scene = board->sceneView();
     std::shared_ptr<const task::TaskModel> model;
     try {
-      model = std::make_shared<const task::TaskModel>(task::TaskModel::fromSceneView(scene));
+      model =
+          std::make_shared<const task::TaskModel>(task::TaskModel::fromScene(bb::sceneOf(scene)));
     } catch (const std::exception& e) {
       log(fmt::format(
           "no collision model for this scene ({}): members and cone are drawn unchecked",

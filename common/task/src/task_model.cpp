@@ -6,8 +6,6 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "mkp/blackboard/sync.hpp"
-
 namespace mkp::task {
 
 namespace {
@@ -135,26 +133,6 @@ TaskModel::TaskModel(const mesh::TriMesh& env_W, std::vector<std::uint32_t> obst
   }
   impl_ = std::make_unique<Impl>(env_W, std::move(obstacle_of_triangle), params,
                                  std::move(obstacle_names));
-}
-
-TaskParams TaskModel::paramsOf(const bb::SceneView& scene) {
-  const auto& p = scene.params();
-  TaskParams tp;
-  tp.stature = p.stature;
-  tp.head_limits = scene.headLimits();
-  tp.cone_min = p.cone_min;
-  tp.cone_max = p.cone_max;
-  tp.cone_facets = static_cast<int>(p.cone_facets);
-  tp.standing_distance = p.standing_distance;
-  return tp;
-}
-
-TaskModel TaskModel::fromSceneView(const bb::SceneView& scene) {
-  std::vector<std::uint32_t> ids;
-  mesh::TriMesh env = scene.environment(&ids);
-  std::vector<std::string> names;
-  for (const auto& ob : scene.obstacles()) names.emplace_back(bb::fixedString(ob.name));
-  return TaskModel(env, std::move(ids), paramsOf(scene), std::move(names));
 }
 
 TaskParams TaskModel::paramsOf(const scene::Scene& scene) {

@@ -35,7 +35,7 @@
 #include <string>
 #include <vector>
 
-#include "mkp/blackboard/blackboard.hpp"
+#include "mkp/blackboard/layout.hpp"
 #include "mkp/collision/collision_geometry.hpp"
 #include "mkp/collision/collision_line.hpp"
 #include "mkp/comfort/comfort.hpp"
@@ -140,11 +140,9 @@ class TaskModel {
   /// obstacle i in reports; missing ones are "obstacle_<i>".
   TaskModel(const mesh::TriMesh& env_W, std::vector<std::uint32_t> obstacle_of_triangle,
             const TaskParams& params, std::vector<std::string> obstacle_names = {});
-  [[nodiscard]] static TaskModel fromSceneView(const bb::SceneView& scene);
   [[nodiscard]] static TaskModel fromScene(const scene::Scene& scene);
   /// Parameters of a scene file, without the environment (for tests and tools).
   [[nodiscard]] static TaskParams paramsOf(const scene::Scene& scene);
-  [[nodiscard]] static TaskParams paramsOf(const bb::SceneView& scene);
 
   TaskModel(TaskModel&&) noexcept;
   TaskModel& operator=(TaskModel&&) noexcept;
