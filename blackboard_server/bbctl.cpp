@@ -70,6 +70,7 @@ json statusJson(const bb::ClientBlackboard& board) {
           {"target", {s.target[0], s.target[1], s.target[2]}},
           {"waypoints", wps},
           {"waypoint_active", s.waypoint_active},
+          {"spot", s.spot_set ? json{s.spot[0], s.spot[1]} : json(nullptr)},
           {"delta_pos", s.delta_pos},
           {"delta_or_deg", s.delta_or * 180 / M_PI},
           {"still_ticks", s.still_ticks},
@@ -222,9 +223,12 @@ int main(int argc, char** argv) {
             j["trunk"]["theta_deg"].get<double>(), j["trunk"]["z"].get<double>(),
             j["head_deg"]["alpha"].get<double>(), j["head_deg"]["beta"].get<double>(),
             j["head_deg"]["theta_b"].get<double>(), j["cone_deg"].get<double>());
-        fmt::print("target {}; waypoints {} (active {}); delta pos {} m, or {:.3f} deg\n",
-                   j["target"].dump(), j["waypoints"].dump(), j["waypoint_active"].get<int>(),
-                   j["delta_pos"].get<double>(), j["delta_or_deg"].get<double>());
+        fmt::print(
+            "target {}; waypoints {} (active {}); standing spot {}; delta pos {} m, or {:.3f} "
+            "deg\n",
+            j["target"].dump(), j["waypoints"].dump(), j["waypoint_active"].get<int>(),
+            j["spot"].is_null() ? std::string("none") : j["spot"].dump(),
+            j["delta_pos"].get<double>(), j["delta_or_deg"].get<double>());
         fmt::print("solve: {}; still for {} ticks\n", j["solve"].dump(),
                    j["still_ticks"].get<std::uint32_t>());
       }

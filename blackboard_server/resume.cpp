@@ -46,6 +46,12 @@ ResumePoint readResumePoint(const std::filesystem::path& trajectory,
           s.waypoints[i][0] = w.at(i).at(0).get<double>();
           s.waypoints[i][1] = w.at(i).at(1).get<double>();
         }
+        s.spot_set = 0;
+        if (const auto spot = j.find("spot"); spot != j.end() && !spot->is_null()) {
+          s.spot[0] = spot->at(0).get<double>();
+          s.spot[1] = spot->at(1).get<double>();
+          s.spot_set = 1;
+        }
         s.delta_pos = j.at("delta_pos").get<double>();
         s.delta_or = j.at("delta_or").get<double>();
       }

@@ -50,8 +50,12 @@ bb::Contribution AttractionCore::contribution(const bb::DynamicState& s) const {
     const Eigen::Vector2d to = goal - p;
     if (to.norm() > 1e-9) heading = task::headingToward(to.x(), to.y());
   } else {
-    goal = Eigen::Vector2d(s.target[0], s.target[1]);
-    d_stop = stopDistance(s);
+    if (s.spot_set) {
+      goal = Eigen::Vector2d(s.spot[0], s.spot[1]);  // stand on the spot, face the target
+    } else {
+      goal = Eigen::Vector2d(s.target[0], s.target[1]);
+      d_stop = stopDistance(s);
+    }
     const Eigen::Vector3d p_WE = manikin_.p_WE(task::trunkPose(s), task::headAngles(s));
     const Eigen::Vector2d u(s.target[0] - p_WE.x(), s.target[1] - p_WE.y());
     const Eigen::Vector2d to = goal - p;

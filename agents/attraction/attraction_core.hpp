@@ -18,6 +18,10 @@
 //  * Intermediate target: while waypoint_active < waypoint_count the goal is that waypoint on the
 //    floor: the trunk heads for it (θ* from P to the waypoint) and walks onto it (d_stop = 0); the
 //    server moves to the next one once the trunk is within max(2Δ_pos, 5 cm).
+//  * Standing spot: once the intermediate targets are passed, a standing spot on the blackboard
+//    (proposed by the navigator or the comfort agent, who know where the target can be seen from)
+//    replaces the standing distance: the trunk walks onto the spot (d_stop = 0) while it turns to
+//    face the target as above.
 // Magnitudes are the raw errors (m, rad): the server scales them to Δ_pos and Δ_or when larger,
 // so the agent walks at full speed and lands exactly on its goal.
 #include <memory>

@@ -9,12 +9,30 @@
 namespace mkp::agents {
 namespace {
 
+/// The paper's four agents: the default set with the navigator and the comfort agent paused.
+const std::vector<std::string> kPaperSet = {"navigator", "comfort"};
+
+void pause(InProcessRun& run, const std::vector<std::string>& paused) {
+  for (const auto& name : paused) {
+    bool found = false;
+    for (auto& a : run.agents()) {
+      if (a.name == name) {
+        a.paused = true;
+        found = true;
+      }
+    }
+    ASSERT_TRUE(found) << name << " is not in the default set";
+  }
+}
+
 InProcessResult solveScene(const std::string& name, std::uint64_t max_ticks, bool print = true,
-                           std::vector<Eigen::Vector2d> waypoints = {}) {
+                           std::vector<Eigen::Vector2d> waypoints = {},
+                           const std::vector<std::string>& paused = {}) {
   auto sc = scene::loadScene(testing::sourceDir() / "scenes" / (name + ".json"));
   for (const auto& w : waypoints) sc.waypoints.push_back(w);
   auto model = std::make_shared<const task::TaskModel>(task::TaskModel::fromScene(sc));
   auto run = InProcessRun::defaultSet(sc, model);
+  pause(run, paused);
   const auto r = run.run(max_ticks);
   const auto& s = run.state();
   if (print) {
@@ -33,11 +51,15 @@ TEST(agents_InProcess, AircraftTrapSolves) {
   EXPECT_TRUE(solveScene("aircraft_trap", 6000).solved);
 }
 TEST(agents_InProcess, ShelfBlocksSolves) { EXPECT_TRUE(solveScene("shelf_blocks", 6000).solved); }
-TEST(agents_InProcess, UTrapIsALocalMinimumWithoutWaypoint) {
-  EXPECT_FALSE(solveScene("u_trap", 3000).solved);
+// The paper's local minimum: without the navigator, only the operator's waypoint gets out.
+TEST(agents_InProcess, UTrapIsALocalMinimumWithTheNavigatorPaused) {
+  EXPECT_FALSE(solveScene("u_trap", 3000, true, {}, {"navigator"}).solved);
 }
-TEST(agents_InProcess, UTrapSolvesWithTheWaypoint) {
-  EXPECT_TRUE(solveScene("u_trap", 8000, true, {Eigen::Vector2d(2.4, 2.9)}).solved);
+TEST(agents_InProcess, UTrapSolvesWithTheWaypointAndTheNavigatorPaused) {
+  EXPECT_TRUE(solveScene("u_trap", 8000, true, {Eigen::Vector2d(2.4, 2.9)}, {"navigator"}).solved);
+}
+TEST(agents_InProcess, UTrapIsSolvedByTheDefaultSet) {
+  EXPECT_TRUE(solveScene("u_trap", 8000).solved);
 }
 
 // The README's table of results per shipped scene ("Results of scripts/solve.sh"): the replica
@@ -47,25 +69,37 @@ TEST(agents_InProcess, UTrapSolvesWithTheWaypoint) {
 struct Pinned {
   const char* scene;
   std::vector<Eigen::Vector2d> waypoints;
+  std::vector<std::string> paused;
   bool solved;
   std::uint64_t ticks;
   double x, y, theta_deg;
 };
 TEST(agents_InProcess, ReadmeTickCountsAndFinalPosesArePinned) {
   const std::vector<Pinned> pinned = {
-      {"aircraft_trap", {}, true, 651, -0.50, -0.04, -85},
-      {"open_room", {}, true, 480, 0.00, 1.50, 0},
-      {"shelf_blocks", {}, true, 975, 0.18, 2.78, 21},
-      {"u_trap", {}, false, 3000, NAN, NAN, NAN},
-      {"u_trap", {Eigen::Vector2d(2.4, 2.9)}, true, 3402, 0.48, 3.46, 73},
+      // The default set (navigator and comfort agents included).
+      {"aircraft_trap", {}, {}, true, 623, -0.60, -0.20, -72},
+      {"open_room", {}, {}, true, 50, 0.00, 0.00, 0},
+      {"shelf_blocks", {}, {}, true, 443, 0.45, 1.30, 13},
+      {"u_trap", {}, {}, true, 1211, -1.32, 2.01, -40},
+      // The paper's four agents.
+      {"aircraft_trap", {}, kPaperSet, true, 651, -0.50, -0.04, -85},
+      {"open_room", {}, kPaperSet, true, 480, 0.00, 1.50, 0},
+      {"shelf_blocks", {}, kPaperSet, true, 978, 0.18, 2.78, 21},
+      {"u_trap", {}, kPaperSet, false, 3000, NAN, NAN, NAN},
+      {"u_trap", {Eigen::Vector2d(2.4, 2.9)}, kPaperSet, true, 3402, 0.48, 3.46, 73},
   };
   for (const auto& p : pinned) {
     auto sc = scene::loadScene(testing::sourceDir() / "scenes" / (std::string(p.scene) + ".json"));
     for (const auto& w : p.waypoints) sc.waypoints.push_back(w);
     auto model = std::make_shared<const task::TaskModel>(task::TaskModel::fromScene(sc));
     auto run = InProcessRun::defaultSet(sc, model);
+    pause(run, p.paused);
     const auto r = run.run(p.solved ? 20000 : p.ticks);
-    SCOPED_TRACE(p.scene);
+    SCOPED_TRACE(std::string(p.scene) + (p.paused.empty() ? " (default set)" : " (paper set)"));
+    std::printf("%s%s: solved %d ticks %llu pose %.2f %.2f %.0f\n", p.scene,
+                p.paused.empty() ? "" : " (paper set)", r.solved,
+                static_cast<unsigned long long>(r.ticks), run.state().x, run.state().y,
+                run.state().theta * 180 / M_PI);
     EXPECT_EQ(r.solved, p.solved);
     EXPECT_EQ(r.ticks, p.ticks);
     if (!p.solved) continue;

@@ -35,6 +35,42 @@ TEST(task_Model, ConeVerticesFollowTheMeshLayout) {
     EXPECT_LT((v[i] - c.mesh_W.vertices[i]).norm(), 1e-12) << i;
 }
 
+// Support surfaces: a floor panel whose top is exactly under the soles carries the manikin (no
+// collision, no contact gradient); a kerb higher than the support tolerance still meets the feet.
+TEST(task_Model, FloorPanelUnderTheSolesIsSupportAKerbIsNot) {
+  for (const double z : {0.0, 0.35}) {  // on the floor, and on a platform at the trunk's z
+    mesh::TriMesh panel = mesh::transformed(
+        mesh::makeBox({6, 6, 0.02}),
+        Eigen::Isometry3d(Eigen::Translation3d(0, 0, z - 0.01 + 0.004)));  // top 4 mm up
+    const TaskModel m(panel, std::vector<std::uint32_t>(panel.triangles.size(), 0), TaskParams{});
+    bb::DynamicState s{};
+    s.z = z;
+    s.delta_pos = 0.01;
+    s.delta_or = 0.01;
+    EXPECT_TRUE(m.collisionFree(s)) << "z " << z;
+    EXPECT_FALSE(m.contact(s).collides()) << "z " << z;
+    // A 5 cm kerb just in front of the toes.
+    mesh::TriMesh kerb =
+        mesh::transformed(mesh::makeBox({1.0, 0.1, 0.05}),
+                          Eigen::Isometry3d(Eigen::Translation3d(0, 0.22, z + 0.025)));
+    const TaskModel k(kerb, std::vector<std::uint32_t>(kerb.triangles.size(), 0), TaskParams{});
+    EXPECT_FALSE(k.collisionFree(s)) << "z " << z;
+    const auto members = k.collidingMembers(s);
+    EXPECT_FALSE(members.empty());
+    for (const auto& name : members) EXPECT_EQ(name.rfind("foot", 0), 0u) << name;
+  }
+}
+
+TEST(task_Model, FacingTargetAimsTheHeadAtTheTarget) {
+  auto l = load("open_room");
+  const auto s0 = master::initialState(l.scene);
+  const auto s = facingTarget(*l.model, s0, 0.7, -0.3);
+  const Eigen::Vector3d u = (targetOf(s) - l.model->eye(s)).normalized();
+  EXPECT_GT(l.model->gaze(s).dot(u), std::cos(0.01 * kDeg));
+  EXPECT_EQ(s.eps, l.model->params().cone_min);
+  EXPECT_TRUE(headWithinLimits(*l.model, s));
+}
+
 TEST(task_Model, StartOfTheOpenRoomIsNotStillButOtherwiseFine) {
   auto l = load("open_room");
   auto s = master::initialState(l.scene);

@@ -286,6 +286,45 @@ TEST(master_Proposals, ReplacingWithTheRemainingRouteChangesNothing) {
   EXPECT_EQ(s.still_ticks, 6u);
 }
 
+TEST(master_Proposals, StandingSpotIsSetClearedValidatedAndRecorded) {
+  auto s = startState();
+  Tick t;
+  auto propose = [&](std::uint64_t tick, bb::SpotOp op, double x, double y) {
+    t.posts = {postOf(tick, {0, 0, 0, 0, 0, 0, 0, 0})};
+    auto& p = t.posts[0].post.proposals;
+    p.spot_op = static_cast<std::uint32_t>(op);
+    p.spot[0] = x;
+    p.spot[1] = y;
+    s.tick = tick;
+  };
+  propose(7, bb::SpotOp::kSet, 1.5, -2.0);
+  t.run(s, wideLimits());
+  EXPECT_TRUE(t.verdicts[0].proposals_applied);
+  EXPECT_EQ(s.spot_set, 1u);
+  EXPECT_DOUBLE_EQ(s.spot[0], 1.5);
+  EXPECT_DOUBLE_EQ(s.spot[1], -2.0);
+  EXPECT_NE(controlFields(s).find(",\"spot\":[1.5,-2],"), std::string::npos) << controlFields(s);
+  propose(9, bb::SpotOp::kSet, 0.5, 0.5);  // within the proposal interval
+  t.run(s, wideLimits());
+  EXPECT_NE(t.verdicts[0].proposals_refused.find("spot proposals at most every 10 ticks"),
+            std::string::npos)
+      << t.verdicts[0].proposals_refused;
+  EXPECT_DOUBLE_EQ(s.spot[0], 1.5);
+  propose(30, bb::SpotOp::kSet, 1e300, 0);
+  t.run(s, wideLimits());
+  EXPECT_NE(t.verdicts[0].proposals_refused.find("standing spot x = 1e+300 m is outside"),
+            std::string::npos)
+      << t.verdicts[0].proposals_refused;
+  propose(31, static_cast<bb::SpotOp>(9), 0, 0);
+  t.run(s, wideLimits());
+  EXPECT_NE(t.verdicts[0].proposals_refused.find("unknown spot operation 9"), std::string::npos);
+  propose(40, bb::SpotOp::kClear, 0, 0);
+  t.run(s, wideLimits());
+  EXPECT_TRUE(t.verdicts[0].proposals_applied);
+  EXPECT_EQ(s.spot_set, 0u);
+  EXPECT_NE(controlFields(s).find(",\"spot\":null,"), std::string::npos) << controlFields(s);
+}
+
 TEST(master_WorldBounds, SceneContentGrownByTheMargin) {
   scene::Scene sc;
   scene::Obstacle o;

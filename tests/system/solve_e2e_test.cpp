@@ -77,29 +77,68 @@ TEST(system_Solve, AircraftTrap) {
   TempDir dir;
   const auto s = solve(dir, "aircraft_trap", {"--max-ticks", "4000"});
   expectSolvedReport(s, dir);
-  // The expected end: in front of the hole on the -x side, facing +x, looking up.
+  // Under the trap on the -x side of the hole, facing +x, looking up: a target above the eyes
+  // needs neck extension, which ISO 11226 does not accept without head support, and the report
+  // says so.
   const auto& f = s.report["final"];
-  EXPECT_NEAR(f["x"].get<double>(), -0.5, 0.1);
-  EXPECT_NEAR(f["y"].get<double>(), 0.0, 0.15);
+  EXPECT_NEAR(f["x"].get<double>(), -0.55, 0.15);
+  EXPECT_NEAR(f["y"].get<double>(), 0.0, 0.3);
   EXPECT_LT(f["alpha_deg"].get<double>(), -30.0);
+  EXPECT_EQ(s.report["comfort"]["iso11226"], "not_acceptable");
+  EXPECT_EQ(s.report["comfort"]["iso11226_rule"], "head_extension_unsupported");
 }
 
 TEST(system_Solve, ShelfBlocks) {
   TempDir dir;
   const auto s = solve(dir, "shelf_blocks", {"--max-ticks", "4000"});
   expectSolvedReport(s, dir);
-  EXPECT_GT(s.report["final"]["y"].get<double>(), 1.8);  // behind the shelf
+  // Within the task's viewing distance (the scene's default, 0.4-2 m), in an ISO 11226
+  // acceptable posture: the comfort agent's work.
+  EXPECT_LE(s.report["final"]["eye_target_m"].get<double>(), 2.0 + 1e-6);
+  EXPECT_EQ(s.report["comfort"]["iso11226"], "acceptable");
 }
 
-TEST(system_Solve, UTrapIsNotSolvedWithoutTheWaypoint) {
+/// The build's default agent set with some agents paused, as a file for solve.sh --agents.
+std::filesystem::path agentSetWithPaused(const TempDir& dir,
+                                         const std::vector<std::string>& names) {
+  std::ifstream in(binDir() / "default_set.json");
+  auto set = nlohmann::json::parse(in);
+  for (auto& a : set["agents"]) {
+    for (const auto& n : names) {
+      if (a["name"] == n) a["paused"] = true;
+    }
+  }
+  const auto path = dir.path() / "agents_paused.json";
+  std::ofstream(path) << set.dump(2);
+  return path;
+}
+
+TEST(system_Solve, UTrapIsSolvedByTheDefaultSet) {
   TempDir dir;
-  const auto s = solve(dir, "u_trap", {"--max-ticks", "2500"});
+  const auto s = solve(dir, "u_trap", {"--max-ticks", "4000"});
+  expectSolvedReport(s, dir);
+  EXPECT_NE(s.run.out.find("task solved"), std::string::npos);
+}
+
+// The paper's local minimum: with the navigator paused, only the operator gets the manikin out.
+TEST(system_Solve, UTrapIsNotSolvedWithTheNavigatorPaused) {
+  TempDir dir;
+  const auto agents = agentSetWithPaused(dir, {"navigator"});
+  const auto s = solve(dir, "u_trap", {"--max-ticks", "2500", "--agents", agents.string()});
   EXPECT_EQ(s.run.code, 1) << s.run.out << s.run.err;
   ASSERT_TRUE(s.report.is_object());
   EXPECT_FALSE(s.report["solved"].get<bool>());
   EXPECT_TRUE(s.report.contains("failed"));
   EXPECT_LT(s.report["final"]["y"].get<double>(), 2.45);  // still in the pocket
   EXPECT_NE(s.run.out.find("NOT solved"), std::string::npos);
+}
+
+TEST(system_Solve, UTrapIsSolvedWithTheWaypointAndTheNavigatorPaused) {
+  TempDir dir;
+  const auto agents = agentSetWithPaused(dir, {"navigator"});
+  const auto s = solve(
+      dir, "u_trap", {"--max-ticks", "6000", "--waypoint", "2.4,2.9", "--agents", agents.string()});
+  expectSolvedReport(s, dir);
 }
 
 TEST(system_Solve, UTrapIsSolvedWithTheWaypoint) {

@@ -68,7 +68,7 @@ TEST(system_Step, ShelfBlocksFromStepSolvesLikeThePrimitiveScene) {
   for (const char* k : {"x", "y"}) EXPECT_NEAR(num(cad.report, k), num(prim.report, k), 0.02) << k;
   EXPECT_NEAR(num(cad.report, "theta_deg"), num(prim.report, "theta_deg"), 1.0);
   EXPECT_NEAR(num(cad.report, "alpha_deg"), num(prim.report, "alpha_deg"), 1.0);
-  EXPECT_GT(num(cad.report, "y"), 1.8);  // behind the shelf
+  EXPECT_LE(num(cad.report, "eye_target_m"), 2.0 + 1e-6);  // within the viewing distance
   // The server's log says what the STEP load gave.
   EXPECT_NE(readFile(dir.path() / "step" / "server.log")
                 .find("shelf_room.step: 5 of 5 parts, 60 triangles"),
@@ -85,8 +85,8 @@ TEST(system_Step, DroppedPartIsGoneFromTheSolve) {
                  "[0.0, 3.25, 1.45]", R"({"x": 0, "y": 0})");
   const auto s = solve(dir, scene, "drop", {"--max-ticks", "4000"});
   ASSERT_EQ(s.run.code, 0) << s.run.out << s.run.err;
-  EXPECT_NEAR(num(s.report, "x"), 0.0, 0.05);
-  EXPECT_GT(num(s.report, "y"), 2.5);
+  EXPECT_NEAR(num(s.report, "x"), 0.0, 0.1);  // the navigator's spots: on its 10 cm grid
+  EXPECT_LE(num(s.report, "eye_target_m"), 2.0 + 1e-6);
 }
 
 TEST(system_Step, ReportNamesTheBlockingPart) {

@@ -112,6 +112,7 @@ json stateFrame(const FrameInput& in) {
     }
     f["waypoints"] = wps;
     f["waypoint_active"] = s.waypoint_active;
+    f["spot"] = s.spot_set ? json{rounded(s.spot[0]), rounded(s.spot[1])} : json(nullptr);
     f["delta_pos"] = rounded(s.delta_pos, 6);
     f["delta_or"] = rounded(s.delta_or, 6);
     f["still_ticks"] = s.still_ticks;

@@ -39,6 +39,14 @@ void Output::clearWaypoints() {
   proposals.waypoint_count = 0;
 }
 
+void Output::setSpot(double x, double y) {
+  proposals.spot_op = static_cast<std::uint32_t>(bb::SpotOp::kSet);
+  proposals.spot[0] = x;
+  proposals.spot[1] = y;
+}
+
+void Output::clearSpot() { proposals.spot_op = static_cast<std::uint32_t>(bb::SpotOp::kClear); }
+
 void Output::requestCone(double eps_rad) {
   proposals.cone_request = 1;
   proposals.cone_eps = eps_rad;

@@ -58,6 +58,8 @@ void writeScene(void* base, StaticScene& out, const scene::Scene& s) {
   out.cone_max = s.cone.max_rad;
   out.cone_facets = static_cast<std::uint32_t>(s.cone.facets);
   out.standing_distance = s.standing_distance;
+  out.viewing_min = s.viewing_min;
+  out.viewing_max = s.viewing_max;
   out.obstacle_count = static_cast<std::uint32_t>(s.obstacles.size());
   out.vertex_count = nv;
   out.triangle_count = nt;
@@ -153,6 +155,8 @@ scene::Scene sceneOf(const SceneView& view) {
   s.cone.max_rad = p.cone_max;
   s.cone.facets = static_cast<int>(p.cone_facets);
   s.standing_distance = p.standing_distance;
+  s.viewing_min = p.viewing_min;
+  s.viewing_max = p.viewing_max;
   const auto vertices = view.vertices();
   const auto triangles = view.triangles();
   for (const auto& r : view.obstacles()) {

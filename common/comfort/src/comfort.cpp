@@ -1,10 +1,13 @@
 #include "mkp/comfort/comfort.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
+#include <string>
+#include <utility>
 
 namespace mkp::comfort {
 namespace {
@@ -161,6 +164,39 @@ NeutralDeviation neutralDeviation(const manikin::HeadAngles& head) {
                                    .toRotationMatrix();
   d.total_deg = Eigen::AngleAxisd(R_TH).angle() * kRadToDeg;
   return d;
+}
+
+namespace {
+double limitPenalty(double distance_to_limit, double span) {
+  const double x = std::clamp(distance_to_limit / span, 0.0, 1.0);
+  return std::pow(0.5 * std::sin(5.0 * x + 1.571) + 0.5, 100.0);
+}
+}  // namespace
+
+Discomfort jointDiscomfort(const manikin::HeadAngles& head, const HeadRanges& ranges) {
+  requireFinite(head, 0.0, "unused");
+  Discomfort d;
+  const std::pair<double, AngleRange> joints[3] = {
+      {head.alpha, ranges.alpha}, {head.beta, ranges.beta}, {head.theta_b, ranges.theta_b}};
+  for (const auto& [q, r] : joints) {
+    const double span = r.upper - r.lower;
+    if (!(span > 0)) {
+      throw std::invalid_argument("comfort: a joint range must have lower < upper, got [" +
+                                  std::to_string(r.lower) + ", " + std::to_string(r.upper) + "]");
+    }
+    const double dq = q / span;  // neutral at 0
+    d.range += dq * dq;
+    d.limits += limitPenalty(r.upper - q, span) + limitPenalty(q - r.lower, span);
+  }
+  constexpr double kLimitWeight = 1e6;
+  d.total = d.range + kLimitWeight * d.limits;
+  return d;
+}
+
+PostureRank rankPosture(const manikin::HeadAngles& head, const HeadRanges& ranges,
+                        const IsoOptions& options) {
+  return PostureRank{severity(iso11226HeadNeck(head, options).verdict),
+                     jointDiscomfort(head, ranges).total};
 }
 
 ComfortReport assessHead(const manikin::HeadAngles& head, const ComfortOptions& options) {

@@ -61,6 +61,18 @@ std::string checkProposals(const bb::Proposals& p, const bb::DynamicState& s, co
                          limits.proposal_interval, book.last_proposal_tick);
     }
   }
+  const auto spot_op = static_cast<bb::SpotOp>(p.spot_op);
+  if (p.spot_op > static_cast<std::uint32_t>(bb::SpotOp::kClear))
+    return fmt::format("unknown spot operation {}", p.spot_op);
+  if (spot_op == bb::SpotOp::kSet) {
+    std::string why = validateFloorPoint(limits.bounds, p.spot[0], p.spot[1], "standing spot");
+    if (!why.empty()) return why;
+  }
+  if (spot_op != bb::SpotOp::kNone && op == bb::WaypointOp::kNone && book.proposed &&
+      s.tick - book.last_proposal_tick < limits.proposal_interval) {
+    return fmt::format("spot proposals at most every {} ticks (last at tick {})",
+                       limits.proposal_interval, book.last_proposal_tick);
+  }
   if (p.cone_request != 0 && p.cone_request != 1)
     return fmt::format("cone request flag {} (0 or 1)", p.cone_request);
   if (p.cone_request && !std::isfinite(p.cone_eps))
@@ -73,7 +85,8 @@ bool applyProposals(bb::DynamicState& s, const bb::Proposals& p, AgentBook& book
                     const Limits& limits) {
   bool changed = false;
   const auto op = static_cast<bb::WaypointOp>(p.waypoint_op);
-  if (op != bb::WaypointOp::kNone) {
+  const auto spot_op = static_cast<bb::SpotOp>(p.spot_op);
+  if (op != bb::WaypointOp::kNone || spot_op != bb::SpotOp::kNone) {
     book.proposed = true;
     book.last_proposal_tick = s.tick;
   }
@@ -101,6 +114,15 @@ bool applyProposals(bb::DynamicState& s, const bb::Proposals& p, AgentBook& book
       break;
     case bb::WaypointOp::kNone:
       break;
+  }
+  if (spot_op == bb::SpotOp::kSet) {
+    changed = changed || !s.spot_set || s.spot[0] != p.spot[0] || s.spot[1] != p.spot[1];
+    s.spot[0] = p.spot[0];
+    s.spot[1] = p.spot[1];
+    s.spot_set = 1;
+  } else if (spot_op == bb::SpotOp::kClear) {
+    changed = changed || s.spot_set;
+    s.spot_set = 0;
   }
   if (p.cone_request) {
     const double eps = std::clamp(p.cone_eps, limits.eps_min, limits.eps_max);
@@ -225,7 +247,7 @@ void tick(bb::DynamicState& state, std::span<const Post> posts, std::span<AgentB
     Verdict& v = verdicts[i];
     if (!v.accepted) continue;
     const bb::Proposals& pr = posts[i].post.proposals;
-    if (pr.waypoint_op == 0 && pr.cone_request == 0) continue;
+    if (pr.waypoint_op == 0 && pr.cone_request == 0 && pr.spot_op == 0) continue;
     v.proposals_refused = checkProposals(pr, state, books[i], limits);
     if (v.proposals_refused.empty())
       v.proposals_applied = applyProposals(state, pr, books[i], limits);
@@ -238,8 +260,11 @@ std::string controlFields(const bb::DynamicState& s) {
   for (std::uint32_t i = 0; i < s.waypoint_count && i < bb::kMaxWaypoints; ++i)
     fmt::format_to(std::back_inserter(wps), "{}[{},{}]", i ? "," : "", s.waypoints[i][0],
                    s.waypoints[i][1]);
-  return fmt::format(",\"target\":[{},{},{}],\"waypoints\":[{}],\"delta_pos\":{},\"delta_or\":{}",
-                     s.target[0], s.target[1], s.target[2], wps, s.delta_pos, s.delta_or);
+  const std::string spot =
+      s.spot_set ? fmt::format("[{},{}]", s.spot[0], s.spot[1]) : std::string("null");
+  return fmt::format(
+      ",\"target\":[{},{},{}],\"waypoints\":[{}],\"spot\":{},\"delta_pos\":{},\"delta_or\":{}",
+      s.target[0], s.target[1], s.target[2], wps, spot, s.delta_pos, s.delta_or);
 }
 
 std::string trajectoryLine(const bb::DynamicState& s, std::span<const std::string_view> posted,

@@ -41,6 +41,11 @@ constexpr int kMaxConeFacets = 256;
 constexpr double kDefaultDeltaPos = 0.01;  // m
 constexpr double kDefaultDeltaOrDeg = 0.5;
 constexpr double kDefaultStandingDistance = 0.5;  // m
+// Viewing distance, eye to target, when the scene gives none: from a comfortable near-reading
+// distance (0.4 m) to the 2 m within which the benchmark's planners place their goal poses, so
+// that the comfort agent and the planners choose in the same region. A task states its own.
+constexpr double kDefaultViewingMin = 0.4;  // m
+constexpr double kDefaultViewingMax = 2.0;  // m
 constexpr int kCylinderSegments = 24;
 constexpr int kSphereSubdivisions = 2;
 constexpr double kMinLinearDeflection = 1e-5;  // m: below, a mock-up's tessellation explodes
@@ -632,9 +637,22 @@ class Loader {
     }
 
     scene.standing_distance = kDefaultStandingDistance;
+    scene.viewing_min = kDefaultViewingMin;
+    scene.viewing_max = kDefaultViewingMax;
     if (const json* t = optional(root, "task")) {
       requireObject(*t, "task");
-      allowKeys(*t, "task", {"standing_distance"});
+      allowKeys(*t, "task", {"standing_distance", "viewing_distance"});
+      if (const json* v = optional(*t, "viewing_distance")) {
+        const std::string vp = "task.viewing_distance";
+        requireObject(*v, vp);
+        allowKeys(*v, vp, {"min", "max"});
+        if (const json* x = optional(*v, "min")) scene.viewing_min = positive(*x, vp + ".min");
+        if (const json* x = optional(*v, "max")) scene.viewing_max = positive(*x, vp + ".max");
+        if (!(scene.viewing_min < scene.viewing_max)) {
+          fail(vp, fmt::format("min must be below max, got min {} and max {}", scene.viewing_min,
+                               scene.viewing_max));
+        }
+      }
       if (const json* s = optional(*t, "standing_distance")) {
         scene.standing_distance = number(*s, "task.standing_distance");
         if (scene.standing_distance < 0.0) {

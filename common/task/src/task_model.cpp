@@ -101,6 +101,33 @@ std::vector<Eigen::Vector2d> footprintHull(const mesh::TriMesh& mesh,
 }
 }  // namespace
 
+namespace {
+/// A trunk-carried member's collision mesh with everything below z_T = kSupportTolerance raised
+/// to it (the soles become flat there), so that a floor, platform or panel whose top face lies
+/// at the soles is support, not collision, while the side of a step higher than the tolerance
+/// still meets the foot. Triangles that the raise makes degenerate are dropped.
+mesh::TriMesh supportedMesh(const manikin::Member& m) {
+  if (m.carrier != manikin::Carrier::kTrunk) return m.mesh_M;
+  mesh::TriMesh out = m.mesh_M;
+  const Eigen::Isometry3d X_MC = m.X_CM.inverse();
+  bool raised = false;
+  for (auto& v : out.vertices) {
+    Eigen::Vector3d p_C = m.X_CM * v;
+    if (p_C.z() < kSupportTolerance) {
+      p_C.z() = kSupportTolerance;
+      v = X_MC * p_C;
+      raised = true;
+    }
+  }
+  if (!raised) return out;
+  std::erase_if(out.triangles, [&](const auto& t) {
+    const Eigen::Vector3d a = out.vertices[t[0]], b = out.vertices[t[1]], c = out.vertices[t[2]];
+    return (b - a).cross(c - a).norm() < 1e-12;
+  });
+  return out;
+}
+}  // namespace
+
 struct TaskModel::Impl {
   Impl(const mesh::TriMesh& env_W, std::vector<std::uint32_t> ids, const TaskParams& p,
        std::vector<std::string> names)
@@ -112,7 +139,7 @@ struct TaskModel::Impl {
     footprints.reserve(per_obstacle.size());
     for (const auto& tris : per_obstacle) footprints.push_back(footprintHull(env_W, tris));
     bodies.reserve(man.members().size());
-    for (const auto& m : man.members()) bodies.emplace_back(m.mesh_M);
+    for (const auto& m : man.members()) bodies.emplace_back(supportedMesh(m));
   }
   TaskParams params;
   mesh::TriMesh env_mesh;
@@ -143,6 +170,8 @@ TaskParams TaskModel::paramsOf(const scene::Scene& scene) {
   tp.cone_max = scene.cone.max_rad;
   tp.cone_facets = scene.cone.facets;
   tp.standing_distance = scene.standing_distance;
+  tp.viewing_min = scene.viewing_min;
+  tp.viewing_max = scene.viewing_max;
   return tp;
 }
 
@@ -450,11 +479,7 @@ Evaluation evaluate(const TaskModel& model, const bb::DynamicState& s,
     if (short_circuit) return e;
   }
   e.evaluated = true;
-  const auto& lim = model.params().head_limits;
-  const double tol = kLimitTolerance;
-  e.head_within_limits = s.alpha >= lim.alpha_min - tol && s.alpha <= lim.alpha_max + tol &&
-                         s.beta >= lim.beta_min - tol && s.beta <= lim.beta_max + tol &&
-                         s.theta_b >= lim.theta_min - tol && s.theta_b <= lim.theta_max + tol;
+  e.head_within_limits = headWithinLimits(model, s);
   e.eye_W = model.eye(s);
   e.gaze_W = model.gaze(s);
   const Eigen::Vector3d d = targetOf(s) - e.eye_W;
@@ -482,6 +507,40 @@ Evaluation evaluate(const TaskModel& model, const bb::DynamicState& s,
   e.solved =
       e.still && e.collision_free && e.target_visible && e.gaze_in_cone && e.head_within_limits;
   return e;
+}
+
+bb::DynamicState facingTarget(const TaskModel& model, const bb::DynamicState& s, double x,
+                              double y) {
+  bb::DynamicState out = s;
+  out.x = x;
+  out.y = y;
+  const Eigen::Vector3d G = targetOf(s);
+  const Eigen::Vector2d to(G.x() - x, G.y() - y);
+  if (to.norm() > 1e-9) out.theta = headingToward(to.x(), to.y());
+  out.alpha = out.beta = out.theta_b = 0;
+  const auto& man = model.manikin();
+  for (int pass = 0; pass < 2; ++pass) {
+    const Eigen::Vector3d u_W = G - man.p_WE(trunkPose(out), headAngles(out));
+    if (!(u_W.norm() > 1e-9) || !std::isfinite(u_W.norm())) break;
+    const auto h = manikin::headAnglesToward(
+        manikin::Manikin::X_WT(trunkPose(out)).linear().transpose() * u_W);
+    out.alpha = h.alpha;
+    out.beta = h.beta;
+    out.theta_b = h.theta_b;
+  }
+  out.eps = model.params().cone_min;
+  return out;
+}
+
+comfort::HeadRanges headRanges(const scene::HeadLimits& l) {
+  return {{l.alpha_min, l.alpha_max}, {l.beta_min, l.beta_max}, {l.theta_min, l.theta_max}};
+}
+
+bool headWithinLimits(const TaskModel& model, const bb::DynamicState& s) {
+  const auto& l = model.params().head_limits;
+  const double t = kLimitTolerance;
+  return s.alpha >= l.alpha_min - t && s.alpha <= l.alpha_max + t && s.beta >= l.beta_min - t &&
+         s.beta <= l.beta_max + t && s.theta_b >= l.theta_min - t && s.theta_b <= l.theta_max + t;
 }
 
 comfort::ComfortReport comfortOf(const bb::DynamicState& s) {

@@ -11,8 +11,8 @@
 // shell hands it back at the next due tick (zeros before the first), so the state is explicit,
 // can be inspected, and a test can drive an agent tick by tick. The Output carries the Δ
 // contribution (raw: the master normalizes it to Δ_pos / Δ_or) and, optionally, proposals (the
-// intermediate targets, a cone width), which the master validates and applies at the tick
-// boundary like the contribution.
+// intermediate targets, the standing spot, a cone width), which the master validates and applies at
+// the tick boundary like the contribution.
 //
 // Thread safety: compute() may be called from any thread, one call at a time per agent object.
 
@@ -61,6 +61,9 @@ struct Output {
   void replaceWaypoints(const std::vector<std::pair<double, double>>& points);
   void addWaypoint(double x, double y);
   void clearWaypoints();
+  /// The standing spot (bb::DynamicState::spot): where the trunk should end up.
+  void setSpot(double x, double y);
+  void clearSpot();
   void requestCone(double eps_rad);
 };
 

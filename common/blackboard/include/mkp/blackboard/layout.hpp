@@ -21,7 +21,8 @@ inline constexpr std::uint64_t kStateMagic = 0x4d4b505354415445ULL;  // "MKPSTAT
 inline constexpr std::uint64_t kMboxMagic = 0x4d4b504d424f5845ULL;   // "MKPMBOXE"
 // Bumped with every change of any type below (each one's size is pinned at the end of the file).
 // 2: agents' proposals in the mailbox post; obstacle names of 128 bytes and vertex ranges.
-inline constexpr std::uint32_t kLayoutVersion = 2;
+// 3: the standing spot (state and proposals); the task's viewing distance in the static scene.
+inline constexpr std::uint32_t kLayoutVersion = 3;
 
 inline constexpr std::size_t kMaxAgents = 16;    // logical agents (registry entries)
 inline constexpr std::size_t kMaxChannels = 32;  // attached processes (a swap briefly needs two)
@@ -90,6 +91,12 @@ struct DynamicState {
   std::uint32_t waypoint_active;  // index of the current intermediate target; == count: none left
   std::uint32_t status;           // RunStatus
   std::uint32_t still_ticks;      // consecutive ticks without a significant change
+  // The standing spot: where the trunk should stand to see the target (on the floor), once the
+  // intermediate targets are passed. Proposed by agents that know one (navigator, comfort);
+  // attraction walks onto it instead of approaching the target to the standing distance.
+  double spot[2];
+  std::uint32_t spot_set;  // 1 when `spot` holds a standing spot
+  std::uint32_t spot_pad;
 };
 
 /// Two seqlocked copies of T: the writer fills the copy readers are not pointed at, then flips
@@ -181,6 +188,7 @@ struct StaticScene {
   std::uint32_t cone_facets;
   std::uint32_t obstacle_count;
   double standing_distance;
+  double viewing_min, viewing_max;  // the task's eye-target viewing distance (m)
   std::uint64_t vertex_count, triangle_count;
   std::uint64_t obstacles_offset, vertices_offset, triangles_offset;  // from the segment base
 };
@@ -228,18 +236,20 @@ struct AttachRequest {
 };
 
 enum class WaypointOp : std::uint32_t { kNone = 0, kReplace, kAdd, kClear };
+enum class SpotOp : std::uint32_t { kNone = 0, kSet, kClear };
 
 /// What an agent may propose beside its Δ contribution: the intermediate targets (replace the
-/// list, add one, clear them) and a cone half-angle. The server validates them like the
-/// contribution (finite, within the scene's bounds, rate-limited per agent) and applies them at
-/// the tick boundary, in registry order.
+/// list, add one, clear them), the standing spot (set, clear) and a cone half-angle. The server
+/// validates them like the contribution (finite, within the scene's bounds, rate-limited per agent)
+/// and applies them at the tick boundary, in registry order.
 struct Proposals {
   std::uint32_t waypoint_op;     // WaypointOp
   std::uint32_t waypoint_count;  // points used by kReplace (<= kMaxWaypoints) and kAdd (1)
   double waypoints[kMaxWaypoints][2];
   std::uint32_t cone_request;  // 1: set ε_c to cone_eps (clamped to the scene's range)
-  std::uint32_t pad;
-  double cone_eps;  // rad
+  std::uint32_t spot_op;       // SpotOp
+  double cone_eps;             // rad
+  double spot[2];              // floor point for SpotOp::kSet
 };
 
 struct MailboxPost {
@@ -337,10 +347,10 @@ static_assert(sizeof(MailboxPost) % 8 == 0 && alignof(MailboxPost) >= 8);
 // kLayoutVersion (the pins below name the version they were measured at, so the compiler stops
 // whoever changes a type without deciding about the version).
 #define MKP_SHM_PIN(T, size, align)                                                  \
-  static_assert(kLayoutVersion == 2 && sizeof(T) == (size) && alignof(T) == (align), \
+  static_assert(kLayoutVersion == 3 && sizeof(T) == (size) && alignof(T) == (align), \
                 #T ": size or alignment changed; bump kLayoutVersion and update this pin")
 MKP_SHM_PIN(Contribution, 64, 8);
-MKP_SHM_PIN(DynamicState, 648, 8);
+MKP_SHM_PIN(DynamicState, 672, 8);
 MKP_SHM_PIN(AgentEntry, 400, 8);
 MKP_SHM_PIN(Registry, 6408, 8);
 MKP_SHM_PIN(ChannelWake, 64, 64);
@@ -349,16 +359,16 @@ MKP_SHM_PIN(CommandResult, 256, 64);
 MKP_SHM_PIN(ObstacleRecord, 176, 8);
 MKP_SHM_PIN(SceneVertex, 24, 8);
 MKP_SHM_PIN(SceneTriangle, 16, 4);
-MKP_SHM_PIN(StaticScene, 480, 8);
-MKP_SHM_PIN(DoubleBuffered<DynamicState>, 1320, 8);
+MKP_SHM_PIN(StaticScene, 496, 8);
+MKP_SHM_PIN(DoubleBuffered<DynamicState>, 1368, 8);
 MKP_SHM_PIN(DoubleBuffered<Registry>, 12840, 8);
-MKP_SHM_PIN(StateHeader, 33280, 64);
+MKP_SHM_PIN(StateHeader, 33408, 64);
 MKP_SHM_PIN(AttachRequest, 344, 8);
-MKP_SHM_PIN(Proposals, 536, 8);
-MKP_SHM_PIN(MailboxPost, 624, 8);
-MKP_SHM_PIN(Channel, 1024, 64);
+MKP_SHM_PIN(Proposals, 552, 8);
+MKP_SHM_PIN(MailboxPost, 640, 8);
+MKP_SHM_PIN(Channel, 1088, 64);
 MKP_SHM_PIN(Command, 336, 8);
-MKP_SHM_PIN(MboxHeader, 43712, 64);
+MKP_SHM_PIN(MboxHeader, 45760, 64);
 #undef MKP_SHM_PIN
 
 }  // namespace mkp::bb

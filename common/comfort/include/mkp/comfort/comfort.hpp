@@ -124,6 +124,49 @@ struct NeutralDeviation {
 };
 [[nodiscard]] NeutralDeviation neutralDeviation(const manikin::HeadAngles& head);
 
+// ------------------------------------------------------------------------------------------
+// Joint-range discomfort and the posture ranking
+
+/// The range of one head angle (rad), lower < 0 < upper: the neutral head is at 0.
+struct AngleRange {
+  double lower = 0, upper = 0;
+};
+struct HeadRanges {
+  AngleRange alpha, beta, theta_b;
+};
+
+/// The joint-range discomfort of J. Yang, R. T. Marler, H. Kim, J. Arora, K. Abdel-Malek,
+/// "Multi-objective optimization for upper body posture prediction", 10th AIAA/ISSMO
+/// Multidisciplinary Analysis and Optimization Conference (2004), the "Santos" discomfort:
+///   range  = Σ_i γ_i Δq_i²,  Δq_i = (q_i − q_i^N) / (q_i^U − q_i^L)  (deviation from neutral,
+///            normalised by the range; γ_i = 1 for the three head angles);
+///   limits = Σ_i QU_i + QL_i,  QU_i = (0.5 sin(5 (q^U − q)/(q^U − q^L) + 1.571) + 0.5)^100
+///            (≈ 0 inside the range, rising to 1 within about a tenth of it from the limit U;
+///            QL_i alike at L);
+///   total  = range + G · limits with G = 1e6 (the paper's weight; it divides the whole sum by G,
+///            which changes no ranking, so the total keeps the range term's scale).
+/// Angles beyond the range are clamped onto it for the limit terms (the penalty is then 1).
+struct Discomfort {
+  double range = 0;
+  double limits = 0;
+  double total = 0;
+};
+[[nodiscard]] Discomfort jointDiscomfort(const manikin::HeadAngles& head, const HeadRanges& ranges);
+
+/// How two head postures compare: ISO 11226 first (acceptable before conditional before not
+/// acceptable), then the joint-range discomfort. Lower is better; used by the comfort and
+/// navigator agents so that both agree on "more comfortable".
+struct PostureRank {
+  int iso = 0;  // 0 acceptable, 1 conditional, 2 not acceptable
+  double discomfort = 0;
+  [[nodiscard]] bool betterThan(const PostureRank& o, double tolerance = 1e-9) const {
+    if (iso != o.iso) return iso < o.iso;
+    return discomfort < o.discomfort - tolerance;
+  }
+};
+[[nodiscard]] PostureRank rankPosture(const manikin::HeadAngles& head, const HeadRanges& ranges,
+                                      const IsoOptions& options = {});
+
 struct ComfortOptions {
   double trunk_inclination_rad = 0;
   bool head_fully_supported = false;

@@ -100,7 +100,7 @@ void tick(bb::DynamicState& state, std::span<const Post> posts, std::span<AgentB
 /// `blackboard_server --resume` gets the whole state back. Server and replica write the same bytes.
 std::string trajectoryLine(const bb::DynamicState& state, std::span<const std::string_view> posted,
                            bool with_controls);
-/// `,"target":[…],"waypoints":[[…]…],"delta_pos":…,"delta_or":…`
+/// `,"target":[…],"waypoints":[[…]…],"spot":[x,y] or null,"delta_pos":…,"delta_or":…`
 std::string controlFields(const bb::DynamicState& s);
 
 }  // namespace mkp::master

@@ -60,6 +60,9 @@ struct Scene {
   Deltas deltas;
   std::vector<Eigen::Vector2d> waypoints;  // intermediate targets on the floor (x, y)
   double standing_distance = 0.0;          // m, attraction stops at this horizontal distance
+  /// The task's viewing distance, eye to target (m): the comfort agent and the navigator's
+  /// viewing spots keep within it. Defaults in scene.cpp (kDefaultViewing*).
+  double viewing_min = 0.0, viewing_max = 0.0;
   /// One line per STEP file: parts kept, triangles, cache use and time (for logs).
   std::vector<std::string> notes;
 };

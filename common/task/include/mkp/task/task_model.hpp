@@ -49,6 +49,12 @@ namespace mkp::task {
 inline constexpr std::uint32_t kDefaultStillTicks = 30;
 /// Least shortening of the cone in front of the target (m), see the file comment.
 inline constexpr double kMinConeShortening = 0.02;
+/// Support surfaces (m): the manikin's collision model starts this far above its soles, so that
+/// any surface whose top lies within it under the feet (a floor, a platform, a thin floor panel,
+/// the coplanar faces of a mesh floor from a DMU, with their millimetre joins) carries the
+/// manikin instead of colliding with it; the side of a step or a kerb higher than this still
+/// meets the feet. Recognised from the geometry, so a scene need not mark its supports.
+inline constexpr double kSupportTolerance = 0.01;
 /// Tolerance on the head joint limits (rad).
 inline constexpr double kLimitTolerance = 1e-9;
 
@@ -59,6 +65,7 @@ struct TaskParams {
   double cone_min = 0.0, cone_max = 0.0;  // half-angle range, rad
   int cone_facets = 8;
   double standing_distance = 0.5;  // m, horizontal trunk-target distance where attraction stops
+  double viewing_min = 0.4, viewing_max = 2.0;  // m, the task's eye-target viewing distance
 };
 
 [[nodiscard]] manikin::TrunkPose trunkPose(const bb::DynamicState& s);
@@ -230,6 +237,17 @@ struct Evaluation {
 /// it every condition is computed (reports).
 [[nodiscard]] Evaluation evaluate(const TaskModel& model, const bb::DynamicState& s,
                                   std::uint32_t still_ticks_needed, bool short_circuit);
+
+/// `s` with the trunk at (x, y) turned to face the target (floor direction trunk -> target) and the
+/// head aimed at it (two fixed-point passes over the eye position, which moves with the head), the
+/// joint limits NOT applied, and ε at the cone's minimum: the pose that viewing-spot searches
+/// test with evaluate(). The trunk keeps its heading when it stands on the target's floor point.
+[[nodiscard]] bb::DynamicState facingTarget(const TaskModel& model, const bb::DynamicState& s,
+                                            double x, double y);
+/// The scene's head joint limits as the ranges of mkp::comfort's joint-range discomfort.
+[[nodiscard]] comfort::HeadRanges headRanges(const scene::HeadLimits& limits);
+/// Whether the head angles of `s` are within the model's joint limits (kLimitTolerance).
+[[nodiscard]] bool headWithinLimits(const TaskModel& model, const bb::DynamicState& s);
 
 /// Comfort of the head posture (mkp::comfort), trunk upright.
 [[nodiscard]] comfort::ComfortReport comfortOf(const bb::DynamicState& s);

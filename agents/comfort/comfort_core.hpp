@@ -1,0 +1,62 @@
+#pragma once
+// Comfort agent: the paper's stated future work, "the optimum distance to see the target
+// according to the task" (Bidault et al., conclusion), as one more elementary agent.
+//
+// Once the target is seen (the solve predicate holds apart from stillness) and the intermediate
+// targets are passed, it looks round the trunk's position for a standing spot from which the
+// posture is more comfortable while the target stays visible, and proposes it (the standing
+// spot of the blackboard, which attraction walks onto; head orientation re-aims the head there).
+//
+// Candidates: steps of 0.1, 0.2 and 0.4 m toward and away from the target and round it (along
+// the circle through the trunk), the trunk facing the target and the head aimed at it. A
+// candidate counts when the body is collision-free, the cone at its minimum width is free, the
+// aim is within the head's joint limits, and it is compared by, in this order:
+//  1. the task's viewing distance (eye to target, scene `task.viewing_distance`): inside the
+//     range before outside it, then the smaller excess;
+//  2. ISO 11226:2000, 4.2 (head and neck): acceptable, then conditional, then not acceptable
+//     (head inclination 0-25 deg acceptable, extension not acceptable without head support,
+//     lateral bending within ±10 deg, axial rotation within ±45 deg: mkp::comfort);
+//  3. the joint-range discomfort of Yang, Marler, Kim, Arora & Abdel-Malek (2004): each head
+//     angle's deviation from neutral normalised by its range, plus their penalty near the limits
+//     (mkp::comfort::jointDiscomfort).
+// The best candidate is proposed when it is strictly better than the current posture, so the
+// sequence of spots improves monotonically and ends; then the agent is silent and the agent set
+// comes to rest. Where no ISO-acceptable posture exists (a target above the eyes needs neck
+// extension) it still finds the least uncomfortable one; the run report gives the ISO rule.
+//
+// Not modelled: Hill & Kroemer's preferred line of sight (-29 deg ± 11.6 deg below the
+// horizontal) mixes eye and head rotation, while this manikin's vision axis is the head's own
+// axis (the solve predicate needs y_s within the cone), so it has no eye-in-head angle to give.
+#include <memory>
+
+#include "mkp/agent/agent.hpp"
+#include "mkp/comfort/comfort.hpp"
+#include "mkp/task/task_model.hpp"
+
+namespace mkp::agents {
+
+class ComfortCore final : public agent::Agent {
+ public:
+  /// Shares a model already built (tests, benchmarks); throws on a null model.
+  explicit ComfortCore(std::shared_ptr<const task::TaskModel> model);
+  /// The agent's factory (no options).
+  static std::unique_ptr<const agent::Agent> make(const agent::Context& context);
+  [[nodiscard]] agent::Output compute(const bb::DynamicState& s,
+                                      const agent::Memory& memory) const override;
+
+  /// How a standing position ranks (lower is better), see the header comment.
+  struct Rank {
+    bool valid = false;          // the target is visible from there with the head within limits
+    double distance_excess = 0;  // m outside the viewing distance range
+    comfort::PostureRank posture;
+    [[nodiscard]] bool betterThan(const Rank& o) const;
+  };
+  /// The rank of standing at (x, y) facing the target, the head aimed at it.
+  [[nodiscard]] Rank rankAt(const bb::DynamicState& s, double x, double y) const;
+
+ private:
+  std::shared_ptr<const task::TaskModel> model_;
+  comfort::HeadRanges ranges_;
+};
+
+}  // namespace mkp::agents

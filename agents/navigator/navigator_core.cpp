@@ -1,0 +1,615 @@
+#include "navigator_core.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <queue>
+#include <stdexcept>
+
+#include "mkp/collision/collision_line.hpp"
+#include "mkp/comfort/comfort.hpp"
+
+namespace mkp::agents {
+
+namespace {
+
+constexpr double kLayer = 0.05;           // m, height of the envelope's layers
+constexpr double kEnvelopeMargin = 0.02;  // m, beyond the members (head turning, round-off)
+constexpr int kSides = 16;                // of the envelope's polygonal section
+constexpr double kNearRadius = 0.5;       // m, real-body checks round the start and the spot
+constexpr double kProgress = 0.10;        // m, less than this over stall_ticks is no progress
+constexpr std::uint64_t kRepostTicks = 20;
+constexpr std::uint64_t kRetryTicks = 1000;  // after "no spot": try again this much later
+constexpr std::size_t kMaxBanned = 6;
+constexpr double kBanRadius = 0.3;  // m, candidates this close to a banned spot are skipped
+constexpr double kNearSpot = 1.0;   // m, a stall this close to the spot bans it
+constexpr std::size_t kMaxRouteSearches = 6;
+constexpr std::size_t kMaxGridCells = 400 * 400;
+constexpr std::size_t kMemoPlans = 4;
+
+/// What the navigator keeps between its ticks (agent::Memory, 256 bytes).
+struct NavMemory {
+  std::uint32_t started;  // 0 before the first tick
+  std::uint32_t plans;
+  std::uint64_t plan_tick, post_tick, anchor_tick;
+  double origin[2];  // trunk position the current plan starts from
+  double anchor[2];  // progress watchdog
+  double target[3];
+  double delta_pos, delta_or;
+  double spot[2];
+  std::uint32_t have_plan;    // 1: our route and spot are (meant to be) on the blackboard
+  std::uint32_t route_count;  // intermediate targets we posted
+  double route_last[2];       // the last of them (our signature on the list)
+  std::uint32_t seen;         // 1: our proposal showed on the blackboard
+  std::uint32_t banned_count;
+  double banned[kMaxBanned][2];
+  std::uint32_t no_spot;  // 1: the last plan found no reachable viewing spot
+  std::uint32_t pad;
+};
+static_assert(sizeof(NavMemory) <= agent::Memory::kBytes);
+
+double parseNumber(const std::string& flag, const std::string& v) {
+  std::size_t used = 0;
+  double x = 0;
+  try {
+    x = std::stod(v, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != v.size() || !std::isfinite(x)) {
+    throw std::invalid_argument("navigator: " + flag + " needs a number, got '" + v + "'");
+  }
+  return x;
+}
+
+NavigatorCore::Options parseOptions(const std::vector<std::string>& args) {
+  NavigatorCore::Options o;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    if (i + 1 >= args.size()) throw std::invalid_argument("navigator: " + a + " needs a value");
+    const double v = parseNumber(a, args[i + 1]);
+    if (a == "--cell") {
+      if (!(v >= 0.02 && v <= 1.0))
+        throw std::invalid_argument("navigator: --cell must be in [0.02, 1] m, got " + args[i + 1]);
+      o.cell = v;
+    } else if (a == "--stall-ticks") {
+      if (!(v >= 10 && v <= 1e7 && v == std::floor(v)))
+        throw std::invalid_argument(
+            "navigator: --stall-ticks must be an integer in [10, 1e7], got " + args[i + 1]);
+      o.stall_ticks = static_cast<std::uint64_t>(v);
+    } else if (a == "--off-route") {
+      if (!(v >= 0.1 && v <= 100))
+        throw std::invalid_argument("navigator: --off-route must be in [0.1, 100] m, got " +
+                                    args[i + 1]);
+      o.off_route = v;
+    } else {
+      throw std::invalid_argument("navigator: unknown option " + a +
+                                  " (known: --cell M, --stall-ticks N, --off-route M)");
+    }
+    ++i;
+  }
+  return o;
+}
+
+/// Closed solid of revolution about z_T: layers [z_k, z_k+1] of radius r_k (runs of equal radius
+/// merged, so that no face is degenerate), polygon circumscribing the circle.
+mesh::TriMesh latheMesh(const std::vector<std::pair<double, double>>& runs /* (z_top, r) */,
+                        double z_bottom) {
+  mesh::TriMesh m;
+  const double k = 1.0 / std::cos(M_PI / kSides);
+  auto ring = [&](double z, double r) {
+    const auto first = static_cast<std::uint32_t>(m.vertices.size());
+    for (int i = 0; i < kSides; ++i) {
+      const double a = 2 * M_PI * i / kSides;
+      m.vertices.emplace_back(k * r * std::cos(a), k * r * std::sin(a), z);
+    }
+    return first;
+  };
+  auto tri = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c, const Eigen::Vector3d& out) {
+    const Eigen::Vector3d n = (m.vertices[b] - m.vertices[a]).cross(m.vertices[c] - m.vertices[a]);
+    if (n.dot(out) >= 0) {
+      m.triangles.push_back({a, b, c});
+    } else {
+      m.triangles.push_back({a, c, b});
+    }
+  };
+  auto at = [](std::uint32_t first, int i) {
+    return first + static_cast<std::uint32_t>(i % kSides);
+  };
+  const auto bottom_centre = static_cast<std::uint32_t>(m.vertices.size());
+  m.vertices.emplace_back(0, 0, z_bottom);
+  double z = z_bottom;
+  std::uint32_t below = 0;  // top ring of the previous run
+  for (std::size_t j = 0; j < runs.size(); ++j) {
+    const auto [z_top, r] = runs[j];
+    const std::uint32_t b = ring(z, r), t = ring(z_top, r);
+    for (int i = 0; i < kSides; ++i) {
+      const Eigen::Vector3d radial(std::cos(2 * M_PI * (i + 0.5) / kSides),
+                                   std::sin(2 * M_PI * (i + 0.5) / kSides), 0);
+      tri(at(b, i), at(b, i + 1), at(t, i + 1), radial);
+      tri(at(b, i), at(t, i + 1), at(t, i), radial);
+      if (j == 0) {
+        tri(bottom_centre, at(b, i), at(b, i + 1), -Eigen::Vector3d::UnitZ());
+      } else {
+        const Eigen::Vector3d out(0, 0, runs[j - 1].second > r ? 1.0 : -1.0);
+        tri(at(below, i), at(below, i + 1), at(b, i + 1), out);
+        tri(at(below, i), at(b, i + 1), at(b, i), out);
+      }
+    }
+    below = t;
+    z = z_top;
+  }
+  const auto top_centre = static_cast<std::uint32_t>(m.vertices.size());
+  m.vertices.emplace_back(0, 0, z);
+  for (int i = 0; i < kSides; ++i)
+    tri(top_centre, at(below, i), at(below, i + 1), Eigen::Vector3d::UnitZ());
+  return m;
+}
+
+/// The envelope of the manikin turning about its trunk axis, widened by `margin`.
+mesh::TriMesh rotationEnvelope(const manikin::Manikin& man, double margin) {
+  const double z0 = task::kSupportTolerance;
+  const double top = man.stature() + kEnvelopeMargin;
+  const int layers = static_cast<int>(std::ceil((top - z0) / kLayer));
+  std::vector<double> r(static_cast<std::size_t>(layers), 0.0);
+  const manikin::TrunkPose at_origin{};
+  const manikin::HeadAngles neutral{};
+  for (std::size_t i = 0; i < man.members().size(); ++i) {
+    const auto& mem = man.members()[i];
+    const Eigen::Isometry3d X = man.X_WM(i, at_origin, neutral);
+    for (const auto& t : mem.mesh_M.triangles) {
+      for (int e = 0; e < 3; ++e) {
+        const Eigen::Vector3d a = X * mem.mesh_M.vertices[t[e]];
+        const Eigen::Vector3d b = X * mem.mesh_M.vertices[t[(e + 1) % 3]];
+        const int steps = 1 + static_cast<int>((b - a).norm() / 0.01);
+        for (int k = 0; k <= steps; ++k) {
+          const Eigen::Vector3d p = a + (b - a) * (static_cast<double>(k) / steps);
+          const int layer = std::clamp(static_cast<int>((p.z() - z0) / kLayer), 0, layers - 1);
+          auto& rl = r[static_cast<std::size_t>(layer)];
+          rl = std::max(rl, std::hypot(p.x(), p.y()));
+        }
+      }
+    }
+  }
+  std::vector<std::pair<double, double>> runs;
+  for (int l = 0; l < layers; ++l) {
+    // Whole centimetres, so that neighbouring layers of nearly equal radius merge.
+    const double rl =
+        std::ceil((std::max(r[static_cast<std::size_t>(l)], 0.05) + kEnvelopeMargin + margin) *
+                  100.0) /
+        100.0;
+    const double z_top = std::min(top, z0 + (l + 1) * kLayer);
+    if (!runs.empty() && runs.back().second == rl) {
+      runs.back().first = z_top;
+    } else {
+      runs.emplace_back(z_top, rl);
+    }
+  }
+  return latheMesh(runs, z0);
+}
+
+struct Cand {
+  Eigen::Vector2d p;
+  bb::DynamicState aimed;  // standing there, facing the target, head aimed
+  int iso;
+  double dist;
+};
+
+}  // namespace
+
+struct NavigatorCore::Memo {
+  double grid_z = std::numeric_limits<double>::quiet_NaN();
+  std::vector<std::int8_t> envelope_free;  // -1 unknown, 0 blocked, 1 free
+  struct Entry {
+    std::vector<double> key;
+    Plan plan;
+  };
+  std::vector<Entry> plans;  // newest last
+};
+
+NavigatorCore::NavigatorCore(std::shared_ptr<const task::TaskModel> model, const Options& options)
+    : model_(std::move(model)), options_(options), memo_(std::make_unique<Memo>()) {
+  if (!model_) throw std::invalid_argument("NavigatorCore needs a task model");
+  if (!(options_.cell > 0)) throw std::invalid_argument("navigator: the cell size must be > 0");
+  envelope_mesh_ = rotationEnvelope(model_->manikin(), options_.cell * M_SQRT1_2);
+  envelope_ = std::make_unique<collision::CollisionBody>(envelope_mesh_);
+}
+
+NavigatorCore::~NavigatorCore() = default;
+
+void NavigatorCore::checkOptions(const std::vector<std::string>& args) { (void)parseOptions(args); }
+
+std::unique_ptr<const agent::Agent> NavigatorCore::make(const agent::Context& context) {
+  const Options o = parseOptions(context.args);
+  return std::make_unique<NavigatorCore>(
+      std::make_shared<const task::TaskModel>(task::TaskModel::fromScene(context.scene)), o);
+}
+
+NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
+                                        const std::vector<Eigen::Vector2d>& banned) const {
+  std::lock_guard lock(memo_mutex_);
+  std::vector<double> key = {s.x,         s.y,         s.theta,     s.z,
+                             s.target[0], s.target[1], s.target[2], s.target_radius};
+  for (const auto& b : banned) key.insert(key.end(), {b.x(), b.y()});
+  for (const auto& e : memo_->plans) {
+    if (e.key == key) return e.plan;
+  }
+
+  Plan out;
+  const auto& model = *model_;
+  const auto& p = model.params();
+  const double cell = options_.cell;
+  const Eigen::Vector2d start(s.x, s.y);
+  const Eigen::Vector3d G = task::targetOf(s);
+  const Eigen::Vector2d g(G.x(), G.y());
+
+  // The grid: the environment's floor box with the start and the target, plus a margin.
+  Eigen::Vector2d lo = start.cwiseMin(g), hi = start.cwiseMax(g);
+  for (const auto& v : model.environmentMesh().vertices) {
+    lo = lo.cwiseMin(v.head<2>());
+    hi = hi.cwiseMax(v.head<2>());
+  }
+  lo -= Eigen::Vector2d::Constant(1.0);
+  hi += Eigen::Vector2d::Constant(1.0);
+  double c = cell;
+  while (((hi.x() - lo.x()) / c + 1) * ((hi.y() - lo.y()) / c + 1) >
+         static_cast<double>(kMaxGridCells))
+    c *= 1.25;  // a very large scene: coarser cells
+  const int nx = static_cast<int>(std::ceil((hi.x() - lo.x()) / c)) + 1;
+  const int ny = static_cast<int>(std::ceil((hi.y() - lo.y()) / c)) + 1;
+  const auto n = static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny);
+  if (memo_->grid_z != s.z || memo_->envelope_free.size() != n) {
+    memo_->grid_z = s.z;
+    memo_->envelope_free.assign(n, -1);
+  }
+  auto centre = [&](int i, int j) { return Eigen::Vector2d(lo.x() + i * c, lo.y() + j * c); };
+  auto index = [&](int i, int j) {
+    return static_cast<std::size_t>(j) * static_cast<std::size_t>(nx) + static_cast<std::size_t>(i);
+  };
+  auto cellOf = [&](const Eigen::Vector2d& q) {
+    return std::pair<int, int>{
+        std::clamp(static_cast<int>(std::lround((q.x() - lo.x()) / c)), 0, nx - 1),
+        std::clamp(static_cast<int>(std::lround((q.y() - lo.y()) / c)), 0, ny - 1)};
+  };
+  auto envelopeFree = [&](int i, int j) {
+    auto& f = memo_->envelope_free[index(i, j)];
+    if (f < 0) {
+      const Eigen::Vector2d q = centre(i, j);
+      Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+      X.translation() = Eigen::Vector3d(q.x(), q.y(), s.z);
+      f = collision::collides(model.environment(), *envelope_, X, true) ? 0 : 1;
+      out.cells_checked += 1;
+    }
+    return f == 1;
+  };
+  bb::DynamicState probe = s;
+  auto realFree = [&](const Eigen::Vector2d& q, double theta) {
+    probe.x = q.x();
+    probe.y = q.y();
+    probe.theta = theta;
+    probe.alpha = probe.beta = probe.theta_b = 0;
+    return model.collisionFree(probe);
+  };
+
+  // 1. Viewing spots: grid cells within reach of the viewing distance, best ISO class first,
+  // then nearest to the manikin.
+  const double eye_height = model.manikin().p_WE({0, 0, 0, s.z}, {}).z();
+  const double h = G.z() - eye_height;
+  const double reach = std::sqrt(std::max(p.viewing_max * p.viewing_max - h * h, 0.0)) + 0.3;
+  const comfort::HeadRanges ranges = task::headRanges(p.head_limits);
+  std::vector<Cand> cands;
+  {
+    const auto [gi, gj] = cellOf(g);
+    const int span = static_cast<int>(std::ceil(reach / c));
+    for (int j = std::max(0, gj - span); j <= std::min(ny - 1, gj + span); ++j) {
+      for (int i = std::max(0, gi - span); i <= std::min(nx - 1, gi + span); ++i) {
+        const Eigen::Vector2d q = centre(i, j);
+        if ((q - g).norm() > reach) continue;
+        bool is_banned = false;
+        for (const auto& b : banned) is_banned = is_banned || (q - b).norm() < kBanRadius;
+        if (is_banned) continue;
+        const bb::DynamicState aimed = task::facingTarget(model, s, q.x(), q.y());
+        if (!task::headWithinLimits(model, aimed)) continue;
+        const double d_eye = (G - model.eye(aimed)).norm();
+        if (d_eye < p.viewing_min || d_eye > p.viewing_max) continue;
+        Cand k;
+        k.p = q;
+        k.aimed = aimed;
+        const manikin::HeadAngles a = task::headAngles(aimed);
+        k.iso = comfort::rankPosture(a, ranges).iso;
+        k.dist = (q - start).norm();
+        cands.push_back(k);
+      }
+    }
+  }
+  std::sort(cands.begin(), cands.end(), [](const Cand& a, const Cand& b) {
+    if (a.iso != b.iso) return a.iso < b.iso;
+    if (a.dist != b.dist) return a.dist < b.dist;
+    return a.p.x() != b.p.x() ? a.p.x() < b.p.x() : a.p.y() < b.p.y();
+  });
+
+  // 2. Route to the first valid, reachable candidate.
+  const auto [si, sj] = cellOf(start);
+  std::vector<std::int8_t> closed_any(n, 0);  // cells reached by some failed search
+  bool any_failed = false;
+  std::size_t searches = 0;
+  for (const Cand& k : cands) {
+    if (searches >= kMaxRouteSearches) {
+      out.why = "no route to the first viewing spots found";
+      break;
+    }
+    out.spots_tested += 1;
+    if (!task::evaluate(model, k.aimed, 0, true).solved) continue;
+    const auto [ti, tj] = cellOf(k.p);
+    if (any_failed) {  // a failed search has explored the whole start component
+      bool near = false;
+      const int r = static_cast<int>(std::ceil(kNearRadius / c));
+      for (int dj = -r; dj <= r && !near; ++dj)
+        for (int di = -r; di <= r && !near; ++di) {
+          const int i = ti + di, j = tj + dj;
+          near = i >= 0 && j >= 0 && i < nx && j < ny && closed_any[index(i, j)];
+        }
+      if (!near) continue;
+    }
+    searches += 1;
+    // A* with lazily evaluated cells.
+    std::vector<std::int8_t> near_free(n, -1);
+    auto traversable = [&](int i, int j) {
+      if ((i == si && j == sj) || (i == ti && j == tj)) return true;
+      if (envelopeFree(i, j)) return true;
+      const Eigen::Vector2d q = centre(i, j);
+      const bool by_start = (q - start).norm() <= kNearRadius;
+      const bool by_spot = (q - k.p).norm() <= kNearRadius;
+      if (!by_start && !by_spot) return false;
+      auto& f = near_free[index(i, j)];
+      if (f < 0) {
+        const Eigen::Vector2d to = g - q;
+        const double theta =
+            by_spot && to.norm() > 1e-9 ? task::headingToward(to.x(), to.y()) : s.theta;
+        f = realFree(q, theta) ? 1 : 0;
+        out.cells_checked += 1;
+      }
+      return f == 1;
+    };
+    std::vector<float> cost(n, std::numeric_limits<float>::infinity());
+    std::vector<std::int32_t> parent(n, -1);
+    std::vector<std::int8_t> closed(n, 0);
+    using Item = std::pair<float, std::int32_t>;
+    std::priority_queue<Item, std::vector<Item>, std::greater<>> open;
+    const Eigen::Vector2d goal = centre(ti, tj);
+    auto heuristic = [&](int i, int j) { return static_cast<float>((centre(i, j) - goal).norm()); };
+    cost[index(si, sj)] = 0;
+    open.emplace(heuristic(si, sj), static_cast<std::int32_t>(index(si, sj)));
+    bool reached = false;
+    std::size_t expansions = 0;
+    while (!open.empty() && expansions < options_.max_expansions) {
+      const auto [f, id] = open.top();
+      open.pop();
+      const auto u = static_cast<std::size_t>(id);
+      if (closed[u]) continue;
+      closed[u] = 1;
+      closed_any[u] = 1;
+      ++expansions;
+      const int ui = static_cast<int>(u % static_cast<std::size_t>(nx));
+      const int uj = static_cast<int>(u / static_cast<std::size_t>(nx));
+      if (ui == ti && uj == tj) {
+        reached = true;
+        break;
+      }
+      for (int dj = -1; dj <= 1; ++dj) {
+        for (int di = -1; di <= 1; ++di) {
+          if (!di && !dj) continue;
+          const int vi = ui + di, vj = uj + dj;
+          if (vi < 0 || vj < 0 || vi >= nx || vj >= ny) continue;
+          const std::size_t v = index(vi, vj);
+          if (closed[v] || !traversable(vi, vj)) continue;
+          // A diagonal step needs both side cells too (no corner cutting).
+          if (di && dj && (!traversable(ui + di, uj) || !traversable(ui, uj + dj))) continue;
+          const float step = static_cast<float>(c * ((di && dj) ? M_SQRT2 : 1.0));
+          if (cost[u] + step < cost[v]) {
+            cost[v] = cost[u] + step;
+            parent[v] = static_cast<std::int32_t>(u);
+            open.emplace(cost[v] + heuristic(vi, vj), static_cast<std::int32_t>(v));
+          }
+        }
+      }
+    }
+    if (!reached) {
+      any_failed = true;
+      continue;
+    }
+    // The cell path, then straight cuts through traversable cells.
+    std::vector<std::pair<int, int>> path;
+    for (auto v = static_cast<std::int32_t>(index(ti, tj)); v >= 0;
+         v = parent[static_cast<std::size_t>(v)]) {
+      path.emplace_back(
+          static_cast<int>(static_cast<std::size_t>(v) % static_cast<std::size_t>(nx)),
+          static_cast<int>(static_cast<std::size_t>(v) / static_cast<std::size_t>(nx)));
+    }
+    std::reverse(path.begin(), path.end());
+    auto clearLine = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+      const int steps = 1 + static_cast<int>((b - a).norm() / (0.5 * c));
+      for (int k2 = 1; k2 < steps; ++k2) {
+        const auto [i, j] = cellOf(a + (b - a) * (static_cast<double>(k2) / steps));
+        if (!traversable(i, j)) return false;
+      }
+      return true;
+    };
+    std::vector<Eigen::Vector2d> corners;
+    Eigen::Vector2d from = start;
+    std::size_t at = 0;
+    while (at + 1 < path.size()) {
+      std::size_t best = at + 1;
+      for (std::size_t j = path.size() - 1; j > at + 1; --j) {
+        if (clearLine(from, centre(path[j].first, path[j].second))) {
+          best = j;
+          break;
+        }
+      }
+      at = best;
+      from = centre(path[at].first, path[at].second);
+      corners.push_back(from);
+    }
+    if (!corners.empty()) corners.pop_back();  // the last corner is the spot's cell
+    if (corners.size() > bb::kMaxWaypoints) corners.resize(bb::kMaxWaypoints);
+    out.found = true;
+    out.spot = k.p;
+    out.route = std::move(corners);
+    out.why.clear();
+    break;
+  }
+  if (!out.found && out.why.empty())
+    out.why = cands.empty() ? "no candidate viewing spot within the task's viewing distance"
+                            : "no viewing spot reachable";
+  memo_->plans.push_back({std::move(key), out});
+  if (memo_->plans.size() > kMemoPlans) memo_->plans.erase(memo_->plans.begin());
+  return out;
+}
+
+namespace {
+
+double distanceToSegment(const Eigen::Vector2d& q, const Eigen::Vector2d& a,
+                         const Eigen::Vector2d& b) {
+  const Eigen::Vector2d ab = b - a;
+  const double l2 = ab.squaredNorm();
+  const double t = l2 > 0 ? std::clamp((q - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
+  return (q - (a + t * ab)).norm();
+}
+
+}  // namespace
+
+agent::Output NavigatorCore::compute(const bb::DynamicState& s, const agent::Memory& memory) const {
+  agent::Output out;
+  NavMemory m = memory.as<NavMemory>();
+  const Eigen::Vector2d pos(s.x, s.y);
+  auto finish = [&]() {
+    out.memory = agent::Memory::of(m);
+    return out;
+  };
+
+  bool replan = false;
+  const bool target_changed =
+      m.started &&
+      (m.target[0] != s.target[0] || m.target[1] != s.target[1] || m.target[2] != s.target[2]);
+  if (!m.started || target_changed || m.delta_pos != s.delta_pos || m.delta_or != s.delta_or) {
+    replan = true;
+    if (target_changed) m.banned_count = 0;
+  }
+  m.started = 1;
+  std::memcpy(m.target, s.target, sizeof m.target);
+  m.delta_pos = s.delta_pos;
+  m.delta_or = s.delta_or;
+
+  // Whose intermediate targets are on the blackboard?
+  const std::uint32_t count = std::min<std::uint32_t>(s.waypoint_count, bb::kMaxWaypoints);
+  const bool ours = m.have_plan && count == m.route_count &&
+                    (count == 0 || (s.waypoints[count - 1][0] == m.route_last[0] &&
+                                    s.waypoints[count - 1][1] == m.route_last[1]));
+  if (m.have_plan && !m.seen) {
+    if (ours && s.spot_set && s.spot[0] == m.spot[0] && s.spot[1] == m.spot[1]) {
+      m.seen = 1;
+    } else if (s.tick >= m.post_tick + kRepostTicks) {
+      replan = true;  // refused or late: post again (memoised: same plan from the same origin)
+    }
+  }
+  // Someone else's (the operator's, the scene's) intermediate targets: follow them; plan again
+  // once they are all passed.
+  const bool pending = m.have_plan && !m.seen;
+  const bool foreign = count > 0 && !ours && !pending;
+  if (foreign) {
+    if (s.waypoint_active < count) {
+      m.anchor[0] = s.x;
+      m.anchor[1] = s.y;
+      m.anchor_tick = s.tick;
+      return finish();
+    }
+    if (m.have_plan || !m.no_spot || s.tick >= m.plan_tick + kRetryTicks) replan = true;
+    m.have_plan = 0;
+  }
+
+  // Progress watchdog.
+  if (!replan) {
+    if ((pos - Eigen::Vector2d(m.anchor[0], m.anchor[1])).norm() > kProgress) {
+      m.anchor[0] = s.x;
+      m.anchor[1] = s.y;
+      m.anchor_tick = s.tick;
+    } else if (s.tick >= m.anchor_tick + options_.stall_ticks) {
+      m.anchor_tick = s.tick;
+      if (!task::evaluate(*model_, s, 0, true).solved) {
+        replan = true;
+        const Eigen::Vector2d spot(m.spot[0], m.spot[1]);
+        if (m.have_plan && (pos - spot).norm() < kNearSpot) {
+          if (m.banned_count == kMaxBanned) {
+            std::memmove(m.banned[0], m.banned[1], sizeof(m.banned[0]) * (kMaxBanned - 1));
+            m.banned_count -= 1;
+          }
+          m.banned[m.banned_count][0] = spot.x();
+          m.banned[m.banned_count][1] = spot.y();
+          m.banned_count += 1;
+        }
+      }
+    }
+  }
+  // Off the route (the operator moved the manikin, or it was pushed away).
+  if (!replan && m.have_plan && m.seen && ours) {
+    Eigen::Vector2d a = s.waypoint_active > 0 && s.waypoint_active <= count
+                            ? Eigen::Vector2d(s.waypoints[s.waypoint_active - 1][0],
+                                              s.waypoints[s.waypoint_active - 1][1])
+                            : Eigen::Vector2d(m.origin[0], m.origin[1]);
+    double d = std::numeric_limits<double>::infinity();
+    for (std::uint32_t i = s.waypoint_active; i < count; ++i) {
+      const Eigen::Vector2d b(s.waypoints[i][0], s.waypoints[i][1]);
+      d = std::min(d, distanceToSegment(pos, a, b));
+      a = b;
+    }
+    d = std::min(d, distanceToSegment(pos, a, Eigen::Vector2d(m.spot[0], m.spot[1])));
+    if (d > options_.off_route) replan = true;
+  }
+  if (m.no_spot && !replan && s.tick >= m.plan_tick + kRetryTicks) replan = true;
+  if (!replan) return finish();
+
+  // Plan: from the pose of the last post when re-posting a lost proposal (memo hit), else from
+  // here.
+  bb::DynamicState from = s;
+  if (pending) {
+    from.x = m.origin[0];
+    from.y = m.origin[1];
+  }
+  std::vector<Eigen::Vector2d> banned;
+  for (std::uint32_t i = 0; i < m.banned_count; ++i)
+    banned.emplace_back(m.banned[i][0], m.banned[i][1]);
+  const Plan p = plan(from, banned);
+  m.plans += 1;
+  m.plan_tick = s.tick;
+  m.post_tick = s.tick;
+  m.anchor[0] = s.x;
+  m.anchor[1] = s.y;
+  m.anchor_tick = s.tick;
+  if (p.found) {
+    std::vector<std::pair<double, double>> route;
+    for (const auto& w : p.route) route.emplace_back(w.x(), w.y());
+    out.replaceWaypoints(route);
+    out.setSpot(p.spot.x(), p.spot.y());
+    m.have_plan = 1;
+    m.seen = 0;
+    m.no_spot = 0;
+    m.origin[0] = from.x;
+    m.origin[1] = from.y;
+    m.spot[0] = p.spot.x();
+    m.spot[1] = p.spot.y();
+    m.route_count = static_cast<std::uint32_t>(route.size());
+    m.route_last[0] = route.empty() ? 0.0 : route.back().first;
+    m.route_last[1] = route.empty() ? 0.0 : route.back().second;
+  } else {
+    if (m.have_plan) {  // withdraw what we had posted; the local agents take over
+      if (ours) out.clearWaypoints();
+      out.clearSpot();
+    }
+    m.have_plan = 0;
+    m.no_spot = 1;
+  }
+  return finish();
+}
+
+}  // namespace mkp::agents

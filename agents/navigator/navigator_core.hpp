@@ -1,0 +1,100 @@
+#pragma once
+// Navigator agent: global perception as one more elementary agent (Bidault et al., section 1:
+// local methods fail in local minima, so the paper mixes them with "the global view ability of a
+// human operator"; this agent is that global view, automated). It acts only through the
+// blackboard: it proposes a route (intermediate targets) and a standing spot, which attraction
+// follows; repulsion, visibility and head orientation keep doing the local work on the way.
+//
+// Plan, from a snapshot:
+//  1. Viewing spots. Candidate trunk positions on rings round the target's floor point (every
+//     `cell` in distance and along the ring), the trunk facing the target, the head aimed at it.
+//     A candidate is kept when the aim is within the head's joint limits, the eye-target
+//     distance within the task's viewing distance, the real body collision-free and the vision
+//     cone at its minimum width free: the solve predicate apart from stillness. Candidates are
+//     tried in order of their ISO 11226 class (mkp::comfort::rankPosture), then of their
+//     straight distance from the manikin: the nearest acceptable view first; the comfort agent
+//     refines the posture once there. Spots where the agents already stalled are skipped.
+//  2. Route. A* over a floor grid (8-connected, `cell` metres) from the trunk to the spot. A cell
+//     is free when an envelope of the body is collision-free there: the solid of revolution
+//     swept by the manikin turning about its trunk axis (its radius at every height, 5 cm
+//     layers, from the support tolerance above the soles to the top of the head), widened by
+//     half a cell diagonal so that no obstacle can hide between two neighbouring cells. Being
+//     built from the members' real heights, it passes under what is above the head and meets a
+//     kerb at foot level the way the feet do. Near the start and the spot (half a metre), where
+//     the manikin stands close to things, a cell is free when the real body is (at the current
+//     heading near the start, facing the target near the spot). The path is shortened by
+//     straight cuts through free cells, and its corners become the intermediate targets.
+//
+// Why a grid and A* rather than OMPL: walking the manikin is a 2-D problem once the body is
+// replaced by its rotation envelope, and a grid search there is resolution-complete (it says "no
+// route" when there is none, where a sampler only times out), needs no random numbers (lockstep
+// runs and the in-process replica stay byte-identical) and checks each cell once, lazily.
+//
+// Replanning (the agent keeps its bookkeeping in its Memory, 256 bytes):
+//  - at its first tick, and when the target or Δ change;
+//  - when the manikin has made no progress (moved less than 10 cm) for `stall_ticks` ticks while
+//    the solve predicate (apart from stillness) fails: the spot it stood near is then banned;
+//  - when the manikin is more than `off_route` metres from the remaining route (the operator
+//    moved it, or the local agents pushed it away);
+//  - after intermediate targets that someone else gave (the operator) have all been passed; while
+//    they are active it waits;
+//  - when its proposal does not show on the blackboard 20 ticks after it posted it (refused or
+//    late): it posts the same plan again (memoised, so at once).
+// Paused, it posts nothing: the other agents and the operator behave exactly as without it.
+#include <Eigen/Core>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "mkp/agent/agent.hpp"
+#include "mkp/collision/collision_geometry.hpp"
+#include "mkp/task/task_model.hpp"
+
+namespace mkp::agents {
+
+class NavigatorCore final : public agent::Agent {
+ public:
+  struct Options {
+    double cell = 0.10;                   // m, grid and ring spacing
+    std::uint64_t stall_ticks = 200;      // ticks without progress before a replan
+    double off_route = 0.75;              // m
+    std::size_t max_expansions = 200000;  // A* budget per plan
+  };
+  /// Shares a model already built; throws std::invalid_argument on a null model or bad options.
+  NavigatorCore(std::shared_ptr<const task::TaskModel> model, const Options& options);
+  explicit NavigatorCore(std::shared_ptr<const task::TaskModel> model)
+      : NavigatorCore(std::move(model), Options{}) {}
+  ~NavigatorCore() override;
+  /// Options: --cell M, --stall-ticks N, --off-route M.
+  static std::unique_ptr<const agent::Agent> make(const agent::Context& context);
+  static void checkOptions(const std::vector<std::string>& args);
+  [[nodiscard]] agent::Output compute(const bb::DynamicState& s,
+                                      const agent::Memory& memory) const override;
+
+  struct Plan {
+    bool found = false;
+    Eigen::Vector2d spot = Eigen::Vector2d::Zero();
+    std::vector<Eigen::Vector2d> route;  // intermediate targets, the spot excluded
+    std::size_t spots_tested = 0;        // candidates checked geometrically
+    std::size_t cells_checked = 0;       // grid cells whose collision was evaluated
+    std::string why;                     // when not found
+  };
+  /// A plan from the trunk pose of `s` (pure; memoised on its inputs).
+  [[nodiscard]] Plan plan(const bb::DynamicState& s,
+                          const std::vector<Eigen::Vector2d>& banned = {}) const;
+  /// The body's rotation envelope used for the grid (for tests and the viewer).
+  [[nodiscard]] const mesh::TriMesh& envelope() const { return envelope_mesh_; }
+
+ private:
+  struct Memo;
+  std::shared_ptr<const task::TaskModel> model_;
+  Options options_;
+  mesh::TriMesh envelope_mesh_;
+  std::unique_ptr<collision::CollisionBody> envelope_;
+  mutable std::mutex memo_mutex_;
+  mutable std::unique_ptr<Memo> memo_;
+};
+
+}  // namespace mkp::agents

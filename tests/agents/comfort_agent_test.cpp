@@ -1,0 +1,88 @@
+// The comfort agent and the discomfort measure it ranks by.
+#include <gtest/gtest.h>
+
+#include "agent_fixtures.hpp"
+#include "comfort_core.hpp"
+
+namespace mkp::agents {
+namespace {
+
+using fixtures::kDeg;
+using fixtures::loadShipped;
+
+const comfort::HeadRanges kRanges{
+    {-60 * kDeg, 45 * kDeg}, {-45 * kDeg, 45 * kDeg}, {-80 * kDeg, 80 * kDeg}};
+
+TEST(comfort_JointDiscomfort, ZeroAtNeutralGrowsWithDeviationExplodesAtTheLimits) {
+  EXPECT_NEAR(comfort::jointDiscomfort({0, 0, 0}, kRanges).total, 0.0, 1e-12);
+  const double a = comfort::jointDiscomfort({10 * kDeg, 0, 0}, kRanges).total;
+  const double b = comfort::jointDiscomfort({20 * kDeg, 0, 0}, kRanges).total;
+  EXPECT_GT(a, 0);
+  EXPECT_NEAR(b / a, 4.0, 1e-6);  // quadratic in the normalised deviation (limit terms ~0)
+  EXPECT_NEAR(a, std::pow(10.0 / 105.0, 2), 1e-9);
+  const auto near_limit = comfort::jointDiscomfort({44 * kDeg, 0, 0}, kRanges);
+  EXPECT_GT(near_limit.limits, 1e-3);
+  EXPECT_GT(near_limit.total, 1e3 * b);
+  EXPECT_THROW((void)comfort::jointDiscomfort({0, 0, 0}, {{1, -1}, {-1, 1}, {-1, 1}}),
+               std::invalid_argument);
+}
+
+TEST(comfort_RankPosture, IsoClassComesBeforeDiscomfort) {
+  // 20 deg flexion (acceptable) beats 5 deg of extension (not acceptable unsupported), although
+  // its joint-range discomfort is larger.
+  const auto flex = comfort::rankPosture({20 * kDeg, 0, 0}, kRanges);
+  const auto ext = comfort::rankPosture({-5 * kDeg, 0, 0}, kRanges);
+  EXPECT_GT(flex.discomfort, ext.discomfort);
+  EXPECT_TRUE(flex.betterThan(ext));
+  EXPECT_FALSE(ext.betterThan(flex));
+  EXPECT_TRUE(comfort::rankPosture({5 * kDeg, 0, 0}, kRanges).betterThan(flex));
+}
+
+TEST(agents_Comfort, ProposesAMoreComfortableSpotOnlyOnceTheTargetIsSeen) {
+  const auto l = loadShipped("open_room");
+  const ComfortCore agent(l.model);
+  const auto s0 = master::initialState(l.scene);
+  const Eigen::Vector2d g(s0.target[0], s0.target[1]);
+  // 0.7 m in front of the target, facing it, the head aimed: seen, but the neck is bent.
+  const Eigen::Vector2d p = g + Eigen::Vector2d(0, -0.7);
+  auto s = task::facingTarget(*l.model, s0, p.x(), p.y());
+  const auto out = agent.compute(s, agent::Memory{});
+  ASSERT_EQ(out.proposals.spot_op, static_cast<std::uint32_t>(bb::SpotOp::kSet));
+  const auto here = agent.rankAt(s, s.x, s.y);
+  const auto there = agent.rankAt(s, out.proposals.spot[0], out.proposals.spot[1]);
+  EXPECT_TRUE(there.valid);
+  EXPECT_TRUE(there.betterThan(here));
+  // While walking to a spot, or before the target is seen, it says nothing.
+  auto walking = s;
+  walking.spot_set = 1;
+  walking.spot[0] = p.x() + 1.0;
+  walking.spot[1] = p.y();
+  EXPECT_EQ(agent.compute(walking, agent::Memory{}).proposals.spot_op, 0u);
+  auto unaimed = s;
+  unaimed.alpha = unaimed.theta_b = 0;
+  unaimed.theta += 1.0;  // looking away
+  EXPECT_EQ(agent.compute(unaimed, agent::Memory{}).proposals.spot_op, 0u);
+}
+
+TEST(agents_Comfort, KeepsTheTasksViewingDistance) {
+  auto l = loadShipped("open_room");
+  l.scene.viewing_min = 0.5;
+  l.scene.viewing_max = 0.9;
+  const auto model = std::make_shared<const task::TaskModel>(task::TaskModel::fromScene(l.scene));
+  const ComfortCore agent(model);
+  const auto s0 = master::initialState(l.scene);
+  const Eigen::Vector2d g(s0.target[0], s0.target[1]);
+  auto s = task::facingTarget(*model, s0, g.x(), g.y() - 0.6);
+  // Climb the ranking spot after spot, as the agent set would.
+  for (int k = 0; k < 30; ++k) {
+    const auto out = agent.compute(s, agent::Memory{});
+    if (out.proposals.spot_op == 0) break;
+    s = task::facingTarget(*model, s, out.proposals.spot[0], out.proposals.spot[1]);
+  }
+  const double d_eye = (task::targetOf(s) - model->eye(s)).norm();
+  EXPECT_GE(d_eye, 0.5 - 1e-9);
+  EXPECT_LE(d_eye, 0.9 + 1e-9);
+}
+
+}  // namespace
+}  // namespace mkp::agents

@@ -1,0 +1,161 @@
+// The navigator agent: its body envelope, its plans and when it replans.
+#include <gtest/gtest.h>
+
+#include <map>
+
+#include "agent_fixtures.hpp"
+#include "in_process_run.hpp"
+#include "navigator_core.hpp"
+
+namespace mkp::agents {
+namespace {
+
+using fixtures::loadShipped;
+
+TEST(agents_Navigator, EnvelopeIsClosedAndHoldsTheBodyTurnedAnyWay) {
+  const auto l = loadShipped("open_room");
+  const NavigatorCore nav(l.model);
+  const auto& env = nav.envelope();
+  std::map<std::pair<std::uint32_t, std::uint32_t>, int> edges;
+  for (const auto& t : env.triangles) {
+    for (int e = 0; e < 3; ++e) edges[{t[e], t[(e + 1) % 3]}] += 1;
+  }
+  for (const auto& [e, n] : edges) {
+    EXPECT_EQ(n, 1) << "directed edge used twice";
+    EXPECT_EQ(edges.count({e.second, e.first}), 1u) << "open edge";
+  }
+  // Every member vertex, the trunk turned by any angle, lies inside the envelope's radius at its
+  // height. The envelope's vertices are: the bottom centre, then per layer of constant radius its
+  // bottom and top rings (16 vertices each), then the top centre.
+  struct Run {
+    double z0, z1, r;
+  };
+  std::vector<Run> runs;
+  for (std::size_t v = 1; v + 32 < env.vertices.size(); v += 32) {
+    const auto& b = env.vertices[v];
+    runs.push_back({b.z(), env.vertices[v + 16].z(), std::hypot(b.x(), b.y())});
+  }
+  ASSERT_FALSE(runs.empty());
+  const auto& man = l.model->manikin();
+  EXPECT_GE(runs.back().z1, man.stature());
+  for (std::size_t i = 0; i < man.members().size(); ++i) {
+    const Eigen::Isometry3d X = man.X_WM(i, {}, {});
+    for (const auto& v_M : man.members()[i].mesh_M.vertices) {
+      const Eigen::Vector3d p = X * v_M;
+      if (p.z() < task::kSupportTolerance) continue;
+      double r_env = -1;
+      for (const auto& run : runs) {
+        if (p.z() >= run.z0 - 1e-9 && p.z() <= run.z1 + 1e-9) r_env = std::max(r_env, run.r);
+      }
+      EXPECT_LE(std::hypot(p.x(), p.y()), r_env) << man.members()[i].name << " z " << p.z();
+    }
+  }
+}
+
+TEST(agents_Navigator, PlansOutOfTheUTrapToAValidViewingSpot) {
+  const auto l = loadShipped("u_trap");
+  const NavigatorCore nav(l.model);
+  const auto s = master::initialState(l.scene);
+  const auto p = nav.plan(s);
+  ASSERT_TRUE(p.found) << p.why;
+  EXPECT_FALSE(p.route.empty());  // out of the pocket: not a straight line
+  const auto at = task::facingTarget(*l.model, s, p.spot.x(), p.spot.y());
+  EXPECT_TRUE(task::evaluate(*l.model, at, 0, false).solved)
+      << task::evaluate(*l.model, at, 0, false).failed;
+  // Pure: the same snapshot gives the same plan (lockstep runs and the replica rely on it).
+  const NavigatorCore again(l.model);
+  const auto q = again.plan(s);
+  ASSERT_EQ(q.route.size(), p.route.size());
+  for (std::size_t i = 0; i < p.route.size(); ++i) EXPECT_EQ(q.route[i], p.route[i]);
+  EXPECT_EQ(q.spot, p.spot);
+}
+
+TEST(agents_Navigator, FirstTickProposesTheRouteAndTheSpotThenStaysQuiet) {
+  const auto l = loadShipped("u_trap");
+  const NavigatorCore nav(l.model);
+  auto s = master::initialState(l.scene);
+  const auto out = nav.compute(s, agent::Memory{});
+  EXPECT_EQ(out.proposals.waypoint_op, static_cast<std::uint32_t>(bb::WaypointOp::kReplace));
+  EXPECT_GT(out.proposals.waypoint_count, 0u);
+  EXPECT_EQ(out.proposals.spot_op, static_cast<std::uint32_t>(bb::SpotOp::kSet));
+  // Apply the proposals as the master would, and tick on: nothing more to say.
+  s.waypoint_count = out.proposals.waypoint_count;
+  for (std::uint32_t i = 0; i < s.waypoint_count; ++i) {
+    s.waypoints[i][0] = out.proposals.waypoints[i][0];
+    s.waypoints[i][1] = out.proposals.waypoints[i][1];
+  }
+  s.spot[0] = out.proposals.spot[0];
+  s.spot[1] = out.proposals.spot[1];
+  s.spot_set = 1;
+  s.tick = 5;
+  const auto next = nav.compute(s, out.memory);
+  EXPECT_EQ(next.proposals.waypoint_op, 0u);
+  EXPECT_EQ(next.proposals.spot_op, 0u);
+  // The operator carries the manikin two metres off the route: a new plan from there.
+  s.tick = 10;
+  s.x += 2.0;
+  const auto moved = nav.compute(s, next.memory);
+  EXPECT_EQ(moved.proposals.spot_op, static_cast<std::uint32_t>(bb::SpotOp::kSet));
+}
+
+TEST(agents_Navigator, FollowsSomeoneElsesIntermediateTargetsFirst) {
+  const auto l = loadShipped("u_trap");
+  const NavigatorCore nav(l.model);
+  auto s = master::initialState(l.scene);
+  s.waypoint_count = 1;  // the operator's
+  s.waypoints[0][0] = 2.4;
+  s.waypoints[0][1] = 2.9;
+  const auto out = nav.compute(s, agent::Memory{});
+  EXPECT_EQ(out.proposals.waypoint_op, 0u);
+  EXPECT_EQ(out.proposals.spot_op, 0u);
+  s.waypoint_active = 1;  // passed: now the navigator plans
+  s.tick = 100;
+  const auto after = nav.compute(s, out.memory);
+  EXPECT_EQ(after.proposals.spot_op, static_cast<std::uint32_t>(bb::SpotOp::kSet));
+}
+
+TEST(agents_Navigator, SaysWhyWhenNoSpotExistsAndDoesNotRetryEveryTick) {
+  // The target sealed inside a closed box: no view anywhere.
+  scene::Scene sc = loadShipped("open_room").scene;
+  const Eigen::Vector3d g = sc.target_W;
+  sc.obstacles.push_back({"vault", "box",
+                          mesh::transformed(mesh::makeBox({0.6, 0.6, 0.6}),
+                                            Eigen::Isometry3d(Eigen::Translation3d(g)))});
+  const auto model = std::make_shared<const task::TaskModel>(task::TaskModel::fromScene(sc));
+  const NavigatorCore nav(model);
+  auto s = master::initialState(sc);
+  const auto p = nav.plan(s);
+  EXPECT_FALSE(p.found);
+  EXPECT_FALSE(p.why.empty());
+  const auto first = nav.compute(s, agent::Memory{});
+  EXPECT_EQ(first.proposals.spot_op, 0u);
+  s.tick = 5;
+  const auto second = nav.compute(s, first.memory);
+  EXPECT_EQ(second.proposals.spot_op, 0u);
+  struct Head {  // the first words of the navigator's memory: started, plans
+    std::uint32_t started, plans;
+  };
+  EXPECT_EQ(second.memory.as<Head>().plans, first.memory.as<Head>().plans)
+      << "planned again at once";
+}
+
+TEST(agents_Navigator, BadOptionsAreNamed) {
+  auto error = [](std::vector<std::string> args) {
+    try {
+      NavigatorCore::checkOptions(args);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(error({"--cell", "0"}).find("--cell must be in [0.02, 1] m, got 0"), std::string::npos);
+  EXPECT_NE(error({"--cell", "abc"}).find("--cell needs a number, got 'abc'"), std::string::npos);
+  EXPECT_NE(error({"--stall-ticks", "2.5"}).find("--stall-ticks must be an integer"),
+            std::string::npos);
+  EXPECT_NE(error({"--bogus", "1"}).find("unknown option --bogus"), std::string::npos);
+  EXPECT_NE(error({"--off-route"}).find("--off-route needs a value"), std::string::npos);
+  EXPECT_EQ(error({"--cell", "0.2", "--stall-ticks", "100", "--off-route", "1"}), "");
+}
+
+}  // namespace
+}  // namespace mkp::agents
