@@ -9,6 +9,8 @@ namespace {
 constexpr double kSteps[] = {0.1, 0.2, 0.4};  // m, radial and round the target
 constexpr double kArrived = 0.05;             // m, the trunk stands on the spot within this
 constexpr double kMinRadius = 0.05;           // m, no search on the target's own floor point
+constexpr std::uint32_t kSettledTicks = 6;    // still ticks before judging the posture
+constexpr double kWalkCheck = 0.05;           // m, spacing of the body checks on the way there
 }  // namespace
 
 bool ComfortCore::Rank::betterThan(const Rank& o) const {
@@ -34,7 +36,10 @@ std::unique_ptr<const agent::Agent> ComfortCore::make(const agent::Context& cont
 
 ComfortCore::Rank ComfortCore::rankAt(const bb::DynamicState& s, double x, double y) const {
   Rank r;
-  const bb::DynamicState aimed = task::facingTarget(*model_, s, x, y);
+  // Seen through the widest cone: the visibility agent widens ε up to cone_max wherever the cone
+  // is free and steps away from anything its flanks touch, so only such a spot is a rest point.
+  bb::DynamicState aimed = task::facingTarget(*model_, s, x, y);
+  aimed.eps = model_->params().cone_max;
   if (!task::headWithinLimits(*model_, aimed)) return r;
   const auto& p = model_->params();
   const double d_eye = (task::targetOf(s) - model_->eye(aimed)).norm();
@@ -44,9 +49,24 @@ ComfortCore::Rank ComfortCore::rankAt(const bb::DynamicState& s, double x, doubl
   return r;
 }
 
+bool ComfortCore::clearWalk(const bb::DynamicState& s, const Eigen::Vector2d& from,
+                            const Eigen::Vector2d& to) const {
+  const int steps = 1 + static_cast<int>((to - from).norm() / kWalkCheck);
+  for (int k = 1; k < steps; ++k) {
+    const Eigen::Vector2d q = from + (to - from) * (static_cast<double>(k) / steps);
+    const bb::DynamicState at = task::facingTarget(*model_, s, q.x(), q.y());
+    if (!model_->collisionFree(at) || !model_->coneFree(at, model_->params().cone_max))
+      return false;
+  }
+  return true;
+}
+
 agent::Output ComfortCore::compute(const bb::DynamicState& s, const agent::Memory&) const {
   agent::Output out;
   if (s.waypoint_active < s.waypoint_count) return out;  // still on the way
+  // Settled first (trunk turned, head aimed): candidates are judged facing the target, and a
+  // manikin still turning would meet the next spot with its eye, hence its cone, elsewhere.
+  if (s.still_ticks < kSettledTicks) return out;
   const Eigen::Vector2d pos(s.x, s.y);
   if (s.spot_set && (pos - Eigen::Vector2d(s.spot[0], s.spot[1])).norm() > kArrived) return out;
   // The target is seen from the current posture (the predicate apart from stillness).
@@ -63,7 +83,7 @@ agent::Output ComfortCore::compute(const bb::DynamicState& s, const agent::Memor
   bool improved = false;
   auto consider = [&](const Eigen::Vector2d& q) {
     const Rank r = rankAt(s, q.x(), q.y());
-    if (r.betterThan(best)) {
+    if (r.betterThan(best) && clearWalk(s, pos, q)) {
       best = r;
       best_p = q;
       improved = true;

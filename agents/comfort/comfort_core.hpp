@@ -2,15 +2,18 @@
 // Comfort agent: the paper's stated future work, "the optimum distance to see the target
 // according to the task" (Bidault et al., conclusion), as one more elementary agent.
 //
-// Once the target is seen (the solve predicate holds apart from stillness) and the intermediate
-// targets are passed, it looks round the trunk's position for a standing spot from which the
-// posture is more comfortable while the target stays visible, and proposes it (the standing
-// spot of the blackboard, which attraction walks onto; head orientation re-aims the head there).
+// Once the target is seen (the solve predicate holds apart from stillness), the intermediate
+// targets are passed and the posture has settled (a few still ticks), it looks round the trunk's
+// position for a standing spot from which the posture is more comfortable while the target stays
+// visible, and proposes it (the standing spot of the blackboard, which attraction walks onto; head
+// orientation re-aims the head there).
 //
 // Candidates: steps of 0.1, 0.2 and 0.4 m toward and away from the target and round it (along
 // the circle through the trunk), the trunk facing the target and the head aimed at it. A
-// candidate counts when the body is collision-free, the cone at its minimum width is free, the
-// aim is within the head's joint limits, and it is compared by, in this order:
+// candidate counts when the body is collision-free and the cone free at its widest (cone_max:
+// the visibility agent widens ε wherever the cone is free and steps away from whatever its flanks
+// touch, so only such a spot is a rest point), there and every 5 cm of the straight walk there,
+// and the aim is within the head's joint limits; candidates are compared by, in this order:
 //  1. the task's viewing distance (eye to target, scene `task.viewing_distance`): inside the
 //     range before outside it, then the smaller excess;
 //  2. ISO 11226:2000, 4.2 (head and neck): acceptable, then conditional, then not acceptable
@@ -53,6 +56,10 @@ class ComfortCore final : public agent::Agent {
   };
   /// The rank of standing at (x, y) facing the target, the head aimed at it.
   [[nodiscard]] Rank rankAt(const bb::DynamicState& s, double x, double y) const;
+  /// The body, facing the target, is collision-free and the widest cone free every 5 cm on the
+  /// straight walk there.
+  [[nodiscard]] bool clearWalk(const bb::DynamicState& s, const Eigen::Vector2d& from,
+                               const Eigen::Vector2d& to) const;
 
  private:
   std::shared_ptr<const task::TaskModel> model_;

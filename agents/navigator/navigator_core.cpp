@@ -19,6 +19,7 @@ constexpr double kEnvelopeMargin = 0.02;  // m, beyond the members (head turning
 constexpr int kSides = 16;                // of the envelope's polygonal section
 constexpr double kNearRadius = 0.5;       // m, real-body checks round the start and the spot
 constexpr double kProgress = 0.10;        // m, less than this over stall_ticks is no progress
+constexpr double kTurnProgress = 0.2;     // rad, ... unless the trunk turned by more than this
 constexpr std::uint64_t kRepostTicks = 20;
 constexpr std::uint64_t kRetryTicks = 1000;  // after "no spot": try again this much later
 constexpr std::size_t kMaxBanned = 6;
@@ -27,6 +28,9 @@ constexpr double kNearSpot = 1.0;   // m, a stall this close to the spot bans it
 constexpr std::size_t kMaxRouteSearches = 6;
 constexpr std::size_t kMaxGridCells = 400 * 400;
 constexpr std::size_t kMemoPlans = 4;
+// Weighted A*: the heuristic counts twice, so the search heads for the spot and checks far fewer
+// cells; the route found is at most twice the shortest (the straight cuts then shorten it).
+constexpr float kHeuristicWeight = 2.0F;
 
 /// What the navigator keeps between its ticks (agent::Memory, 256 bytes).
 struct NavMemory {
@@ -45,7 +49,7 @@ struct NavMemory {
   std::uint32_t banned_count;
   double banned[kMaxBanned][2];
   std::uint32_t no_spot;  // 1: the last plan found no reachable viewing spot
-  std::uint32_t pad;
+  float anchor_theta;     // heading at the anchor (turning in place is progress too)
 };
 static_assert(sizeof(NavMemory) <= agent::Memory::kBytes);
 
@@ -334,130 +338,145 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
   std::vector<std::int8_t> closed_any(n, 0);  // cells reached by some failed search
   bool any_failed = false;
   std::size_t searches = 0;
-  for (const Cand& k : cands) {
-    if (searches >= kMaxRouteSearches) {
-      out.why = "no route to the first viewing spots found";
-      break;
-    }
-    out.spots_tested += 1;
-    if (!task::evaluate(model, k.aimed, 0, true).solved) continue;
-    const auto [ti, tj] = cellOf(k.p);
-    if (any_failed) {  // a failed search has explored the whole start component
-      bool near = false;
-      const int r = static_cast<int>(std::ceil(kNearRadius / c));
-      for (int dj = -r; dj <= r && !near; ++dj)
-        for (int di = -r; di <= r && !near; ++di) {
-          const int i = ti + di, j = tj + dj;
-          near = i >= 0 && j >= 0 && i < nx && j < ny && closed_any[index(i, j)];
-        }
-      if (!near) continue;
-    }
-    searches += 1;
-    // A* with lazily evaluated cells.
-    std::vector<std::int8_t> near_free(n, -1);
-    auto traversable = [&](int i, int j) {
-      if ((i == si && j == sj) || (i == ti && j == tj)) return true;
-      if (envelopeFree(i, j)) return true;
-      const Eigen::Vector2d q = centre(i, j);
-      const bool by_start = (q - start).norm() <= kNearRadius;
-      const bool by_spot = (q - k.p).norm() <= kNearRadius;
-      if (!by_start && !by_spot) return false;
-      auto& f = near_free[index(i, j)];
-      if (f < 0) {
-        const Eigen::Vector2d to = g - q;
-        const double theta =
-            by_spot && to.norm() > 1e-9 ? task::headingToward(to.x(), to.y()) : s.theta;
-        f = realFree(q, theta) ? 1 : 0;
-        out.cells_checked += 1;
-      }
-      return f == 1;
-    };
-    std::vector<float> cost(n, std::numeric_limits<float>::infinity());
-    std::vector<std::int32_t> parent(n, -1);
-    std::vector<std::int8_t> closed(n, 0);
-    using Item = std::pair<float, std::int32_t>;
-    std::priority_queue<Item, std::vector<Item>, std::greater<>> open;
-    const Eigen::Vector2d goal = centre(ti, tj);
-    auto heuristic = [&](int i, int j) { return static_cast<float>((centre(i, j) - goal).norm()); };
-    cost[index(si, sj)] = 0;
-    open.emplace(heuristic(si, sj), static_cast<std::int32_t>(index(si, sj)));
-    bool reached = false;
-    std::size_t expansions = 0;
-    while (!open.empty() && expansions < options_.max_expansions) {
-      const auto [f, id] = open.top();
-      open.pop();
-      const auto u = static_cast<std::size_t>(id);
-      if (closed[u]) continue;
-      closed[u] = 1;
-      closed_any[u] = 1;
-      ++expansions;
-      const int ui = static_cast<int>(u % static_cast<std::size_t>(nx));
-      const int uj = static_cast<int>(u / static_cast<std::size_t>(nx));
-      if (ui == ti && uj == tj) {
-        reached = true;
+  // Two passes: first the spots seen through the widest cone (cone_max), where the visibility
+  // agent, which widens ε wherever the cone is free, has nothing to push against; then those seen
+  // only through a narrower one.
+  std::vector<std::int8_t> wide_ok(cands.size(), 0);
+  for (int pass = 0; pass < 2 && !out.found; ++pass) {
+    searches = 0;
+    for (std::size_t ci = 0; ci < cands.size(); ++ci) {
+      const Cand& k = cands[ci];
+      if (searches >= kMaxRouteSearches) {
+        out.why = "no route to the first viewing spots found";
         break;
       }
-      for (int dj = -1; dj <= 1; ++dj) {
-        for (int di = -1; di <= 1; ++di) {
-          if (!di && !dj) continue;
-          const int vi = ui + di, vj = uj + dj;
-          if (vi < 0 || vj < 0 || vi >= nx || vj >= ny) continue;
-          const std::size_t v = index(vi, vj);
-          if (closed[v] || !traversable(vi, vj)) continue;
-          // A diagonal step needs both side cells too (no corner cutting).
-          if (di && dj && (!traversable(ui + di, uj) || !traversable(ui, uj + dj))) continue;
-          const float step = static_cast<float>(c * ((di && dj) ? M_SQRT2 : 1.0));
-          if (cost[u] + step < cost[v]) {
-            cost[v] = cost[u] + step;
-            parent[v] = static_cast<std::int32_t>(u);
-            open.emplace(cost[v] + heuristic(vi, vj), static_cast<std::int32_t>(v));
+      if (pass == 1 && wide_ok[ci]) continue;  // tried in the first pass
+      bb::DynamicState probe_at = k.aimed;
+      probe_at.eps = pass == 0 ? p.cone_max : p.cone_min;
+      out.spots_tested += 1;
+      if (!task::evaluate(model, probe_at, 0, true).solved) continue;
+      if (pass == 0) wide_ok[ci] = 1;
+      const auto [ti, tj] = cellOf(k.p);
+      if (any_failed) {  // a failed search has explored the whole start component
+        bool near = false;
+        const int r = static_cast<int>(std::ceil(kNearRadius / c));
+        for (int dj = -r; dj <= r && !near; ++dj)
+          for (int di = -r; di <= r && !near; ++di) {
+            const int i = ti + di, j = tj + dj;
+            near = i >= 0 && j >= 0 && i < nx && j < ny && closed_any[index(i, j)];
+          }
+        if (!near) continue;
+      }
+      searches += 1;
+      // A* with lazily evaluated cells.
+      std::vector<std::int8_t> near_free(n, -1);
+      auto traversable = [&](int i, int j) {
+        if ((i == si && j == sj) || (i == ti && j == tj)) return true;
+        if (envelopeFree(i, j)) return true;
+        const Eigen::Vector2d q = centre(i, j);
+        const bool by_start = (q - start).norm() <= kNearRadius;
+        const bool by_spot = (q - k.p).norm() <= kNearRadius;
+        if (!by_start && !by_spot) return false;
+        auto& f = near_free[index(i, j)];
+        if (f < 0) {
+          const Eigen::Vector2d to = g - q;
+          const double theta =
+              by_spot && to.norm() > 1e-9 ? task::headingToward(to.x(), to.y()) : s.theta;
+          f = realFree(q, theta) ? 1 : 0;
+          out.cells_checked += 1;
+        }
+        return f == 1;
+      };
+      std::vector<float> cost(n, std::numeric_limits<float>::infinity());
+      std::vector<std::int32_t> parent(n, -1);
+      std::vector<std::int8_t> closed(n, 0);
+      using Item = std::pair<float, std::int32_t>;
+      std::priority_queue<Item, std::vector<Item>, std::greater<>> open;
+      const Eigen::Vector2d goal = centre(ti, tj);
+      auto heuristic = [&](int i, int j) {
+        return static_cast<float>((centre(i, j) - goal).norm());
+      };
+      cost[index(si, sj)] = 0;
+      open.emplace(heuristic(si, sj), static_cast<std::int32_t>(index(si, sj)));
+      bool reached = false;
+      std::size_t expansions = 0;
+      while (!open.empty() && expansions < options_.max_expansions) {
+        const auto [f, id] = open.top();
+        open.pop();
+        const auto u = static_cast<std::size_t>(id);
+        if (closed[u]) continue;
+        closed[u] = 1;
+        closed_any[u] = 1;
+        ++expansions;
+        const int ui = static_cast<int>(u % static_cast<std::size_t>(nx));
+        const int uj = static_cast<int>(u / static_cast<std::size_t>(nx));
+        if (ui == ti && uj == tj) {
+          reached = true;
+          break;
+        }
+        for (int dj = -1; dj <= 1; ++dj) {
+          for (int di = -1; di <= 1; ++di) {
+            if (!di && !dj) continue;
+            const int vi = ui + di, vj = uj + dj;
+            if (vi < 0 || vj < 0 || vi >= nx || vj >= ny) continue;
+            const std::size_t v = index(vi, vj);
+            if (closed[v] || !traversable(vi, vj)) continue;
+            // A diagonal step needs both side cells too (no corner cutting).
+            if (di && dj && (!traversable(ui + di, uj) || !traversable(ui, uj + dj))) continue;
+            const float step = static_cast<float>(c * ((di && dj) ? M_SQRT2 : 1.0));
+            if (cost[u] + step < cost[v]) {
+              cost[v] = cost[u] + step;
+              parent[v] = static_cast<std::int32_t>(u);
+              open.emplace(cost[v] + kHeuristicWeight * heuristic(vi, vj),
+                           static_cast<std::int32_t>(v));
+            }
           }
         }
       }
-    }
-    if (!reached) {
-      any_failed = true;
-      continue;
-    }
-    // The cell path, then straight cuts through traversable cells.
-    std::vector<std::pair<int, int>> path;
-    for (auto v = static_cast<std::int32_t>(index(ti, tj)); v >= 0;
-         v = parent[static_cast<std::size_t>(v)]) {
-      path.emplace_back(
-          static_cast<int>(static_cast<std::size_t>(v) % static_cast<std::size_t>(nx)),
-          static_cast<int>(static_cast<std::size_t>(v) / static_cast<std::size_t>(nx)));
-    }
-    std::reverse(path.begin(), path.end());
-    auto clearLine = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-      const int steps = 1 + static_cast<int>((b - a).norm() / (0.5 * c));
-      for (int k2 = 1; k2 < steps; ++k2) {
-        const auto [i, j] = cellOf(a + (b - a) * (static_cast<double>(k2) / steps));
-        if (!traversable(i, j)) return false;
+      if (!reached) {
+        any_failed = true;
+        continue;
       }
-      return true;
-    };
-    std::vector<Eigen::Vector2d> corners;
-    Eigen::Vector2d from = start;
-    std::size_t at = 0;
-    while (at + 1 < path.size()) {
-      std::size_t best = at + 1;
-      for (std::size_t j = path.size() - 1; j > at + 1; --j) {
-        if (clearLine(from, centre(path[j].first, path[j].second))) {
-          best = j;
-          break;
+      // The cell path, then straight cuts through traversable cells.
+      std::vector<std::pair<int, int>> path;
+      for (auto v = static_cast<std::int32_t>(index(ti, tj)); v >= 0;
+           v = parent[static_cast<std::size_t>(v)]) {
+        path.emplace_back(
+            static_cast<int>(static_cast<std::size_t>(v) % static_cast<std::size_t>(nx)),
+            static_cast<int>(static_cast<std::size_t>(v) / static_cast<std::size_t>(nx)));
+      }
+      std::reverse(path.begin(), path.end());
+      auto clearLine = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+        const int steps = 1 + static_cast<int>((b - a).norm() / (0.5 * c));
+        for (int k2 = 1; k2 < steps; ++k2) {
+          const auto [i, j] = cellOf(a + (b - a) * (static_cast<double>(k2) / steps));
+          if (!traversable(i, j)) return false;
         }
+        return true;
+      };
+      std::vector<Eigen::Vector2d> corners;
+      Eigen::Vector2d from = start;
+      std::size_t at = 0;
+      while (at + 1 < path.size()) {
+        std::size_t best = at + 1;
+        for (std::size_t j = path.size() - 1; j > at + 1; --j) {
+          if (clearLine(from, centre(path[j].first, path[j].second))) {
+            best = j;
+            break;
+          }
+        }
+        at = best;
+        from = centre(path[at].first, path[at].second);
+        corners.push_back(from);
       }
-      at = best;
-      from = centre(path[at].first, path[at].second);
-      corners.push_back(from);
+      if (!corners.empty()) corners.pop_back();  // the last corner is the spot's cell
+      if (corners.size() > bb::kMaxWaypoints) corners.resize(bb::kMaxWaypoints);
+      out.found = true;
+      out.spot = k.p;
+      out.route = std::move(corners);
+      out.why.clear();
+      break;
     }
-    if (!corners.empty()) corners.pop_back();  // the last corner is the spot's cell
-    if (corners.size() > bb::kMaxWaypoints) corners.resize(bb::kMaxWaypoints);
-    out.found = true;
-    out.spot = k.p;
-    out.route = std::move(corners);
-    out.why.clear();
-    break;
   }
   if (!out.found && out.why.empty())
     out.why = cands.empty() ? "no candidate viewing spot within the task's viewing distance"
@@ -477,6 +496,26 @@ double distanceToSegment(const Eigen::Vector2d& q, const Eigen::Vector2d& a,
   return (q - (a + t * ab)).norm();
 }
 
+}  // namespace
+
+namespace {
+/// The navigator walks the manikin along its own route: a step toward the current intermediate
+/// target, or toward its standing spot once they are passed (raw; the master scales it to Δ_pos).
+/// The route was checked with the body's envelope, so the walk needs no care of its own; near the
+/// spot, repulsion still answers for the contacts.
+void walkAlong(const bb::DynamicState& s, const NavMemory& m, bool ours, bb::Contribution& c) {
+  if (!m.have_plan || !m.seen || !ours) return;
+  Eigen::Vector2d goal;
+  if (s.waypoint_active < s.waypoint_count && s.waypoint_active < bb::kMaxWaypoints) {
+    goal = {s.waypoints[s.waypoint_active][0], s.waypoints[s.waypoint_active][1]};
+  } else if (s.spot_set && s.spot[0] == m.spot[0] && s.spot[1] == m.spot[1]) {
+    goal = {m.spot[0], m.spot[1]};
+  } else {
+    return;  // someone else (the comfort agent) moved the spot: attraction walks there
+  }
+  c.v[bb::kX] = goal.x() - s.x;
+  c.v[bb::kY] = goal.y() - s.y;
+}
 }  // namespace
 
 agent::Output NavigatorCore::compute(const bb::DynamicState& s, const agent::Memory& memory) const {
@@ -521,6 +560,7 @@ agent::Output NavigatorCore::compute(const bb::DynamicState& s, const agent::Mem
     if (s.waypoint_active < count) {
       m.anchor[0] = s.x;
       m.anchor[1] = s.y;
+      m.anchor_theta = static_cast<float>(s.theta);
       m.anchor_tick = s.tick;
       return finish();
     }
@@ -530,9 +570,11 @@ agent::Output NavigatorCore::compute(const bb::DynamicState& s, const agent::Mem
 
   // Progress watchdog.
   if (!replan) {
-    if ((pos - Eigen::Vector2d(m.anchor[0], m.anchor[1])).norm() > kProgress) {
+    if ((pos - Eigen::Vector2d(m.anchor[0], m.anchor[1])).norm() > kProgress ||
+        std::abs(std::remainder(s.theta - m.anchor_theta, 2 * M_PI)) > kTurnProgress) {
       m.anchor[0] = s.x;
       m.anchor[1] = s.y;
+      m.anchor_theta = static_cast<float>(s.theta);
       m.anchor_tick = s.tick;
     } else if (s.tick >= m.anchor_tick + options_.stall_ticks) {
       m.anchor_tick = s.tick;
@@ -567,7 +609,10 @@ agent::Output NavigatorCore::compute(const bb::DynamicState& s, const agent::Mem
     if (d > options_.off_route) replan = true;
   }
   if (m.no_spot && !replan && s.tick >= m.plan_tick + kRetryTicks) replan = true;
-  if (!replan) return finish();
+  if (!replan) {
+    walkAlong(s, m, ours, out.delta);
+    return finish();
+  }
 
   // Plan: from the pose of the last post when re-posting a lost proposal (memo hit), else from
   // here.
@@ -585,6 +630,7 @@ agent::Output NavigatorCore::compute(const bb::DynamicState& s, const agent::Mem
   m.post_tick = s.tick;
   m.anchor[0] = s.x;
   m.anchor[1] = s.y;
+  m.anchor_theta = static_cast<float>(s.theta);
   m.anchor_tick = s.tick;
   if (p.found) {
     std::vector<std::pair<double, double>> route;

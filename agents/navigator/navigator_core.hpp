@@ -30,9 +30,16 @@
 // route" when there is none, where a sampler only times out), needs no random numbers (lockstep
 // runs and the in-process replica stay byte-identical) and checks each cell once, lazily.
 //
+// Walking: while its route and spot are on the blackboard, the navigator also posts the step
+// toward the current intermediate target (then the spot), as attraction does; it acts every tick
+// (rate 1) where attraction acts every third, so a planned route is walked about four times as
+// fast as attraction alone would walk it. The route was checked with the body's envelope; near
+// the spot, repulsion answers for the contacts as always.
+//
 // Replanning (the agent keeps its bookkeeping in its Memory, 256 bytes):
 //  - at its first tick, and when the target or Δ change;
-//  - when the manikin has made no progress (moved less than 10 cm) for `stall_ticks` ticks while
+//  - when the manikin has made no progress (moved less than 10 cm, turned less than 0.2 rad) for
+//    `stall_ticks` ticks while
 //    the solve predicate (apart from stillness) fails: the spot it stood near is then banned;
 //  - when the manikin is more than `off_route` metres from the remaining route (the operator
 //    moved it, or the local agents pushed it away);

@@ -46,13 +46,18 @@ TEST(agents_Comfort, ProposesAMoreComfortableSpotOnlyOnceTheTargetIsSeen) {
   // 0.7 m in front of the target, facing it, the head aimed: seen, but the neck is bent.
   const Eigen::Vector2d p = g + Eigen::Vector2d(0, -0.7);
   auto s = task::facingTarget(*l.model, s0, p.x(), p.y());
+  s.still_ticks = 10;  // settled
   const auto out = agent.compute(s, agent::Memory{});
   ASSERT_EQ(out.proposals.spot_op, static_cast<std::uint32_t>(bb::SpotOp::kSet));
   const auto here = agent.rankAt(s, s.x, s.y);
   const auto there = agent.rankAt(s, out.proposals.spot[0], out.proposals.spot[1]);
   EXPECT_TRUE(there.valid);
   EXPECT_TRUE(there.betterThan(here));
-  // While walking to a spot, or before the target is seen, it says nothing.
+  // Before the posture has settled, while walking to a spot, or before the target is seen, it
+  // says nothing.
+  auto moving = s;
+  moving.still_ticks = 2;
+  EXPECT_EQ(agent.compute(moving, agent::Memory{}).proposals.spot_op, 0u);
   auto walking = s;
   walking.spot_set = 1;
   walking.spot[0] = p.x() + 1.0;
@@ -73,6 +78,7 @@ TEST(agents_Comfort, KeepsTheTasksViewingDistance) {
   const auto s0 = master::initialState(l.scene);
   const Eigen::Vector2d g(s0.target[0], s0.target[1]);
   auto s = task::facingTarget(*model, s0, g.x(), g.y() - 0.6);
+  s.still_ticks = 10;  // settled
   // Climb the ranking spot after spot, as the agent set would.
   for (int k = 0; k < 30; ++k) {
     const auto out = agent.compute(s, agent::Memory{});

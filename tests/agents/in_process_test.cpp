@@ -77,10 +77,10 @@ struct Pinned {
 TEST(agents_InProcess, ReadmeTickCountsAndFinalPosesArePinned) {
   const std::vector<Pinned> pinned = {
       // The default set (navigator and comfort agents included).
-      {"aircraft_trap", {}, {}, true, 623, -0.60, -0.20, -72},
+      {"aircraft_trap", {}, {}, true, 413, -0.50, -0.20, -68},
       {"open_room", {}, {}, true, 50, 0.00, 0.00, 0},
-      {"shelf_blocks", {}, {}, true, 443, 0.45, 1.30, 13},
-      {"u_trap", {}, {}, true, 1211, -1.32, 2.01, -40},
+      {"shelf_blocks", {}, {}, true, 140, 0.45, 1.30, 13},
+      {"u_trap", {}, {}, true, 490, -0.05, 2.70, -3},
       // The paper's four agents.
       {"aircraft_trap", {}, kPaperSet, true, 651, -0.50, -0.04, -85},
       {"open_room", {}, kPaperSet, true, 480, 0.00, 1.50, 0},
