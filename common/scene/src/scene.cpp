@@ -41,11 +41,6 @@ constexpr int kMaxConeFacets = 256;
 constexpr double kDefaultDeltaPos = 0.01;  // m
 constexpr double kDefaultDeltaOrDeg = 0.5;
 constexpr double kDefaultStandingDistance = 0.5;  // m
-// Viewing distance, eye to target, when the scene gives none: from a comfortable near-reading
-// distance (0.4 m) to the 2 m within which the benchmark's planners place their goal poses, so
-// that the comfort agent and the planners choose in the same region. A task states its own.
-constexpr double kDefaultViewingMin = 0.4;  // m
-constexpr double kDefaultViewingMax = 2.0;  // m
 constexpr int kCylinderSegments = 24;
 constexpr int kSphereSubdivisions = 2;
 constexpr double kMinLinearDeflection = 1e-5;  // m: below, a mock-up's tessellation explodes

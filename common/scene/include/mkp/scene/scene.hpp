@@ -48,6 +48,12 @@ struct Deltas {
   double or_rad = 0;  // rad
 };
 
+// Viewing distance, eye to target, when the scene gives none: from a comfortable near-reading
+// distance (0.4 m) to the 2 m within which the benchmark's planners place their goal poses, so
+// that the comfort agent and the planners choose in the same region. A task states its own.
+inline constexpr double kDefaultViewingMin = 0.4;  // m
+inline constexpr double kDefaultViewingMax = 2.0;  // m
+
 struct Scene {
   std::filesystem::path source;  // the file it was read from
   std::string name;
@@ -61,8 +67,8 @@ struct Scene {
   std::vector<Eigen::Vector2d> waypoints;  // intermediate targets on the floor (x, y)
   double standing_distance = 0.0;          // m, attraction stops at this horizontal distance
   /// The task's viewing distance, eye to target (m): the comfort agent and the navigator's
-  /// viewing spots keep within it. Defaults in scene.cpp (kDefaultViewing*).
-  double viewing_min = 0.0, viewing_max = 0.0;
+  /// viewing spots keep within it.
+  double viewing_min = kDefaultViewingMin, viewing_max = kDefaultViewingMax;
   /// One line per STEP file: parts kept, triangles, cache use and time (for logs).
   std::vector<std::string> notes;
 };

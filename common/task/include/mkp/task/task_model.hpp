@@ -65,7 +65,8 @@ struct TaskParams {
   double cone_min = 0.0, cone_max = 0.0;  // half-angle range, rad
   int cone_facets = 8;
   double standing_distance = 0.5;  // m, horizontal trunk-target distance where attraction stops
-  double viewing_min = 0.4, viewing_max = 2.0;  // m, the task's eye-target viewing distance
+  double viewing_min = scene::kDefaultViewingMin;  // m, the task's eye-target viewing distance
+  double viewing_max = scene::kDefaultViewingMax;
 };
 
 [[nodiscard]] manikin::TrunkPose trunkPose(const bb::DynamicState& s);
