@@ -1,18 +1,13 @@
 # Task-quality benchmark: the agents (in-process, the server's tick rules) against OMPL planners
 # (RRT-Connect, RRT*) in the same configuration space (x, y, θ, α_b, θ_b) with the same FCL
 # checks and a goal region defined by the same solve predicate, on every shipped scene and on a
-# seeded generator of random cluttered rooms.
+# seeded generator of random rooms in families (random_rooms.hpp).
 find_package(ompl REQUIRED)
 # OMPL_LIBRARIES lists libompl first, then the Boost libraries it was built with (serialization,
 # filesystem...), whose -dev packages Debian's libompl-dev does not pull in. We use none of them
 # directly; libompl.so carries its own runtime dependencies.
 list(GET OMPL_LIBRARIES 0 MKP_OMPL_LIBRARY)
 
-# Seeded random cluttered rooms (scene::Scene in memory, no file).
-add_library(mkp_random_rooms STATIC random_rooms.cpp)
-add_library(mkp::random_rooms ALIAS mkp_random_rooms)
-target_include_directories(mkp_random_rooms PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mkp_random_rooms PUBLIC mkp::task mkp::master mkp::scene mkp::mesh PRIVATE mkp::options)
 
 # The OMPL baseline; OMPL stays out of its header.
 add_library(mkp_ompl_baseline STATIC ompl_baseline.cpp)
@@ -21,9 +16,17 @@ target_include_directories(mkp_ompl_baseline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(mkp_ompl_baseline SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
 target_link_libraries(mkp_ompl_baseline PUBLIC mkp::task PRIVATE ${MKP_OMPL_LIBRARY} mkp::options)
 
+# Seeded random rooms in families (scene::Scene in memory, or written as a scene file); the
+# solvability check uses the baseline's goal predicate.
+add_library(mkp_random_rooms STATIC random_rooms.cpp)
+add_library(mkp::random_rooms ALIAS mkp_random_rooms)
+target_include_directories(mkp_random_rooms PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(mkp_random_rooms PUBLIC mkp::task mkp::master mkp::scene mkp::mesh
+                                       PRIVATE mkp::ompl_baseline nlohmann_json::nlohmann_json fmt::fmt mkp::options)
+
 add_executable(bench_tasks bench_tasks.cpp)
 target_link_libraries(bench_tasks PRIVATE mkp::ompl_baseline mkp::random_rooms mkp::agents_in_process mkp::task
-                                          mkp::scene nlohmann_json::nlohmann_json fmt::fmt mkp::options)
+                                          mkp::scene nlohmann_json::nlohmann_json fmt::fmt CLI11::CLI11 mkp::options)
 target_compile_definitions(bench_tasks PRIVATE MKP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 mkp_executable(bench_tasks)
 if(MKP_BUILD_TESTS)

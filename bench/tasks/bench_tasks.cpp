@@ -1,29 +1,41 @@
-// bench_tasks: task quality of the agents against OMPL planners, on every shipped scene and on a
-// seeded generator of random cluttered rooms (random_rooms.hpp).
-//   bench_tasks [--smoke] [--json FILE] [--rooms N] [--queries N] [--seed S]
-// Per scene and method: success rate, median and 90th-percentile time to solution, ticks (agents),
-// final comfort (head deviation from neutral, RULA neck score, ISO 11226 class), and the ratio
-// agents/OMPL of the median times, all measured in this run.
+// bench_tasks: task quality of the agents against OMPL planners, on every shipped scene and on
+// seeded random rooms in families (random_rooms.hpp). `bench_tasks --help` lists the options.
 //
-//  * agents: one InProcessRun of the default set (the server's tick rules) from the scene's
-//    start, up to --max-ticks; deterministic, so a solved run is repeated (3 times, 1 in smoke
-//    and for the rooms) and the median wall time is taken. Unsolved runs are failures: u_trap is
-//    a local minimum without the operator's waypoint (the paper's point), reported as such.
-//  * ompl_rrtconnect / ompl_rrtstar: N seeded queries per shipped scene (10, 2 in smoke), one per
-//    room, in the same space with the same checks (ompl_baseline.hpp). RRT-Connect stops at its
-//    first solution (limit 5 s, 1 s in smoke); RRT* runs its whole budget (3 s on the shipped
-//    scenes, 1.5 s on the rooms, 0.5 s in smoke) and reports the first-solution time (median_s,
-//    p90_s) and the final path length.
+// Methods, per scene or room (all measured in this run):
+//  * agents: one InProcessRun of the default set (every registered agent, the server's tick
+//    rules) from the scene's start, up to --max-ticks; deterministic, so a solved shipped scene is
+//    repeated (3 times, 1 in smoke) and the median wall time is taken. The time includes the
+//    walk (every tick), not only a search. Unsolved runs are failures.
+//  * rrtconnect: RRT-Connect, stops at its first solution (limit 5 s, 0.5 s in smoke).
+//  * rrtstar_first: RRT* under the agents' stopping rule: stopped at its first solution (same
+//    limit as RRT-Connect); time and comfort of that first solution's last state.
+//  * rrtstar_full: RRT* over its whole budget (3 s on the shipped scenes, 1.5 s on the rooms,
+//    0.25 s in smoke); time = the budget used, comfort of the final path's last state.
+// The planners' times are planning only (ompl_baseline.hpp: same space, same FCL checks, goal =
+// the solve predicate minus stillness). Comfort: head deviation from neutral, RULA neck score,
+// ISO 11226 class (task::comfortOf), over the successes.
 //
-// --json FILE: reads FILE when it exists, sets the top-level key "tasks" (an array: one object per
-// shipped scene, then the random-room aggregate with its instances), writes it back.
+// Shipped scenes: --queries seeded queries per planner (10, 1 in smoke). Rooms: --rooms kept
+// rooms per family (50, 1 in smoke), seeds from --seed upwards; a room that is discarded (start
+// in collision, no free start, no viewing pose: random_rooms.hpp) is counted per reason and the
+// next seed taken, at most 20 x N + 20 seeds per family. One run per method per room.
+// The output ends with a per-family summary and the targets as PASS/FAIL lines.
+//
+// --json FILE: reads FILE when it exists, sets the top-level keys "tasks" (an array: one object
+// per shipped scene, one per family with its instances and discards, one "overall") and
+// "tasks_targets", writes it back.
+// --write-scene FAMILY SEED FILE: writes that room as a scene file and exits (the shipped
+// family scenes are made so).
 #include <fmt/format.h>
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -43,7 +55,9 @@ using namespace mkp;
 
 struct Options {
   bool smoke = false;
+  bool shipped = true;
   std::string json_file;
+  std::vector<bench::RoomFamily> families;
   int rooms = 50;
   int queries = 10;
   std::uint64_t seed = 20240501;
@@ -54,15 +68,23 @@ struct Options {
   double room_star_budget_s = 1.5;
 };
 
+enum Method { kAgents, kRrtc, kStarFirst, kStarFull, kMethods };
+constexpr std::array<const char*, kMethods> kKey{"agents", "ompl_rrtconnect", "ompl_rrtstar_first",
+                                                 "ompl_rrtstar_full"};
+constexpr std::array<const char*, kMethods> kLabel{"agents", "RRT-Connect", "RRT* first",
+                                                   "RRT* full"};
+
 /// One attempt of one method.
 struct Attempt {
   bool solved = false;
-  double time_s = 0;        // time to solution (RRT*: to its first solution)
+  double time_s = 0;        // time to solution (rrtstar_full: the budget it used)
+  double first_s = 0;       // OMPL: time to the first solution
   std::uint64_t ticks = 0;  // agents only
   double cost = 0;          // OMPL: final path length
   comfort::ComfortReport comfort;
   std::string note;  // failure reason
 };
+using Attempts = std::array<std::vector<Attempt>, kMethods>;
 
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
@@ -80,7 +102,7 @@ struct Summary {
   int runs = 0, successes = 0;
   std::optional<double> median_s, p90_s, median_ticks, median_cost;
   std::optional<double> dev_deg, rula;  // medians over the successes
-  int iso[3] = {0, 0, 0};               // acceptable, conditional, not_acceptable
+  std::array<int, 3> iso{0, 0, 0};      // acceptable, conditional, not_acceptable
 };
 
 Summary summarize(const std::vector<Attempt>& a) {
@@ -95,7 +117,7 @@ Summary summarize(const std::vector<Attempt>& a) {
     cost.push_back(x.cost);
     dev.push_back(x.comfort.deviation.total_deg);
     rula.push_back(x.comfort.rula.score);
-    s.iso[static_cast<int>(x.comfort.iso.verdict)] += 1;
+    s.iso.at(static_cast<std::size_t>(x.comfort.iso.verdict)) += 1;
   }
   if (!t.empty()) {
     s.median_s = median(t);
@@ -135,6 +157,7 @@ json attemptJson(const Attempt& a, bool agents) {
   if (agents) {
     j["ticks"] = a.ticks;
   } else if (a.solved) {
+    j["first_solution_s"] = a.first_s;
     j["path_length"] = a.cost;
   }
   if (a.solved) {
@@ -171,34 +194,34 @@ Attempt runOmpl(const bench::OmplBaseline& b, bench::OmplPlanner p, double limit
   const auto r = b.solve(p, limit, seed);
   Attempt a;
   a.solved = r.solved;
-  a.time_s = r.first_solution_s;
+  a.first_s = r.first_solution_s;
+  a.time_s = p == bench::OmplPlanner::kRrtStar ? r.total_s : r.first_solution_s;
   a.cost = r.final_cost;
   if (r.solved) a.comfort = task::comfortOf(r.final_state);
   a.note = r.status;
   return a;
 }
 
-struct SceneResult {
-  std::string name;
-  std::vector<Attempt> agents, rrtc, star;
-};
-
-std::optional<double> ratio(const Summary& a, const Summary& b) {
-  if (a.median_s && b.median_s && *b.median_s > 0) return *a.median_s / *b.median_s;
-  return std::nullopt;
+/// The three planner runs of one query.
+void runPlanners(const bench::OmplBaseline& b, const Options& o, double star_budget,
+                 std::uint32_t seed, Attempts& out) {
+  out[kRrtc].push_back(runOmpl(b, bench::OmplPlanner::kRrtConnect, o.rrtc_limit_s, seed));
+  out[kStarFirst].push_back(runOmpl(b, bench::OmplPlanner::kRrtStarFirst, o.rrtc_limit_s, seed));
+  out[kStarFull].push_back(runOmpl(b, bench::OmplPlanner::kRrtStar, star_budget, seed));
 }
 
 std::string cell(const std::optional<double>& v, const char* f) {
   return v ? fmt::format(fmt::runtime(f), *v) : std::string("-");
 }
 
-void printHeader() {
-  fmt::print("{:<16}{:<12}{:>9}{:>10}{:>10}{:>8}{:>9}{:>6}{:>10}{:>9}\n", "scene", "method",
+void printHeader(const char* first) {
+  fmt::print("{:<18}{:<13}{:>9}{:>10}{:>10}{:>8}{:>9}{:>6}{:>11}{:>9}\n", first, "method",
              "success", "median_s", "p90_s", "ticks", "dev_deg", "RULA", "ISO a/c/n", "length");
 }
 
-void printRow(const std::string& scene, const char* method, const Summary& s, bool agents) {
-  fmt::print("{:<16}{:<12}{:>9}{:>10}{:>10}{:>8}{:>9}{:>6}{:>10}{:>9}\n", scene, method,
+void printRow(const std::string& name, Method m, const Summary& s) {
+  const bool agents = m == kAgents;
+  fmt::print("{:<18}{:<13}{:>9}{:>10}{:>10}{:>8}{:>9}{:>6}{:>11}{:>9}\n", name, kLabel.at(m),
              fmt::format("{}/{}", s.successes, s.runs), cell(s.median_s, "{:.3f}"),
              cell(s.p90_s, "{:.3f}"), agents ? cell(s.median_ticks, "{:.0f}") : "",
              cell(s.dev_deg, "{:.1f}"), cell(s.rula, "{:.0f}"),
@@ -206,153 +229,342 @@ void printRow(const std::string& scene, const char* method, const Summary& s, bo
              agents ? "" : cell(s.median_cost, "{:.2f}"));
 }
 
-json reportScene(const SceneResult& r, json extra, bool print) {
-  const auto sa = summarize(r.agents), sc = summarize(r.rrtc), ss = summarize(r.star);
-  const auto rc = ratio(sa, sc), rs = ratio(sa, ss);
-  if (print) {
-    printRow(r.name, "agents", sa, true);
-    printRow("", "rrtconnect", sc, false);
-    printRow("", "rrtstar", ss, false);
-    fmt::print("{:<16}ratio agents/OMPL (median time): rrtconnect {}  rrtstar {}", "",
-               cell(rc, "{:.3g}"), cell(rs, "{:.3g}"));
-    if (sa.successes < sa.runs && !r.agents.empty() && r.agents.size() == 1) {
-      fmt::print("   agents failed: {}", r.agents.front().note);
-    }
-    fmt::print("\n");
-  }
-  json j = {{"scene", r.name},
-            {"agents", summaryJson(sa, true)},
-            {"ompl_rrtconnect", summaryJson(sc, false)},
-            {"ompl_rrtstar", summaryJson(ss, false)},
-            {"ratio_median", {{"ompl_rrtconnect", opt(rc)}, {"ompl_rrtstar", opt(rs)}}}};
-  for (auto& [k, v] : extra.items()) j[k] = v;
+std::array<Summary, kMethods> summarizeAll(const Attempts& a) {
+  std::array<Summary, kMethods> s;
+  for (int m = 0; m < kMethods; ++m) s.at(m) = summarize(a.at(m));
+  return s;
+}
+
+json methodsJson(const std::array<Summary, kMethods>& s) {
+  json j;
+  for (int m = 0; m < kMethods; ++m) j[kKey.at(m)] = summaryJson(s.at(m), m == kAgents);
   return j;
+}
+
+void printBlock(const std::string& name, const std::array<Summary, kMethods>& s) {
+  for (int m = 0; m < kMethods; ++m) printRow(m == 0 ? name : "", static_cast<Method>(m), s.at(m));
+}
+
+/// Median times of the agents and RRT-Connect over the rooms both solved (the same tasks).
+struct Paired {
+  int both = 0, agents_faster = 0;
+  std::optional<double> agents_s, rrtc_s;
+};
+Paired paired(const Attempts& a) {
+  Paired p;
+  std::vector<double> ta, tc;
+  for (std::size_t i = 0; i < a[kAgents].size(); ++i) {
+    if (a[kAgents][i].solved && a[kRrtc][i].solved) {
+      ++p.both;
+      p.agents_faster += a[kAgents][i].time_s < a[kRrtc][i].time_s;
+      ta.push_back(a[kAgents][i].time_s);
+      tc.push_back(a[kRrtc][i].time_s);
+    }
+  }
+  if (p.both > 0) {
+    p.agents_s = median(ta);
+    p.rrtc_s = median(tc);
+  }
+  return p;
+}
+
+struct FamilyResult {
+  bench::RoomFamily family;
+  Attempts attempts;
+  json instances = json::array();
+  std::map<std::string, std::vector<std::uint64_t>> discarded;  // reason -> seeds
+  int seeds_tried = 0;
+};
+
+FamilyResult runFamily(bench::RoomFamily fam, const Options& o) {
+  FamilyResult fr;
+  fr.family = fam;
+  const int cap = 20 * o.rooms + 20;
+  int kept = 0;
+  for (std::uint64_t seed = o.seed; kept < o.rooms && fr.seeds_tried < cap; ++seed) {
+    ++fr.seeds_tried;
+    const auto room = bench::generateRoom(fam, seed);
+    if (room.discard != bench::Discard::kKept) {
+      fr.discarded[bench::toString(room.discard)].push_back(seed);
+      continue;
+    }
+    ++kept;
+    const auto t0 = Clock::now();
+    const auto a = runAgents(room.scene, room.model, o, 1);
+    fr.attempts[kAgents].push_back(a);
+    const bench::OmplBaseline b(master::initialState(room.scene), room.model);
+    Attempts one;
+    runPlanners(b, o, o.room_star_budget_s, static_cast<std::uint32_t>(seed), one);
+    json inst = {{"scene", room.scene.name},
+                 {"seed", seed},
+                 {"built_as", bench::toString(room.built)},
+                 {"floor_z", room.floor_z},
+                 {"has_floor", room.has_floor},
+                 {"stature", room.scene.manikin.stature},
+                 {"obstacles", room.scene.obstacles.size()},
+                 {"agents", attemptJson(a, true)}};
+    for (int m = kRrtc; m < kMethods; ++m) {
+      fr.attempts.at(m).push_back(one.at(m).front());
+      inst[kKey.at(m)] = attemptJson(one.at(m).front(), false);
+    }
+    fr.instances.push_back(inst);
+    auto yes = [](const Attempt& x) { return x.solved ? "yes" : "no"; };
+    fmt::print(stderr,
+               "[{}] room {}/{} (seed {}{}): agents {}{}, RRT-Connect {}, RRT* first {}, "
+               "RRT* full {} ({:.1f} s)\n",
+               bench::toString(fam), kept, o.rooms, seed,
+               room.built != fam ? fmt::format(", as {}", bench::toString(room.built)) : "", yes(a),
+               a.solved ? "" : fmt::format(" ({})", a.note), yes(one[kRrtc].front()),
+               yes(one[kStarFirst].front()), yes(one[kStarFull].front()),
+               std::chrono::duration<double>(Clock::now() - t0).count());
+  }
+  return fr;
+}
+
+std::string discardText(const FamilyResult& fr) {
+  std::string s;
+  int n = 0;
+  for (const auto& [reason, seeds] : fr.discarded) {
+    s += fmt::format("{}{} {}", s.empty() ? "" : ", ", seeds.size(), reason);
+    n += static_cast<int>(seeds.size());
+  }
+  return n == 0 ? "none discarded" : fmt::format("{} discarded: {}", n, s);
+}
+
+int writeScene(const std::vector<std::string>& args) {
+  const auto fam = bench::familyFromString(args.at(0));
+  if (!fam) {
+    fmt::print(stderr, "bench_tasks: --write-scene: unknown family '{}' (families: {})\n", args[0],
+               "clutter, wall_gap, pocket, overhead_hatch, floor_panel, mix");
+    return 2;
+  }
+  std::uint64_t seed = 0;
+  try {
+    std::size_t used = 0;
+    seed = std::stoull(args.at(1), &used);
+    if (used != args[1].size() || args[1].front() == '-') throw std::invalid_argument("");
+  } catch (const std::exception&) {
+    fmt::print(stderr, "bench_tasks: --write-scene: seed '{}' is not a non-negative integer\n",
+               args[1]);
+    return 2;
+  }
+  const std::filesystem::path file = args.at(2);
+  const auto room = bench::generateRoom(*fam, seed);
+  std::ofstream out(file);
+  out << bench::sceneJson(room, file.stem().string());
+  out.close();
+  if (!out) {
+    fmt::print(stderr, "bench_tasks: --write-scene: cannot write '{}'\n", file.string());
+    return 2;
+  }
+  fmt::print("wrote {} ({} {}, {} obstacles): {}\n", file.string(), args[0], seed,
+             room.scene.obstacles.size(), bench::toString(room.discard));
+  if (room.discard != bench::Discard::kKept) {
+    fmt::print(stderr, "bench_tasks: note: the benchmark discards this room ({})\n",
+               bench::toString(room.discard));
+  }
+  return 0;
+}
+
+/// One PASS/FAIL line, also kept for the JSON.
+void target(json& out, const std::string& name, bool pass, const std::string& detail) {
+  fmt::print("{}  {}: {}\n", pass ? "PASS" : "FAIL", name, detail);
+  out.push_back({{"target", name}, {"pass", pass}, {"detail", detail}});
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
   Options o;
-  bool rooms_set = false, queries_set = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--smoke") {
-      o.smoke = true;
-    } else if (a == "--json" && i + 1 < argc) {
-      o.json_file = argv[++i];
-    } else if (a == "--rooms" && i + 1 < argc) {
-      o.rooms = std::stoi(argv[++i]);
-      rooms_set = true;
-    } else if (a == "--queries" && i + 1 < argc) {
-      o.queries = std::stoi(argv[++i]);
-      queries_set = true;
-    } else if (a == "--seed" && i + 1 < argc) {
-      o.seed = std::stoull(argv[++i]);
-    } else if (a == "--max-ticks" && i + 1 < argc) {
-      o.max_ticks = std::stoull(argv[++i]);
-    } else {
-      fmt::print(stderr,
-                 "usage: bench_tasks [--smoke] [--json FILE] [--rooms N] [--queries N] [--seed S] "
-                 "[--max-ticks N]\n");
-      return 2;
-    }
+  CLI::App app{
+      "bench_tasks: the agents against OMPL (RRT-Connect, RRT* at its first solution and over "
+      "its full budget) on the shipped scenes and on seeded random rooms in families; ends with "
+      "the issue's targets as PASS/FAIL lines."};
+  std::string family = "all";
+  std::vector<std::string> write_scene;
+  bool no_shipped = false;
+  app.option_defaults()->always_capture_default();
+  app.add_flag(
+      "--smoke", o.smoke,
+      "Small and quick (not figures): 1 room per family, 1 query, 1500 ticks, 0.5 s limits");
+  app.add_option("--family", family,
+                 "Room family: clutter, wall_gap, pocket, overhead_hatch, floor_panel, mix or all");
+  app.add_option("--rooms", o.rooms, "Kept rooms per family (default 50; 1 with --smoke)")
+      ->check(CLI::Range(0, 100000));
+  app.add_option("--queries", o.queries,
+                 "Seeded queries per planner per shipped scene (10; 1 with --smoke)")
+      ->check(CLI::Range(1, 10000));
+  app.add_option("--seed", o.seed, "First room seed of every family, and the first query seed");
+  app.add_option("--max-ticks", o.max_ticks,
+                 "Agents' tick limit per run (1500 at most with --smoke)")
+      ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{100000000}));
+  app.add_flag("--no-shipped", no_shipped, "Skip the shipped scenes (rooms only)");
+  app.add_option("--json", o.json_file,
+                 "Merge the figures into this JSON file (keys tasks, tasks_targets)");
+  app.add_option("--write-scene", write_scene,
+                 "FAMILY SEED FILE: write that room as a scene file and exit")
+      ->expected(3);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    fmt::print(stderr, "bench_tasks: {} (see --help)\n", e.what());
+    return 2;
   }
+  const bool rooms_given = app.count("--rooms") > 0;
+  if (!write_scene.empty()) return writeScene(write_scene);
+  if (family == "all") {
+    o.families.assign(bench::kAllFamilies.begin(), bench::kAllFamilies.end());
+  } else if (const auto f = bench::familyFromString(family)) {
+    o.families = {*f};
+  } else {
+    fmt::print(stderr,
+               "bench_tasks: --family: unknown family '{}' (clutter, wall_gap, pocket, "
+               "overhead_hatch, floor_panel, mix, all)\n",
+               family);
+    return 2;
+  }
+  o.shipped = !no_shipped;
   if (o.smoke) {
-    if (!rooms_set) o.rooms = 3;
-    if (!queries_set) o.queries = 2;
+    // Keeps the program building and working (it also runs under ASan in CI): not figures.
+    if (!rooms_given) o.rooms = 1;
+    if (app.count("--queries") == 0) o.queries = 1;
     o.agent_repeats = 1;
-    o.rrtc_limit_s = 1.0;
-    o.star_budget_s = 0.5;
-    o.room_star_budget_s = 0.5;
-    o.max_ticks = std::min<std::uint64_t>(o.max_ticks, 4000);
+    o.rrtc_limit_s = 0.5;
+    o.star_budget_s = 0.25;
+    o.room_star_budget_s = 0.25;
+    o.max_ticks = std::min<std::uint64_t>(o.max_ticks, 1500);
   }
   try {
     json tasks = json::array();
     fmt::print(
-        "agents: in-process default set, up to {} ticks; OMPL: {} queries per scene, "
-        "RRT-Connect limit {} s, RRT* budget {} s ({} s on rooms)\n\n",
-        o.max_ticks, o.queries, o.rrtc_limit_s, o.star_budget_s, o.room_star_budget_s);
-    printHeader();
-    const json setup = {
-        {"agents_max_ticks", o.max_ticks},     {"agents_repeats", o.agent_repeats},
-        {"ompl_queries", o.queries},           {"rrtconnect_limit_s", o.rrtc_limit_s},
-        {"rrtstar_budget_s", o.star_budget_s}, {"smoke", o.smoke}};
-    // Shipped scenes, sorted by name.
-    std::vector<std::filesystem::path> files;
-    for (const auto& e :
-         std::filesystem::directory_iterator(std::filesystem::path(MKP_SOURCE_DIR) / "scenes")) {
-      if (e.path().extension() == ".json") files.push_back(e.path());
-    }
-    std::sort(files.begin(), files.end());
-    for (const auto& f : files) {
-      const auto sc = scene::loadScene(f);
-      auto model = std::make_shared<const task::TaskModel>(task::TaskModel::fromScene(sc));
-      SceneResult r;
-      r.name = sc.name;
-      r.agents.push_back(runAgents(sc, model, o, o.agent_repeats));
-      const bench::OmplBaseline b(master::initialState(sc), model);
-      for (int q = 0; q < o.queries; ++q) {
-        const auto seed = static_cast<std::uint32_t>(o.seed + static_cast<std::uint64_t>(q));
-        r.rrtc.push_back(runOmpl(b, bench::OmplPlanner::kRrtConnect, o.rrtc_limit_s, seed));
-        r.star.push_back(runOmpl(b, bench::OmplPlanner::kRrtStar, o.star_budget_s, seed));
+        "agents: in-process default set, up to {} ticks, wall time of the whole run (it includes "
+        "the walk: every tick); planners: planning time only. RRT-Connect and RRT* first stop at "
+        "their first solution (limit {} s); RRT* full runs its whole budget ({} s on shipped "
+        "scenes, {} s on rooms; its time is the budget, its comfort that of the final path). "
+        "Shipped scenes: {} queries per planner; rooms: one run per method.\n\n",
+        o.max_ticks, o.rrtc_limit_s, o.star_budget_s, o.room_star_budget_s, o.queries);
+    const json setup = {{"agents_max_ticks", o.max_ticks},
+                        {"agents_repeats", o.agent_repeats},
+                        {"ompl_queries", o.queries},
+                        {"rrtconnect_limit_s", o.rrtc_limit_s},
+                        {"rrtstar_first_limit_s", o.rrtc_limit_s},
+                        {"rrtstar_budget_s", o.star_budget_s},
+                        {"room_rrtstar_budget_s", o.room_star_budget_s},
+                        {"agents_time", "wall time of the in-process run, walk included"},
+                        {"planner_time", "planning time only"},
+                        {"smoke", o.smoke}};
+    if (o.shipped) {
+      printHeader("scene");
+      std::vector<std::filesystem::path> files;
+      for (const auto& e :
+           std::filesystem::directory_iterator(std::filesystem::path(MKP_SOURCE_DIR) / "scenes")) {
+        if (e.path().extension() == ".json") files.push_back(e.path());
       }
-      json extra = {{"kind", "shipped"}, {"waypoints", sc.waypoints.size()}, {"setup", setup}};
-      tasks.push_back(reportScene(r, extra, true));
-      std::fflush(stdout);
+      std::sort(files.begin(), files.end());
+      for (const auto& f : files) {
+        fmt::print(stderr, "[shipped] {}\n", f.filename().string());
+        const auto sc = scene::loadScene(f);
+        auto model = std::make_shared<const task::TaskModel>(task::TaskModel::fromScene(sc));
+        Attempts a;
+        a[kAgents].push_back(runAgents(sc, model, o, o.agent_repeats));
+        const bench::OmplBaseline b(master::initialState(sc), model);
+        for (int q = 0; q < o.queries; ++q) {
+          runPlanners(b, o, o.star_budget_s,
+                      static_cast<std::uint32_t>(o.seed + static_cast<std::uint64_t>(q)), a);
+        }
+        const auto s = summarizeAll(a);
+        printBlock(sc.name, s);
+        if (!a[kAgents].front().solved) {
+          fmt::print("{:<18}agents failed: {}\n", "", a[kAgents].front().note);
+        }
+        json j = methodsJson(s);
+        j["scene"] = sc.name;
+        j["kind"] = "shipped";
+        j["waypoints"] = sc.waypoints.size();
+        j["setup"] = setup;
+        tasks.push_back(j);
+        std::fflush(stdout);
+      }
+      fmt::print("\n");
     }
 
-    // Random rooms: one agents run and one query per planner per instance.
-    SceneResult agg;
-    agg.name = "random_rooms";
-    json instances = json::array();
-    std::vector<std::uint64_t> discarded;
-    for (std::uint64_t seed = o.seed; static_cast<int>(instances.size()) < o.rooms; ++seed) {
-      auto room = bench::makeRandomRoom(seed);
-      if (!room) {
-        discarded.push_back(seed);
-        continue;
-      }
-      const auto a = runAgents(room->scene, room->model, o, 1);
-      const bench::OmplBaseline b(master::initialState(room->scene), room->model);
-      const auto c = runOmpl(b, bench::OmplPlanner::kRrtConnect, o.rrtc_limit_s,
-                             static_cast<std::uint32_t>(seed));
-      const auto s = runOmpl(b, bench::OmplPlanner::kRrtStar, o.room_star_budget_s,
-                             static_cast<std::uint32_t>(seed));
-      agg.agents.push_back(a);
-      agg.rrtc.push_back(c);
-      agg.star.push_back(s);
-      instances.push_back({{"scene", room->scene.name},
-                           {"seed", seed},
-                           {"obstacles", room->scene.obstacles.size()},
-                           {"agents", attemptJson(a, true)},
-                           {"ompl_rrtconnect", attemptJson(c, false)},
-                           {"ompl_rrtstar", attemptJson(s, false)}});
+    std::vector<FamilyResult> results;
+    for (const auto fam : o.families) {
+      results.push_back(runFamily(fam, o));
+      const auto& fr = results.back();
+      json j = methodsJson(summarizeAll(fr.attempts));
+      j["scene"] = std::string("family_") + bench::toString(fam);
+      j["kind"] = "family";
+      j["family"] = bench::toString(fam);
+      j["seed_first"] = o.seed;
+      j["seeds_tried"] = fr.seeds_tried;
+      j["instances_count"] = fr.instances.size();
+      j["discarded"] = fr.discarded;
+      j["setup"] = setup;
+      j["instances"] = fr.instances;
+      const auto p = paired(fr.attempts);
+      j["agents_faster_than_rrtconnect"] = {{"both_solved", p.both},
+                                            {"agents_faster", p.agents_faster}};
+      tasks.push_back(j);
     }
-    auto room_setup = setup;
-    room_setup["ompl_queries"] = 1;
-    room_setup["agents_repeats"] = 1;
-    room_setup["rrtstar_budget_s"] = o.room_star_budget_s;
-    json extra = {{"kind", "random_rooms"},
-                  {"seed_first", o.seed},
-                  {"instances_count", instances.size()},
-                  {"discarded_seeds", discarded},
-                  {"setup", room_setup},
-                  {"instances", instances}};
-    tasks.push_back(reportScene(agg, extra, true));
-    // Both solved, per instance: who is faster.
-    int both = 0, agents_faster = 0;
-    for (std::size_t i = 0; i < agg.agents.size(); ++i) {
-      if (agg.agents[i].solved && agg.rrtc[i].solved) {
-        ++both;
-        agents_faster += agg.agents[i].time_s < agg.rrtc[i].time_s;
+
+    // The per-family summary and the overall figures.
+    Attempts all;
+    if (!results.empty()) {
+      fmt::print(
+          "Rooms per family (seeds from {}; agents: wall time walk included, planners: "
+          "planning time):\n",
+          o.seed);
+      printHeader("family");
+      for (const auto& fr : results) {
+        printBlock(bench::toString(fr.family), summarizeAll(fr.attempts));
+        fmt::print("{:<18}{} rooms, {}\n", "", fr.instances.size(), discardText(fr));
+        for (int m = 0; m < kMethods; ++m) {
+          all.at(m).insert(all.at(m).end(), fr.attempts.at(m).begin(), fr.attempts.at(m).end());
+        }
       }
+      const auto so = summarizeAll(all);
+      printBlock("overall", so);
+      json j = methodsJson(so);
+      j["scene"] = "overall";
+      j["kind"] = "overall";
+      tasks.push_back(j);
+      fmt::print("\n");
     }
-    fmt::print(
-        "{:<16}rooms: {} instances (seeds from {}, {} discarded: start in collision); "
-        "agents faster than RRT-Connect on {}/{} rooms both solved\n",
-        "", instances.size(), o.seed, discarded.size(), agents_faster, both);
-    tasks.back()["agents_faster_than_rrtconnect"] = {{"both_solved", both},
-                                                     {"agents_faster", agents_faster}};
+
+    // The targets, computed from this run's rooms.
+    json targets = json::array();
+    if (!results.empty()) {
+      for (const auto& fr : results) {
+        const auto a = summarize(fr.attempts[kAgents]), c = summarize(fr.attempts[kRrtc]);
+        target(targets,
+               fmt::format("success[{}] agents >= RRT-Connect", bench::toString(fr.family)),
+               a.successes >= c.successes,
+               fmt::format("{}/{} vs {}/{}", a.successes, a.runs, c.successes, c.runs));
+      }
+      const auto so = summarizeAll(all);
+      const auto& sa = so[kAgents];
+      const double rate = sa.runs ? static_cast<double>(sa.successes) / sa.runs : 0.0;
+      target(targets, "success overall >= 98 %", sa.runs > 0 && rate >= 0.98,
+             fmt::format("{}/{} = {:.1f} %", sa.successes, sa.runs, 100 * rate));
+      const auto p = paired(all);
+      target(targets, "median time agents <= 0.5 x RRT-Connect (rooms both solved)",
+             p.agents_s && *p.agents_s <= 0.5 * *p.rrtc_s,
+             p.agents_s ? fmt::format("{:.3f} s vs {:.3f} s on {} rooms (ratio {:.2f}; agents "
+                                      "faster on {})",
+                                      *p.agents_s, *p.rrtc_s, p.both, *p.agents_s / *p.rrtc_s,
+                                      p.agents_faster)
+                        : std::string("no room solved by both"));
+      const auto& sf = so[kStarFull];
+      target(targets, "ISO 11226 acceptable agents >= RRT* full", sa.iso[0] >= sf.iso[0],
+             fmt::format("{} vs {} (of {} and {} successes)", sa.iso[0], sf.iso[0], sa.successes,
+                         sf.successes));
+      target(targets, "median head deviation agents <= RRT* full",
+             sa.dev_deg && sf.dev_deg && *sa.dev_deg <= *sf.dev_deg,
+             fmt::format("{} vs {} deg", cell(sa.dev_deg, "{:.1f}"), cell(sf.dev_deg, "{:.1f}")));
+    }
 
     if (!o.json_file.empty()) {
       json doc = json::object();
@@ -362,6 +574,7 @@ int main(int argc, char** argv) {
         if (!doc.is_object()) doc = json::object();
       }
       doc["tasks"] = tasks;
+      doc["tasks_targets"] = targets;
       std::ofstream(o.json_file) << doc.dump(2) << "\n";
     }
     return 0;

@@ -37,7 +37,15 @@ double secondsSince(Clock::time_point t0) {
 }  // namespace
 
 const char* toString(OmplPlanner p) {
-  return p == OmplPlanner::kRrtConnect ? "rrtconnect" : "rrtstar";
+  switch (p) {
+    case OmplPlanner::kRrtConnect:
+      return "rrtconnect";
+    case OmplPlanner::kRrtStar:
+      return "rrtstar";
+    case OmplPlanner::kRrtStarFirst:
+      return "rrtstar_first";
+  }
+  return "?";
 }
 
 struct OmplBaseline::Impl {
@@ -163,6 +171,27 @@ OmplBaseline::~OmplBaseline() = default;
 bool OmplBaseline::goalSatisfied(const bb::DynamicState& s) const {
   return impl_->goalSatisfied(s);
 }
+std::optional<bb::DynamicState> OmplBaseline::findGoalPose() const {
+  const Impl& im = *impl_;
+  const double gx = im.initial.target[0], gy = im.initial.target[1];
+  constexpr int kDirections = 48;
+  constexpr double kTurn = 25.0 * M_PI / 180;
+  for (int ir = 0; ir <= 17; ++ir) {
+    const double r = kGoalRadiusMin + 0.1 * ir;
+    for (int k = 0; k < kDirections; ++k) {
+      const double phi = 2 * M_PI * k / kDirections;
+      const double x = gx + r * std::cos(phi), y = gy + r * std::sin(phi);
+      if (x < im.x_lo || x > im.x_hi || y < im.y_lo || y > im.y_hi) continue;
+      for (const double turn : {0.0, -kTurn, kTurn}) {
+        auto s = im.stateOf(x, y, task::headingToward(gx - x, gy - y) + turn, 0.0, 0.0);
+        im.aim(s);
+        if (im.goalSatisfied(s)) return s;
+      }
+    }
+  }
+  return std::nullopt;
+}
+
 bb::DynamicState OmplBaseline::stateOf(double x, double y, double theta, double alpha,
                                        double theta_b) const {
   return impl_->stateOf(x, y, theta, alpha, theta_b);
@@ -210,6 +239,10 @@ OmplResult OmplBaseline::solve(OmplPlanner planner_kind, double time_limit_s,
   }
   pdef->setGoal(std::make_shared<TaskGoal>(si, im));
   auto objective = std::make_shared<ob::PathLengthOptimizationObjective>(si);
+  // Any finite cost satisfies an infinite threshold: RRT* then stops at its first solution.
+  if (planner_kind == OmplPlanner::kRrtStarFirst) {
+    objective->setCostThreshold(ob::Cost(std::numeric_limits<double>::infinity()));
+  }
   pdef->setOptimizationObjective(objective);
 
   OmplResult r;

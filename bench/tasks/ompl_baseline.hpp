@@ -13,8 +13,9 @@
 //    cone, head within limits). Goal samples: (x, y) within 0.3-2.0 m of the target's floor
 //    point, θ facing it ± 30°, head angles aimed at it (manikin::headAnglesToward, clamped to the
 //    limits); a sample failing the predicate is rejected (up to 50 tries per call).
-//  * Planners: RRT-Connect (stops at the first solution) and RRT* (path-length objective, runs
-//    for its whole budget; first-solution time via the intermediate-solution callback).
+//  * Planners: RRT-Connect (stops at the first solution), RRT* (path-length objective, runs for
+//    its whole budget; first-solution time via the intermediate-solution callback) and RRT*
+//    stopped at its first solution (see OmplPlanner).
 //  * Seeded: ompl::RNG::setSeed before each query, so a (scene, seed) pair repeats (up to
 //    timing: the planners check the clock).
 //
@@ -24,14 +25,20 @@
 // Move-only; not thread-safe (one query at a time: OMPL's seed is global).
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "mkp/task/task_model.hpp"
 
 namespace mkp::bench {
 
-enum class OmplPlanner { kRrtConnect, kRrtStar };
-[[nodiscard]] const char* toString(OmplPlanner p);  // "rrtconnect", "rrtstar"
+/// kRrtStarFirst: RRT* stopped at its first solution (the objective's cost threshold set to
+/// +inf, so OMPL's RRT* ends as soon as a path reaches the goal and returns that path). With the
+/// same seed it grows the same tree as kRrtStar up to that solution, so its path is the full
+/// run's first one. (The intermediate-solution callback cannot give it: OMPL passes the path
+/// without its goal state.)
+enum class OmplPlanner { kRrtConnect, kRrtStar, kRrtStarFirst };
+[[nodiscard]] const char* toString(OmplPlanner p);  // "rrtconnect", "rrtstar", "rrtstar_first"
 
 struct OmplResult {
   bool solved = false;
@@ -60,6 +67,11 @@ class OmplBaseline {
 
   /// The goal predicate (solve predicate minus "still") on a pose; exposed for tests.
   [[nodiscard]] bool goalSatisfied(const bb::DynamicState& s) const;
+  /// A pose satisfying the goal predicate, searched on a deterministic grid (no RNG): trunk at
+  /// 0.3-2.0 m (0.1 m steps) from the target's floor point in 48 directions, facing it or turned
+  /// by +-25 deg, head aimed at the target within its limits; the first that holds, or nothing.
+  /// Cost: at most 2,592 predicate checks (tens of ms in the clear, up to ~0.5 s when none holds).
+  [[nodiscard]] std::optional<bb::DynamicState> findGoalPose() const;
   /// The dynamic state of a configuration (x, y, θ, α_b, θ_b) with the rest from `initial`.
   [[nodiscard]] bb::DynamicState stateOf(double x, double y, double theta, double alpha,
                                          double theta_b) const;

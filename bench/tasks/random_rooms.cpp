@@ -1,11 +1,17 @@
 #include "random_rooms.hpp"
 
+#include <fmt/format.h>
+
+#include <algorithm>
 #include <cmath>
+#include <functional>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "mkp/master/master.hpp"
 #include "mkp/mesh/tri_mesh.hpp"
+#include "ompl_baseline.hpp"
 
 namespace mkp::bench {
 namespace {
@@ -33,6 +39,29 @@ class Rng {
 
 constexpr double kWallThickness = 0.1;
 constexpr double kWallHeight = 2.5;
+constexpr double kStartClearance = 0.35;  // m between the start and an item's footprint disc
+constexpr double kStatureMin = 1.55, kStatureMax = 1.95;
+
+/// Per-family stream salts (clutter's is the first benchmark's: its seeds keep their rooms).
+std::uint64_t saltOf(RoomFamily f) {
+  switch (f) {
+    case RoomFamily::kClutter:
+      return 17;
+    case RoomFamily::kWallGap:
+      return 1017;
+    case RoomFamily::kPocket:
+      return 2017;
+    case RoomFamily::kOverheadHatch:
+      return 3017;
+    case RoomFamily::kFloorPanel:
+      return 4017;
+    case RoomFamily::kMix:
+      return 5017;
+  }
+  return 0;
+}
+
+enum class FloorMode { kNone, kPanel, kPlatform };
 
 struct Footprint {  // a disc bounding an item on the floor, for placing the start
   Eigen::Vector2d c;
@@ -46,49 +75,117 @@ Eigen::Isometry3d pose(double x, double y, double z, double yaw) {
   return X;
 }
 
-}  // namespace
+mesh::TriMesh meshOf(const Primitive& p) {
+  const auto X = pose(p.p_WO.x(), p.p_WO.y(), p.p_WO.z(), p.yaw);
+  return p.shape == Primitive::Shape::kBox
+             ? mesh::transformed(mesh::makeBox(p.size), X)
+             : mesh::transformed(mesh::makeCylinder(p.size.x(), p.size.z()), X);
+}
 
-std::optional<RandomRoom> makeRandomRoom(std::uint64_t seed) {
-  Rng rng(seed * 0x100000001B3ULL + 17);
-  scene::Scene sc;
-  sc.name = "room_" + std::to_string(seed);
-  sc.description = "random cluttered room, seed " + std::to_string(seed);
-  const double W = rng.uniform(4.0, 7.0), D = rng.uniform(4.0, 7.0);
-  auto add = [&sc](std::string name, std::string kind, mesh::TriMesh m) {
-    sc.obstacles.push_back(scene::Obstacle{std::move(name), std::move(kind), std::move(m)});
-  };
-  // Walls: four slabs around [0, W] x [0, D].
-  const double t = kWallThickness, h = kWallHeight;
-  add("wall_south", "box",
-      mesh::transformed(mesh::makeBox({W + 2 * t, t, h}), pose(W / 2, -t / 2, h / 2, 0)));
-  add("wall_north", "box",
-      mesh::transformed(mesh::makeBox({W + 2 * t, t, h}), pose(W / 2, D + t / 2, h / 2, 0)));
-  add("wall_west", "box",
-      mesh::transformed(mesh::makeBox({t, D, h}), pose(-t / 2, D / 2, h / 2, 0)));
-  add("wall_east", "box",
-      mesh::transformed(mesh::makeBox({t, D, h}), pose(W + t / 2, D / 2, h / 2, 0)));
-
+/// What a family body builds: obstacles, footprints, target, start.
+struct Body {
+  std::vector<Primitive> prims;
   std::vector<Footprint> feet;
-  // The target carrier: a tall box, the target on one of its side faces.
+  Eigen::Vector3d target_W = Eigen::Vector3d::Zero();
+  bool placed = false;
+  double start_x = 0, start_y = 0, start_theta = 0;
+  double stature = 1.75;
+  std::string what;  // one sentence for the scene's description
+
+  void box(std::string name, const Eigen::Vector3d& size, double x, double y, double z, double yaw,
+           bool foot = true) {
+    prims.push_back({std::move(name), Primitive::Shape::kBox, size, {x, y, z}, yaw});
+    if (foot) feet.push_back({{x, y}, 0.5 * std::hypot(size.x(), size.y())});
+  }
+  void cylinder(std::string name, double r, double len, double x, double y, double z, double yaw) {
+    prims.push_back({std::move(name), Primitive::Shape::kCylinder, {r, r, len}, {x, y, z}, yaw});
+    feet.push_back({{x, y}, r});
+  }
+  [[nodiscard]] bool clearOfFeet(const Eigen::Vector2d& p, double margin) const {
+    return std::all_of(feet.begin(), feet.end(),
+                       [&](const Footprint& f) { return (p - f.c).norm() > f.r + margin; });
+  }
+  /// Four wall slabs around [0, W] x [0, D], standing on z_f.
+  void walls(double W, double D, double z_f, double h) {
+    const double t = kWallThickness;
+    box("wall_south", {W + 2 * t, t, h}, W / 2, -t / 2, z_f + h / 2, 0, false);
+    box("wall_north", {W + 2 * t, t, h}, W / 2, D + t / 2, z_f + h / 2, 0, false);
+    box("wall_west", {t, D, h}, -t / 2, D / 2, z_f + h / 2, 0, false);
+    box("wall_east", {t, D, h}, W + t / 2, D / 2, z_f + h / 2, 0, false);
+  }
+};
+
+/// A tall box carrying the target on one face; `face` as in the clutter generator (+x, -x, +y,
+/// -y of the box frame), the target height z above the floor z_f.
+Eigen::Vector3d carrierTarget(Body& b, const Eigen::Vector3d& size, double x, double y, double z_f,
+                              double yaw, int face, double z, double lateral,
+                              double target_radius) {
+  const double sx = size.x(), sy = size.y(), sz = size.z();
+  const auto X_WB = pose(x, y, z_f + sz / 2, yaw);
+  b.box("carrier", size, x, y, z_f + sz / 2, yaw);
+  const double off = target_radius + 0.01;
+  Eigen::Vector3d p_B;
+  if (face < 2) {
+    p_B = {(face == 0 ? 1 : -1) * (sx / 2 + off), lateral * sy, z - sz / 2};
+  } else {
+    p_B = {lateral * sx, (face == 2 ? 1 : -1) * (sy / 2 + off), z - sz / 2};
+  }
+  return X_WB * p_B;
+}
+
+/// `count` items of equipment (boxes two times in three, else cylinders) at most `max_h` high,
+/// each where `allowed(centre, footprint radius)` holds (30 tries, else left out).
+void clutterItems(Rng& rng, Body& b, int count, double W, double D, double z_f, double max_h,
+                  const std::function<bool(const Eigen::Vector2d&, double)>& allowed) {
+  for (int i = 0; i < count; ++i) {
+    for (int k = 0; k < 30; ++k) {
+      const double x = rng.uniform(0.3, W - 0.3), y = rng.uniform(0.3, D - 0.3),
+                   yaw = rng.uniform(-M_PI, M_PI);
+      const double sz = rng.uniform(0.4, max_h);
+      const bool is_box = rng.integer(0, 2) < 2;
+      const double sx = rng.uniform(0.3, 1.0), sy = rng.uniform(0.3, 1.0),
+                   r = rng.uniform(0.15, 0.4);
+      const double foot = is_box ? 0.5 * std::hypot(sx, sy) : r;
+      if (!allowed({x, y}, foot)) continue;
+      if (is_box) {
+        b.box("box_" + std::to_string(i), {sx, sy, sz}, x, y, z_f + sz / 2, yaw);
+      } else {
+        b.cylinder("cylinder_" + std::to_string(i), r, sz, x, y, z_f + sz / 2, yaw);
+      }
+      break;
+    }
+  }
+}
+
+/// A start drawn by `sample` (200 tries) clear of the footprints and where `ok` holds.
+void placeStart(Rng& rng, Body& b, const std::function<Eigen::Vector2d(Rng&)>& sample,
+                const std::function<bool(const Eigen::Vector2d&)>& ok) {
+  for (int k = 0; k < 200 && !b.placed; ++k) {
+    const Eigen::Vector2d p = sample(rng);
+    if (!ok(p) || !b.clearOfFeet(p, kStartClearance)) continue;
+    b.start_x = p.x();
+    b.start_y = p.y();
+    b.start_theta = rng.uniform(-M_PI, M_PI);
+    b.placed = true;
+  }
+}
+
+// ---- the families ------------------------------------------------------------------------
+
+/// The first benchmark's generator, draw for draw (only z_f added, 0 for the clutter family).
+Body clutterBody(Rng& rng, double z_f, double target_radius) {
+  Body b;
+  const double W = rng.uniform(4.0, 7.0), D = rng.uniform(4.0, 7.0);
+  b.walls(W, D, z_f, kWallHeight);
   {
     const double sx = rng.uniform(0.4, 1.0), sy = rng.uniform(0.4, 1.0), sz = rng.uniform(1.2, 2.2);
     const double x = rng.uniform(0.8, W - 0.8), y = rng.uniform(0.8, D - 0.8),
                  yaw = rng.uniform(-M_PI, M_PI);
-    const auto X_WB = pose(x, y, sz / 2, yaw);
-    add("carrier", "box", mesh::transformed(mesh::makeBox({sx, sy, sz}), X_WB));
-    feet.push_back({{x, y}, 0.5 * std::hypot(sx, sy)});
-    const int face = rng.integer(0, 3);  // +x, -x, +y, -y of the box frame
+    const int face = rng.integer(0, 3);
     const double z = rng.uniform(1.0, std::min(sz, 2.2) - 0.05);
-    const double off = sc.target_radius + 0.01;
-    Eigen::Vector3d p_B;
-    if (face < 2) {
-      p_B = {(face == 0 ? 1 : -1) * (sx / 2 + off), rng.uniform(-0.4, 0.4) * sy, z - sz / 2};
-    } else {
-      p_B = {rng.uniform(-0.4, 0.4) * sx, (face == 2 ? 1 : -1) * (sy / 2 + off), z - sz / 2};
-    }
-    sc.target_W = X_WB * p_B;
+    const double lateral = rng.uniform(-0.4, 0.4);
+    b.target_W = carrierTarget(b, {sx, sy, sz}, x, y, z_f, yaw, face, z, lateral, target_radius);
   }
-  // Equipment.
   const int items = rng.integer(4, 10);
   for (int i = 0; i < items; ++i) {
     const double x = rng.uniform(0.3, W - 0.3), y = rng.uniform(0.3, D - 0.3),
@@ -96,33 +193,256 @@ std::optional<RandomRoom> makeRandomRoom(std::uint64_t seed) {
     const double sz = rng.uniform(0.4, 2.0);
     if (rng.integer(0, 2) < 2) {
       const double sx = rng.uniform(0.3, 1.2), sy = rng.uniform(0.3, 1.2);
-      add("box_" + std::to_string(i), "box",
-          mesh::transformed(mesh::makeBox({sx, sy, sz}), pose(x, y, sz / 2, yaw)));
-      feet.push_back({{x, y}, 0.5 * std::hypot(sx, sy)});
+      b.box("box_" + std::to_string(i), {sx, sy, sz}, x, y, z_f + sz / 2, yaw);
     } else {
       const double r = rng.uniform(0.15, 0.4);
-      add("cylinder_" + std::to_string(i), "cylinder",
-          mesh::transformed(mesh::makeCylinder(r, sz), pose(x, y, sz / 2, yaw)));
-      feet.push_back({{x, y}, r});
+      b.cylinder("cylinder_" + std::to_string(i), r, sz, x, y, z_f + sz / 2, yaw);
     }
   }
-  // Start: away from the walls, the items' footprints (0.35 m clearance) and the target.
-  const Eigen::Vector2d g(sc.target_W.x(), sc.target_W.y());
-  bool placed = false;
-  for (int k = 0; k < 200 && !placed; ++k) {
-    const Eigen::Vector2d p(rng.uniform(0.45, W - 0.45), rng.uniform(0.45, D - 0.45));
-    if ((p - g).norm() < 1.5) continue;
-    bool clear = true;
-    for (const auto& f : feet) clear = clear && (p - f.c).norm() > f.r + 0.35;
-    if (!clear) continue;
-    sc.manikin.start_x = p.x();
-    sc.manikin.start_y = p.y();
-    sc.manikin.start_theta = rng.uniform(-M_PI, M_PI);
-    placed = true;
+  const Eigen::Vector2d g(b.target_W.x(), b.target_W.y());
+  placeStart(
+      rng, b,
+      [&](Rng& r) {
+        // y before x: the first benchmark drew them as Vector2d(uniform(x), uniform(y)), whose
+        // arguments GCC evaluates right to left (the order is unspecified); explicit now.
+        const double py = r.uniform(0.45, D - 0.45);
+        return Eigen::Vector2d(r.uniform(0.45, W - 0.45), py);
+      },
+      [&](const Eigen::Vector2d& p) { return (p - g).norm() >= 1.5; });
+  b.what = fmt::format("{:.2f} x {:.2f} m room, {} items of clutter", W, D, items);
+  return b;
+}
+
+Body wallGapBody(Rng& rng, double z_f, double target_radius) {
+  Body b;
+  const double W = rng.uniform(5.0, 8.0), D = rng.uniform(5.5, 8.5);
+  b.walls(W, D, z_f, kWallHeight);
+  const double y_w = rng.uniform(0.4, 0.5) * D, tw = rng.uniform(0.1, 0.2),
+               hw = rng.uniform(2.1, 2.4), gap = rng.uniform(0.9, 1.4);
+  const bool gap_east = rng.integer(0, 1) == 1;
+  const double len = W - gap;
+  const double x_mid = gap_east ? len / 2 : W - len / 2;
+  b.box("long_wall", {len, tw, hw}, x_mid, y_w, z_f + hw / 2, 0, false);
+  const double x_gap = gap_east ? W - gap / 2 : gap / 2;
+  // The carrier in the half away from the gap, its front 1.3-2.3 m behind the wall.
+  const double sx = rng.uniform(0.4, 1.0), sy = rng.uniform(0.3, 0.6), sz = rng.uniform(1.2, 2.2);
+  const double x_c = gap_east ? rng.uniform(0.8, W / 2) : rng.uniform(W / 2, W - 0.8);
+  const double front = std::min(y_w + tw / 2 + rng.uniform(1.3, 2.3), D - 0.5 - sy);
+  const double y_c = front + sy / 2;
+  const double yaw_c = rng.uniform(-0.3, 0.3);
+  const double z = rng.uniform(1.0, std::min(sz, hw - 0.1) - 0.05);
+  const double lateral = rng.uniform(-0.4, 0.4);
+  b.target_W = carrierTarget(b, {sx, sy, sz}, x_c, y_c, z_f, yaw_c, 3, z, lateral, target_radius);
+  const Eigen::Vector2d g(b.target_W.x(), b.target_W.y()), gap_c(x_gap, y_w);
+  const Eigen::Vector2d s0(x_c + rng.uniform(-1.5, 1.5), 0);
+  clutterItems(rng, b, rng.integer(2, 4), W, D, z_f, 2.0, [&](const Eigen::Vector2d& p, double r) {
+    return std::abs(p.y() - y_w) > 1.1 + r + tw / 2 && (p - gap_c).norm() > 1.5 + r &&
+           (p - g).norm() > 1.4 + r && b.clearOfFeet(p, 0.1) &&
+           !(p.y() < y_w && std::abs(p.x() - s0.x()) < 0.9 + r);
+  });
+  // The start on the near side, within 1.6 m of the wall (close to the free corridor).
+  placeStart(
+      rng, b,
+      [&](Rng& r) {
+        const double px = std::clamp(s0.x() + r.uniform(-0.3, 0.3), 0.5, W - 0.5);
+        return Eigen::Vector2d(px, r.uniform(std::max(0.6, y_w - 1.6), y_w - tw / 2 - 0.6));
+      },
+      [](const Eigen::Vector2d&) { return true; });
+  b.stature = rng.uniform(kStatureMin, kStatureMax);
+  b.what = fmt::format(
+      "{:.2f} x {:.2f} m room cut by a {:.2f} m high wall with a {:.2f} m gap at its {} end; the "
+      "target on a carrier {:.2f} m behind it",
+      W, D, hw, gap, gap_east ? "east" : "west", front - y_w - tw / 2);
+  return b;
+}
+
+Body pocketBody(Rng& rng, double z_f, double target_radius) {
+  Body b;
+  const double W = rng.uniform(6.0, 9.0), D = rng.uniform(7.0, 10.0);
+  b.walls(W, D, z_f, kWallHeight);
+  const double w = rng.uniform(1.1, 1.7), p = rng.uniform(1.0, 1.6), hp = rng.uniform(2.1, 2.4);
+  const double t = kWallThickness;
+  const double L = rng.uniform(1.0, 2.5);
+  const double sx = rng.uniform(0.4, 1.0), sy = rng.uniform(0.3, 0.6), sz = rng.uniform(1.2, 2.2);
+  const double x_p = W / 2 + rng.uniform(-0.5, 0.5);
+  const double y_b = rng.uniform(1.7 + p, D - t - L - sy - 0.5);  // inner face of the bottom
+  b.box("pocket_west", {t, p, hp}, x_p - w / 2 - t / 2, y_b - p / 2, z_f + hp / 2, 0, false);
+  b.box("pocket_east", {t, p, hp}, x_p + w / 2 + t / 2, y_b - p / 2, z_f + hp / 2, 0, false);
+  b.box("pocket_bottom", {w + 2 * t, t, hp}, x_p, y_b + t / 2, z_f + hp / 2, 0, false);
+  const double x_c = x_p + rng.uniform(-0.4, 0.4) * w, y_c = y_b + t + L + sy / 2;
+  const double z = rng.uniform(1.0, std::min(sz, hp - 0.1) - 0.05);
+  const double yaw_c = rng.uniform(-0.3, 0.3), lateral = rng.uniform(-0.4, 0.4);
+  b.target_W = carrierTarget(b, {sx, sy, sz}, x_c, y_c, z_f, yaw_c, 3, z, lateral, target_radius);
+  const Eigen::Vector2d g(b.target_W.x(), b.target_W.y());
+  // The pocket's outline inflated by `m`: [x_p -+ (w/2 + t + m)] x [y_b - p - m, y_b + t + m].
+  auto nearPocket = [&](const Eigen::Vector2d& q, double m) {
+    return std::abs(q.x() - x_p) < w / 2 + t + m && q.y() > y_b - p - m && q.y() < y_b + t + m;
+  };
+  clutterItems(rng, b, rng.integer(2, 5), W, D, z_f, 2.0, [&](const Eigen::Vector2d& q, double r) {
+    return !nearPocket(q, 1.3 + r) && (q - g).norm() > 1.5 + r && b.clearOfFeet(q, 0.1);
+  });
+  placeStart(
+      rng, b,
+      [&](Rng& r) {
+        const double px = x_p + r.uniform(-1.0, 1.0) * (w / 2 - 0.35);
+        return Eigen::Vector2d(px, r.uniform(y_b - p + 0.3, y_b - 0.35));
+      },
+      [](const Eigen::Vector2d&) { return true; });
+  b.stature = rng.uniform(kStatureMin, kStatureMax);
+  b.what = fmt::format(
+      "{:.2f} x {:.2f} m room; the start inside a {:.2f} m high U ({:.2f} m wide, {:.2f} m deep) "
+      "open away from the target, which is {:.2f} m behind the U's bottom",
+      W, D, hp, w, p, L);
+  return b;
+}
+
+Body hatchBody(Rng& rng, double z_f, double target_radius) {
+  Body b;
+  b.stature = rng.uniform(kStatureMin, kStatureMax);
+  const double W = rng.uniform(4.5, 7.0), D = rng.uniform(4.5, 7.0);
+  const double c = rng.uniform(std::max(1.9, b.stature + 0.1), 2.4);  // ceiling underside
+  const double ts = rng.uniform(0.04, 0.15);
+  const double hx = rng.uniform(0.5, 0.9), hy = rng.uniform(0.5, 0.9);
+  const double x_h = rng.uniform(1.5, W - 1.5), y_h = rng.uniform(1.5, D - 1.5);
+  const double a = rng.uniform(0.2, 0.6);  // target above the slab's top face
+  const double z_t = c + ts + a;
+  const double x_t = x_h + rng.uniform(-0.45, 0.45) * hx, y_t = y_h + rng.uniform(-0.45, 0.45) * hy;
+  const double bracket_h = rng.uniform(0.15, 0.5), bracket_w = rng.uniform(0.1, 0.3);
+  const double bracket_bottom = z_t + target_radius + 0.01;
+  const double z_u = bracket_bottom + bracket_h;  // upper slab's underside
+  const double top = z_u + 0.1;
+  b.walls(W, D, z_f, top);
+  const double c_mid = z_f + c + ts / 2;
+  const double x0 = x_h - hx / 2, x1 = x_h + hx / 2, y0 = y_h - hy / 2, y1 = y_h + hy / 2;
+  b.box("ceiling_south", {W, y0, ts}, W / 2, y0 / 2, c_mid, 0, false);
+  b.box("ceiling_north", {W, D - y1, ts}, W / 2, (y1 + D) / 2, c_mid, 0, false);
+  b.box("ceiling_west", {x0, hy, ts}, x0 / 2, y_h, c_mid, 0, false);
+  b.box("ceiling_east", {W - x1, hy, ts}, (x1 + W) / 2, y_h, c_mid, 0, false);
+  b.box("upper_slab", {W, D, 0.1}, W / 2, D / 2, z_f + z_u + 0.05, 0, false);
+  b.box("bracket", {bracket_w, bracket_w, bracket_h}, x_t, y_t,
+        z_f + bracket_bottom + bracket_h / 2, rng.uniform(-M_PI, M_PI), false);
+  b.target_W = {x_t, y_t, z_f + z_t};
+  const Eigen::Vector2d h_c(x_h, y_h);
+  clutterItems(rng, b, rng.integer(2, 5), W, D, z_f, std::min(2.0, c - 0.1),
+               [&](const Eigen::Vector2d& q, double r) {
+                 return (q - h_c).norm() > 1.6 + r && b.clearOfFeet(q, 0.1);
+               });
+  placeStart(
+      rng, b,
+      [&](Rng& r) {
+        const double px = r.uniform(0.45, W - 0.45);
+        return Eigen::Vector2d(px, r.uniform(0.45, D - 0.45));
+      },
+      [&](const Eigen::Vector2d& q) { return (q - h_c).norm() >= 1.5; });
+  b.what = fmt::format(
+      "{:.2f} x {:.2f} m room under a {:.2f} m thick ceiling at {:.2f} m with a {:.2f} x {:.2f} m "
+      "hatch; the target {:.2f} m above the slab, under a bracket",
+      W, D, ts, c, hx, hy, a);
+  return b;
+}
+
+/// Coplanar floor tiles under everything: thin panels with their top at exactly 0 (centre at
+/// -t/2, half-height t/2: the sum is exact) or a platform from 0 to h (top h/2 + h/2 = h, exact).
+/// Axis-aligned (yaw 0: an identity rotation, exactly), covering [lo, hi].
+void addFloor(Rng& rng, std::vector<Primitive>& prims, FloorMode mode, double h,
+              const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) {
+  const int nx = rng.integer(1, 3), ny = rng.integer(1, 3);
+  const double t = mode == FloorMode::kPanel ? rng.uniform(0.02, 0.06) : h;
+  const double zc = mode == FloorMode::kPanel ? -t / 2 : h / 2;
+  const double dx = (hi.x() - lo.x()) / nx, dy = (hi.y() - lo.y()) / ny;
+  for (int i = 0; i < nx; ++i) {
+    for (int j = 0; j < ny; ++j) {
+      prims.push_back({fmt::format("floor_{}_{}", i, j),
+                       Primitive::Shape::kBox,
+                       {dx, dy, t},
+                       {lo.x() + (i + 0.5) * dx, lo.y() + (j + 0.5) * dy, zc},
+                       0.0});
+    }
   }
-  if (!placed) return std::nullopt;
-  sc.manikin.stature = 1.75;
-  sc.manikin.start_z = 0;
+}
+
+RandomRoom build(RoomFamily asked, RoomFamily family, std::uint64_t seed, std::uint64_t sub_seed,
+                 FloorMode floor) {
+  Rng rng(sub_seed * 0x100000001B3ULL + saltOf(family));
+  scene::Scene sc;
+  if (family == RoomFamily::kFloorPanel) {
+    floor = rng.integer(0, 1) == 0 ? FloorMode::kPanel : FloorMode::kPlatform;
+  }
+  double z_f = 0;
+  Rng floor_rng(sub_seed * 0x100000001B3ULL + 7001);  // floor draws apart: bodies keep theirs
+  if (floor == FloorMode::kPlatform) z_f = floor_rng.uniform(0.1, 0.5);
+  Body b;
+  switch (family) {
+    case RoomFamily::kClutter:
+      b = clutterBody(rng, z_f, sc.target_radius);
+      break;
+    case RoomFamily::kFloorPanel:
+      b = clutterBody(rng, z_f, sc.target_radius);
+      b.stature = rng.uniform(kStatureMin, kStatureMax);
+      break;
+    case RoomFamily::kWallGap:
+      b = wallGapBody(rng, z_f, sc.target_radius);
+      break;
+    case RoomFamily::kPocket:
+      b = pocketBody(rng, z_f, sc.target_radius);
+      break;
+    case RoomFamily::kOverheadHatch:
+      b = hatchBody(rng, z_f, sc.target_radius);
+      break;
+    case RoomFamily::kMix:
+      break;  // resolved by the caller
+  }
+  // The turned families: the whole room about the origin (after every draw of the body).
+  if (family == RoomFamily::kWallGap || family == RoomFamily::kPocket ||
+      family == RoomFamily::kOverheadHatch) {
+    const double g = rng.uniform(-M_PI, M_PI);
+    const Eigen::Matrix3d R = Eigen::AngleAxisd(g, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    for (auto& p : b.prims) {
+      p.p_WO = R * p.p_WO;
+      p.yaw = std::remainder(p.yaw + g, 2 * M_PI);
+    }
+    b.target_W = R * b.target_W;
+    const Eigen::Vector3d s = R * Eigen::Vector3d(b.start_x, b.start_y, 0);
+    b.start_x = s.x();
+    b.start_y = s.y();
+    b.start_theta = std::remainder(b.start_theta + g, 2 * M_PI);
+  }
+  if (floor != FloorMode::kNone) {
+    // Cover the vertices of every primitive (box corners, cylinder discs) plus 0.05 m.
+    Eigen::Vector2d lo(1e9, 1e9), hi(-1e9, -1e9);
+    for (const auto& p : b.prims) {
+      const auto [l, h] = mesh::bounds(meshOf(p));
+      lo = lo.cwiseMin(l.head<2>());
+      hi = hi.cwiseMax(h.head<2>());
+    }
+    addFloor(floor_rng, b.prims, floor, z_f, lo.array() - 0.05, hi.array() + 0.05);
+  }
+
+  RandomRoom room;
+  room.family = asked;
+  room.built = family;
+  room.seed = seed;
+  room.floor_z = z_f;
+  room.has_floor = floor != FloorMode::kNone;
+  sc.name = fmt::format("{}_{}", toString(asked), seed);
+  std::string floor_text;
+  if (floor == FloorMode::kPanel) floor_text = "; floor: thin panels, top at z = 0";
+  if (floor == FloorMode::kPlatform) {
+    floor_text = fmt::format("; floor: a {:.2f} m platform, the start on it", z_f);
+  }
+  sc.description = fmt::format("{} room, seed {}{}: {}{}; stature {:.2f} m", toString(asked), seed,
+                               asked == family ? "" : fmt::format(" (as {})", toString(family)),
+                               b.what, floor_text, b.stature);
+  for (const auto& p : b.prims) {
+    sc.obstacles.push_back(
+        scene::Obstacle{p.name, p.shape == Primitive::Shape::kBox ? "box" : "cylinder", meshOf(p)});
+  }
+  sc.target_W = b.target_W;
+  sc.manikin.stature = b.stature;
+  sc.manikin.start_x = b.start_x;
+  sc.manikin.start_y = b.start_y;
+  sc.manikin.start_theta = b.start_theta;
+  sc.manikin.start_z = z_f;
   sc.manikin.head_limits = scene::defaultHeadLimits();
   sc.cone.min_rad = 1.0 * M_PI / 180;
   sc.cone.max_rad = 8.0 * M_PI / 180;
@@ -130,13 +450,127 @@ std::optional<RandomRoom> makeRandomRoom(std::uint64_t seed) {
   sc.deltas.pos = 0.01;
   sc.deltas.or_rad = 0.5 * M_PI / 180;
   sc.standing_distance = 0.5;
-
-  RandomRoom room;
-  room.seed = seed;
+  room.primitives = std::move(b.prims);
   room.model = std::make_shared<const task::TaskModel>(task::TaskModel::fromScene(sc));
   room.scene = std::move(sc);
-  if (!room.model->collisionFree(master::initialState(room.scene))) return std::nullopt;
+  if (!b.placed) {
+    room.discard = Discard::kNoStart;
+  } else {
+    const auto s0 = master::initialState(room.scene);
+    if (!room.model->collisionFree(s0)) {
+      room.discard = Discard::kStartCollides;
+    } else {
+      room.viewing_pose = OmplBaseline(s0, room.model).findGoalPose();
+      if (!room.viewing_pose) room.discard = Discard::kNoViewingPose;
+    }
+  }
   return room;
+}
+
+}  // namespace
+
+const char* toString(RoomFamily f) {
+  switch (f) {
+    case RoomFamily::kClutter:
+      return "clutter";
+    case RoomFamily::kWallGap:
+      return "wall_gap";
+    case RoomFamily::kPocket:
+      return "pocket";
+    case RoomFamily::kOverheadHatch:
+      return "overhead_hatch";
+    case RoomFamily::kFloorPanel:
+      return "floor_panel";
+    case RoomFamily::kMix:
+      return "mix";
+  }
+  return "?";
+}
+
+std::optional<RoomFamily> familyFromString(std::string_view name) {
+  for (const auto f : kAllFamilies) {
+    if (name == toString(f)) return f;
+  }
+  return std::nullopt;
+}
+
+const char* toString(Discard d) {
+  switch (d) {
+    case Discard::kKept:
+      return "kept";
+    case Discard::kNoStart:
+      return "no_start";
+    case Discard::kStartCollides:
+      return "start_collides";
+    case Discard::kNoViewingPose:
+      return "no_viewing_pose";
+  }
+  return "?";
+}
+
+RandomRoom generateRoom(RoomFamily family, std::uint64_t seed) {
+  if (family != RoomFamily::kMix) return build(family, family, seed, seed, FloorMode::kNone);
+  Rng rng(seed * 0x100000001B3ULL + saltOf(RoomFamily::kMix));
+  static constexpr std::array<RoomFamily, 5> kPick{RoomFamily::kClutter, RoomFamily::kWallGap,
+                                                   RoomFamily::kPocket, RoomFamily::kOverheadHatch,
+                                                   RoomFamily::kFloorPanel};
+  const RoomFamily f = kPick[static_cast<std::size_t>(rng.integer(0, 4))];
+  FloorMode floor = FloorMode::kNone;
+  if (f != RoomFamily::kFloorPanel && rng.integer(0, 2) == 0) {
+    floor = rng.integer(0, 1) == 0 ? FloorMode::kPanel : FloorMode::kPlatform;
+  }
+  const std::uint64_t sub = rng.next();
+  return build(RoomFamily::kMix, f, seed, sub, floor);
+}
+
+std::optional<RandomRoom> makeRandomRoom(std::uint64_t seed) {
+  auto r = generateRoom(RoomFamily::kClutter, seed);
+  if (r.discard != Discard::kKept) return std::nullopt;
+  return r;
+}
+
+std::string sceneJson(const RandomRoom& room, const std::string& name) {
+  using nlohmann::ordered_json;
+  const auto& sc = room.scene;
+  const double deg = 180.0 / M_PI;
+  std::string out = "{\n";
+  auto field = [&out](const char* key, const ordered_json& v, bool last = false) {
+    out += fmt::format("  \"{}\": {}{}\n", key, v.dump(), last ? "" : ",");
+  };
+  field("name", name.empty() ? sc.name : name);
+  field("description", sc.description);
+  out += "  \"obstacles\": [\n";
+  for (std::size_t i = 0; i < room.primitives.size(); ++i) {
+    const auto& p = room.primitives[i];
+    ordered_json o;
+    o["name"] = p.name;
+    if (p.shape == Primitive::Shape::kBox) {
+      o["box"] = {p.size.x(), p.size.y(), p.size.z()};
+    } else {
+      o["cylinder"] = {{"radius", p.size.x()}, {"length", p.size.z()}};
+    }
+    o["pose"]["xyz"] = {p.p_WO.x(), p.p_WO.y(), p.p_WO.z()};
+    if (p.yaw != 0.0) o["pose"]["rpy_deg"] = {0.0, 0.0, p.yaw * deg};
+    out += fmt::format("    {}{}\n", o.dump(), i + 1 < room.primitives.size() ? "," : "");
+  }
+  out += "  ],\n";
+  field("target", {{"xyz", {sc.target_W.x(), sc.target_W.y(), sc.target_W.z()}},
+                   {"radius", sc.target_radius}});
+  const auto& m = sc.manikin;
+  field("manikin", {{"stature", m.stature},
+                    {"start",
+                     {{"x", m.start_x},
+                      {"y", m.start_y},
+                      {"theta_deg", m.start_theta * deg},
+                      {"z", m.start_z}}}});
+  field("cone", {{"min_deg", sc.cone.min_rad * deg},
+                 {"max_deg", sc.cone.max_rad * deg},
+                 {"facets", sc.cone.facets}});
+  field("deltas", {{"pos", sc.deltas.pos}, {"or_deg", sc.deltas.or_rad * deg}});
+  field("task", {{"standing_distance", sc.standing_distance}});
+  field("waypoints", ordered_json::array(), true);
+  out += "}\n";
+  return out;
 }
 
 }  // namespace mkp::bench

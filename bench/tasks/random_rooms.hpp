@@ -1,31 +1,107 @@
 #pragma once
-// A seeded generator of random cluttered rooms for the task benchmark.
+// Seeded generators of random rooms for the task benchmark, in families (issue 11, item 6). A room
+// is a function of (family, seed): the same pair gives the same room on every platform (splitmix64
+// and its own uniform mapping, not std::uniform_real_distribution; only +, -, *, / and the cos/sin
+// of Eigen's AngleAxis enter the vertices).
 //
-// A room is W x D (4-7 m each) with four wall slabs (0.1 m thick, 2.5 m high; separate slabs, not
-// one closed box, since a closed box "contains" everything inside it), 4-10 items of equipment
-// (boxes and cylinders, 0.4-2.0 m high, yawed at random), one tall box (1.2-2.2 m) carrying the
-// target on one of its side faces at 1.0-2.2 m height, and a start pose in free space at least
-// 1.5 m (horizontally) from the target. The same seed gives the same room on every platform (the
-// generator uses its own uniform mapping, not std::uniform_real_distribution).
+// Every room is made of boxes and cylinders standing on the floor (RandomRoom::primitives), so it
+// can be written as a scene file (sceneJson) that loadScene reads back to the same geometry (to
+// rounding of the yaw in degrees). Walls are separate slabs, never one closed box (a closed box
+// "contains" everything inside it).
 //
-// makeRandomRoom returns nothing when the start pose collides with the environment (the
-// instance is discarded; the caller moves on to the next seed).
+// Families:
+//  * clutter: a W x D room (4-7 m), four wall slabs (0.1 m thick, 2.5 m high), 4-10 items of
+//    equipment (boxes and cylinders, 0.4-2.0 m high, yawed at random), one tall box (1.2-2.2 m)
+//    carrying the target on a side face at 1.0-2.2 m, a start at least 1.5 m from the target;
+//    stature 1.75 m. This is the generator of the first benchmark, unchanged: old seeds give the
+//    same rooms.
+//  * wall_gap: a long wall (2.1-2.5 m high, taller than the target) across the room between the
+//    start and the target, from one side wall to a gap of 0.9-1.4 m at the other end; the target
+//    on a carrier 1.3-2.3 m behind the wall, on the face towards it; 2-4 items of clutter kept off
+//    a 1.1 m corridor along both faces of the wall, off the gap and off the target's surroundings.
+//  * pocket: the start inside a U of three walls (2.1-2.5 m high; inner width 1.1-1.7 m, depth
+//    1.0-1.6 m) whose opening faces away from the target, which stands 1.0-2.5 m behind the U's
+//    bottom wall (hidden from inside the U by construction: a line from inside to a point beyond
+//    the bottom wall leaves through a wall); 2-5 items kept 1.3 m off the U (the route round it)
+//    and 1.5 m off the target.
+//  * overhead_hatch: a ceiling slab (0.04-0.15 m thick, underside 1.9-2.4 m and at least stature
+//    + 0.1 m) over the whole room with a rectangular hatch (0.5-0.9 m per side); the target
+//    0.2-0.6 m above the slab's top face, on the underside of a bracket hanging from an upper
+//    slab; 2-5 items (below the ceiling) kept 1.6 m off the hatch's centre, so the floor under
+//    and around the hatch is free.
+//  * floor_panel: a clutter room whose floor is a tiling of 1-3 x 1-3 coplanar panels with their
+//    top face under the soles: either thin panels (0.02-0.06 m) with the top at exactly z = 0, or
+//    a platform (0.1-0.5 m) on which everything stands, the start z at its top. Until standing on
+//    a top face is support rather than collision (task::TaskModel), every such room is discarded
+//    by the start check.
+//  * mix: each seed picks one of the five above (a derived seed), and a third of the time adds a
+//    floor (thin panels or a platform) to a family that has none.
+// Apart from clutter, statures are 1.55-1.95 m and wall_gap, pocket and overhead_hatch rooms are
+// turned by a random yaw (the floor panels stay axis-aligned, covering the turned room, so their
+// top face stays exactly at its height).
+//
+// Solvability: a room is kept only when its start pose is collision-free and some pose satisfies
+// the goal predicate of the OMPL baseline (OmplBaseline::findGoalPose: the solve predicate minus
+// "still", searched on a deterministic grid around the target). That a route reaches it is by
+// construction (the corridors above), not checked.
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
 
 #include "mkp/scene/scene.hpp"
 #include "mkp/task/task_model.hpp"
 
 namespace mkp::bench {
 
-struct RandomRoom {
-  std::uint64_t seed = 0;
-  scene::Scene scene;
-  std::shared_ptr<const task::TaskModel> model;  // built from `scene`
+enum class RoomFamily { kClutter, kWallGap, kPocket, kOverheadHatch, kFloorPanel, kMix };
+inline constexpr std::array<RoomFamily, 6> kAllFamilies{
+    RoomFamily::kClutter,       RoomFamily::kWallGap,    RoomFamily::kPocket,
+    RoomFamily::kOverheadHatch, RoomFamily::kFloorPanel, RoomFamily::kMix};
+/// "clutter", "wall_gap", "pocket", "overhead_hatch", "floor_panel", "mix".
+[[nodiscard]] const char* toString(RoomFamily f);
+[[nodiscard]] std::optional<RoomFamily> familyFromString(std::string_view name);
+
+/// Why a generated room is not used.
+enum class Discard { kKept, kNoStart, kStartCollides, kNoViewingPose };
+/// "kept", "no_start" (no free start spot found), "start_collides", "no_viewing_pose".
+[[nodiscard]] const char* toString(Discard d);
+
+/// One obstacle as the scene file gives it: a box or a cylinder, yawed about world z.
+struct Primitive {
+  enum class Shape { kBox, kCylinder };
+  std::string name;
+  Shape shape = Shape::kBox;
+  Eigen::Vector3d size = Eigen::Vector3d::Ones();  // box: full edges; cylinder: (r, r, length)
+  Eigen::Vector3d p_WO = Eigen::Vector3d::Zero();  // centre in W
+  double yaw = 0.0;                                // rad about world z
 };
 
-/// The room for `seed`, or nothing when its start pose collides (discarded instance).
+struct RandomRoom {
+  RoomFamily family = RoomFamily::kClutter;  // as asked
+  RoomFamily built = RoomFamily::kClutter;   // as generated (mix: the family it picked)
+  std::uint64_t seed = 0;
+  double floor_z = 0.0;  // the top of the floor under the soles (= start z)
+  bool has_floor = false;
+  scene::Scene scene;
+  std::vector<Primitive> primitives;             // scene.obstacles[i] is primitives[i]
+  std::shared_ptr<const task::TaskModel> model;  // built from `scene`
+  Discard discard = Discard::kKept;
+  /// For kept rooms: a pose satisfying the goal predicate (the solvability witness).
+  std::optional<bb::DynamicState> viewing_pose;
+};
+
+/// The room for (family, seed), always built; `discard` says whether it may be used.
+[[nodiscard]] RandomRoom generateRoom(RoomFamily family, std::uint64_t seed);
+
+/// The clutter room for `seed`, or nothing when it is discarded.
 [[nodiscard]] std::optional<RandomRoom> makeRandomRoom(std::uint64_t seed);
+
+/// The room as a scene file (scenes/README.md), deterministic to the byte. `name` replaces the
+/// scene's name when not empty.
+[[nodiscard]] std::string sceneJson(const RandomRoom& room, const std::string& name = "");
 
 }  // namespace mkp::bench
