@@ -273,6 +273,7 @@ struct FamilyResult {
   Attempts attempts;
   json instances = json::array();
   std::map<std::string, std::vector<std::uint64_t>> discarded;  // reason -> seeds
+  std::vector<std::uint64_t> floorless;  // discarded, but solvable with the floor left out
   int seeds_tried = 0;
 };
 
@@ -286,6 +287,7 @@ FamilyResult runFamily(bench::RoomFamily fam, const Options& o) {
     const auto room = bench::generateRoom(fam, seed);
     if (room.discard != bench::Discard::kKept) {
       fr.discarded[bench::toString(room.discard)].push_back(seed);
+      if (room.solvable_without_floor) fr.floorless.push_back(seed);
       continue;
     }
     ++kept;
@@ -328,6 +330,9 @@ std::string discardText(const FamilyResult& fr) {
     s += fmt::format("{}{} {}", s.empty() ? "" : ", ", seeds.size(), reason);
     n += static_cast<int>(seeds.size());
   }
+  if (!fr.floorless.empty()) {
+    s += fmt::format(" ({} of them solvable without the floor panels)", fr.floorless.size());
+  }
   return n == 0 ? "none discarded" : fmt::format("{} discarded: {}", n, s);
 }
 
@@ -357,8 +362,9 @@ int writeScene(const std::vector<std::string>& args) {
     fmt::print(stderr, "bench_tasks: --write-scene: cannot write '{}'\n", file.string());
     return 2;
   }
-  fmt::print("wrote {} ({} {}, {} obstacles): {}\n", file.string(), args[0], seed,
-             room.scene.obstacles.size(), bench::toString(room.discard));
+  fmt::print("wrote {} ({} {}, {} obstacles): {}{}\n", file.string(), args[0], seed,
+             room.scene.obstacles.size(), bench::toString(room.discard),
+             room.solvable_without_floor ? " (solvable without the floor panels)" : "");
   if (room.discard != bench::Discard::kKept) {
     fmt::print(stderr, "bench_tasks: note: the benchmark discards this room ({})\n",
                bench::toString(room.discard));
@@ -502,6 +508,7 @@ int main(int argc, char** argv) {
       j["seeds_tried"] = fr.seeds_tried;
       j["instances_count"] = fr.instances.size();
       j["discarded"] = fr.discarded;
+      j["discarded_solvable_without_floor"] = fr.floorless;
       j["setup"] = setup;
       j["instances"] = fr.instances;
       const auto p = paired(fr.attempts);

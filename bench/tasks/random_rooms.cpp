@@ -455,14 +455,22 @@ RandomRoom build(RoomFamily asked, RoomFamily family, std::uint64_t seed, std::u
   room.scene = std::move(sc);
   if (!b.placed) {
     room.discard = Discard::kNoStart;
+    return room;
+  }
+  const auto s0 = master::initialState(room.scene);
+  if (!room.model->collisionFree(s0)) {
+    room.discard = Discard::kStartCollides;
   } else {
-    const auto s0 = master::initialState(room.scene);
-    if (!room.model->collisionFree(s0)) {
-      room.discard = Discard::kStartCollides;
-    } else {
-      room.viewing_pose = OmplBaseline(s0, room.model).findGoalPose();
-      if (!room.viewing_pose) room.discard = Discard::kNoViewingPose;
-    }
+    room.viewing_pose = OmplBaseline(s0, room.model).findGoalPose();
+    if (!room.viewing_pose) room.discard = Discard::kNoViewingPose;
+  }
+  if (room.discard != Discard::kKept && room.has_floor) {
+    scene::Scene bare = room.scene;
+    std::erase_if(bare.obstacles,
+                  [](const scene::Obstacle& o) { return o.name.starts_with("floor_"); });
+    auto model = std::make_shared<const task::TaskModel>(task::TaskModel::fromScene(bare));
+    room.solvable_without_floor =
+        model->collisionFree(s0) && OmplBaseline(s0, model).findGoalPose().has_value();
   }
   return room;
 }
@@ -538,7 +546,12 @@ std::string sceneJson(const RandomRoom& room, const std::string& name) {
     out += fmt::format("  \"{}\": {}{}\n", key, v.dump(), last ? "" : ",");
   };
   field("name", name.empty() ? sc.name : name);
-  field("description", sc.description);
+  field("description",
+        name.empty()
+            ? sc.description
+            : fmt::format("{}. Written by `bench_tasks --write-scene {} {} scenes/{}.json` "
+                          "(bench/tasks/random_rooms.cpp).",
+                          sc.description, toString(room.family), room.seed, name));
   out += "  \"obstacles\": [\n";
   for (std::size_t i = 0; i < room.primitives.size(); ++i) {
     const auto& p = room.primitives[i];

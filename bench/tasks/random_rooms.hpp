@@ -92,6 +92,10 @@ struct RandomRoom {
   Discard discard = Discard::kKept;
   /// For kept rooms: a pose satisfying the goal predicate (the solvability witness).
   std::optional<bb::DynamicState> viewing_pose;
+  /// For a discarded room with a floor: the same check with the floor panels left out (start
+  /// free, a viewing pose), i.e. whether the room becomes usable once standing on a top face is
+  /// support rather than collision.
+  bool solvable_without_floor = false;
 };
 
 /// The room for (family, seed), always built; `discard` says whether it may be used.
@@ -100,8 +104,9 @@ struct RandomRoom {
 /// The clutter room for `seed`, or nothing when it is discarded.
 [[nodiscard]] std::optional<RandomRoom> makeRandomRoom(std::uint64_t seed);
 
-/// The room as a scene file (scenes/README.md), deterministic to the byte. `name` replaces the
-/// scene's name when not empty.
+/// The room as a scene file (scenes/README.md), deterministic to the byte. A non-empty `name`
+/// replaces the scene's name and the description then says how to write the file again
+/// (scenes/<name>.json).
 [[nodiscard]] std::string sceneJson(const RandomRoom& room, const std::string& name = "");
 
 }  // namespace mkp::bench
