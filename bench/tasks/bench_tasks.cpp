@@ -9,8 +9,9 @@
 //  * rrtconnect: RRT-Connect, stops at its first solution (limit 5 s, 0.5 s in smoke).
 //  * rrtstar_first: RRT* under the agents' stopping rule: stopped at its first solution (same
 //    limit as RRT-Connect); time and comfort of that first solution's last state.
-//  * rrtstar_full: RRT* over its whole budget (3 s on the shipped scenes, 1.5 s on the rooms,
-//    0.25 s in smoke); time = the budget used, comfort of the final path's last state.
+//  * rrtstar_full: RRT* over its whole budget (5 s, --star-budget; 0.5 s in smoke: by default the
+//    first-solution limit, so it solves whatever rrtstar_first solves, with the same seed); time
+//    = the budget used, comfort of the final path's last state.
 // The planners' times are planning only (ompl_baseline.hpp: same space, same FCL checks, goal =
 // the solve predicate minus stillness). Comfort: head deviation from neutral, RULA neck score,
 // ISO 11226 class (task::comfortOf), over the successes.
@@ -63,9 +64,8 @@ struct Options {
   std::uint64_t seed = 20240501;
   std::uint64_t max_ticks = 10000;
   int agent_repeats = 3;
-  double rrtc_limit_s = 5.0;
-  double star_budget_s = 3.0;
-  double room_star_budget_s = 1.5;
+  double rrtc_limit_s = 5.0;   // RRT-Connect and RRT* first
+  double star_budget_s = 5.0;  // RRT* full: the same time, all of it used
 };
 
 enum Method { kAgents, kRrtc, kStarFirst, kStarFull, kMethods };
@@ -296,7 +296,7 @@ FamilyResult runFamily(bench::RoomFamily fam, const Options& o) {
     fr.attempts[kAgents].push_back(a);
     const bench::OmplBaseline b(master::initialState(room.scene), room.model);
     Attempts one;
-    runPlanners(b, o, o.room_star_budget_s, static_cast<std::uint32_t>(seed), one);
+    runPlanners(b, o, o.star_budget_s, static_cast<std::uint32_t>(seed), one);
     json inst = {{"scene", room.scene.name},
                  {"seed", seed},
                  {"built_as", bench::toString(room.built)},
@@ -392,7 +392,7 @@ int main(int argc, char** argv) {
   app.option_defaults()->always_capture_default();
   app.add_flag(
       "--smoke", o.smoke,
-      "Small and quick (not figures): 1 room per family, 1 query, 1500 ticks, 0.5 s limits");
+      "Small and quick (not figures): 1 room per family, 1 query, 1500 ticks, 0.5 s planners");
   app.add_option("--family", family,
                  "Room family: clutter, wall_gap, pocket, overhead_hatch, floor_panel, mix or all");
   app.add_option("--rooms", o.rooms, "Kept rooms per family (default 50; 1 with --smoke)")
@@ -404,6 +404,11 @@ int main(int argc, char** argv) {
   app.add_option("--max-ticks", o.max_ticks,
                  "Agents' tick limit per run (1500 at most with --smoke)")
       ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{100000000}));
+  app.add_option("--limit", o.rrtc_limit_s,
+                 "Time limit (s) of RRT-Connect and RRT* first (0.5 with --smoke)")
+      ->check(CLI::Range(0.01, 3600.0));
+  app.add_option("--star-budget", o.star_budget_s, "RRT* full budget (s) (0.5 with --smoke)")
+      ->check(CLI::Range(0.01, 3600.0));
   app.add_flag("--no-shipped", no_shipped, "Skip the shipped scenes (rooms only)");
   app.add_option("--json", o.json_file,
                  "Merge the figures into this JSON file (keys tasks, tasks_targets)");
@@ -437,9 +442,8 @@ int main(int argc, char** argv) {
     if (!rooms_given) o.rooms = 1;
     if (app.count("--queries") == 0) o.queries = 1;
     o.agent_repeats = 1;
-    o.rrtc_limit_s = 0.5;
-    o.star_budget_s = 0.25;
-    o.room_star_budget_s = 0.25;
+    if (app.count("--limit") == 0) o.rrtc_limit_s = 0.5;
+    if (app.count("--star-budget") == 0) o.star_budget_s = 0.5;
     o.max_ticks = std::min<std::uint64_t>(o.max_ticks, 1500);
   }
   try {
@@ -447,17 +451,16 @@ int main(int argc, char** argv) {
     fmt::print(
         "agents: in-process default set, up to {} ticks, wall time of the whole run (it includes "
         "the walk: every tick); planners: planning time only. RRT-Connect and RRT* first stop at "
-        "their first solution (limit {} s); RRT* full runs its whole budget ({} s on shipped "
-        "scenes, {} s on rooms; its time is the budget, its comfort that of the final path). "
-        "Shipped scenes: {} queries per planner; rooms: one run per method.\n\n",
-        o.max_ticks, o.rrtc_limit_s, o.star_budget_s, o.room_star_budget_s, o.queries);
+        "their first solution (limit {} s); RRT* full runs its whole budget ({} s; its time is "
+        "the budget, its comfort that of the final path). Shipped scenes: {} queries per "
+        "planner; rooms: one run per method.\n\n",
+        o.max_ticks, o.rrtc_limit_s, o.star_budget_s, o.queries);
     const json setup = {{"agents_max_ticks", o.max_ticks},
                         {"agents_repeats", o.agent_repeats},
                         {"ompl_queries", o.queries},
                         {"rrtconnect_limit_s", o.rrtc_limit_s},
                         {"rrtstar_first_limit_s", o.rrtc_limit_s},
                         {"rrtstar_budget_s", o.star_budget_s},
-                        {"room_rrtstar_budget_s", o.room_star_budget_s},
                         {"agents_time", "wall time of the in-process run, walk included"},
                         {"planner_time", "planning time only"},
                         {"smoke", o.smoke}};

@@ -15,11 +15,11 @@
 //    carrying the target on a side face at 1.0-2.2 m, a start at least 1.5 m from the target;
 //    stature 1.75 m. This is the generator of the first benchmark, unchanged: old seeds give the
 //    same rooms.
-//  * wall_gap: a long wall (2.1-2.5 m high, taller than the target) across the room between the
+//  * wall_gap: a long wall (2.1-2.4 m high, taller than the target) across the room between the
 //    start and the target, from one side wall to a gap of 0.9-1.4 m at the other end; the target
 //    on a carrier 1.3-2.3 m behind the wall, on the face towards it; 2-4 items of clutter kept off
 //    a 1.1 m corridor along both faces of the wall, off the gap and off the target's surroundings.
-//  * pocket: the start inside a U of three walls (2.1-2.5 m high; inner width 1.1-1.7 m, depth
+//  * pocket: the start inside a U of three walls (2.1-2.4 m high; inner width 1.1-1.7 m, depth
 //    1.0-1.6 m) whose opening faces away from the target, which stands 1.0-2.5 m behind the U's
 //    bottom wall (hidden from inside the U by construction: a line from inside to a point beyond
 //    the bottom wall leaves through a wall); 2-5 items kept 1.3 m off the U (the route round it)
@@ -32,8 +32,9 @@
 //  * floor_panel: a clutter room whose floor is a tiling of 1-3 x 1-3 coplanar panels with their
 //    top face under the soles: either thin panels (0.02-0.06 m) with the top at exactly z = 0, or
 //    a platform (0.1-0.5 m) on which everything stands, the start z at its top. Until standing on
-//    a top face is support rather than collision (task::TaskModel), every such room is discarded
-//    by the start check.
+//    a top face is support rather than collision (task::TaskModel), most such rooms are discarded
+//    by the start check (RandomRoom::solvable_without_floor says whether they are usable
+//    otherwise); a few platforms pass it, their soles landing a rounding error above the top.
 //  * mix: each seed picks one of the five above (a derived seed), and a third of the time adds a
 //    floor (thin panels or a platform) to a family that has none.
 // Apart from clutter, statures are 1.55-1.95 m and wall_gap, pocket and overhead_hatch rooms are
