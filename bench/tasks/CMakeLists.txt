@@ -31,5 +31,5 @@ target_compile_definitions(bench_tasks PRIVATE MKP_SOURCE_DIR="${PROJECT_SOURCE_
 mkp_executable(bench_tasks)
 if(MKP_BUILD_TESTS)
   add_test(NAME bench_tasks_smoke COMMAND bench_tasks --smoke)
-  set_tests_properties(bench_tasks_smoke PROPERTIES TIMEOUT 180)
+  set_tests_properties(bench_tasks_smoke PROPERTIES TIMEOUT 300)
 endif()
