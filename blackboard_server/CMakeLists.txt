@@ -1,9 +1,18 @@
-add_library(mkp_server_core STATIC server.cpp agent_set.cpp solve_factory.cpp task_solve_check.cpp
-  resume.cpp)
+# The server by concern (each file's header says why it is separate): server.cpp wires the tick
+# loop; slots (shared records), attach, supervision, collector, run_output; command_executor is
+# pure (no shared memory) and has its own library so its tests need no segment.
+add_library(mkp_command_executor STATIC command_executor.cpp)
+target_include_directories(mkp_command_executor PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(mkp_command_executor
+  PUBLIC mkp::blackboard mkp::master
+  PRIVATE fmt::fmt mkp::options)
+
+add_library(mkp_server_core STATIC server.cpp slots.cpp attach.cpp supervision.cpp collector.cpp
+  run_output.cpp agent_set.cpp solve_factory.cpp task_solve_check.cpp resume.cpp)
 target_include_directories(mkp_server_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mkp_server_core
   PUBLIC mkp::blackboard mkp::master mkp::scene mkp::task nlohmann_json::nlohmann_json
-  PRIVATE fmt::fmt mkp::options)
+  PRIVATE mkp_command_executor fmt::fmt mkp::options)
 
 add_executable(blackboard_server main.cpp)
 target_link_libraries(blackboard_server PRIVATE mkp_server_core CLI11::CLI11 fmt::fmt mkp::options)
