@@ -11,13 +11,13 @@ add_library(mkp_server_core STATIC server.cpp slots.cpp attach.cpp supervision.c
   run_output.cpp agent_set.cpp solve_factory.cpp task_solve_check.cpp resume.cpp)
 target_include_directories(mkp_server_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mkp_server_core
-  PUBLIC mkp::blackboard mkp::master mkp::scene mkp::task nlohmann_json::nlohmann_json
-  PRIVATE mkp_command_executor fmt::fmt mkp::options)
+  PUBLIC mkp::blackboard mkp::master mkp::scene mkp::task mkp::json_reader nlohmann_json::nlohmann_json
+  PRIVATE mkp_command_executor mkp::state_json fmt::fmt mkp::options)
 
 add_executable(blackboard_server main.cpp)
 target_link_libraries(blackboard_server PRIVATE mkp_server_core CLI11::CLI11 fmt::fmt mkp::options)
 mkp_executable(blackboard_server)
 
 add_executable(bbctl bbctl.cpp)
-target_link_libraries(bbctl PRIVATE mkp::control CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json mkp::options)
+target_link_libraries(bbctl PRIVATE mkp::control mkp::state_json CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json mkp::options)
 mkp_executable(bbctl)

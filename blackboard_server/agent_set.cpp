@@ -5,8 +5,9 @@
 
 #include <algorithm>
 #include <fstream>
-#include <nlohmann/json.hpp>
 #include <set>
+
+#include "mkp/blackboard/layout.hpp"
 
 namespace mkp::server {
 
@@ -23,75 +24,50 @@ void validateSlotName(const std::string& name, const std::string& where) {
   }
 }
 
+namespace {
+[[noreturn]] void raiseAgentSetError(const std::string& message) { throw AgentSetError(message); }
+}  // namespace
+
 std::vector<AgentSpec> loadAgentSet(const std::filesystem::path& file,
                                     const std::filesystem::path& bin_dir) {
-  const std::string f = file.string();
-  std::ifstream in(file);
-  if (!in) throw AgentSetError(fmt::format("{}: cannot open the agent-set file", f));
-  nlohmann::json doc;
-  try {
-    doc = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw AgentSetError(fmt::format("{}: not valid JSON: {}", f, e.what()));
-  }
-  if (!doc.is_object() || !doc.contains("agents") || !doc["agents"].is_array()) {
-    throw AgentSetError(fmt::format("{}: agents: expected an array of agent objects", f));
-  }
-  for (const auto& [key, _] : doc.items()) {
-    if (key != "agents" && key != "description") {
-      throw AgentSetError(fmt::format("{}: {}: unknown key", f, key));
-    }
-  }
+  using json_reader::child;
+  using json_reader::element;
+  using json_reader::json;
+  const json_reader::Reader rd(file.string(), raiseAgentSetError);
+  const json doc = rd.parseFile(file, "agent-set");
+  rd.object(doc, "", {"agents", "description"});
+  const json& agents = rd.array(rd.required(doc, "agents", ""), "agents");
   std::vector<AgentSpec> out;
   std::set<std::string> names;
-  const auto& agents = doc["agents"];
   for (std::size_t i = 0; i < agents.size(); ++i) {
-    const auto& a = agents[i];
-    const std::string at = fmt::format("{}: agents[{}]", f, i);
-    if (!a.is_object()) throw AgentSetError(at + ": expected an object");
-    for (const auto& [key, _] : a.items()) {
-      if (key != "name" && key != "binary" && key != "rate" && key != "paused" && key != "args") {
-        throw AgentSetError(fmt::format("{}.{}: unknown key", at, key));
-      }
-    }
+    const json& a = agents[i];
+    const std::string at = element("agents", i);
+    rd.object(a, at, {"name", "binary", "rate", "paused", "args"});
     AgentSpec spec;
-    if (!a.contains("name") || !a["name"].is_string())
-      throw AgentSetError(at + ".name: expected a string");
-    spec.name = a["name"].get<std::string>();
-    validateSlotName(spec.name, at + ".name");
+    spec.name = rd.string(rd.required(a, "name", at), child(at, "name"));
+    validateSlotName(spec.name, fmt::format("{}: {}", rd.origin(), child(at, "name")));
     if (!names.insert(spec.name).second) {
-      throw AgentSetError(fmt::format("{}.name: duplicate slot '{}'", at, spec.name));
+      rd.fail(child(at, "name"), fmt::format("duplicate slot '{}'", spec.name));
     }
-    if (!a.contains("binary") || !a["binary"].is_string()) {
-      throw AgentSetError(at + ".binary: expected a string");
-    }
-    const std::string bin = a["binary"].get<std::string>();
+    const std::string bin = rd.string(rd.required(a, "binary", at), child(at, "binary"));
     std::filesystem::path p = bin.find('/') == std::string::npos ? bin_dir / bin
                               : std::filesystem::path(bin).is_absolute()
                                   ? std::filesystem::path(bin)
                                   : file.parent_path() / bin;
     p = std::filesystem::absolute(p).lexically_normal();
     if (access(p.c_str(), X_OK) != 0) {
-      throw AgentSetError(fmt::format("{}.binary: '{}' is not an executable file", at, p.string()));
+      rd.fail(child(at, "binary"), fmt::format("'{}' is not an executable file", p.string()));
     }
     spec.binary = p;
-    if (a.contains("rate")) {
-      if (!a["rate"].is_number_integer() || a["rate"].get<long long>() < 1 ||
-          a["rate"].get<long long>() > 1000000) {
-        throw AgentSetError(at + ".rate: expected an integer from 1 to 1000000");
-      }
-      spec.rate = a["rate"].get<int>();
+    if (const json* r = rd.optional(a, "rate")) {
+      spec.rate = static_cast<int>(rd.integer(*r, child(at, "rate"), bb::kRateMin, bb::kRateMax));
     }
-    if (a.contains("paused")) {
-      if (!a["paused"].is_boolean()) throw AgentSetError(at + ".paused: expected true or false");
-      spec.paused = a["paused"].get<bool>();
-    }
-    if (a.contains("args")) {
-      if (!a["args"].is_array()) throw AgentSetError(at + ".args: expected an array of strings");
-      for (const auto& s : a["args"]) {
-        if (!s.is_string()) throw AgentSetError(at + ".args: expected an array of strings");
-        spec.args.push_back(s.get<std::string>());
-      }
+    if (const json* b = rd.optional(a, "paused")) spec.paused = rd.boolean(*b, child(at, "paused"));
+    if (const json* list = rd.optional(a, "args")) {
+      const std::string ap = child(at, "args");
+      rd.array(*list, ap);
+      for (std::size_t k = 0; k < list->size(); ++k)
+        spec.args.push_back(rd.string((*list)[k], element(ap, k)));
     }
     out.push_back(std::move(spec));
   }

@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "mkp/json_reader/json_reader.hpp"
+
 namespace mkp::server {
 
 struct AgentSpec {
@@ -20,9 +22,9 @@ struct AgentSpec {
   std::vector<std::string> args;
 };
 
-class AgentSetError : public std::runtime_error {
+class AgentSetError : public json_reader::Error {
  public:
-  using std::runtime_error::runtime_error;
+  using json_reader::Error::Error;
 };
 
 /// Reads and validates an agent-set file; throws AgentSetError (one line naming file and field).

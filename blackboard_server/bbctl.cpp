@@ -10,32 +10,12 @@
 #include "mkp/blackboard/blackboard.hpp"
 #include "mkp/blackboard/sync.hpp"
 #include "mkp/control/control.hpp"
+#include "mkp/state_json/state_json.hpp"
 
 namespace bb = mkp::bb;
 using nlohmann::json;
 
 namespace {
-
-json agentsJson(const bb::Registry& r) {
-  json out = json::array();
-  for (std::uint32_t i = 0; i < r.count && i < bb::kMaxAgents; ++i) {
-    const auto& e = r.agents[i];
-    out.push_back({{"name", std::string(bb::fixedString(e.name))},
-                   {"state", bb::toString(static_cast<bb::AgentState>(e.state))},
-                   {"pid", e.pid},
-                   {"rate", e.rate},
-                   {"generation", e.generation},
-                   {"binary", std::string(bb::fixedString(e.binary))},
-                   {"version", std::string(bb::fixedString(e.version))},
-                   {"activations", e.activations},
-                   {"late", e.late},
-                   {"rejected", e.rejected},
-                   {"mean_us", e.mean_us},
-                   {"max_us", e.max_us},
-                   {"swap_pending", e.successor_channel < bb::kMaxChannels}});
-  }
-  return out;
-}
 
 /// The server's solve predicate, as it publishes it.
 json solveJson(const bb::StateHeader& h) {
@@ -48,32 +28,19 @@ json solveJson(const bb::StateHeader& h) {
   return j;
 }
 
+/// The state in the one JSON form (mkp::state_json), with the session's own fields.
 json statusJson(const bb::ClientBlackboard& board) {
   const bb::DynamicState s = board.snapshot();
-  json wps = json::array();
-  for (std::uint32_t i = 0; i < s.waypoint_count && i < bb::kMaxWaypoints; ++i) {
-    wps.push_back({s.waypoints[i][0], s.waypoints[i][1]});
-  }
   const auto& h = board.state();
-  return {{"session", board.session()},
-          {"server_pid", h.server_pid},
-          {"mode", h.mode == 0 ? "lockstep" : "realtime"},
-          {"status", bb::toString(static_cast<bb::RunStatus>(bb::atomicRef(h.run_status).load()))},
-          {"scene", std::string(bb::fixedString(h.scene.name))},
-          {"tick", s.tick},
-          {"trunk", {{"x", s.x}, {"y", s.y}, {"theta_deg", s.theta * 180 / M_PI}, {"z", s.z}}},
-          {"head_deg",
-           {{"alpha", s.alpha * 180 / M_PI},
-            {"beta", s.beta * 180 / M_PI},
-            {"theta_b", s.theta_b * 180 / M_PI}}},
-          {"cone_deg", s.eps * 180 / M_PI},
-          {"target", {s.target[0], s.target[1], s.target[2]}},
-          {"waypoints", wps},
-          {"waypoint_active", s.waypoint_active},
-          {"delta_pos", s.delta_pos},
-          {"delta_or_deg", s.delta_or * 180 / M_PI},
-          {"still_ticks", s.still_ticks},
-          {"solve", solveJson(h)}};
+  json j = mkp::state_json::state(s);
+  j.update(
+      {{"session", board.session()},
+       {"server_pid", h.server_pid},
+       {"mode", h.mode == 0 ? "lockstep" : "realtime"},
+       {"status", bb::toString(static_cast<bb::RunStatus>(bb::atomicRef(h.run_status).load()))},
+       {"scene", std::string(bb::fixedString(h.scene.name))},
+       {"solve", solveJson(h)}});
+  return j;
 }
 
 /// A bad value on the command line: one line naming it and the valid range, exit 2.
@@ -215,23 +182,23 @@ int main(int argc, char** argv) {
         fmt::print("session {} ({}, {}), scene {}, tick {}\n", session,
                    j["mode"].get<std::string>(), j["status"].get<std::string>(),
                    j["scene"].get<std::string>(), j["tick"].get<std::uint64_t>());
+        const auto deg = [](const json& rad) { return rad.get<double>() * 180 / M_PI; };
         fmt::print(
             "trunk x {:.3f} y {:.3f} theta {:.1f} deg z {:.3f}; head alpha {:.1f} beta {:.1f} "
             "theta_b {:.1f} deg; cone {:.2f} deg\n",
-            j["trunk"]["x"].get<double>(), j["trunk"]["y"].get<double>(),
-            j["trunk"]["theta_deg"].get<double>(), j["trunk"]["z"].get<double>(),
-            j["head_deg"]["alpha"].get<double>(), j["head_deg"]["beta"].get<double>(),
-            j["head_deg"]["theta_b"].get<double>(), j["cone_deg"].get<double>());
+            j["trunk"]["x"].get<double>(), j["trunk"]["y"].get<double>(), deg(j["trunk"]["theta"]),
+            j["trunk"]["z"].get<double>(), deg(j["head"]["alpha"]), deg(j["head"]["beta"]),
+            deg(j["head"]["theta_b"]), deg(j["eps"]));
         fmt::print("target {}; waypoints {} (active {}); delta pos {} m, or {:.3f} deg\n",
                    j["target"].dump(), j["waypoints"].dump(), j["waypoint_active"].get<int>(),
-                   j["delta_pos"].get<double>(), j["delta_or_deg"].get<double>());
+                   j["delta_pos"].get<double>(), deg(j["delta_or"]));
         fmt::print("solve: {}; still for {} ticks\n", j["solve"].dump(),
                    j["still_ticks"].get<std::uint32_t>());
       }
       return 0;
     }
     if (agents->parsed()) {
-      const json j = agentsJson(board.registry());
+      const json j = mkp::state_json::agents(board.registry());
       if (as_json) {
         fmt::print("{}\n", j.dump(2));
         return 0;

@@ -12,6 +12,7 @@
 #include <stdexcept>
 
 #include "mkp/blackboard/sync.hpp"
+#include "mkp/state_json/state_json.hpp"
 #include "slots.hpp"
 
 namespace mkp::server {
@@ -73,20 +74,6 @@ void writeReport(const RunSummary& run, const std::filesystem::path& path, bool 
   const bool solved = run.status == bb::RunStatus::kSolved;
   const double ticks_per_s =
       run.wall_s > 0 ? static_cast<double>(run.ticks_done) / run.wall_s : 0.0;
-  nlohmann::json agents = nlohmann::json::array();
-  for (std::uint32_t a = 0; a < reg.count; ++a) {
-    const auto& e = reg.agents[a];
-    agents.push_back({{"name", std::string(bb::fixedString(e.name))},
-                      {"binary", std::string(bb::fixedString(e.binary))},
-                      {"version", std::string(bb::fixedString(e.version))},
-                      {"rate", e.rate},
-                      {"generation", e.generation},
-                      {"activations", e.activations},
-                      {"late", e.late},
-                      {"rejected", e.rejected},
-                      {"mean_us", e.mean_us},
-                      {"max_us", e.max_us}});
-  }
   nlohmann::json report = {{"session", run.session},
                            {"scene", run.scene.name},
                            {"scene_file", run.scene.source.string()},
@@ -97,16 +84,8 @@ void writeReport(const RunSummary& run, const std::filesystem::path& path, bool 
                            {"solved", solved},
                            {"reason", run.reason},
                            {"status", bb::toString(run.status)},
-                           {"agents", agents},
-                           {"state",
-                            {{"x", state.x},
-                             {"y", state.y},
-                             {"theta", state.theta},
-                             {"z", state.z},
-                             {"alpha", state.alpha},
-                             {"beta", state.beta},
-                             {"theta_b", state.theta_b},
-                             {"eps", state.eps}}}};
+                           {"agents", state_json::agents(reg)},
+                           {"state", state_json::state(state)}};
   if (run.realtime) report["hz"] = run.hz;
   report.update(run.check.report(state));
   if (!path.empty()) {

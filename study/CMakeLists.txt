@@ -6,7 +6,7 @@ add_library(mkp::study ALIAS mkp_study_core)
 target_include_directories(mkp_study_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(mkp_study_core
-  PUBLIC nlohmann_json::nlohmann_json
+  PUBLIC nlohmann_json::nlohmann_json mkp::json_reader
   PRIVATE mkp::scene fmt::fmt mkp::options)
 
 add_executable(mkp_study src/main.cpp src/runner.cpp src/mpi_runner.cpp)

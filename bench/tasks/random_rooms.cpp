@@ -121,15 +121,8 @@ std::optional<RandomRoom> makeRandomRoom(std::uint64_t seed) {
     placed = true;
   }
   if (!placed) return std::nullopt;
-  sc.manikin.stature = 1.75;
-  sc.manikin.start_z = 0;
-  sc.manikin.head_limits = scene::defaultHeadLimits();
-  sc.cone.min_rad = 1.0 * M_PI / 180;
-  sc.cone.max_rad = 8.0 * M_PI / 180;
-  sc.cone.facets = 8;
-  sc.deltas.pos = 0.01;
-  sc.deltas.or_rad = 0.5 * M_PI / 180;
-  sc.standing_distance = 0.5;
+  // Stature, head limits, cone, deltas and standing distance: the scene format's defaults
+  // (scene.hpp), as for a scene file that leaves them out.
 
   RandomRoom room;
   room.seed = seed;

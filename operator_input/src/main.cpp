@@ -182,8 +182,8 @@ class OperatorAgent final : public mkp::agent::Agent {
     try {
       core_->setStature(context.scene.manikin.stature);
     } catch (const std::exception& e) {
-      logLine(fmt::format("scene stature {}: {}; keeping 1.75 m for the gaze",
-                          context.scene.manikin.stature, e.what()));
+      logLine(fmt::format("scene stature {}: {}; keeping {} m for the gaze",
+                          context.scene.manikin.stature, e.what(), mkp::scene::kDefaultStature));
     }
     control_.setSession(context.session, context.slot);
     session_ = context.session;

@@ -1,7 +1,7 @@
-// Study file reader. Strictness follows common/scene (scene.cpp): a key given twice, an unknown
-// key, a wrong type or a value out of range is one line "<file>: <JSON path>: <problem>"; a syntax
-// error names the line and column. It is kept in its own unit (not shared with the scene reader
-// yet) so the two JSON readers can later be unified in one place.
+// Study file reader, on the strict JSON reader of every file format (common/json_reader): a key
+// given twice, an unknown key, a wrong type or a value out of range is one line
+// "<file>: <JSON path>: <problem>"; a syntax error names the line and column. Manikins are checked
+// by the scene format's own rules (scene::readManikin).
 
 #include "mkp/study/study_file.hpp"
 
@@ -23,159 +23,20 @@ namespace {
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 
-// Stature range the scene format accepts (common/scene: kMinStature, kMaxStature).
-constexpr double kMinStature = 1.0, kMaxStature = 2.3;
 constexpr std::uint64_t kDefaultMaxTicks = 20000;  // as scripts/solve.sh
 constexpr std::uint64_t kMaxMaxTicks = 100000000;
 constexpr std::size_t kMaxNameLength = 64;
 
-struct DuplicateKey {
-  std::string path;
-};
+using json_reader::child;
+using json_reader::element;
 
-std::string oneLine(std::string text) {
-  std::replace_if(
-      text.begin(), text.end(), [](char c) { return c == '\n' || c == '\r'; }, ' ');
-  return text;
-}
+[[noreturn]] void raiseStudyError(const std::string& message) { throw StudyError(message); }
 
-class Reader {
+class Reader : public json_reader::Reader {
  public:
-  explicit Reader(fs::path file) : file_(std::move(file)) {}
+  explicit Reader(fs::path file)
+      : json_reader::Reader(file.string(), raiseStudyError), file_(std::move(file)) {}
 
-  [[noreturn]] void fail(const std::string& where, const std::string& problem) const {
-    throw StudyError(oneLine(fmt::format("{}: {}: {}", file_.string(), where, problem)));
-  }
-  static std::string child(const std::string& path, const std::string& key) {
-    return path.empty() ? key : path + "." + key;
-  }
-  static std::string element(const std::string& path, std::size_t i) {
-    return fmt::format("{}[{}]", path, i);
-  }
-
-  /// Parses the whole file, reporting a repeated key at its JSON path and a syntax error at its
-  /// line and column (the scene reader's approach).
-  json parse() const {
-    std::error_code ec;
-    if (!fs::exists(file_, ec)) fail("file", "study file not found");
-    if (!fs::is_regular_file(file_, ec)) fail("file", "not a regular file");
-    std::ifstream in(file_, std::ios::binary);
-    std::stringstream buffer;
-    buffer << in.rdbuf();
-    if (!in.good() && !in.eof()) fail("file", "cannot read study file");
-    const std::string text = buffer.str();
-    if (text.find_first_not_of(" \t\r\n") == std::string::npos) fail("file", "study file is empty");
-
-    struct Frame {
-      bool array = false;
-      std::size_t next_index = 0;
-      std::string key;
-      std::set<std::string> keys;
-    };
-    std::vector<Frame> frames;
-    auto pathOf = [&frames](std::size_t depth) {
-      std::string path;
-      for (std::size_t i = 0; i < depth; ++i) {
-        path =
-            frames[i].array ? element(path, frames[i].next_index - 1) : child(path, frames[i].key);
-      }
-      return path;
-    };
-    auto enterValue = [&frames]() {
-      if (!frames.empty() && frames.back().array) ++frames.back().next_index;
-    };
-    const json::parser_callback_t callback = [&](int, json::parse_event_t event, json& parsed) {
-      switch (event) {
-        case json::parse_event_t::object_start:
-        case json::parse_event_t::array_start:
-          enterValue();
-          frames.push_back({event == json::parse_event_t::array_start, 0, {}, {}});
-          break;
-        case json::parse_event_t::object_end:
-        case json::parse_event_t::array_end:
-          if (!frames.empty()) frames.pop_back();
-          break;
-        case json::parse_event_t::key: {
-          Frame& top = frames.back();
-          top.key = parsed.get_ref<const std::string&>();
-          if (!top.keys.insert(top.key).second) throw DuplicateKey{pathOf(frames.size())};
-          break;
-        }
-        case json::parse_event_t::value:
-          enterValue();
-          break;
-      }
-      return true;
-    };
-    try {
-      return json::parse(text, callback);
-    } catch (const DuplicateKey& d) {
-      fail(d.path, "duplicate key");
-    } catch (const json::parse_error& e) {
-      const std::size_t stop = std::min<std::size_t>(e.byte == 0 ? 0 : e.byte - 1, text.size());
-      std::size_t line = 1, column = 1;
-      for (std::size_t i = 0; i < stop; ++i) {
-        if (text[i] == '\n') {
-          ++line;
-          column = 1;
-        } else {
-          ++column;
-        }
-      }
-      std::string why = e.what();
-      const auto colon = why.find(": ");
-      if (colon != std::string::npos) why = why.substr(colon + 2);
-      fail(fmt::format("line {}, column {}", line, column), "JSON syntax error: " + why);
-    } catch (const json::out_of_range& e) {
-      std::string path = pathOf(frames.empty() ? 0 : frames.size() - 1);
-      if (!frames.empty()) {
-        const Frame& top = frames.back();
-        path = top.array ? element(path, top.next_index) : child(path, top.key);
-      }
-      fail(path.empty() ? "(top level)" : path, "number is not finite");
-    }
-  }
-
-  void object(const json& v, const std::string& path) const {
-    if (!v.is_object()) {
-      fail(path.empty() ? "(top level)" : path,
-           fmt::format("expected an object, got {}", v.type_name()));
-    }
-  }
-  void allowKeys(const json& obj, const std::string& path,
-                 std::initializer_list<const char*> allowed) const {
-    for (const auto& item : obj.items()) {
-      if (std::none_of(allowed.begin(), allowed.end(),
-                       [&](const char* a) { return item.key() == a; })) {
-        std::string list;
-        for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
-        fail(child(path, item.key()), fmt::format("unknown key (allowed here: {})", list));
-      }
-    }
-  }
-  const json& required(const json& obj, const char* key, const std::string& path) const {
-    const auto it = obj.find(key);
-    if (it == obj.end()) fail(child(path, key), "missing required field");
-    return *it;
-  }
-  static const json* optional(const json& obj, const char* key) {
-    const auto it = obj.find(key);
-    return it == obj.end() ? nullptr : &*it;
-  }
-  double number(const json& v, const std::string& path) const {
-    if (!v.is_number()) fail(path, fmt::format("expected a number, got {}", v.type_name()));
-    const double x = v.get<double>();
-    if (!std::isfinite(x)) fail(path, "number is not finite");
-    return x;
-  }
-  std::string string(const json& v, const std::string& path) const {
-    if (!v.is_string()) fail(path, fmt::format("expected a string, got {}", v.type_name()));
-    return v.get<std::string>();
-  }
-  const json& array(const json& v, const std::string& path) const {
-    if (!v.is_array()) fail(path, fmt::format("expected an array, got {}", v.type_name()));
-    return v;
-  }
   std::string name(const json& v, const std::string& path) const {
     const std::string n = string(v, path);
     if (!validName(n)) {
@@ -197,21 +58,15 @@ class Reader {
   }
 
   Target target(const json& v, const std::string& path) const {
-    object(v, path);
-    allowKeys(v, path, {"name", "xyz", "radius", "standing_distance"});
+    object(v, path, {"name", "xyz", "radius", "standing_distance"});
     Target t;
     t.name = name(required(v, "name", path), child(path, "name"));
     const std::string xp = child(path, "xyz");
-    const json& xyz = array(required(v, "xyz", path), xp);
-    if (xyz.size() != 3) {
-      fail(xp, fmt::format("expected an array of 3 numbers, got {} elements", xyz.size()));
-    }
-    for (std::size_t i = 0; i < 3; ++i) t.xyz[i] = number(xyz[i], element(xp, i));
+    const json& xyz = numbers(required(v, "xyz", path), xp, 3);
+    for (std::size_t i = 0; i < 3; ++i) t.xyz[i] = xyz[i].get<double>();
     t.overrides["target"]["xyz"] = {t.xyz[0], t.xyz[1], t.xyz[2]};
     if (const json* r = optional(v, "radius")) {
-      const double radius = number(*r, child(path, "radius"));
-      if (!(radius > 0)) fail(child(path, "radius"), fmt::format("must be > 0, got {}", radius));
-      t.overrides["target"]["radius"] = radius;
+      t.overrides["target"]["radius"] = positive(*r, child(path, "radius"));
     }
     if (const json* s = optional(v, "standing_distance")) {
       const double d = number(*s, child(path, "standing_distance"));
@@ -221,59 +76,26 @@ class Reader {
     return t;
   }
 
-  void headLimit(const json& v, const std::string& path) const {
-    const json& mm = array(v, path);
-    if (mm.size() != 2) {
-      fail(path, fmt::format("expected an array of 2 numbers, got {} elements", mm.size()));
-    }
-    double lim[2];
-    for (std::size_t i = 0; i < 2; ++i) {
-      lim[i] = number(mm[i], element(path, i));
-      if (lim[i] < -180 || lim[i] > 180) {
-        fail(element(path, i), fmt::format("must be in [-180, 180] deg, got {}", lim[i]));
-      }
-    }
-    if (lim[0] > lim[1]) fail(path, fmt::format("min {} > max {}", lim[0], lim[1]));
-  }
-
   /// The scene format's manikin fields, checked with the scene reader's rules (scenes/README.md).
   Manikin manikin(const json& v, const std::string& path, double scene_stature) const {
-    object(v, path);
-    allowKeys(v, path, {"name", "stature", "start", "head_limits_deg"});
+    object(v, path, {"name", "stature", "start", "head_limits_deg"});
     Manikin m;
     m.name = name(required(v, "name", path), child(path, "name"));
-    m.stature = scene_stature;
+    scene::ManikinParams base;
+    base.stature = scene_stature;
+    const scene::ManikinParams checked = scene::readManikin(*this, v, path, base, /*named=*/true);
+    m.stature = checked.stature;
     m.fields = json::object();
-    if (const json* s = optional(v, "stature")) {
-      m.stature = number(*s, child(path, "stature"));
-      if (m.stature < kMinStature || m.stature > kMaxStature) {
-        fail(child(path, "stature"),
-             fmt::format("must be in [{}, {}] m, got {}", kMinStature, kMaxStature, m.stature));
-      }
-      m.fields["stature"] = m.stature;
-    }
-    if (const json* s = optional(v, "start")) {
-      const std::string sp = child(path, "start");
-      object(*s, sp);
-      allowKeys(*s, sp, {"x", "y", "theta_deg", "z"});
-      for (const auto& item : s->items()) number(item.value(), child(sp, item.key()));
-      m.fields["start"] = *s;
-    }
-    if (const json* h = optional(v, "head_limits_deg")) {
-      const std::string hp = child(path, "head_limits_deg");
-      object(*h, hp);
-      allowKeys(*h, hp, {"alpha", "beta", "theta"});
-      for (const auto& item : h->items()) headLimit(item.value(), child(hp, item.key()));
-      m.fields["head_limits_deg"] = *h;
+    for (const char* key : {"stature", "start", "head_limits_deg"}) {
+      if (const json* f = optional(v, key)) m.fields[key] = *f;
     }
     return m;
   }
 
   Study load() const {
-    const json root = parse();
-    object(root, "");
-    allowKeys(root, "",
-              {"name", "description", "scene", "targets", "manikins", "agents", "max_ticks"});
+    const json root = parseFile(file_, "study");
+    object(root, "",
+           {"name", "description", "scene", "targets", "manikins", "agents", "max_ticks"});
     Study st;
     st.source = file_;
     st.name = optional(root, "name") ? string(root["name"], "name") : file_.stem().string();
@@ -282,11 +104,7 @@ class Reader {
     st.scene = file(required(root, "scene", ""), "scene", "scene");
     if (const json* a = optional(root, "agents")) st.agents = file(*a, "agents", "agent-set");
     if (const json* m = optional(root, "max_ticks")) {
-      const double x = number(*m, "max_ticks");
-      if (x != std::floor(x) || x < 1 || x > static_cast<double>(kMaxMaxTicks)) {
-        fail("max_ticks", fmt::format("expected an integer from 1 to {}, got {}", kMaxMaxTicks, x));
-      }
-      st.max_ticks = static_cast<std::uint64_t>(x);
+      st.max_ticks = static_cast<std::uint64_t>(integer(*m, "max_ticks", 1, kMaxMaxTicks));
     } else {
       st.max_ticks = kDefaultMaxTicks;
     }

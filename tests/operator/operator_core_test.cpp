@@ -256,7 +256,8 @@ TEST(operator_core, ConfigErrorsNameFileAndKey) {
   EXPECT_NE(message(R"({"spnav": {"remap": ["x", "y"]}})").find("spnav.remap"), std::string::npos);
   EXPECT_NE(message(R"({"devices": {"full_scale_by_device": {"x": 3}}})").find("USB id"),
             std::string::npos);
-  EXPECT_NE(message("{\"frame\": ").find("bad.json: syntax"), std::string::npos);
+  EXPECT_NE(message("{\"frame\": ").find("bad.json: line 1, column 11: JSON syntax error"),
+            std::string::npos);
 }
 
 TEST(operator_core, ShippedConfigMatchesDefaults) {

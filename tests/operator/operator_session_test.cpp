@@ -124,7 +124,7 @@ TEST_F(operator_session, ReplayDrivesKnownPathInWorldFrame) {
                                                 "--tick-hz", "100", "--frame", "world"})})}};
   const auto s = startServer(scene, set, 200, {"--mode", "lockstep", "--solve", "none", "--quiet"});
   ASSERT_EQ(waitServer(s, 60), 1) << logText();  // 1: unsolved (max ticks), as asked
-  const auto st = readReport()["state"];
+  const auto st = readReport()["state"]["trunk"];
   EXPECT_NEAR(st["x"].get<double>(), 0.5, 1e-9) << logText();
   EXPECT_NEAR(st["y"].get<double>(), 0.5, 1e-9);
   EXPECT_NEAR(st["theta"].get<double>(), 20 * 0.5 * kDeg, 1e-9);
@@ -150,7 +150,7 @@ TEST_F(operator_session, ReplayInManikinFrameAtRate3) {
                      3, {"--replay", replay.string(), "--replay-ticks", "--frame", "manikin"})})}};
   const auto s = startServer(scene, set, 450, {"--solve", "none", "--quiet"});
   ASSERT_EQ(waitServer(s, 60), 1) << logText();
-  const auto st = readReport()["state"];
+  const auto st = readReport()["state"]["trunk"];
   EXPECT_NEAR(st["theta"].get<double>(), M_PI / 2, 1e-9) << logText();
   EXPECT_NEAR(st["x"].get<double>(), -0.3, 1e-9);
   EXPECT_NEAR(st["y"].get<double>(), 0.0, 1e-9);
@@ -220,7 +220,7 @@ TEST_F(operator_session, BadReplayFileIsReportedAndTheRunGoesOn) {
   EXPECT_NE(text.find(f + ":2: axis values beyond [-1, 1] clamped"), std::string::npos) << text;
   EXPECT_NE(text.find(f + ":3: \"axes\" must be an array of 6"), std::string::npos) << text;
   EXPECT_NE(text.find(f + ":5: truncated last line"), std::string::npos) << text;
-  const auto st = readReport()["state"];
+  const auto st = readReport()["state"]["trunk"];
   EXPECT_NEAR(st["y"].get<double>(), 0.30, 1e-9);   // 30 ticks of the clamped push
   EXPECT_NEAR(st["x"].get<double>(), 0.100, 1e-9);  // the probe kept working every tick
   const json report = readReport();
@@ -316,7 +316,7 @@ TEST_F(operator_session, KeyboardFromStdin) {
   op.writeStdin("x");
   ASSERT_EQ(waitServer(s, 30), 1) << logText();
   EXPECT_EQ(op.wait(10), 0) << logText();
-  const auto st = readReport()["state"];
+  const auto st = readReport()["state"]["trunk"];
   EXPECT_GT(st["y"].get<double>(), 0.2) << logText();
   EXPECT_NEAR(st["x"].get<double>(), 0.0, 1e-12);
   EXPECT_GT(st["theta"].get<double>(), 0.0);

@@ -55,7 +55,7 @@ TEST_F(BadInput, GarbledAgentSet) {
   const auto p = write("set.json", "{\"agents\": [ {\"name\": \"a\" ");
   expectOneLineError(
       run({server(), "--scene", scene(), "--session", session, "--agents", p.string()}), 2,
-      "not valid JSON");
+      "line 1, column 27: JSON syntax error");
 }
 
 TEST_F(BadInput, AgentSetWithAMissingBinaryOrABadRate) {

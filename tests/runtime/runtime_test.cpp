@@ -221,7 +221,7 @@ TEST_F(Runtime, InitiallyPausedAgentStartsStoppedAndLockstepDoesNotWaitForIt) {
   const auto rep = s.report();
   EXPECT_EQ(rep["agents"][1]["activations"], 0);
   EXPECT_EQ(rep["agents"][1]["late"], 0);
-  EXPECT_NEAR(rep["state"]["y"].get<double>(), 0.0, 1e-15);
+  EXPECT_NEAR(rep["state"]["trunk"]["y"].get<double>(), 0.0, 1e-15);
 }
 
 TEST_F(Runtime, RateAndDeltaChangesAreVisibleInTheTrajectory) {
@@ -439,7 +439,7 @@ TEST_F(Runtime, NonFiniteContributionIsRejectedAndCounted) {
   const auto rep = s.report();
   EXPECT_EQ(rep["agents"][0]["rejected"], 1);
   EXPECT_EQ(rep["agents"][0]["activations"], 19);
-  EXPECT_NEAR(rep["state"]["x"].get<double>(), 0.019, 1e-12);
+  EXPECT_NEAR(rep["state"]["trunk"]["x"].get<double>(), 0.019, 1e-12);
   EXPECT_NE(
       s.serverErr().find("rejected contribution of 'bad' at tick 5: component x is not finite"),
       std::string::npos)

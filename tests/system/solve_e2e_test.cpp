@@ -53,9 +53,9 @@ void expectSolvedReport(const Solve& s, const TempDir& dir) {
   EXPECT_EQ(f.at("eye_xyz").size(), 3u);
   EXPECT_TRUE(r.at("conditions").at("head_within_limits").get<bool>());
   // Consistent with the raw state.
-  EXPECT_NEAR(f.at("x").get<double>(), r.at("state").at("x").get<double>(), 1e-12);
-  EXPECT_NEAR(f.at("alpha_deg").get<double>(), r.at("state").at("alpha").get<double>() * 180 / M_PI,
-              1e-9);
+  EXPECT_NEAR(f.at("x").get<double>(), r.at("state").at("trunk").at("x").get<double>(), 1e-12);
+  EXPECT_NEAR(f.at("alpha_deg").get<double>(),
+              r.at("state").at("head").at("alpha").get<double>() * 180 / M_PI, 1e-9);
   const auto& c = r.at("comfort");
   EXPECT_GE(c.at("rula_neck").get<int>(), 1);
   EXPECT_LE(c.at("rula_neck").get<int>(), 6);

@@ -6,6 +6,7 @@
 #include "mkp/blackboard/sync.hpp"
 #include "mkp/collision/collision_line.hpp"
 #include "mkp/comfort/comfort.hpp"
+#include "mkp/state_json/state_json.hpp"
 
 namespace mkp::viewer {
 
@@ -13,6 +14,8 @@ namespace {
 
 using nlohmann::json;
 constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+// Frames go out at 30 Hz: 5 decimals for lengths and angles, 6 for ε and Δ, 0.1 µs for times.
+constexpr state_json::Rounding kFrameRounding{5, 6, 1};
 
 std::array<double, 7> poseOf(const Eigen::Isometry3d& X) {
   const Eigen::Quaterniond q(X.rotation());
@@ -28,8 +31,7 @@ json arr(const std::array<double, 3>& v, int digits = 5) {
 
 double rounded(double v, int digits) {
   if (!std::isfinite(v)) return 0.0;
-  const double f = std::pow(10.0, digits);
-  return std::round(v * f) / f;
+  return state_json::rounded(v, digits);
 }
 
 std::vector<std::array<double, 7>> memberPoses(const manikin::Manikin& manikin,
@@ -73,19 +75,7 @@ Derived derive(const task::TaskModel& model, const bb::DynamicState& s,
   return d;
 }
 
-json agentJson(const bb::AgentEntry& e) {
-  return {{"name", std::string(bb::fixedString(e.name))},
-          {"state", bb::toString(static_cast<bb::AgentState>(e.state))},
-          {"pid", e.pid},
-          {"rate", e.rate},
-          {"generation", e.generation},
-          {"activations", e.activations},
-          {"late", e.late},
-          {"rejected", e.rejected},
-          {"mean_us", rounded(e.mean_us, 1)},
-          {"max_us", rounded(e.max_us, 1)},
-          {"swap_pending", e.successor_channel < bb::kMaxChannels}};
-}
+json agentJson(const bb::AgentEntry& e) { return state_json::agent(e, kFrameRounding); }
 
 json stateFrame(const FrameInput& in) {
   json f;
@@ -98,24 +88,7 @@ json stateFrame(const FrameInput& in) {
                  {"run_status", bb::toString(static_cast<bb::RunStatus>(in.run_status))}};
   if (in.state != nullptr) {
     const auto& s = *in.state;
-    f["tick"] = s.tick;
-    f["trunk"] = {
-        {"x", rounded(s.x)}, {"y", rounded(s.y)}, {"theta", rounded(s.theta)}, {"z", rounded(s.z)}};
-    f["head"] = {
-        {"alpha", rounded(s.alpha)}, {"beta", rounded(s.beta)}, {"theta_b", rounded(s.theta_b)}};
-    f["eps"] = rounded(s.eps, 6);
-    f["target"] = {rounded(s.target[0]), rounded(s.target[1]), rounded(s.target[2])};
-    f["target_radius"] = rounded(s.target_radius);
-    json wps = json::array();
-    for (std::uint32_t i = 0; i < s.waypoint_count && i < bb::kMaxWaypoints; ++i) {
-      wps.push_back({rounded(s.waypoints[i][0]), rounded(s.waypoints[i][1])});
-    }
-    f["waypoints"] = wps;
-    f["waypoint_active"] = s.waypoint_active;
-    f["delta_pos"] = rounded(s.delta_pos, 6);
-    f["delta_or"] = rounded(s.delta_or, 6);
-    f["still_ticks"] = s.still_ticks;
-    f["status"] = bb::toString(static_cast<bb::RunStatus>(s.status));
+    f.update(state_json::state(s, kFrameRounding));
 
     // Comfort of the head (mkp::comfort) and the angles against the scene's limits.
     const auto report = comfort::assessHead({s.alpha, s.beta, s.theta_b});

@@ -27,20 +27,11 @@ namespace {
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 
-constexpr double kDegToRad = std::numbers::pi / 180.0;
+using json_reader::child;
+using json_reader::element;
+using json_reader::where;
 
-// ---- Defaults (documented in scenes/README.md) ----
-constexpr double kDefaultTargetRadius = 0.03;  // m
-constexpr double kDefaultStature = 1.75;       // m
-constexpr double kMinStature = 1.0;            // m
-constexpr double kMaxStature = 2.3;            // m
-constexpr double kDefaultConeMinDeg = 1.0;     // half-angle at the start of the visibility agent
-constexpr double kDefaultConeMaxDeg = 8.0;
-constexpr int kDefaultConeFacets = 8;
-constexpr int kMaxConeFacets = 256;
-constexpr double kDefaultDeltaPos = 0.01;  // m
-constexpr double kDefaultDeltaOrDeg = 0.5;
-constexpr double kDefaultStandingDistance = 0.5;  // m
+// Defaults and ranges of the format are in scene.hpp (the one source); these are the loader's own.
 constexpr int kCylinderSegments = 24;
 constexpr int kSphereSubdivisions = 2;
 constexpr double kMinLinearDeflection = 1e-5;  // m: below, a mock-up's tessellation explodes
@@ -68,223 +59,35 @@ std::string fitName(const std::string& name) {
   return name.substr(0, head_to) + mark + name.substr(tail_from);
 }
 
-/// Thrown by the parser callback for a key repeated within one object.
-struct DuplicateKey {
-  std::string path;
-};
-
-std::string oneLine(std::string text) {
-  for (char& c : text) {
-    if (c == '\n' || c == '\r') c = ' ';
-  }
-  return text;
+/// One head limit [min, max] in degrees, within [-180, 180].
+void headLimit(const json_reader::Reader& rd, const json& limits, const char* key,
+               const std::string& path, double& lo_rad, double& hi_rad) {
+  const json* v = json_reader::Reader::optional(limits, key);
+  if (!v) return;
+  const std::string p = child(path, key);
+  rd.numbers(*v, p, 2);
+  double mm[2];
+  for (std::size_t i = 0; i < 2; ++i)
+    mm[i] = rd.inRange((*v)[i], element(p, i), -kHeadLimitDeg, kHeadLimitDeg, "deg");
+  if (mm[0] > mm[1]) rd.fail(p, fmt::format("min {} > max {}", mm[0], mm[1]));
+  lo_rad = mm[0] * kDegToRad;
+  hi_rad = mm[1] * kDegToRad;
 }
 
-std::string join(std::initializer_list<const char*> items) {
-  std::string out;
-  for (const char* item : items) {
-    if (!out.empty()) out += ", ";
-    out += item;
-  }
-  return out;
-}
+[[noreturn]] void raiseSceneError(const std::string& message) { throw SceneError(message); }
 
-/// Reads one scene file; every check names the file and the JSON path of the offending field.
-class Loader {
+/// Reads one scene file; every check names the file and the JSON path of the offending field
+/// (the strict reader is common/json_reader's).
+class Loader : public json_reader::Reader {
  public:
-  explicit Loader(fs::path file) : file_(std::move(file)) {}
-
-  [[noreturn]] void fail(const std::string& where, const std::string& problem) const {
-    throw SceneError(oneLine(fmt::format("{}: {}: {}", file_.string(), where, problem)));
-  }
-
-  static std::string child(const std::string& path, const std::string& key) {
-    return path.empty() ? key : path + "." + key;
-  }
-  static std::string element(const std::string& path, std::size_t i) {
-    return fmt::format("{}[{}]", path, i);
-  }
-  static std::string where(const std::string& path) { return path.empty() ? "(top level)" : path; }
-
-  // ---- Reading and parsing ----
-
-  json parse() const {
-    std::error_code ec;
-    if (!fs::exists(file_, ec)) fail("file", "scene file not found");
-    if (!fs::is_regular_file(file_, ec)) fail("file", "not a regular file");
-    std::ifstream in(file_, std::ios::binary);
-    std::stringstream buffer;
-    buffer << in.rdbuf();
-    if (!in.good() && !in.eof()) fail("file", "cannot read scene file");
-    const std::string text = buffer.str();
-    if (text.find_first_not_of(" \t\r\n") == std::string::npos) fail("file", "scene file is empty");
-
-    // Track the JSON path while parsing so a repeated key (which nlohmann would silently
-    // overwrite) is reported where it occurs.
-    struct Frame {
-      bool array = false;
-      std::size_t next_index = 0;
-      std::string key;
-      std::set<std::string> keys;
-    };
-    std::vector<Frame> frames;
-    auto pathOf = [&frames](std::size_t depth) {
-      std::string path;
-      for (std::size_t i = 0; i < depth; ++i) {
-        path =
-            frames[i].array ? element(path, frames[i].next_index - 1) : child(path, frames[i].key);
-      }
-      return path;
-    };
-    auto enterValue = [&frames]() {
-      if (!frames.empty() && frames.back().array) ++frames.back().next_index;
-    };
-    const json::parser_callback_t callback = [&](int /*depth*/, json::parse_event_t event,
-                                                 json& parsed) {
-      switch (event) {
-        case json::parse_event_t::object_start:
-        case json::parse_event_t::array_start:
-          enterValue();
-          frames.push_back({event == json::parse_event_t::array_start, 0, {}, {}});
-          break;
-        case json::parse_event_t::object_end:
-        case json::parse_event_t::array_end:
-          if (!frames.empty()) frames.pop_back();
-          break;
-        case json::parse_event_t::key: {
-          Frame& top = frames.back();
-          const auto& name = parsed.get_ref<const std::string&>();
-          top.key = name;
-          if (!top.keys.insert(name).second) throw DuplicateKey{pathOf(frames.size())};
-          break;
-        }
-        case json::parse_event_t::value:
-          enterValue();
-          break;
-      }
-      return true;
-    };
-
-    try {
-      return json::parse(text, callback);
-    } catch (const DuplicateKey& d) {
-      fail(d.path, "duplicate key");
-    } catch (const json::parse_error& e) {
-      // Position from the byte offset (1-based: the character where parsing stopped).
-      const std::size_t stop = std::min<std::size_t>(e.byte == 0 ? 0 : e.byte - 1, text.size());
-      std::size_t line = 1, column = 1;
-      for (std::size_t i = 0; i < stop; ++i) {
-        if (text[i] == '\n') {
-          ++line;
-          column = 1;
-        } else {
-          ++column;
-        }
-      }
-      // nlohmann's what(): "[json.exception.parse_error.101] parse error at line L, column C: X"
-      std::string why = e.what();
-      const auto colon = why.find(": ");
-      if (colon != std::string::npos) why = why.substr(colon + 2);
-      fail(fmt::format("line {}, column {}", line, column), "JSON syntax error: " + why);
-    } catch (const json::out_of_range& e) {
-      // A number too large for a double (e.g. 1e999): the value being parsed when the lexer
-      // gave up is the next element of the innermost container.
-      std::string path = pathOf(frames.empty() ? 0 : frames.size() - 1);
-      if (!frames.empty()) {
-        const Frame& top = frames.back();
-        path = top.array ? element(path, top.next_index) : child(path, top.key);
-      }
-      std::string why = e.what();
-      const auto bracket = why.find("] ");
-      if (bracket != std::string::npos) why = why.substr(bracket + 2);
-      fail(where(path), fmt::format("number is not finite ({})", why));
-    }
-  }
-
-  // ---- Typed accessors ----
-
-  static const char* typeName(const json& v) { return v.type_name(); }
-
-  void requireObject(const json& v, const std::string& path) const {
-    if (!v.is_object()) fail(where(path), fmt::format("expected an object, got {}", typeName(v)));
-  }
-
-  void allowKeys(const json& obj, const std::string& path,
-                 std::initializer_list<const char*> allowed) const {
-    for (const auto& item : obj.items()) {
-      bool known = false;
-      for (const char* a : allowed) known = known || item.key() == a;
-      if (!known) {
-        fail(child(path, item.key()), fmt::format("unknown key (allowed here: {})", join(allowed)));
-      }
-    }
-  }
-
-  const json& required(const json& obj, const char* key, const std::string& path) const {
-    const auto it = obj.find(key);
-    if (it == obj.end()) fail(child(path, key), "missing required field");
-    return *it;
-  }
-
-  static const json* optional(const json& obj, const char* key) {
-    const auto it = obj.find(key);
-    return it == obj.end() ? nullptr : &*it;
-  }
-
-  double number(const json& v, const std::string& path) const {
-    if (!v.is_number()) fail(path, fmt::format("expected a number, got {}", typeName(v)));
-    const double x = v.get<double>();
-    if (!std::isfinite(x)) fail(path, "number is not finite");
-    return x;
-  }
-
-  double positive(const json& v, const std::string& path) const {
-    const double x = number(v, path);
-    if (!(x > 0.0)) fail(path, fmt::format("must be > 0, got {}", x));
-    return x;
-  }
-
-  double inRange(const json& v, const std::string& path, double lo, double hi,
-                 const char* unit) const {
-    const double x = number(v, path);
-    if (x < lo || x > hi)
-      fail(path, fmt::format("must be in [{}, {}] {}, got {}", lo, hi, unit, x));
-    return x;
-  }
-
-  int integer(const json& v, const std::string& path) const {
-    const double x = number(v, path);
-    if (x != std::floor(x) || std::abs(x) > 1e9) {
-      fail(path, fmt::format("expected an integer, got {}", x));
-    }
-    return static_cast<int>(x);
-  }
-
-  std::string string(const json& v, const std::string& path) const {
-    if (!v.is_string()) fail(path, fmt::format("expected a string, got {}", typeName(v)));
-    return v.get<std::string>();
-  }
-
-  const json& array(const json& v, const std::string& path) const {
-    if (!v.is_array()) fail(path, fmt::format("expected an array, got {}", typeName(v)));
-    return v;
-  }
+  explicit Loader(fs::path file) : Reader(file.string(), raiseSceneError), file_(std::move(file)) {}
 
   template <int N>
   Eigen::Matrix<double, N, 1> vec(const json& v, const std::string& path) const {
-    array(v, path);
-    if (v.size() != static_cast<std::size_t>(N)) {
-      fail(path, fmt::format("expected an array of {} numbers, got {} elements", N, v.size()));
-    }
+    numbers(v, path, static_cast<std::size_t>(N));
     Eigen::Matrix<double, N, 1> out;
-    for (int i = 0; i < N; ++i) out[i] = number(v[static_cast<std::size_t>(i)], element(path, i));
+    for (int i = 0; i < N; ++i) out[i] = v[static_cast<std::size_t>(i)].get<double>();
     return out;
-  }
-
-  double numberOr(const json& obj, const char* key, const std::string& path,
-                  double fallback) const {
-    const json* v = optional(obj, key);
-    return v ? number(*v, child(path, key)) : fallback;
   }
 
   // ---- Sections ----
@@ -484,56 +287,9 @@ class Loader {
     return out;
   }
 
-  void limit(const json& limits, const char* key, const std::string& path, double& lo_rad,
-             double& hi_rad) const {
-    const json* v = optional(limits, key);
-    if (!v) return;
-    const std::string p = child(path, key);
-    const Eigen::Vector2d mm = vec<2>(*v, p);
-    for (int i = 0; i < 2; ++i) {
-      if (mm[i] < -180.0 || mm[i] > 180.0) {
-        fail(element(p, i), fmt::format("must be in [-180, 180] deg, got {}", mm[i]));
-      }
-    }
-    if (mm[0] > mm[1]) fail(p, fmt::format("min {} > max {}", mm[0], mm[1]));
-    lo_rad = mm[0] * kDegToRad;
-    hi_rad = mm[1] * kDegToRad;
-  }
-
-  ManikinParams manikin(const json& v, const std::string& path) const {
-    requireObject(v, path);
-    allowKeys(v, path, {"stature", "start", "head_limits_deg"});
-    ManikinParams m;
-    m.stature = kDefaultStature;
-    if (const json* s = optional(v, "stature")) {
-      m.stature = inRange(*s, child(path, "stature"), kMinStature, kMaxStature, "m");
-    }
-    if (const json* s = optional(v, "start")) {
-      const std::string sp = child(path, "start");
-      requireObject(*s, sp);
-      allowKeys(*s, sp, {"x", "y", "theta_deg", "z"});
-      m.start_x = numberOr(*s, "x", sp, 0.0);
-      m.start_y = numberOr(*s, "y", sp, 0.0);
-      m.start_theta = numberOr(*s, "theta_deg", sp, 0.0) * kDegToRad;
-      m.start_z = numberOr(*s, "z", sp, 0.0);
-    }
-    m.head_limits = defaultHeadLimits();
-    if (const json* h = optional(v, "head_limits_deg")) {
-      const std::string hp = child(path, "head_limits_deg");
-      requireObject(*h, hp);
-      allowKeys(*h, hp, {"alpha", "beta", "theta"});
-      HeadLimits& l = m.head_limits;
-      limit(*h, "alpha", hp, l.alpha_min, l.alpha_max);
-      limit(*h, "beta", hp, l.beta_min, l.beta_max);
-      limit(*h, "theta", hp, l.theta_min, l.theta_max);
-    }
-    return m;
-  }
-
   ConeParams cone(const json* v, const std::string& path) const {
     double min_deg = kDefaultConeMinDeg, max_deg = kDefaultConeMaxDeg;
     ConeParams c;
-    c.facets = kDefaultConeFacets;
     if (v) {
       requireObject(*v, path);
       allowKeys(*v, path, {"min_deg", "max_deg", "facets"});
@@ -553,11 +309,7 @@ class Loader {
         fail(child(path, "min_deg"), fmt::format("min_deg {} > max_deg {}", min_deg, max_deg));
       }
       if (const json* x = optional(*v, "facets")) {
-        c.facets = integer(*x, child(path, "facets"));
-        if (c.facets < 3 || c.facets > kMaxConeFacets) {
-          fail(child(path, "facets"),
-               fmt::format("must be in [3, {}], got {}", kMaxConeFacets, c.facets));
-        }
+        c.facets = static_cast<int>(integer(*x, child(path, "facets"), 3, kMaxConeFacets));
       }
     }
     c.min_rad = min_deg * kDegToRad;
@@ -567,8 +319,6 @@ class Loader {
 
   Deltas deltas(const json* v, const std::string& path) const {
     Deltas d;
-    d.pos = kDefaultDeltaPos;
-    d.or_rad = kDefaultDeltaOrDeg * kDegToRad;
     if (v) {
       requireObject(*v, path);
       allowKeys(*v, path, {"pos", "or_deg"});
@@ -581,7 +331,7 @@ class Loader {
   }
 
   Scene load() {
-    const json root = parse();
+    const json root = parseFile(file_, "scene");
     requireObject(root, "");
     allowKeys(root, "",
               {"name", "description", "obstacles", "target", "manikin", "cone", "deltas",
@@ -611,16 +361,11 @@ class Loader {
     requireObject(target, "target");
     allowKeys(target, "target", {"xyz", "radius"});
     scene.target_W = vec<3>(required(target, "xyz", "target"), "target.xyz");
-    scene.target_radius = kDefaultTargetRadius;
     if (const json* r = optional(target, "radius"))
       scene.target_radius = positive(*r, "target.radius");
 
-    if (const json* m = optional(root, "manikin")) {
-      scene.manikin = manikin(*m, "manikin");
-    } else {
-      scene.manikin.stature = kDefaultStature;
-      scene.manikin.head_limits = defaultHeadLimits();
-    }
+    if (const json* m = optional(root, "manikin"))
+      scene.manikin = readManikin(*this, *m, "manikin");
     scene.cone = cone(optional(root, "cone"), "cone");
     scene.deltas = deltas(optional(root, "deltas"), "deltas");
 
@@ -631,7 +376,6 @@ class Loader {
       }
     }
 
-    scene.standing_distance = kDefaultStandingDistance;
     if (const json* t = optional(root, "task")) {
       requireObject(*t, "task");
       allowKeys(*t, "task", {"standing_distance"});
@@ -654,18 +398,35 @@ class Loader {
 
 }  // namespace
 
-HeadLimits defaultHeadLimits() {
-  // Active range of motion of the cervical spine (head relative to trunk), average adult, from
-  // the American Academy of Orthopaedic Surgeons, "Joint Motion: Method of Measuring and
-  // Recording" (AAOS, Chicago, 1965), reproduced in most ergonomics handbooks:
-  //   flexion 45 deg, extension 45 deg, lateral bending 45 deg each side, rotation 60 deg each
-  //   side.
-  // Kapandji (The Physiology of the Joints, vol. 3) and NASA-STD-3000 (Man-Systems Integration
-  // Standards, vol. I, sec. 3.3, joint motion) report ranges of the same order, with a larger
-  // axial rotation (70-80 deg); AAOS is the conservative choice for a comfort-seeking manikin.
-  // alpha: flexion (+) / extension (-); beta: lateral bend; theta: axial rotation.
-  constexpr double d = kDegToRad;
-  return HeadLimits{-45.0 * d, 45.0 * d, -45.0 * d, 45.0 * d, -60.0 * d, 60.0 * d};
+ManikinParams readManikin(const json_reader::Reader& rd, const json_reader::json& v,
+                          const std::string& path, ManikinParams m, bool named) {
+  rd.requireObject(v, path);
+  if (named) {
+    rd.allowKeys(v, path, {"name", "stature", "start", "head_limits_deg"});
+  } else {
+    rd.allowKeys(v, path, {"stature", "start", "head_limits_deg"});
+  }
+  if (const json* s = rd.optional(v, "stature")) {
+    m.stature = rd.inRange(*s, child(path, "stature"), kMinStature, kMaxStature, "m");
+  }
+  if (const json* s = rd.optional(v, "start")) {
+    const std::string sp = child(path, "start");
+    rd.object(*s, sp, {"x", "y", "theta_deg", "z"});
+    m.start_x = rd.numberOr(*s, "x", sp, m.start_x);
+    m.start_y = rd.numberOr(*s, "y", sp, m.start_y);
+    if (const json* t = rd.optional(*s, "theta_deg"))
+      m.start_theta = rd.number(*t, child(sp, "theta_deg")) * kDegToRad;
+    m.start_z = rd.numberOr(*s, "z", sp, m.start_z);
+  }
+  if (const json* h = rd.optional(v, "head_limits_deg")) {
+    const std::string hp = child(path, "head_limits_deg");
+    rd.object(*h, hp, {"alpha", "beta", "theta"});
+    HeadLimits& l = m.head_limits;
+    headLimit(rd, *h, "alpha", hp, l.alpha_min, l.alpha_max);
+    headLimit(rd, *h, "beta", hp, l.beta_min, l.beta_max);
+    headLimit(rd, *h, "theta", hp, l.theta_min, l.theta_max);
+  }
+  return m;
 }
 
 Scene loadScene(const std::filesystem::path& path) { return Loader(path).load(); }

@@ -19,7 +19,9 @@
 #include <vector>
 
 #include "mkp/blackboard/layout.hpp"
+#include "mkp/json_reader/json_reader.hpp"
 #include "mkp/manikin/manikin.hpp"
+#include "mkp/scene/scene.hpp"
 
 namespace mkp::op {
 
@@ -78,9 +80,9 @@ struct OperatorConfig {
 };
 
 /// Thrown for a bad configuration file or value; what() is one line naming the file and key.
-class ConfigError : public std::runtime_error {
+class ConfigError : public json_reader::Error {
  public:
-  using std::runtime_error::runtime_error;
+  using json_reader::Error::Error;
 };
 
 /// Reads operator.json; keys not given keep their defaults; unknown keys are errors.
@@ -127,7 +129,7 @@ struct Action {
 /// Not copyable (owns a mutex); movable only before use is not needed, so neither.
 class OperatorCore {
  public:
-  explicit OperatorCore(OperatorConfig cfg, double stature = 1.75);
+  explicit OperatorCore(OperatorConfig cfg, double stature = scene::kDefaultStature);
   OperatorCore(const OperatorCore&) = delete;
   OperatorCore& operator=(const OperatorCore&) = delete;
 

@@ -10,12 +10,14 @@
 #include <string>
 #include <vector>
 
+#include "mkp/json_reader/json_reader.hpp"
+
 namespace mkp::study {
 
 /// Thrown for a bad study file; what() is one line: "<file>: <JSON path or line>: <problem>".
-class StudyError : public std::runtime_error {
+class StudyError : public json_reader::Error {
  public:
-  using std::runtime_error::runtime_error;
+  using json_reader::Error::Error;
 };
 
 struct Target {

@@ -4,19 +4,38 @@
 
 #include <Eigen/Core>
 #include <filesystem>
-#include <stdexcept>
+#include <numbers>
 #include <string>
 #include <vector>
 
+#include "mkp/json_reader/json_reader.hpp"
 #include "mkp/mesh/tri_mesh.hpp"
 
 namespace mkp::scene {
 
 /// Thrown for a bad scene file; what() is one line: "<file>: <field or line>: <problem>".
-class SceneError : public std::runtime_error {
+class SceneError : public json_reader::Error {
  public:
-  using std::runtime_error::runtime_error;
+  using json_reader::Error::Error;
 };
+
+inline constexpr double kDegToRad = std::numbers::pi / 180.0;
+
+// ---- Defaults and ranges: the one source (documented in scenes/README.md). A Scene built in code
+// carries the same values as a scene file that leaves the fields out.
+inline constexpr double kDefaultTargetRadius = 0.03;  // m
+inline constexpr double kDefaultStature = 1.75;       // m
+inline constexpr double kMinStature = 1.0;            // m
+inline constexpr double kMaxStature = 2.3;            // m
+inline constexpr double kDefaultConeMinDeg =
+    1.0;  // half-angle at the start of the visibility agent
+inline constexpr double kDefaultConeMaxDeg = 8.0;
+inline constexpr int kDefaultConeFacets = 8;
+inline constexpr int kMaxConeFacets = 256;
+inline constexpr double kDefaultDeltaPos = 0.01;  // m
+inline constexpr double kDefaultDeltaOrDeg = 0.5;
+inline constexpr double kDefaultStandingDistance = 0.5;  // m
+inline constexpr double kHeadLimitDeg = 180.0;  // head limits are given within [-180, 180] deg
 
 /// Longest obstacle name (bytes): names given in the file are checked, CAD part names are
 /// shortened to it (the blackboard's ObstacleRecord holds this many plus a terminator).
@@ -32,20 +51,34 @@ struct HeadLimits {  // radians; alpha = flexion(+)/extension(-), beta = lateral
   double alpha_min, alpha_max, beta_min, beta_max, theta_min, theta_max;
 };
 
+/// Default head joint limits (radians). Active range of motion of the cervical spine (head
+/// relative to trunk), average adult, from the American Academy of Orthopaedic Surgeons, "Joint
+/// Motion: Method of Measuring and Recording" (AAOS, Chicago, 1965), reproduced in most ergonomics
+/// handbooks: flexion 45 deg, extension 45 deg, lateral bending 45 deg each side, rotation 60 deg
+/// each side. Kapandji (The Physiology of the Joints, vol. 3) and NASA-STD-3000 (Man-Systems
+/// Integration Standards, vol. I, sec. 3.3, joint motion) report ranges of the same order, with a
+/// larger axial rotation (70-80 deg); AAOS is the conservative choice for a comfort-seeking
+/// manikin. alpha: flexion (+) / extension (-); beta: lateral bend; theta: axial rotation.
+constexpr HeadLimits defaultHeadLimits() {
+  constexpr double d = kDegToRad;
+  return HeadLimits{-45.0 * d, 45.0 * d, -45.0 * d, 45.0 * d, -60.0 * d, 60.0 * d};
+}
+
 struct ManikinParams {
-  double stature = 1.75;                                          // m
+  double stature = kDefaultStature;                               // m
   double start_x = 0, start_y = 0, start_theta = 0, start_z = 0;  // m, rad
-  HeadLimits head_limits{};  // defaults documented in scene.cpp
+  HeadLimits head_limits = defaultHeadLimits();
 };
 
 struct ConeParams {
-  double min_rad = 0, max_rad = 0;  // half-angle ε_c range
-  int facets = 8;
+  double min_rad = kDefaultConeMinDeg * kDegToRad;  // half-angle ε_c range
+  double max_rad = kDefaultConeMaxDeg * kDegToRad;
+  int facets = kDefaultConeFacets;
 };
 
 struct Deltas {
-  double pos = 0.01;  // m
-  double or_rad = 0;  // rad
+  double pos = kDefaultDeltaPos;                   // m
+  double or_rad = kDefaultDeltaOrDeg * kDegToRad;  // rad
 };
 
 struct Scene {
@@ -54,12 +87,12 @@ struct Scene {
   std::string description;  // optional free text from the file (added field)
   std::vector<Obstacle> obstacles;
   Eigen::Vector3d target_W = Eigen::Vector3d::Zero();
-  double target_radius = 0.03;
+  double target_radius = kDefaultTargetRadius;
   ManikinParams manikin;
   ConeParams cone;
   Deltas deltas;
-  std::vector<Eigen::Vector2d> waypoints;  // intermediate targets on the floor (x, y)
-  double standing_distance = 0.0;          // m, attraction stops at this horizontal distance
+  std::vector<Eigen::Vector2d> waypoints;               // intermediate targets on the floor (x, y)
+  double standing_distance = kDefaultStandingDistance;  // m, attraction stops at this distance
   /// One line per STEP file: parts kept, triangles, cache use and time (for logs).
   std::vector<std::string> notes;
 };
@@ -67,7 +100,10 @@ struct Scene {
 /// Reads and validates a scene file. Throws SceneError (one line naming file and field).
 Scene loadScene(const std::filesystem::path& path);
 
-/// Default head joint limits (radians), from ergonomic data cited in scene.cpp.
-HeadLimits defaultHeadLimits();
+/// The scene format's manikin object (stature, start, head_limits_deg), checked by the scene's
+/// rules with `rd`'s errors (the study reader checks its manikins with it). Fields left out keep
+/// `base`'s values; `named`: a "name" key is allowed too (left to the caller).
+ManikinParams readManikin(const json_reader::Reader& rd, const json_reader::json& v,
+                          const std::string& path, ManikinParams base = {}, bool named = false);
 
 }  // namespace mkp::scene
