@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
@@ -72,7 +73,7 @@ int rateOf(const std::string& text) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int run(int argc, char** argv) {
   CLI::App app{
       "bbctl: inspect and steer a running blackboard session. Changes take effect at the next "
       "tick."};
@@ -228,4 +229,16 @@ int main(int argc, char** argv) {
     fmt::print(stderr, "bbctl: {}\n", e.what());
     return 2;
   }
+}
+
+// Nothing escapes main (CLI11's set-up can throw too): one line and exit 2, as for bad input.
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bbctl: %s\n", e.what());
+  } catch (...) {
+    std::fputs("bbctl: unknown error\n", stderr);
+  }
+  return 2;
 }

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <climits>
 #include <csignal>
+#include <cstdio>
 #include <filesystem>
 
 #include "agent_set.hpp"
@@ -25,7 +26,7 @@ fs::path selfDir() {
 }
 }  // namespace
 
-int main(int argc, char** argv) {
+static int run(int argc, char** argv) {
   CLI::App app{
       "blackboard_server: the master process of a manikin-positioning session. It loads a scene "
       "into a shared-memory blackboard, starts the agent set, runs the tick loop (agent i acts "
@@ -113,4 +114,16 @@ int main(int argc, char** argv) {
     fmt::print(stderr, "blackboard_server: {}\n", e.what());
     return 2;
   }
+}
+
+// Nothing escapes main (CLI11's set-up can throw too): one line and exit 2, as for bad input.
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "blackboard_server: %s\n", e.what());
+  } catch (...) {
+    std::fputs("blackboard_server: unknown error\n", stderr);
+  }
+  return 2;
 }

@@ -79,7 +79,7 @@ struct Server::Impl {
     trajectory.emplace(cfg.trajectory, resume_point ? &*resume_point : nullptr, log);
   }
 
-  bb::ServerBlackboard createBoard() {
+  bb::ServerBlackboard createBoard() const {
     if (cfg.agents.size() > bb::kMaxAgents) {
       throw AgentSetError(fmt::format("at most {} agents per session", bb::kMaxAgents));
     }

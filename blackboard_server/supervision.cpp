@@ -11,8 +11,6 @@
 
 #include "mkp/blackboard/sync.hpp"
 
-extern char** environ;
-
 namespace mkp::server {
 
 pid_t Supervisor::spawn(const std::filesystem::path& binary, const std::string& slot,
@@ -21,6 +19,7 @@ pid_t Supervisor::spawn(const std::filesystem::path& binary, const std::string& 
   if (successor) argv_s.emplace_back("--successor");
   argv_s.insert(argv_s.end(), args.begin(), args.end());
   std::vector<char*> argv;
+  argv.reserve(argv_s.size() + 1);
   for (auto& s : argv_s) argv.push_back(s.data());
   argv.push_back(nullptr);
   pid_t pid = 0;

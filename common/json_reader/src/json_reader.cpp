@@ -48,8 +48,8 @@ std::string where(const std::string& path) { return path.empty() ? "(top level)"
 Reader::Reader(std::string origin, Raise raise)
     : origin_(std::move(origin)), raise_(raise ? raise : raiseError) {}
 
-void Reader::fail(const std::string& at, const std::string& problem) const {
-  raise_(oneLine(fmt::format("{}: {}: {}", origin_, at, problem)));
+void Reader::fail(const std::string& where, const std::string& problem) const {
+  raise_(oneLine(fmt::format("{}: {}: {}", origin_, where, problem)));
   throw Error("unreachable: a Reader's raise function returned");  // keeps [[noreturn]] true
 }
 
