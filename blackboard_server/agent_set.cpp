@@ -59,11 +59,12 @@ std::vector<AgentSpec> loadAgentSet(const std::filesystem::path& file,
       rd.fail(child(at, "binary"), fmt::format("'{}' is not an executable file", p.string()));
     }
     spec.binary = p;
-    if (const json* r = rd.optional(a, "rate")) {
+    if (const json* r = json_reader::Reader::optional(a, "rate")) {
       spec.rate = static_cast<int>(rd.integer(*r, child(at, "rate"), bb::kRateMin, bb::kRateMax));
     }
-    if (const json* b = rd.optional(a, "paused")) spec.paused = rd.boolean(*b, child(at, "paused"));
-    if (const json* list = rd.optional(a, "args")) {
+    if (const json* b = json_reader::Reader::optional(a, "paused"))
+      spec.paused = rd.boolean(*b, child(at, "paused"));
+    if (const json* list = json_reader::Reader::optional(a, "args")) {
       const std::string ap = child(at, "args");
       rd.array(*list, ap);
       for (std::size_t k = 0; k < list->size(); ++k)

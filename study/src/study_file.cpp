@@ -38,7 +38,7 @@ class Reader : public json_reader::Reader {
       : json_reader::Reader(file.string(), raiseStudyError), file_(std::move(file)) {}
 
   std::string name(const json& v, const std::string& path) const {
-    const std::string n = string(v, path);
+    std::string n = string(v, path);
     if (!validName(n)) {
       fail(path, fmt::format("name '{}' is invalid: use 1 to {} characters among A-Z a-z 0-9 _ . - "
                              "(it names a directory)",

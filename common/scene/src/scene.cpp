@@ -7,6 +7,7 @@
 #include <fnmatch.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -264,10 +265,8 @@ class Loader : public json_reader::Reader {
     std::size_t triangles = 0;
     for (auto& part : model.parts) {
       auto any = [&](const std::vector<std::string>& pats) {
-        for (const auto& p : pats) {
-          if (partMatches(p, part)) return true;
-        }
-        return false;
+        return std::any_of(pats.begin(), pats.end(),
+                           [&](const std::string& p) { return partMatches(p, part); });
       };
       if ((!keep.empty() && !any(keep)) || any(drop)) continue;
       Obstacle ob;
@@ -399,26 +398,27 @@ class Loader : public json_reader::Reader {
 }  // namespace
 
 ManikinParams readManikin(const json_reader::Reader& rd, const json_reader::json& v,
-                          const std::string& path, ManikinParams m, bool named) {
+                          const std::string& path, ManikinParams base, bool named) {
+  ManikinParams m = base;
   rd.requireObject(v, path);
   if (named) {
     rd.allowKeys(v, path, {"name", "stature", "start", "head_limits_deg"});
   } else {
     rd.allowKeys(v, path, {"stature", "start", "head_limits_deg"});
   }
-  if (const json* s = rd.optional(v, "stature")) {
+  if (const json* s = json_reader::Reader::optional(v, "stature")) {
     m.stature = rd.inRange(*s, child(path, "stature"), kMinStature, kMaxStature, "m");
   }
-  if (const json* s = rd.optional(v, "start")) {
+  if (const json* s = json_reader::Reader::optional(v, "start")) {
     const std::string sp = child(path, "start");
     rd.object(*s, sp, {"x", "y", "theta_deg", "z"});
     m.start_x = rd.numberOr(*s, "x", sp, m.start_x);
     m.start_y = rd.numberOr(*s, "y", sp, m.start_y);
-    if (const json* t = rd.optional(*s, "theta_deg"))
+    if (const json* t = json_reader::Reader::optional(*s, "theta_deg"))
       m.start_theta = rd.number(*t, child(sp, "theta_deg")) * kDegToRad;
     m.start_z = rd.numberOr(*s, "z", sp, m.start_z);
   }
-  if (const json* h = rd.optional(v, "head_limits_deg")) {
+  if (const json* h = json_reader::Reader::optional(v, "head_limits_deg")) {
     const std::string hp = child(path, "head_limits_deg");
     rd.object(*h, hp, {"alpha", "beta", "theta"});
     HeadLimits& l = m.head_limits;
