@@ -2,6 +2,7 @@
 // report consistency and a clean /dev/shm after every run.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -146,6 +147,21 @@ TEST(system_Solve, UTrapIsSolvedWithTheWaypoint) {
   const auto s = solve(dir, "u_trap", {"--max-ticks", "6000", "--waypoint", "2.4,2.9"});
   expectSolvedReport(s, dir);
 }
+
+// One shipped scene per room family of the benchmark (bench/tasks/random_rooms.hpp): the default
+// agent set solves each through scripts/solve.sh, within the task's viewing distance.
+class system_SolveFamily : public ::testing::TestWithParam<const char*> {};
+TEST_P(system_SolveFamily, SolvedWithinTheViewingDistance) {
+  TempDir dir;
+  const auto s = solve(dir, GetParam(), {"--max-ticks", "6000"});
+  expectSolvedReport(s, dir);
+  const double d = s.report["final"]["eye_target_m"].get<double>();
+  EXPECT_GE(d, 0.4 - 1e-6);
+  EXPECT_LE(d, 2.0 + 1e-6);
+}
+INSTANTIATE_TEST_SUITE_P(Families, system_SolveFamily,
+                         ::testing::Values("clutter", "wall_gap", "pocket", "overhead_hatch",
+                                           "floor_panel"));
 
 TEST(system_Solve, MissingSceneIsBadInput) {
   TempDir dir;
