@@ -14,6 +14,8 @@ option(MKP_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(MKP_BUILD_BENCH "Build the benchmarks" ON)
 option(MKP_WERROR "Treat warnings as errors on our code" ON)
 set(MKP_SANITIZE "" CACHE STRING "Sanitizers for our targets, e.g. address,undefined")
+# libFuzzer targets (fuzz/; preset fuzz: clang, MKP_SANITIZE=fuzzer-no-link,address,undefined).
+option(MKP_FUZZ "Build the libFuzzer targets in fuzz/ (needs clang)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -40,6 +42,9 @@ add_subdirectory(operator_input)
 add_subdirectory(viewer)
 add_subdirectory(study)
 
+if(MKP_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 if(MKP_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)

@@ -1,12 +1,10 @@
 // bbctl: live control of a running session (the command-line side of the master agent window).
 #include <fmt/format.h>
 
-#include <CLI/CLI.hpp>
-#include <charconv>
 #include <cmath>
-#include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "bbctl_cli.hpp"
 #include "mkp/blackboard/blackboard.hpp"
 #include "mkp/blackboard/sync.hpp"
 #include "mkp/control/control.hpp"
@@ -76,130 +74,15 @@ json statusJson(const bb::ClientBlackboard& board) {
           {"solve", solveJson(h)}};
 }
 
-/// A bad value on the command line: one line naming it and the valid range, exit 2.
-class UsageError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
-double number(const std::string& text, const std::string& what) {
-  double v = 0;
-  const char* begin = text.data() + (text.size() > 1 && text[0] == '+' ? 1 : 0);
-  const char* end = text.data() + text.size();
-  const auto [ptr, ec] = std::from_chars(begin, end, v);
-  if (text.empty() || ec != std::errc() || ptr != end) {
-    throw UsageError(fmt::format("{} must be a number, got '{}'", what, text));
-  }
-  return v;
-}
-
-int rateOf(const std::string& text) {
-  long long v = 0;
-  const char* end = text.data() + text.size();
-  const auto [ptr, ec] = std::from_chars(text.data(), end, v);
-  if (text.empty() || ec != std::errc() || ptr != end || v < 1 || v > 1000000) {
-    throw UsageError(fmt::format("rate must be an integer from 1 to 1000000, got '{}'", text));
-  }
-  return static_cast<int>(v);
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{
-      "bbctl: inspect and steer a running blackboard session. Changes take effect at the next "
-      "tick."};
-  app.require_subcommand(1);
-  std::string session;
-  bool as_json = false;
-  double timeout = 3.0;
-  app.add_option("--session", session, "Session name")->required();
-  auto* timeout_opt =
-      app.add_option("--timeout", timeout,
-                     "Seconds to wait for the server's answer (default 3; swap: until the server "
-                     "answers)")
-          ->check(CLI::PositiveNumber);
-
-  // Values are read as text and converted here, so that a bad one gets one line with its range.
-  std::string agent, which, binary, value, x, y, z, rate;
-  auto* status = app.add_subcommand("status", "Tick, pose, head, cone, target, run status");
-  auto* agents = app.add_subcommand("agents", "The registry: one row per agent");
-  for (auto* sc : {status, agents}) sc->add_flag("--json", as_json, "Print as JSON");
-  auto* pause =
-      app.add_subcommand("pause", "Pause an agent (SIGSTOP; the server stops waiting for it)");
-  pause->add_option("agent", agent)->required();
-  auto* resume = app.add_subcommand("resume", "Resume a paused agent (SIGCONT)");
-  resume->add_option("agent", agent)->required();
-  auto* pause_all = app.add_subcommand("pause-all", "Pause every agent except --except");
-  auto* resume_all = app.add_subcommand("resume-all", "Resume every agent except --except");
-  for (auto* sc : {pause_all, resume_all}) sc->add_option("--except", agent, "Agent left as it is");
-  auto* rate_cmd =
-      app.add_subcommand("rate", "Set an agent's rate of activity λ (acts when tick mod λ = 0)");
-  rate_cmd->add_option("agent", agent)->required();
-  rate_cmd->add_option("rate", rate)->required();
-  auto* delta = app.add_subcommand("delta", "Set Δ_pos (metres) or Δ_or (degrees)");
-  delta->add_option("which", which, "pos or or")->required();
-  delta->add_option("value", value)->required();
-  auto* target = app.add_subcommand("target", "Move the target to X Y Z (metres)");
-  target->add_option("x", x)->required();
-  target->add_option("y", y)->required();
-  target->add_option("z", z)->required();
-  auto* waypoint = app.add_subcommand("waypoint", "Intermediate targets on the floor");
-  waypoint->require_subcommand(1);
-  auto* wp_add = waypoint->add_subcommand("add", "Append an intermediate target X Y");
-  wp_add->add_option("x", x)->required();
-  wp_add->add_option("y", y)->required();
-  auto* wp_clear = waypoint->add_subcommand("clear", "Remove every intermediate target");
-  auto* swap =
-      app.add_subcommand("swap", "Start BINARY for AGENT's slot and hand over at a tick boundary");
-  swap->add_option("agent", agent)->required();
-  swap->add_option("binary", binary)->required();
-  auto* stop = app.add_subcommand("stop", "End the run: report, agents stopped, segments removed");
+  using mkp::bbctl::Invocation;
   try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
-    fmt::print(stderr, "bbctl: {} (see bbctl --help)\n", e.what());
-    return 2;
-  }
-
-  const bool timeout_given = timeout_opt->count() > 0;
-  try {
-    if (delta->parsed() && which != "pos" && which != "or")
-      throw UsageError(fmt::format("delta takes pos or or, got '{}'", which));
     // Every value is checked before the session is touched.
-    using K = bb::CommandKind;
-    bb::Command cmd{};
-    double wait_s = timeout;
-    if (pause->parsed()) cmd = mkp::control::makeCommand(K::kPause, agent);
-    if (resume->parsed()) cmd = mkp::control::makeCommand(K::kResume, agent);
-    if (pause_all->parsed()) cmd = mkp::control::makeCommand(K::kPauseAll, agent);
-    if (resume_all->parsed()) cmd = mkp::control::makeCommand(K::kResumeAll, agent);
-    if (rate_cmd->parsed())
-      cmd = mkp::control::makeCommand(K::kRate, agent, {static_cast<double>(rateOf(rate))});
-    if (delta->parsed()) {
-      const double v = number(value, "delta " + which);
-      if (!std::isfinite(v)) throw UsageError("delta value must be finite");
-      cmd = which == "pos" ? mkp::control::makeCommand(K::kDeltaPos, {}, {v})
-                           : mkp::control::makeCommand(K::kDeltaOr, {}, {v * M_PI / 180});
-    }
-    if (target->parsed()) {
-      cmd = mkp::control::makeCommand(
-          K::kTarget, {}, {number(x, "target x"), number(y, "target y"), number(z, "target z")});
-    }
-    if (wp_add->parsed()) {
-      cmd = mkp::control::makeCommand(K::kWaypointAdd, {},
-                                      {number(x, "waypoint x"), number(y, "waypoint y")});
-    }
-    if (wp_clear->parsed()) cmd = mkp::control::makeCommand(K::kWaypointClear);
-    if (swap->parsed()) {
-      const auto path = std::filesystem::absolute(binary).lexically_normal();
-      cmd = mkp::control::makeCommand(K::kSwap, agent, {}, path.string());
-      // The server answers a swap once the new process holds the slot, or fails it after its
-      // --startup-timeout (at most 600 s); bbctl still stops waiting if the server dies.
-      if (!timeout_given) wait_s = 660;
-    }
-    if (stop->parsed()) cmd = mkp::control::makeCommand(K::kStop);
+    const Invocation inv = mkp::bbctl::parseCommandLine(argc, argv);
+    if (inv.action == Invocation::Action::kExit) return inv.exit_code;
+    const std::string& session = inv.session;
     const auto board = bb::ClientBlackboard::open(session);
     if (!board.serverAlive(2'000'000'000ULL)) {
       throw std::runtime_error(
@@ -207,9 +90,9 @@ int main(int argc, char** argv) {
                       "(scripts/stop.sh {} removes them)",
                       session, board.state().server_pid, session));
     }
-    if (status->parsed()) {
+    if (inv.action == Invocation::Action::kStatus) {
       const json j = statusJson(board);
-      if (as_json) {
+      if (inv.as_json) {
         fmt::print("{}\n", j.dump(2));
       } else {
         fmt::print("session {} ({}, {}), scene {}, tick {}\n", session,
@@ -230,9 +113,9 @@ int main(int argc, char** argv) {
       }
       return 0;
     }
-    if (agents->parsed()) {
+    if (inv.action == Invocation::Action::kAgents) {
       const json j = agentsJson(board.registry());
-      if (as_json) {
+      if (inv.as_json) {
         fmt::print("{}\n", j.dump(2));
         return 0;
       }
@@ -250,7 +133,7 @@ int main(int argc, char** argv) {
       }
       return 0;
     }
-    const auto res = mkp::control::send(board, cmd, wait_s);
+    const auto res = mkp::control::send(board, inv.cmd, inv.wait_s);
     if (!res.ok) {
       fmt::print(stderr, "bbctl: session '{}': {}\n", session, res.message);
       return 1;

@@ -8,7 +8,7 @@ if(MKP_SANITIZE)
   # sanitizers change the optimizer's view (seen in Eigen's DenseStorage and std::regex); the
   # sanitizer build keeps every other warning as an error, the normal builds keep this one too.
   target_compile_options(mkp_options INTERFACE -fsanitize=${MKP_SANITIZE} -fno-omit-frame-pointer
-    -Wno-maybe-uninitialized)
+    $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
   target_link_options(mkp_options INTERFACE -fsanitize=${MKP_SANITIZE})
   if(MKP_SANITIZE MATCHES "thread")
     # GCC warns that TSan does not model std::atomic_thread_fence. Our fences order plain futex
@@ -16,6 +16,10 @@ if(MKP_SANITIZE)
     # sees each shared access as atomic; the warning would only say that it cannot use the fence
     # for happens-before, which costs nothing here but possible reports to look at.
     target_compile_options(mkp_options INTERFACE -Wno-tsan)
+  endif()
+  if(MKP_SANITIZE MATCHES "fuzzer")
+    # Under the fuzzer a sanitizer report must end the run (libFuzzer then saves the input).
+    target_compile_options(mkp_options INTERFACE -fno-sanitize-recover=all)
   endif()
 endif()
 

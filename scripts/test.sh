@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Sets up (packages + sanitizer builds) and runs the whole test suite with ctest under ASan+UBSan,
-# then the runtime, operator, viewer, blackboard and master tests under ThreadSanitizer.
+# then the runtime, operator, viewer, blackboard and master tests under ThreadSanitizer, then a
+# short fuzz run of every fuzz target and a one-minute chaos soak.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$root/scripts/setup.sh" asan
@@ -12,6 +13,14 @@ ctest --preset asan "$@"
 "$root/scripts/setup.sh" tsan
 export TSAN_OPTIONS="${TSAN_OPTIONS:-halt_on_error=0:second_deadlock_stack=1}"
 ctest --preset tsan "$@"
+# Fuzzing: every libFuzzer target briefly over its committed corpus (preset fuzz: clang with
+# ASan+UBSan; the long runs are scripts/fuzz.sh --seconds 600). A crash, leak or hang fails.
+"$root/scripts/fuzz.sh" --seconds "${MKP_FUZZ_SECONDS:-10}"
+# Chaos soak, one minute, on the ASan build (memory errors under chaos show up too). ASan's
+# quarantine would otherwise fill for minutes and read as growth; a small one keeps RSS honest.
+ASAN_OPTIONS="detect_leaks=1:abort_on_error=0:quarantine_size_mb=16" \
+  MKP_BIN_DIR="$root/build/asan/bin" "$root/scripts/soak.sh" --minutes 1 --seed 12 \
+  --out "$root/build/asan/soak"
 left=$(ls /dev/shm 2>/dev/null | grep '^mkp\.' || true)
 if [[ -n "$left" ]]; then
   echo "test.sh: the tests left shared memory behind: $left" >&2

@@ -109,6 +109,12 @@ TEST_F(BadInput, BbctlValuesThatDoNotParseAreOneLineWithTheValidRange) {
       {{"delta", "sideways", "1"}, "delta takes pos or or, got 'sideways'"},
       {{"rate", "a"}, "rate is required"},
       {{"frobnicate"}, "A subcommand is required (see bbctl --help)"},
+      // Names and paths longer than the command's fields were silently truncated (and so named
+      // another agent or binary); found while writing fuzz/fuzz_control.cpp.
+      {{"pause", std::string(40, 'a')}, "agent name is too long (40 bytes, at most 31)"},
+      {{"rate", std::string(32, 'r'), "2"}, "agent name is too long (32 bytes, at most 31)"},
+      {{"swap", "a", "/" + std::string(300, 'b')},
+       "binary path is too long (301 bytes, at most 255)"},
   };
   for (const auto& c : cases) {
     std::vector<std::string> argv = {bbctl, "--session", session};
