@@ -31,7 +31,8 @@ std::vector<AgentSpec> loadAgentSet(const std::filesystem::path& file,
   nlohmann::json doc;
   try {
     doc = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {
+    // parse_error, and out_of_range for a number beyond a double (1e400): found by fuzzing.
     throw AgentSetError(fmt::format("{}: not valid JSON: {}", f, e.what()));
   }
   if (!doc.is_object() || !doc.contains("agents") || !doc["agents"].is_array()) {

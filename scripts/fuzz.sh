@@ -35,7 +35,10 @@ if ((build)); then
 fi
 
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1}"
-export LSAN_OPTIONS="${LSAN_OPTIONS:-suppressions=$root/tests/lsan.supp:print_suppressions=0}"
+# Always our suppressions (third-party leaks, each with its reason): the tests' and the fuzzers'.
+mkdir -p "$root/build/fuzz"
+cat "$root/tests/lsan.supp" "$root/fuzz/lsan.supp" >"$root/build/fuzz/lsan.supp"
+export LSAN_OPTIONS="suppressions=$root/build/fuzz/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
 
 failed=()

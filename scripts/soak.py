@@ -325,12 +325,16 @@ class Soak:
                 s.seen.pop(name, None)
                 continue
             prev = s.seen.get(name)
-            if prev is None or prev[0] != pid or prev[1] != a["activations"]:
+            if prev is None or prev[0] != pid:
+                s.seen[name] = (pid, a["activations"], t)  # newly running: the second starts now
+                continue
+            gap = t - prev[2]  # since the count was last seen to move (sampled every 0.25 s)
+            if prev[1] != a["activations"]:
+                s.max_gap = max(s.max_gap, gap)
                 s.seen[name] = (pid, a["activations"], t)
                 continue
-            gap = t - prev[2]
-            s.max_gap = max(s.max_gap, gap)
             if gap > 1.0:
+                s.max_gap = max(s.max_gap, gap)
                 self.violate("posting", f"{s.name}: '{name}' (pid {pid}) has not posted for "
                              f"{gap:.2f} s")
                 s.seen[name] = (pid, a["activations"], t)  # one report per second of silence
@@ -781,9 +785,10 @@ class Soak:
         for k in ("kills", "restarts", "stops", "swaps_ok", "swaps_refused", "valid", "hostile",
                   "clients", "registry_checks", "status_checks"):
             rows.append((k.replace("_", " "), *[s.stats[k] for s in self.sessions]))
-        rows.append(("longest posting gap s", *[f"{s.max_gap:.2f}" for s in self.sessions]))
+        rows.append(("longest post gap s *", *[f"{s.max_gap:.2f}" for s in self.sessions]))
         for r in rows:
             print(fmt.format(*[str(x) for x in r]))
+        print("* between registry samples (every 0.25 s) that saw a slot's count move")
         if self.exit_times:
             print(f"server kill: {len(self.exit_times)} agents exited in "
                   f"{min(self.exit_times):.2f}-{max(self.exit_times):.2f} s; resumed at tick "

@@ -20,6 +20,8 @@ std::string parseLine(const std::string& line, DeviceEvent& e, std::string& note
     j = json::parse(line);
   } catch (const json::parse_error&) {
     return "not a JSON object";
+  } catch (const json::out_of_range&) {  // a number beyond a double (1e999): found by fuzzing
+    return "a number is out of range (beyond a double)";
   }
   if (!j.is_object()) return "not a JSON object";
   if (!j.contains("t") || !j["t"].is_number()) return "missing or non-numeric \"t\"";

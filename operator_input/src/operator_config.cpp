@@ -71,10 +71,11 @@ OperatorConfig parseConfig(const std::string& text, const std::string& origin) {
   json j;
   try {
     j = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
+    // parse_error, and out_of_range for a number beyond a double (1e999): found by fuzzing.
     std::string msg = e.what();
-    const auto pos = msg.find("parse error");
-    rd.fail("syntax", pos == std::string::npos ? msg : msg.substr(pos));
+    const auto pos = msg.find("] ");  // drop nlohmann's "[json.exception.parse_error.101] "
+    rd.fail("syntax", pos == std::string::npos ? msg : msg.substr(pos + 2));
   }
   OperatorConfig cfg;
   rd.allowOnly(j, "",

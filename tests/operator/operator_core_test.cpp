@@ -257,6 +257,10 @@ TEST(operator_core, ConfigErrorsNameFileAndKey) {
   EXPECT_NE(message(R"({"devices": {"full_scale_by_device": {"x": 3}}})").find("USB id"),
             std::string::npos);
   EXPECT_NE(message("{\"frame\": ").find("bad.json: syntax"), std::string::npos);
+  // A number beyond a double threw nlohmann's out_of_range past the ConfigError handler
+  // (found by fuzz/fuzz_operator_config.cpp).
+  EXPECT_NE(message(R"({"translation_gain": 1e999})").find("bad.json: syntax: number overflow"),
+            std::string::npos);
 }
 
 TEST(operator_core, ShippedConfigMatchesDefaults) {

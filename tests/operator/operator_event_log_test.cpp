@@ -57,11 +57,14 @@ TEST(operator_event_log, GarbageLinesAreSkippedWithFileAndLine) {
       "{\"t\": 0.3, \"type\": \"motion\", \"axes\": [0, \"x\", 0, 0, 0, 0]}\n"
       "{\"t\": 0.4, \"type\": \"motion\", \"axes\": [0, 1, 0, 0, 0, 0], \"extra\": 1}\n"
       "[1, 2]\n"
-      "{\"t\": 0.5, \"type\": \"button\", \"button\": 0, \"pressed\": false}\n");
+      "{\"t\": 0.5, \"type\": \"button\", \"button\": 0, \"pressed\": false}\n"
+      // A number beyond a double made nlohmann throw out_of_range, which ended the process
+      // (found by fuzz/fuzz_operator_replay.cpp).
+      "{\"t\": 1e999, \"type\": \"motion\", \"axes\": [0, 1, 0, 0, 0, 0]}\n");
   const auto log = op::parseEventLog(in, "g.jsonl");
   ASSERT_EQ(log.events.size(), 2u);
   EXPECT_EQ(log.events[1].type, op::DeviceEvent::Type::kButton);
-  EXPECT_EQ(log.warnings.size(), 8u);
+  EXPECT_EQ(log.warnings.size(), 9u);
   EXPECT_TRUE(anyContains(log.warnings, "g.jsonl:2: not a JSON object"));
   EXPECT_TRUE(anyContains(log.warnings, "g.jsonl:4: \"axes\" must be an array of 6"));
   EXPECT_TRUE(anyContains(log.warnings, "g.jsonl:5: \"t\" must be a finite number >= 0"));
@@ -70,6 +73,7 @@ TEST(operator_event_log, GarbageLinesAreSkippedWithFileAndLine) {
   EXPECT_TRUE(anyContains(log.warnings, "g.jsonl:8: axes[1] is not a number"));
   EXPECT_TRUE(anyContains(log.warnings, "g.jsonl:9: unknown key \"extra\""));
   EXPECT_TRUE(anyContains(log.warnings, "g.jsonl:10: not a JSON object"));
+  EXPECT_TRUE(anyContains(log.warnings, "g.jsonl:12: a number is out of range"));
 }
 
 TEST(operator_event_log, OutOfRangeAxesAreClamped) {

@@ -56,6 +56,13 @@ TEST_F(BadInput, GarbledAgentSet) {
   expectOneLineError(
       run({server(), "--scene", scene(), "--session", session, "--agents", p.string()}), 2,
       "not valid JSON");
+  // A number beyond a double threw nlohmann's out_of_range past the handler: the server died
+  // of an uncaught exception (found by fuzz/fuzz_agent_set.cpp).
+  const auto big =
+      write("big.json", R"({"agents": [{"name": "a", "binary": "x", "rate": 1e400}]})");
+  expectOneLineError(
+      run({server(), "--scene", scene(), "--session", session, "--agents", big.string()}), 2,
+      "not valid JSON: [json.exception.out_of_range.406] number overflow");
 }
 
 TEST_F(BadInput, AgentSetWithAMissingBinaryOrABadRate) {

@@ -35,7 +35,6 @@ class CommandExecutor {
   std::string session_;
   double timeout_s_;
   std::optional<bb::ClientBlackboard> board_;
-  std::int32_t server_pid_ = 0;
 };
 
 }  // namespace mkp::viewer
