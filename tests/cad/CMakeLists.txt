@@ -9,4 +9,4 @@ mkp_executable(write_step_fixture)
 
 mkp_gtest(cad_test
   SOURCES step_file_test.cpp
-  LIBS mkp::cad mkp_step_fixtures)
+  LIBS mkp::cad mkp_step_fixtures mkp_test_support)

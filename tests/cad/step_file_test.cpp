@@ -15,6 +15,7 @@
 #include <numbers>
 #include <random>
 
+#include "process.hpp"
 #include "step_fixtures.hpp"
 
 namespace mkp::cad {
@@ -332,6 +333,15 @@ TEST_F(cad_Step, BadFilesGiveOneLineNamingFileAndProblem) {
   std::ofstream(dir_ / "nodata.step", std::ios::trunc)
       << text.substr(0, at) << "DTAA;" << text.substr(at + 5);
   expectError(dir_ / "nodata.step", "cannot parse the STEP file (syntax error)");
+}
+
+// A file from fuzz/fuzz_mesh.cpp (the bay fixture, mutated): OCCT 7.6's transfer dereferenced a
+// null DIRECTION (SIGSEGV in StepToGeom::MakeDirection) and took the process down. Its reader
+// records the broken references, so the load now refuses the file first.
+TEST_F(cad_Step, BrokenReferencesAreAnErrorNotACrash) {
+  const fs::path f = dir_ / "occt_null_reference.step";
+  fs::copy_file(mkp::testing::sourceDir() / "tests/cad/data/occt_null_reference.step", f);
+  expectError(f, "broken STEP file: ");
 }
 
 TEST_F(cad_Step, BadOptionsAreErrors) {

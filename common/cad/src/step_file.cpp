@@ -20,6 +20,11 @@
 #include <BRepMesh_IncrementalMesh.hxx>
 #include <BRep_Tool.hxx>
 #include <IFSelect_ReturnStatus.hxx>
+#include <Interface_Check.hxx>
+#include <Interface_CheckIterator.hxx>
+#include <Interface_EntityIterator.hxx>
+#include <Interface_Graph.hxx>
+#include <Interface_InterfaceModel.hxx>
 #include <Message.hxx>
 #include <Message_Messenger.hxx>
 #include <Message_PrinterOStream.hxx>
@@ -40,6 +45,7 @@
 #include <XCAFApp_Application.hxx>
 #include <XCAFDoc_DocumentTool.hxx>
 #include <XCAFDoc_ShapeTool.hxx>
+#include <XSControl_WorkSession.hxx>
 
 #include "step_cache.hpp"
 
@@ -310,6 +316,36 @@ detail::CachedModel readAndTessellate(const fs::path& file, const StepOptions& o
   if (status != IFSelect_RetDone) {
     fail(file, status == IFSelect_RetVoid ? "STEP file holds no entities"
                                           : "cannot parse the STEP file (syntax error)");
+  }
+  // OCCT 7.6 dereferences a null entity during the transfer when a referenced entity is broken
+  // (a SIGSEGV in StepToGeom::MakeDirection; found by fuzz/fuzz_mesh.cpp). Its reader records
+  // such entities as load fails: a file where a broken entity is used by another is refused
+  // before the transfer. A broken entity nothing refers to is still skipped, as before.
+  {
+    const Handle(XSControl_WorkSession) ws = reader.ChangeReader().WS();
+    const Interface_CheckIterator checks = ws->ModelCheckList(false);
+    if (!checks.IsEmpty(true)) {
+      const Interface_Graph& graph = ws->Graph();
+      const Handle(Interface_InterfaceModel) model = ws->Model();
+      int broken = 0;
+      std::string first;
+      for (checks.Start(); checks.More(); checks.Next()) {
+        const Handle(Interface_Check)& c = checks.Value();
+        if (c.IsNull() || c->NbFails() == 0) continue;
+        const bool used = !c->HasEntity() || graph.Sharings(c->Entity()).NbEntities() > 0;
+        if (!used) continue;
+        if (++broken == 1) {
+          const std::string label = c->HasEntity() && !model.IsNull()
+                                        ? model->StringLabel(c->Entity())->ToCString()
+                                        : std::string("(file)");
+          first = fmt::format("{}: {}", label, c->CFail(1));
+        }
+      }
+      if (broken > 0) {
+        fail(file, fmt::format("broken STEP file: {} used entit{} with errors, first {}", broken,
+                               broken == 1 ? "y" : "ies", first));
+      }
+    }
   }
   if (!reader.Transfer(doc)) fail(file, "cannot translate the STEP file into shapes");
 
