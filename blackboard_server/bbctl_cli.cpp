@@ -122,8 +122,9 @@ Invocation parseCommandLine(int argc, const char* const* argv) {
   if (delta->parsed()) {
     const double v = number(value, "delta " + which);
     if (!std::isfinite(v)) throw UsageError("delta value must be finite");
+    // Degrees to radians dividing first: v * pi overflows to inf for a finite 1e308.
     inv.cmd = which == "pos" ? control::makeCommand(K::kDeltaPos, {}, {v})
-                             : control::makeCommand(K::kDeltaOr, {}, {v * M_PI / 180});
+                             : control::makeCommand(K::kDeltaOr, {}, {v / 180 * M_PI});
   }
   if (target->parsed()) {
     inv.cmd = control::makeCommand(

@@ -87,8 +87,8 @@ class ViewerUnderTest {
   }
 
  private:
-  static ServerOptions options() {
-    ServerOptions o;
+  static viewer::ServerOptions options() {
+    viewer::ServerOptions o;
     o.port = 0;
     o.files = viewer::StaticFiles::page(MKP_VIEWER_WEB_DIR, MKP_VIEWER_NODE_MODULES);
     o.slow_client_timeout = std::chrono::milliseconds(2000);

@@ -449,10 +449,11 @@ class Soak:
         name = a["name"]
         self.expect(s, ["pause", name], True, "pause")
         s.busy.add(name)
+        server = s.server_starts
 
         def resume():
             s.busy.discard(name)
-            if not s.down:
+            if not s.down and s.server_starts == server:  # a resumed server starts unpaused
                 self.expect(s, ["resume", name], True, "resume")
                 s.seen.pop(name, None)
         self.later(self.rng.uniform(0.2, 3.0), resume)
@@ -471,6 +472,7 @@ class Soak:
         log.close()
         self.log(f"{s.name}: swap {name} -> {binary}")
         started = time.monotonic()
+        server = s.server_starts
 
         def check():
             code = p.poll()
@@ -489,7 +491,7 @@ class Soak:
             elif code == 0:
                 s.stats["swaps_ok"] += 1
                 s.killed.add(pid)  # the old process leaves the slot
-            elif not s.down:
+            elif not s.down and s.server_starts == server:  # not cut short by the server kill
                 self.violate("swap", f"{s.name}: swap of {name} to its own binary failed "
                              f"(exit {code}; see {s.name}.swap.log)")
             s.busy.discard(name)
@@ -622,14 +624,24 @@ class Soak:
         s.start_server(resume=True)
         want = f"resumed at tick {before}"
 
+        s.down = True  # no chaos until the resumed server runs (while starting it refuses)
+
         def check_resume(tries=[0]):
             log = s.server_log()
             if want in log:
-                self.resumed_at = before
-                self.log(f"{s.name}: {want}")
-                return
+                code, out = s.bbctl("status", "--json", timeout=10)
+                try:
+                    running = code == 0 and json.loads(out).get("status") == "running"
+                except ValueError:
+                    running = False
+                if running:
+                    self.resumed_at = before
+                    s.down = False
+                    s.seen.clear()
+                    self.log(f"{s.name}: {want}, running")
+                    return
             tries[0] += 1
-            if tries[0] > 150 or s.server.poll() is not None:
+            if tries[0] > 300 or s.server.poll() is not None:
                 self.violate("resume", f"{s.name}: the resumed server did not say '{want}' "
                              f"(log: {log.strip()[-300:]!r})")
                 return

@@ -2,6 +2,7 @@
 // scene format, the state frame, the page's commands.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 
 #include "mkp/blackboard/blackboard.hpp"
@@ -70,6 +71,9 @@ TEST(viewer_Commands, MapOntoTheControlCommands) {
   EXPECT_EQ(rate.args[0], 7.0);
   const auto dor = cmd({{"op", "delta_or"}, {"deg", 180}});
   EXPECT_NEAR(dor.args[0], 3.14159265358979, 1e-12);
+  // deg * pi overflowed to inf for a finite 1e308 (found by fuzz/fuzz_control.cpp); the server
+  // then refused "got inf" for a value the page had sent finite.
+  EXPECT_TRUE(std::isfinite(cmd({{"op", "delta_or"}, {"deg", 1e308}}).args[0]));
   const auto wp = cmd({{"op", "waypoint_add"}, {"x", 1.5}, {"y", -2}});
   EXPECT_EQ(wp.kind, static_cast<std::uint32_t>(bb::CommandKind::kWaypointAdd));
   EXPECT_EQ(wp.args[1], -2.0);

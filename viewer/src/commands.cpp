@@ -70,7 +70,8 @@ std::variant<bb::Command, std::string> commandFromJson(const json& r) {
   if (*op == "delta_or") {
     auto v = needNumber("deg");
     if (auto* e = std::get_if<std::string>(&v)) return *e;
-    return control::makeCommand(K::kDeltaOr, {}, {std::get<double>(v) * kPi / 180.0});
+    // Divide first: deg * pi overflows to inf for a finite 1e308 (found by fuzz/fuzz_control.cpp).
+    return control::makeCommand(K::kDeltaOr, {}, {std::get<double>(v) / 180.0 * kPi});
   }
   if (*op == "waypoint_add") {
     auto x = needNumber("x");
