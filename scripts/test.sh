@@ -17,10 +17,11 @@ ctest --preset tsan "$@"
 # ASan+UBSan; the long runs are scripts/fuzz.sh --seconds 600). A crash, leak or hang fails.
 "$root/scripts/fuzz.sh" --seconds "${MKP_FUZZ_SECONDS:-10}"
 # Chaos soak, one minute, on the ASan build (memory errors under chaos show up too). ASan's
-# quarantine would otherwise fill for minutes and read as growth; a small one keeps RSS honest.
-ASAN_OPTIONS="detect_leaks=1:abort_on_error=0:quarantine_size_mb=16" \
+# quarantine (256 MB by default) would fill for minutes and read as growth: a small one, and a
+# wider RSS tolerance than the Release soak's 10 % for the allocator's own caches.
+ASAN_OPTIONS="detect_leaks=1:abort_on_error=0:quarantine_size_mb=4" \
   MKP_BIN_DIR="$root/build/asan/bin" "$root/scripts/soak.sh" --minutes 1 --seed 12 \
-  --out "$root/build/asan/soak"
+  --rss-tolerance 25 --out "$root/build/asan/soak"
 left=$(ls /dev/shm 2>/dev/null | grep '^mkp\.' || true)
 if [[ -n "$left" ]]; then
   echo "test.sh: the tests left shared memory behind: $left" >&2
