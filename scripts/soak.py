@@ -220,6 +220,7 @@ class Soak:
         self.pending = []  # (time, callable)
         self.clients = []  # (deadline, socket)
         self.exit_times = []
+        self.swap_pids = set()  # bbctl swap processes in flight (ours to reap, not reap_orphans')
         self.resumed_at = None
         self.t0 = time.monotonic()
         self.sessions = [Session(self, "realtime"), Session(self, "lockstep")]
@@ -470,12 +471,15 @@ class Soak:
         p = subprocess.Popen([self.bin("bbctl"), "--session", s.name, "swap", name, binary],
                              stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
         log.close()
+        self.swap_pids.add(p.pid)
         self.log(f"{s.name}: swap {name} -> {binary}")
         started = time.monotonic()
         server = s.server_starts
 
         def check():
             code = p.poll()
+            if code is not None:
+                self.swap_pids.discard(p.pid)
             if code is None:
                 if time.monotonic() - started < 60:
                     self.later(0.2, check)
@@ -652,6 +656,7 @@ class Soak:
         """Agents whose server died are our children (subreaper): reap the exited ones."""
         ours = {s.server.pid for s in self.sessions if s.server}
         ours |= {s.viewer.pid for s in self.sessions if s.viewer}
+        ours |= self.swap_pids
         for s in self.sessions:
             ours |= set(s.hand)
         for pid in children_of(os.getpid()):
