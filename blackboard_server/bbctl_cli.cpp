@@ -136,6 +136,8 @@ Invocation parseCommandLine(int argc, const char* const* argv) {
   }
   if (wp_clear->parsed()) inv.cmd = control::makeCommand(K::kWaypointClear);
   if (swap->parsed()) {
+    // std::filesystem::absolute("") throws filesystem_error (found by fuzz/fuzz_control.cpp).
+    if (binary.empty()) throw UsageError("swap needs a binary path, got ''");
     const auto path = std::filesystem::absolute(binary).lexically_normal().string();
     inv.cmd = control::makeCommand(K::kSwap, agent, {}, fitting(path, bb::kPathLen, "binary path"));
     // The server answers a swap once the new process holds the slot, or fails it after its

@@ -120,6 +120,8 @@ TEST_F(BadInput, BbctlValuesThatDoNotParseAreOneLineWithTheValidRange) {
       // another agent or binary); found while writing fuzz/fuzz_control.cpp.
       {{"pause", std::string(40, 'a')}, "agent name is too long (40 bytes, at most 31)"},
       {{"rate", std::string(32, 'r'), "2"}, "agent name is too long (32 bytes, at most 31)"},
+      // An empty path escaped as std::filesystem's error (found by fuzz/fuzz_control.cpp).
+      {{"swap", "a", ""}, "swap needs a binary path, got ''"},
       {{"swap", "a", "/" + std::string(300, 'b')},
        "binary path is too long (301 bytes, at most 255)"},
   };
