@@ -10,6 +10,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -46,7 +47,12 @@ class ViewerUnderTest {
     a.sin_family = AF_INET;
     a.sin_port = htons(static_cast<std::uint16_t>(port()));
     a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    if (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) die("connect");
+    // libFuzzer's timers interrupt system calls: EINTR is retried (it cut a run short once).
+    int rc = 0;
+    do {
+      rc = ::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a);
+    } while (rc != 0 && (errno == EINTR || errno == EALREADY));
+    if (rc != 0 && errno != EISCONN) die("connect");
     std::string got;
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(kHangSeconds);
     std::size_t sent = 0;
