@@ -258,6 +258,10 @@ TEST(operator_core, ConfigErrorsNameFileAndKey) {
             std::string::npos);
   EXPECT_NE(message("{\"frame\": ").find("bad.json: line 1, column 11: JSON syntax error"),
             std::string::npos);
+  // A number beyond a double threw nlohmann's out_of_range past the ConfigError handler
+  // (found by fuzz/fuzz_operator_config.cpp).
+  EXPECT_NE(message(R"({"translation_gain": 1e999})").find("translation_gain: number is not finite"),
+            std::string::npos);
 }
 
 TEST(operator_core, ShippedConfigMatchesDefaults) {

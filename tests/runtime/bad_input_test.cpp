@@ -56,6 +56,13 @@ TEST_F(BadInput, GarbledAgentSet) {
   expectOneLineError(
       run({server(), "--scene", scene(), "--session", session, "--agents", p.string()}), 2,
       "line 1, column 27: JSON syntax error");
+  // A number beyond a double threw nlohmann's out_of_range past the handler: the server died
+  // of an uncaught exception (found by fuzz/fuzz_agent_set.cpp).
+  const auto big =
+      write("big.json", R"({"agents": [{"name": "a", "binary": "x", "rate": 1e400}]})");
+  expectOneLineError(
+      run({server(), "--scene", scene(), "--session", session, "--agents", big.string()}), 2,
+      "agents[0].rate: number is not finite");
 }
 
 TEST_F(BadInput, AgentSetWithAMissingBinaryOrABadRate) {
@@ -109,6 +116,14 @@ TEST_F(BadInput, BbctlValuesThatDoNotParseAreOneLineWithTheValidRange) {
       {{"delta", "sideways", "1"}, "delta takes pos or or, got 'sideways'"},
       {{"rate", "a"}, "rate is required"},
       {{"frobnicate"}, "A subcommand is required (see bbctl --help)"},
+      // Names and paths longer than the command's fields were silently truncated (and so named
+      // another agent or binary); found while writing fuzz/fuzz_control.cpp.
+      {{"pause", std::string(40, 'a')}, "agent name is too long (40 bytes, at most 31)"},
+      {{"rate", std::string(32, 'r'), "2"}, "agent name is too long (32 bytes, at most 31)"},
+      // An empty path escaped as std::filesystem's error (found by fuzz/fuzz_control.cpp).
+      {{"swap", "a", ""}, "swap needs a binary path, got ''"},
+      {{"swap", "a", "/" + std::string(300, 'b')},
+       "binary path is too long (301 bytes, at most 255)"},
   };
   for (const auto& c : cases) {
     std::vector<std::string> argv = {bbctl, "--session", session};
