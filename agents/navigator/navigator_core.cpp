@@ -22,7 +22,7 @@ constexpr double kProgress = 0.10;        // m, less than this over stall_ticks 
 constexpr double kTurnProgress = 0.2;     // rad, ... unless the trunk turned by more than this
 constexpr std::uint64_t kRepostTicks = 20;
 constexpr std::uint64_t kRetryTicks = 1000;  // after "no spot": try again this much later
-constexpr std::size_t kMaxBanned = 6;
+constexpr std::size_t kMaxBanned = 5;
 constexpr double kBanRadius = 0.3;  // m, candidates this close to a banned spot are skipped
 constexpr double kNearSpot = 1.0;   // m, a stall this close to the spot bans it
 constexpr std::size_t kMaxRouteSearches = 6;
@@ -50,6 +50,8 @@ struct NavMemory {
   double banned[kMaxBanned][2];
   std::uint32_t no_spot;  // 1: the last plan found no reachable viewing spot
   float anchor_theta;     // heading at the anchor (turning in place is progress too)
+  double origin_theta;    // heading the current plan started from (with `origin`: its memo key)
+  double pad;
 };
 static_assert(sizeof(NavMemory) <= agent::Memory::kBytes);
 
@@ -620,6 +622,7 @@ agent::Output NavigatorCore::compute(const bb::DynamicState& s, const agent::Mem
   if (pending) {
     from.x = m.origin[0];
     from.y = m.origin[1];
+    from.theta = m.origin_theta;
   }
   std::vector<Eigen::Vector2d> banned;
   for (std::uint32_t i = 0; i < m.banned_count; ++i)
@@ -642,6 +645,7 @@ agent::Output NavigatorCore::compute(const bb::DynamicState& s, const agent::Mem
     m.no_spot = 0;
     m.origin[0] = from.x;
     m.origin[1] = from.y;
+    m.origin_theta = from.theta;
     m.spot[0] = p.spot.x();
     m.spot[1] = p.spot.y();
     m.route_count = static_cast<std::uint32_t>(route.size());

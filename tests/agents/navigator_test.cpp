@@ -98,6 +98,28 @@ TEST(agents_Navigator, FirstTickProposesTheRouteAndTheSpotThenStaysQuiet) {
   EXPECT_EQ(moved.proposals.spot_op, static_cast<std::uint32_t>(bb::SpotOp::kSet));
 }
 
+// A proposal that never shows on the blackboard (refused as late in a realtime session, say) is
+// posted again: the same plan, from the pose it was made for, whatever the manikin did meanwhile.
+TEST(agents_Navigator, RepostsALostProposalUnchanged) {
+  const auto l = loadShipped("u_trap");
+  const NavigatorCore nav(l.model);
+  auto s = master::initialState(l.scene);
+  const auto first = nav.compute(s, agent::Memory{});
+  ASSERT_EQ(first.proposals.spot_op, static_cast<std::uint32_t>(bb::SpotOp::kSet));
+  s.tick = 30;  // nothing applied; the manikin moved and turned a little
+  s.x += 0.05;
+  s.theta += 0.2;
+  const auto again = nav.compute(s, first.memory);
+  ASSERT_EQ(again.proposals.spot_op, static_cast<std::uint32_t>(bb::SpotOp::kSet));
+  EXPECT_EQ(again.proposals.spot[0], first.proposals.spot[0]);
+  EXPECT_EQ(again.proposals.spot[1], first.proposals.spot[1]);
+  ASSERT_EQ(again.proposals.waypoint_count, first.proposals.waypoint_count);
+  for (std::uint32_t i = 0; i < first.proposals.waypoint_count; ++i) {
+    EXPECT_EQ(again.proposals.waypoints[i][0], first.proposals.waypoints[i][0]);
+    EXPECT_EQ(again.proposals.waypoints[i][1], first.proposals.waypoints[i][1]);
+  }
+}
+
 TEST(agents_Navigator, FollowsSomeoneElsesIntermediateTargetsFirst) {
   const auto l = loadShipped("u_trap");
   const NavigatorCore nav(l.model);
