@@ -10,7 +10,8 @@ constexpr double kSteps[] = {0.1, 0.2, 0.4};  // m, radial and round the target
 constexpr double kArrived = 0.05;             // m, the trunk stands on the spot within this
 constexpr double kMinRadius = 0.05;           // m, no search on the target's own floor point
 constexpr std::uint32_t kSettledTicks = 6;    // still ticks before judging the posture
-constexpr double kWalkCheck = 0.05;           // m, spacing of the body checks on the way there
+constexpr double kFacingTolerance = 5.0 * M_PI / 180.0;  // |θ_b|: the head nearly straight
+constexpr double kWalkCheck = 0.05;  // m, spacing of the body checks on the way there
 }  // namespace
 
 bool ComfortCore::Rank::betterThan(const Rank& o) const {
@@ -67,6 +68,9 @@ agent::Output ComfortCore::compute(const bb::DynamicState& s, const agent::Memor
   // Settled first (trunk turned, head aimed): candidates are judged facing the target, and a
   // manikin still turning would meet the next spot with its eye, hence its cone, elsewhere.
   if (s.still_ticks < kSettledTicks) return out;
+  // ... and facing the target: candidates are judged, and their walk checked, with the trunk
+  // facing it; a trunk still turning would sweep its arms through what the checks did not see.
+  if (std::abs(s.theta_b) > kFacingTolerance) return out;
   const Eigen::Vector2d pos(s.x, s.y);
   if (s.spot_set && (pos - Eigen::Vector2d(s.spot[0], s.spot[1])).norm() > kArrived) return out;
   // The target is seen from the current posture (the predicate apart from stillness).

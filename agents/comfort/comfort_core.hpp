@@ -3,7 +3,8 @@
 // according to the task" (Bidault et al., conclusion), as one more elementary agent.
 //
 // Once the target is seen (the solve predicate holds apart from stillness), the intermediate
-// targets are passed and the posture has settled (a few still ticks), it looks round the trunk's
+// targets are passed and the posture has settled (a few still ticks, the trunk facing the target
+// within 5 deg of head rotation), it looks round the trunk's
 // position for a standing spot from which the posture is more comfortable while the target stays
 // visible, and proposes it (the standing spot of the blackboard, which attraction walks onto; head
 // orientation re-aims the head there).

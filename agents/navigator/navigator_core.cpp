@@ -23,8 +23,8 @@ constexpr double kTurnProgress = 0.2;     // rad, ... unless the trunk turned by
 constexpr std::uint64_t kRepostTicks = 20;
 constexpr std::uint64_t kRetryTicks = 1000;  // after "no spot": try again this much later
 constexpr std::size_t kMaxBanned = 5;
+constexpr double kTurnCheck = 10.0 * M_PI / 180.0;  // rad, spacing of the checks of the turn
 constexpr double kBanRadius = 0.3;  // m, candidates this close to a banned spot are skipped
-constexpr double kNearSpot = 1.0;   // m, a stall this close to the spot bans it
 constexpr std::size_t kMaxRouteSearches = 6;
 constexpr std::size_t kMaxGridCells = 400 * 400;
 constexpr std::size_t kMemoPlans = 4;
@@ -473,6 +473,22 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
       }
       if (!corners.empty()) corners.pop_back();  // the last corner is the spot's cell
       if (corners.size() > bb::kMaxWaypoints) corners.resize(bb::kMaxWaypoints);
+      // The manikin arrives heading along the last leg and must then turn to face the target:
+      // the real body must be free all along that turn (else repulsion undoes the turn in
+      // contact, every tick, and the posture is never reached).
+      {
+        const Eigen::Vector2d last = corners.empty() ? start : corners.back();
+        const Eigen::Vector2d leg = k.p - last;
+        const double arrive = leg.norm() > 1e-6 ? task::headingToward(leg.x(), leg.y()) : s.theta;
+        const double turn = std::remainder(k.aimed.theta - arrive, 2 * M_PI);
+        const int steps = 1 + static_cast<int>(std::abs(turn) / kTurnCheck);
+        bool free_turn = true;
+        for (int q = 0; q < steps && free_turn; ++q) {
+          free_turn = realFree(k.p, arrive + turn * q / steps);
+          out.cells_checked += 1;
+        }
+        if (!free_turn) continue;
+      }
       out.found = true;
       out.spot = k.p;
       out.route = std::move(corners);
@@ -583,7 +599,7 @@ agent::Output NavigatorCore::compute(const bb::DynamicState& s, const agent::Mem
       if (!task::evaluate(*model_, s, 0, true).solved) {
         replan = true;
         const Eigen::Vector2d spot(m.spot[0], m.spot[1]);
-        if (m.have_plan && (pos - spot).norm() < kNearSpot) {
+        if (m.have_plan) {  // that spot did not work, wherever the manikin got stuck
           if (m.banned_count == kMaxBanned) {
             std::memmove(m.banned[0], m.banned[1], sizeof(m.banned[0]) * (kMaxBanned - 1));
             m.banned_count -= 1;

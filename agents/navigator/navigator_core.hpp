@@ -23,7 +23,9 @@
 //     kerb at foot level the way the feet do. Near the start and the spot (half a metre), where
 //     the manikin stands close to things, a cell is free when the real body is (at the current
 //     heading near the start, facing the target near the spot). The path is shortened by
-//     straight cuts through free cells, and its corners become the intermediate targets.
+//     straight cuts through free cells, and its corners become the intermediate targets. At the
+//     spot the real body must also be free through the turn from the last leg's heading to
+//     facing the target (repulsion would undo a turn that meets something, tick after tick).
 //
 // Why a grid and A* rather than OMPL: walking the manikin is a 2-D problem once the body is
 // replaced by its rotation envelope, and a grid search there is resolution-complete (it says "no
@@ -40,7 +42,7 @@
 //  - at its first tick, and when the target or Δ change;
 //  - when the manikin has made no progress (moved less than 10 cm, turned less than 0.2 rad) for
 //    `stall_ticks` ticks while
-//    the solve predicate (apart from stillness) fails: the spot it stood near is then banned;
+//    the solve predicate (apart from stillness) fails: the spot it was heading for is then banned;
 //  - when the manikin is more than `off_route` metres from the remaining route (the operator
 //    moved it, or the local agents pushed it away);
 //  - after intermediate targets that someone else gave (the operator) have all been passed; while
