@@ -25,7 +25,7 @@ constexpr std::uint64_t kRetryTicks = 1000;  // after "no spot": try again this 
 constexpr std::size_t kMaxBanned = 5;
 constexpr double kTurnCheck = 10.0 * M_PI / 180.0;  // rad, spacing of the checks of the turn
 constexpr double kBanRadius = 0.3;  // m, candidates this close to a banned spot are skipped
-constexpr std::size_t kMaxRouteSearches = 6;
+constexpr std::size_t kMaxRouteSearches = 40;  // A* runs (and turn checks) per plan
 constexpr std::size_t kMaxGridCells = 400 * 400;
 constexpr std::size_t kMemoPlans = 4;
 // Weighted A*: the heuristic counts twice, so the search heads for the spot and checks far fewer
