@@ -327,7 +327,12 @@ TEST_F(operator_session, UTrapSolvedWithTheOperatorsHelp) {
   const fs::path set_file = bin("default_set.json");
   ASSERT_TRUE(fs::exists(set_file)) << set_file;
   json set = json::parse(mkp::optest::readFile(set_file));
+  bool navigator = false;
   for (auto& a : set["agents"]) {
+    if (a["name"] == "navigator") {
+      a["paused"] = true;
+      navigator = true;
+    }
     const std::string b = a["binary"].get<std::string>();
     if (b.find('/') == std::string::npos) {
       ASSERT_TRUE(fs::exists(bin(b))) << "automatic agent binary " << b << " missing in " << bin_;
@@ -337,7 +342,9 @@ TEST_F(operator_session, UTrapSolvedWithTheOperatorsHelp) {
                         .string();  // the set moves to the temp dir
     }
   }
-  // The automatic agents alone walk into the U's pocket and stall (scenes/README.md). The
+  ASSERT_TRUE(navigator) << "no navigator in the default set";
+  // The paper's situation: the navigator (global perception as an agent) is paused, so the
+  // automatic agents alone walk into the U's pocket and stall (scenes/README.md). The
   // operator (rate 1, world frame, 100 ticks per replay second) then: pauses them (button 1),
   // backs out of the U, moves right past its side wall and forward beside it to about (2.4, 1.9),
   // drops an intermediate target there (button 0: the gaze toward the target at 1.5 m never meets
