@@ -344,6 +344,56 @@ TEST_F(cad_Step, BrokenReferencesAreAnErrorNotACrash) {
   expectError(f, "broken STEP file: ");
 }
 
+// A file from fuzz/fuzz_mesh.cpp (the bay fixture, mutated): an ORIENTED_EDGE whose edge element
+// is itself. OCCT 7.6 follows such chains by recursion (StepShape_OrientedEdge::EdgeStart) and
+// overflowed the stack. A cycle of oriented entities is refused before the transfer.
+TEST_F(cad_Step, CyclicOrientedEntitiesAreAnErrorNotAStackOverflow) {
+  const fs::path f = dir_ / "occt_cyclic_oriented_edge.step";
+  fs::copy_file(mkp::testing::sourceDir() / "tests/cad/data/occt_cyclic_oriented_edge.step", f);
+  expectError(f, "broken STEP file: #73 = ORIENTED_EDGE refers to itself through #73");
+
+  // The same through two edges, and a face that is its own element.
+  testing::writeBay(dir_ / "bay.step");
+  std::string text;
+  {
+    std::ifstream in(dir_ / "bay.step");
+    text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  // Ids of the writer's first entities of a type, so the test does not depend on its numbering.
+  const auto idsOf = [&](const std::string& type) {
+    std::vector<std::string> ids;
+    for (std::size_t at = text.find(" = " + type + "("); at != std::string::npos;
+         at = text.find(" = " + type + "(", at + 1)) {
+      const auto start = text.rfind('\n', at) + 1;
+      ids.push_back(text.substr(start, at - start));
+    }
+    return ids;
+  };
+  const auto withLine = [](std::string t, const std::string& id, const std::string& line) {
+    const auto at = t.find("\n" + id + " = ");
+    EXPECT_NE(at, std::string::npos) << id;
+    if (at == std::string::npos) return t;
+    return t.replace(at + 1, t.find('\n', at + 1) - at - 1, line);
+  };
+  const auto edges = idsOf("ORIENTED_EDGE");
+  const auto faces = idsOf("ADVANCED_FACE");
+  ASSERT_GE(edges.size(), 2u);
+  ASSERT_GE(faces.size(), 1u);
+  const std::string& a = edges[0];
+  const std::string& b = edges[1];
+  std::ofstream(dir_ / "two_edges.step", std::ios::trunc)
+      << withLine(withLine(text, a, a + " = ORIENTED_EDGE('',*,*," + b + ",.F.);"), b,
+                  b + " = ORIENTED_EDGE('',*,*," + a + ",.T.);");
+  expectError(
+      dir_ / "two_edges.step",
+      "broken STEP file: " + a + " = ORIENTED_EDGE refers to itself through " + b + ", " + a);
+  const std::string& f0 = faces[0];
+  std::ofstream(dir_ / "face.step", std::ios::trunc)
+      << withLine(text, f0, f0 + " = ORIENTED_FACE('',*," + f0 + ",.T.);");
+  expectError(dir_ / "face.step",
+              "broken STEP file: " + f0 + " = ORIENTED_FACE refers to itself through " + f0);
+}
+
 TEST_F(cad_Step, BadOptionsAreErrors) {
   testing::writeBay(dir_ / "bay.step");
   options_.linear_deflection = 0;

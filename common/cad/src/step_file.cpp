@@ -19,7 +19,7 @@
 // OCCT
 #include <BRepMesh_IncrementalMesh.hxx>
 #include <BRep_Tool.hxx>
-#include <IFSelect_ReturnStatus.hxx>
+#include <IFSelect_WorkLibrary.hxx>
 #include <Interface_Check.hxx>
 #include <Interface_CheckIterator.hxx>
 #include <Interface_EntityIterator.hxx>
@@ -31,6 +31,12 @@
 #include <Poly_Triangulation.hxx>
 #include <STEPCAFControl_Reader.hxx>
 #include <Standard_Failure.hxx>
+#include <StepShape_EdgeLoop.hxx>
+#include <StepShape_OrientedClosedShell.hxx>
+#include <StepShape_OrientedEdge.hxx>
+#include <StepShape_OrientedFace.hxx>
+#include <StepShape_OrientedOpenShell.hxx>
+#include <StepShape_OrientedPath.hxx>
 #include <TCollection_AsciiString.hxx>
 #include <TCollection_ExtendedString.hxx>
 #include <TDF_Label.hxx>
@@ -295,6 +301,71 @@ std::vector<std::pair<std::string, TopoDS_Shape>> piecesOf(const TopoDS_Shape& s
   return out;
 }
 
+/// The entity an ORIENTED_EDGE, _FACE, _CLOSED_SHELL, _OPEN_SHELL or _PATH stands for, with its
+/// keyword; null for any other entity.
+Handle(Standard_Transient)
+    orientedElement(const Handle(Standard_Transient) & e, const char*& keyword) {
+  if (const auto x = Handle(StepShape_OrientedEdge)::DownCast(e)) {
+    keyword = "ORIENTED_EDGE";
+    return x->EdgeElement();
+  }
+  if (const auto x = Handle(StepShape_OrientedFace)::DownCast(e)) {
+    keyword = "ORIENTED_FACE";
+    return x->FaceElement();
+  }
+  if (const auto x = Handle(StepShape_OrientedClosedShell)::DownCast(e)) {
+    keyword = "ORIENTED_CLOSED_SHELL";
+    return x->ClosedShellElement();
+  }
+  if (const auto x = Handle(StepShape_OrientedOpenShell)::DownCast(e)) {
+    keyword = "ORIENTED_OPEN_SHELL";
+    return x->OpenShellElement();
+  }
+  if (const auto x = Handle(StepShape_OrientedPath)::DownCast(e)) {
+    keyword = "ORIENTED_PATH";
+    return x->PathElement();
+  }
+  return {};
+}
+
+/// OCCT 7.6's accessors of an oriented entity (its vertices, bounds, faces) ask its element, by
+/// recursion: an oriented entity that is, through other oriented ones, its own element overflows
+/// the stack in the transfer (StepShape_OrientedEdge::EdgeStart; found by fuzz/fuzz_mesh.cpp).
+/// Such a cycle is refused before the transfer, naming it. Linear in the model: each entity is
+/// followed once.
+void refuseOrientedCycles(const fs::path& file, const Handle(Interface_InterfaceModel) & model) {
+  if (model.IsNull()) return;
+  enum class Mark : std::uint8_t { none, on_path, done };
+  std::unordered_map<const Standard_Transient*, Mark> mark;
+  for (int i = 1; i <= model->NbEntities(); ++i) {
+    std::vector<Handle(Standard_Transient)> path;
+    Handle(Standard_Transient) e = model->Value(i);
+    while (!e.IsNull()) {
+      Mark& m = mark[e.get()];
+      if (m == Mark::done) break;
+      if (m == Mark::on_path) {
+        const auto start = std::find_if(path.begin(), path.end(),
+                                        [&](const auto& p) { return p.get() == e.get(); });
+        const char* keyword = "";
+        (void)orientedElement(e, keyword);
+        std::string through;
+        for (auto it = std::next(start); it != path.end(); ++it) {
+          through += model->StringLabel(*it)->ToCString() + std::string(", ");
+        }
+        through += model->StringLabel(e)->ToCString();
+        fail(file, fmt::format("broken STEP file: {} = {} refers to itself through {}",
+                               model->StringLabel(e)->ToCString(), keyword, through));
+      }
+      const char* keyword = "";
+      Handle(Standard_Transient) next = orientedElement(e, keyword);
+      m = next.IsNull() ? Mark::done : Mark::on_path;
+      if (m == Mark::on_path) path.push_back(e);
+      e = next;
+    }
+    for (const auto& p : path) mark[p.get()] = Mark::done;
+  }
+}
+
 detail::CachedModel readAndTessellate(const fs::path& file, const StepOptions& opt) {
   silenceOcct();
   Handle(XCAFApp_Application) app = XCAFApp_Application::GetApplication();
@@ -312,17 +383,30 @@ detail::CachedModel readAndTessellate(const fs::path& file, const StepOptions& o
   reader.SetNameMode(true);
   reader.SetColorMode(false);
   reader.SetLayerMode(false);
-  const IFSelect_ReturnStatus status = reader.ReadFile(file.string().c_str());
-  if (status != IFSelect_RetDone) {
-    fail(file, status == IFSelect_RetVoid ? "STEP file holds no entities"
-                                          : "cannot parse the STEP file (syntax error)");
+  // What XSControl_Reader::ReadFile does (parse, set the model, which runs OCCT's semantic check,
+  // init the transfer), with our cycle check between the parse and the semantic check: that
+  // check already follows oriented entities by recursion.
+  const Handle(XSControl_WorkSession) ws = reader.ChangeReader().WS();
+  {
+    Handle(Interface_InterfaceModel) parsed;
+    int parse_status = 1;
+    try {
+      parse_status = ws->WorkLibrary()->ReadFile(file.string().c_str(), parsed, ws->Protocol());
+    } catch (const Standard_Failure&) {
+      parse_status = 1;
+    }
+    if (parse_status != 0) fail(file, "cannot parse the STEP file (syntax error)");
+    if (parsed.IsNull() || parsed->NbEntities() == 0) fail(file, "STEP file holds no entities");
+    refuseOrientedCycles(file, parsed);
+    ws->SetModel(parsed);
+    ws->SetLoadedFile(file.string().c_str());
+    ws->InitTransferReader(4);
   }
   // OCCT 7.6 dereferences a null entity during the transfer when a referenced entity is broken
   // (a SIGSEGV in StepToGeom::MakeDirection; found by fuzz/fuzz_mesh.cpp). Its reader records
   // such entities as load fails: a file where a broken entity is used by another is refused
   // before the transfer. A broken entity nothing refers to is still skipped, as before.
   {
-    const Handle(XSControl_WorkSession) ws = reader.ChangeReader().WS();
     const Interface_CheckIterator checks = ws->ModelCheckList(false);
     if (!checks.IsEmpty(true)) {
       const Interface_Graph& graph = ws->Graph();
