@@ -11,7 +11,7 @@ add_library(mkp_server_core STATIC server.cpp slots.cpp attach.cpp supervision.c
   run_output.cpp agent_set.cpp solve_factory.cpp task_solve_check.cpp resume.cpp)
 target_include_directories(mkp_server_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mkp_server_core
-  PUBLIC mkp::blackboard mkp::master mkp::scene mkp::task mkp::json_reader nlohmann_json::nlohmann_json
+  PUBLIC mkp::blackboard mkp::board_scene mkp::master mkp::scene mkp::task mkp::json_reader nlohmann_json::nlohmann_json
   PRIVATE mkp_command_executor mkp::state_json fmt::fmt mkp::options)
 
 add_executable(blackboard_server main.cpp)

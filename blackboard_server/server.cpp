@@ -18,6 +18,7 @@
 #include "collector.hpp"
 #include "command_executor.hpp"
 #include "mkp/blackboard/blackboard.hpp"
+#include "mkp/board_scene/board_scene.hpp"
 #include "mkp/blackboard/sync.hpp"
 #include "mkp/master/master.hpp"
 #include "resume.hpp"
@@ -83,7 +84,7 @@ struct Server::Impl {
     if (cfg.agents.size() > bb::kMaxAgents) {
       throw AgentSetError(fmt::format("at most {} agents per session", bb::kMaxAgents));
     }
-    return bb::ServerBlackboard::create(cfg.session, scene);
+    return bb::ServerBlackboard::create(cfg.session, bb::sceneImage(scene));
   }
 
   bb::StateHeader& header() { return slots.header(); }

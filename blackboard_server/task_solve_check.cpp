@@ -6,6 +6,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "mkp/board_scene/board_scene.hpp"
+
 namespace mkp::server {
 
 namespace {

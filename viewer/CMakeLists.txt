@@ -17,7 +17,7 @@ add_library(mkp_viewer_core
 add_library(mkp::viewer_core ALIAS mkp_viewer_core)
 target_include_directories(mkp_viewer_core PUBLIC include)
 target_link_libraries(mkp_viewer_core
-  PUBLIC mkp::blackboard mkp::state_json mkp::task mkp::comfort mkp::manikin nlohmann_json::nlohmann_json
+  PUBLIC mkp::blackboard mkp::board_scene mkp::state_json mkp::task mkp::comfort mkp::manikin nlohmann_json::nlohmann_json
   PRIVATE fmt::fmt mkp::options)
 
 # The network side (Beast), the sampler and the command worker.

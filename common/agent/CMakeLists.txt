@@ -3,4 +3,4 @@
 add_library(mkp_agent src/agent.cpp)
 add_library(mkp::agent ALIAS mkp_agent)
 target_include_directories(mkp_agent PUBLIC include)
-target_link_libraries(mkp_agent PUBLIC mkp::blackboard mkp::scene PRIVATE fmt::fmt mkp::options)
+target_link_libraries(mkp_agent PUBLIC mkp::state mkp::scene PRIVATE fmt::fmt mkp::options)

@@ -5,7 +5,7 @@ add_library(mkp_blackboard
 add_library(mkp::blackboard ALIAS mkp_blackboard)
 target_include_directories(mkp_blackboard PUBLIC include)
 target_link_libraries(mkp_blackboard
-  PUBLIC mkp::mesh mkp::scene Boost::headers Threads::Threads
+  PUBLIC mkp::state Boost::headers Threads::Threads
   PRIVATE fmt::fmt mkp::options)
 # Boost.Interprocess needs librt for shm_open on older glibc; harmless otherwise.
 target_link_libraries(mkp_blackboard PUBLIC rt)

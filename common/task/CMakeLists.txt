@@ -7,5 +7,5 @@ add_library(mkp::task ALIAS mkp_task)
 target_include_directories(mkp_task PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(mkp_task
-  PUBLIC mkp::blackboard mkp::collision mkp::manikin mkp::comfort mkp::scene mkp::mesh Eigen3::Eigen
+  PUBLIC mkp::state mkp::collision mkp::manikin mkp::comfort mkp::scene mkp::mesh Eigen3::Eigen
   PRIVATE mkp::options)

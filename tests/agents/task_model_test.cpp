@@ -16,6 +16,25 @@ agents::fixtures::ShippedScene load(const std::string& name) {
   return agents::fixtures::loadShipped(name);
 }
 
+// One source of defaults: a TaskParams built in code is the task of a scene that gives nothing.
+TEST(task_Model, DefaultParamsAreTheSceneDefaults) {
+  const TaskParams code;
+  const TaskParams file = TaskModel::paramsOf(scene::Scene{});
+  EXPECT_EQ(code.stature, file.stature);
+  EXPECT_EQ(code.head_limits.alpha_min, file.head_limits.alpha_min);
+  EXPECT_EQ(code.head_limits.alpha_max, file.head_limits.alpha_max);
+  EXPECT_EQ(code.head_limits.beta_min, file.head_limits.beta_min);
+  EXPECT_EQ(code.head_limits.beta_max, file.head_limits.beta_max);
+  EXPECT_EQ(code.head_limits.theta_min, file.head_limits.theta_min);
+  EXPECT_EQ(code.head_limits.theta_max, file.head_limits.theta_max);
+  EXPECT_EQ(code.cone_min, file.cone_min);
+  EXPECT_EQ(code.cone_max, file.cone_max);
+  EXPECT_EQ(code.cone_facets, file.cone_facets);
+  EXPECT_EQ(code.standing_distance, file.standing_distance);
+  EXPECT_EQ(code.viewing_min, file.viewing_min);
+  EXPECT_EQ(code.viewing_max, file.viewing_max);
+}
+
 TEST(task_Model, ConeIsShortenedInFrontOfTheTarget) {
   const Eigen::Vector3d E(0, 0, 1.6), G(0, 2, 1.6);
   const auto c = makeVisionCone(E, G, 0.005, 2 * kDeg, 8);

@@ -1,3 +1,3 @@
 mkp_gtest(blackboard_tests
   SOURCES segment_test.cpp snapshot_test.cpp
-  LIBS mkp::blackboard mkp::control mkp_test_support)
+  LIBS mkp::blackboard mkp::board_scene mkp::control mkp_test_support)

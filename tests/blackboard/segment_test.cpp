@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 
 #include "mkp/blackboard/blackboard.hpp"
+#include "mkp/board_scene/board_scene.hpp"
 #include "mkp/blackboard/sync.hpp"
 #include "process.hpp"
 #include "tiny_scene.hpp"
@@ -28,7 +29,7 @@ TEST(blackboard_Session, NamesAreValidated) {
 TEST(blackboard_Session, SegmentsAreOwnerOnlyAndRemovedWithTheServer) {
   const std::string session = testing::uniqueSession("seg");
   {
-    auto server = ServerBlackboard::create(session, tinyScene());
+    auto server = ServerBlackboard::create(session, sceneImage(tinyScene()));
     struct stat st {};
     ASSERT_EQ(stat(("/dev/shm/" + stateSegmentName(session)).c_str(), &st), 0);
     EXPECT_EQ(st.st_mode & 0777, 0600u);
@@ -41,7 +42,7 @@ TEST(blackboard_Session, SegmentsAreOwnerOnlyAndRemovedWithTheServer) {
 
 TEST(blackboard_Session, SceneIsCopiedIntoSharedMemory) {
   const std::string session = testing::uniqueSession("scene");
-  auto server = ServerBlackboard::create(session, tinyScene());
+  auto server = ServerBlackboard::create(session, sceneImage(tinyScene()));
   atomicRef(server.state().ready).store(1);
   const auto client = ClientBlackboard::open(session);
   const SceneView view = client.sceneView();
@@ -50,7 +51,7 @@ TEST(blackboard_Session, SceneIsCopiedIntoSharedMemory) {
   EXPECT_EQ(view.triangles().size(), 12u);
   EXPECT_EQ(view.vertices().size(), 8u);
   std::vector<std::uint32_t> owner;
-  const mesh::TriMesh env = view.environment(&owner);
+  const mesh::TriMesh env = environmentOf(view, &owner);
   EXPECT_EQ(env.triangles.size(), 12u);
   EXPECT_EQ(owner, std::vector<std::uint32_t>(12, 0));
   EXPECT_DOUBLE_EQ(view.params().cone_max, 0.1);
@@ -68,9 +69,9 @@ TEST(blackboard_Session, ClientWithoutServerGetsAClearError) {
 
 TEST(blackboard_Session, SecondServerOnALiveSessionIsRefused) {
   const std::string session = testing::uniqueSession("live");
-  auto first = ServerBlackboard::create(session, tinyScene());
+  auto first = ServerBlackboard::create(session, sceneImage(tinyScene()));
   try {
-    (void)ServerBlackboard::create(session, tinyScene());
+    (void)ServerBlackboard::create(session, sceneImage(tinyScene()));
     FAIL();
   } catch (const BlackboardError& e) {
     EXPECT_EQ(e.code(), ErrorCode::kSessionLive);
@@ -93,7 +94,7 @@ TEST(blackboard_Session, StaleSessionIsCleanedByANewServer) {
   }
   ASSERT_EQ(testing::shmLeftovers(session).size(), 2u);
   {
-    auto server = ServerBlackboard::create(session, tinyScene());
+    auto server = ServerBlackboard::create(session, sceneImage(tinyScene()));
     EXPECT_EQ(server.state().server_pid, getpid());
   }
   EXPECT_TRUE(testing::shmLeftovers(session).empty());

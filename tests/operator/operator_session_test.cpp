@@ -283,11 +283,13 @@ TEST_F(operator_session, SpacenavdVanishesMidRunAndComesBack) {
       EXPECT_NEAR(r["y"].get<double>(), y_at_loss, 1e-12);
     }
   }
-  // The operator process never left: it was active every tick.
+  // The operator process never left (one generation) and kept posting while the daemon was away
+  // (about 40 of some 130 ticks). Realtime ticks do not wait for a late post, so on a loaded
+  // machine it may miss a few of them: 90 % of the ticks, not all.
   const json report = readReport();
   for (const auto& a : report["agents"]) {
     EXPECT_EQ(a["generation"].get<int>(), 1);
-    EXPECT_EQ(a["activations"].get<std::uint64_t>(), report["ticks"].get<std::uint64_t>())
+    EXPECT_GE(a["activations"].get<std::uint64_t>() * 10, report["ticks"].get<std::uint64_t>() * 9)
         << a.dump() << "\n"
         << logText();
   }

@@ -11,7 +11,7 @@ mkp_gtest(viewer_core_tests
 
 mkp_gtest(viewer_server_tests
   SOURCES viewer_server_test.cpp ${PROJECT_SOURCE_DIR}/tests/runtime/session.cpp
-  LIBS mkp::viewer_core mkp::blackboard mkp::report mkp_viewer_test_support)
+  LIBS mkp::viewer_core mkp::blackboard mkp::board_scene mkp::report mkp_viewer_test_support)
 target_include_directories(viewer_server_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/runtime)
 add_dependencies(viewer_server_tests mkp_viewer probe_agent blackboard_server bbctl)
 

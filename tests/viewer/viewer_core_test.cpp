@@ -6,6 +6,7 @@
 #include <cstring>
 
 #include "mkp/blackboard/blackboard.hpp"
+#include "mkp/board_scene/board_scene.hpp"
 #include "mkp/master/master.hpp"
 #include "mkp/scene/scene.hpp"
 #include "mkp/viewer/commands.hpp"
@@ -91,7 +92,7 @@ class viewer_Scene : public ::testing::Test {
   void SetUp() override {
     session_ = testing::uniqueSession("vw");
     scene_ = scene::loadScene(testing::sourceDir() / "scenes/aircraft_trap.json");
-    board_.emplace(bb::ServerBlackboard::create(session_, scene_));
+    board_.emplace(bb::ServerBlackboard::create(session_, bb::sceneImage(scene_)));
   }
   void TearDown() override { board_.reset(); }
   std::string session_;

@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "mkp/blackboard/sync.hpp"
+#include "mkp/board_scene/board_scene.hpp"
 #include "mkp/viewer/scene_codec.hpp"
 #include "mkp/viewer/state_frame.hpp"
 

@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "mkp/blackboard/blackboard.hpp"
+#include "mkp/board_scene/board_scene.hpp"
 #include "mkp/blackboard/sync.hpp"
 #include "pause_watchdog.hpp"
 

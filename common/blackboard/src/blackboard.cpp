@@ -11,9 +11,6 @@
 
 namespace mkp::bb {
 
-// The scene library keeps obstacle names short enough for the record (with its terminator).
-static_assert(sizeof(ObstacleRecord::name) > scene::kMaxObstacleNameBytes);
-
 namespace {
 
 std::size_t alignUp(std::size_t n, std::size_t a) { return (n + a - 1) / a * a; }
@@ -31,61 +28,29 @@ SceneLayout layoutFor(std::size_t n_obstacles, std::size_t n_vertices, std::size
   return l;
 }
 
-void countScene(const scene::Scene& s, std::size_t& nv, std::size_t& nt) {
-  nv = nt = 0;
-  for (const auto& o : s.obstacles) {
-    nv += o.mesh_W.vertices.size();
-    nt += o.mesh_W.triangles.size();
-  }
-}
-
-void writeScene(void* base, StaticScene& out, const scene::Scene& s) {
-  std::size_t nv = 0, nt = 0;
-  countScene(s, nv, nt);
-  const SceneLayout l = layoutFor(s.obstacles.size(), nv, nt);
-  copyName(out.name, s.name.c_str());
-  copyName(out.source, s.source.string().c_str());
-  out.stature = s.manikin.stature;
-  out.start[0] = s.manikin.start_x;
-  out.start[1] = s.manikin.start_y;
-  out.start[2] = s.manikin.start_theta;
-  out.start[3] = s.manikin.start_z;
-  const auto& h = s.manikin.head_limits;
-  const double limits[6] = {h.alpha_min, h.alpha_max, h.beta_min,
-                            h.beta_max,  h.theta_min, h.theta_max};
-  std::memcpy(out.head_limits, limits, sizeof(limits));
-  out.cone_min = s.cone.min_rad;
-  out.cone_max = s.cone.max_rad;
-  out.cone_facets = static_cast<std::uint32_t>(s.cone.facets);
-  out.standing_distance = s.standing_distance;
-  out.viewing_min = s.viewing_min;
-  out.viewing_max = s.viewing_max;
-  out.obstacle_count = static_cast<std::uint32_t>(s.obstacles.size());
-  out.vertex_count = nv;
-  out.triangle_count = nt;
+void writeScene(void* base, StaticScene& out, const SceneImage& image) {
+  const SceneLayout l =
+      layoutFor(image.obstacles.size(), image.vertices.size(), image.triangles.size());
+  out = image.params;
+  out.obstacle_count = static_cast<std::uint32_t>(image.obstacles.size());
+  out.vertex_count = image.vertices.size();
+  out.triangle_count = image.triangles.size();
   out.obstacles_offset = l.obstacles;
   out.vertices_offset = l.vertices;
   out.triangles_offset = l.triangles;
-
   auto* bytes = static_cast<char*>(base);
-  auto* obstacles = reinterpret_cast<ObstacleRecord*>(bytes + l.obstacles);
-  auto* vertices = reinterpret_cast<SceneVertex*>(bytes + l.vertices);
-  auto* triangles = reinterpret_cast<SceneTriangle*>(bytes + l.triangles);
-  std::size_t v0 = 0, t0 = 0;
-  for (std::size_t i = 0; i < s.obstacles.size(); ++i) {
-    const auto& o = s.obstacles[i];
-    copyName(obstacles[i].name, o.name.c_str());
-    copyName(obstacles[i].kind, o.kind.c_str());
-    obstacles[i].first_triangle = t0;
-    obstacles[i].triangle_count = o.mesh_W.triangles.size();
-    obstacles[i].first_vertex = v0;
-    obstacles[i].vertex_count = o.mesh_W.vertices.size();
-    for (const auto& p : o.mesh_W.vertices) vertices[v0++] = SceneVertex{{p.x(), p.y(), p.z()}};
-    const auto base_vertex = static_cast<std::uint32_t>(v0 - o.mesh_W.vertices.size());
-    for (const auto& t : o.mesh_W.triangles) {
-      triangles[t0++] = SceneTriangle{{t[0] + base_vertex, t[1] + base_vertex, t[2] + base_vertex},
-                                      static_cast<std::uint32_t>(i)};
-    }
+  // Empty vectors may hold null data(): memcpy's arguments must not be null even for 0 bytes.
+  if (!image.obstacles.empty()) {
+    std::memcpy(bytes + l.obstacles, image.obstacles.data(),
+                image.obstacles.size() * sizeof(ObstacleRecord));
+  }
+  if (!image.vertices.empty()) {
+    std::memcpy(bytes + l.vertices, image.vertices.data(),
+                image.vertices.size() * sizeof(SceneVertex));
+  }
+  if (!image.triangles.empty()) {
+    std::memcpy(bytes + l.triangles, image.triangles.data(),
+                image.triangles.size() * sizeof(SceneTriangle));
   }
 }
 
@@ -127,79 +92,8 @@ SceneView::SceneView(const void* base, const StaticScene& scene) : scene_(&scene
                 static_cast<std::size_t>(scene.triangle_count)};
 }
 
-mesh::TriMesh SceneView::environment(std::vector<std::uint32_t>* obstacle_of_triangle) const {
-  mesh::TriMesh m;
-  m.vertices.reserve(vertices_.size());
-  for (const auto& v : vertices_) m.vertices.emplace_back(v.p[0], v.p[1], v.p[2]);
-  m.triangles.reserve(triangles_.size());
-  if (obstacle_of_triangle) obstacle_of_triangle->clear();
-  for (const auto& t : triangles_) {
-    m.triangles.push_back({t.v[0], t.v[1], t.v[2]});
-    if (obstacle_of_triangle) obstacle_of_triangle->push_back(t.obstacle);
-  }
-  return m;
-}
-
-scene::Scene sceneOf(const SceneView& view) {
-  const StaticScene& p = view.params();
-  scene::Scene s;
-  s.name = std::string(fixedString(p.name));
-  s.source = std::string(fixedString(p.source));
-  s.manikin.stature = p.stature;
-  s.manikin.start_x = p.start[0];
-  s.manikin.start_y = p.start[1];
-  s.manikin.start_theta = p.start[2];
-  s.manikin.start_z = p.start[3];
-  s.manikin.head_limits = view.headLimits();
-  s.cone.min_rad = p.cone_min;
-  s.cone.max_rad = p.cone_max;
-  s.cone.facets = static_cast<int>(p.cone_facets);
-  s.standing_distance = p.standing_distance;
-  s.viewing_min = p.viewing_min;
-  s.viewing_max = p.viewing_max;
-  const auto vertices = view.vertices();
-  const auto triangles = view.triangles();
-  for (const auto& r : view.obstacles()) {
-    if (r.first_vertex + r.vertex_count > vertices.size() ||
-        r.first_triangle + r.triangle_count > triangles.size()) {
-      throw BlackboardError(
-          ErrorCode::kLayoutMismatch,
-          fmt::format("obstacle '{}' lies outside the scene arrays", fixedString(r.name)));
-    }
-    scene::Obstacle o;
-    o.name = std::string(fixedString(r.name));
-    o.kind = std::string(fixedString(r.kind));
-    o.mesh_W.vertices.reserve(r.vertex_count);
-    for (std::uint64_t v = 0; v < r.vertex_count; ++v) {
-      const auto& q = vertices[r.first_vertex + v].p;
-      o.mesh_W.vertices.emplace_back(q[0], q[1], q[2]);
-    }
-    o.mesh_W.triangles.reserve(r.triangle_count);
-    const auto base = static_cast<std::uint32_t>(r.first_vertex);
-    for (std::uint64_t t = 0; t < r.triangle_count; ++t) {
-      const auto& v = triangles[r.first_triangle + t].v;
-      if (v[0] < base || v[1] < base || v[2] < base || v[0] - base >= r.vertex_count ||
-          v[1] - base >= r.vertex_count || v[2] - base >= r.vertex_count) {
-        throw BlackboardError(
-            ErrorCode::kLayoutMismatch,
-            fmt::format("obstacle '{}' has a triangle outside its vertices", fixedString(r.name)));
-      }
-      o.mesh_W.triangles.push_back({v[0] - base, v[1] - base, v[2] - base});
-    }
-    s.obstacles.push_back(std::move(o));
-  }
-  return s;
-}
-
-scene::HeadLimits SceneView::headLimits() const {
-  const double* l = scene_->head_limits;
-  return scene::HeadLimits{l[0], l[1], l[2], l[3], l[4], l[5]};
-}
-
-std::size_t stateSegmentSize(const scene::Scene& scene) {
-  std::size_t nv = 0, nt = 0;
-  countScene(scene, nv, nt);
-  return layoutFor(scene.obstacles.size(), nv, nt).total;
+std::size_t stateSegmentSize(const SceneImage& image) {
+  return layoutFor(image.obstacles.size(), image.vertices.size(), image.triangles.size()).total;
 }
 
 bool serverAlive(const StateHeader& state, std::uint64_t stale_after_ns) {
@@ -218,7 +112,7 @@ ServerBlackboard::ServerBlackboard(std::string session, Segment state, Segment m
       state_(static_cast<StateHeader*>(state_seg_.data())),
       mbox_(static_cast<MboxHeader*>(mbox_seg_.data())) {}
 
-ServerBlackboard ServerBlackboard::create(const std::string& session, const scene::Scene& scene) {
+ServerBlackboard ServerBlackboard::create(const std::string& session, const SceneImage& scene) {
   validateSessionName(session);
   const std::string state_name = stateSegmentName(session);
   const std::string mbox_name = mboxSegmentName(session);

@@ -24,7 +24,7 @@
 #include <type_traits>
 #include <vector>
 
-#include "mkp/blackboard/layout.hpp"
+#include "mkp/state/state.hpp"
 #include "mkp/scene/scene.hpp"
 
 namespace mkp::agent {

@@ -4,11 +4,10 @@
 
 #include <span>
 #include <string>
+#include <vector>
 
 #include "mkp/blackboard/layout.hpp"
 #include "mkp/blackboard/segment.hpp"
-#include "mkp/mesh/tri_mesh.hpp"
-#include "mkp/scene/scene.hpp"
 
 namespace mkp::bb {
 
@@ -20,10 +19,6 @@ class SceneView {
   [[nodiscard]] std::span<const ObstacleRecord> obstacles() const { return obstacles_; }
   [[nodiscard]] std::span<const SceneVertex> vertices() const { return vertices_; }
   [[nodiscard]] std::span<const SceneTriangle> triangles() const { return triangles_; }
-  /// All obstacles merged in one world-frame mesh, with the obstacle index of each triangle.
-  [[nodiscard]] mesh::TriMesh environment(std::vector<std::uint32_t>* obstacle_of_triangle) const;
-  /// Head limits as the scene library's struct.
-  [[nodiscard]] scene::HeadLimits headLimits() const;
 
  private:
   const StaticScene* scene_;
@@ -32,21 +27,25 @@ class SceneView {
   std::span<const SceneTriangle> triangles_;
 };
 
-/// The static scene as the scene library's value (obstacles with their world meshes, manikin,
-/// cone range, task parameters): exactly what the server wrote. Target, Δ values and intermediate
-/// targets live in the dynamic state and are left at their defaults. Throws BlackboardError
-/// (kLayoutMismatch) on inconsistent records.
-scene::Scene sceneOf(const SceneView& view);
+/// The static scene as the state segment stores it: the parameters (create() fills the counts and
+/// offsets), the obstacle records, and all obstacles' vertices and triangles, each triangle with
+/// its obstacle's index. mkp/board_scene builds one from a scene and reads a scene back.
+struct SceneImage {
+  StaticScene params{};
+  std::vector<ObstacleRecord> obstacles;
+  std::vector<SceneVertex> vertices;
+  std::vector<SceneTriangle> triangles;
+};
 
 /// Bytes the state segment needs for this scene.
-std::size_t stateSegmentSize(const scene::Scene& scene);
+std::size_t stateSegmentSize(const SceneImage& scene);
 
 /// The server's handle: move-only; removes both segment names when destroyed.
 class ServerBlackboard {
  public:
   /// Creates the session's segments. A stale session (its server gone or silent for 2 s) is
   /// cleaned up first; a live one throws kSessionLive.
-  static ServerBlackboard create(const std::string& session, const scene::Scene& scene);
+  static ServerBlackboard create(const std::string& session, const SceneImage& scene);
 
   [[nodiscard]] StateHeader& state() { return *state_; }
   [[nodiscard]] MboxHeader& mbox() { return *mbox_; }

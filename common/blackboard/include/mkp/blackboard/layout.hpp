@@ -15,6 +15,8 @@
 #include <cstdint>
 #include <type_traits>
 
+#include "mkp/state/state.hpp"
+
 namespace mkp::bb {
 
 inline constexpr std::uint64_t kStateMagic = 0x4d4b505354415445ULL;  // "MKPSTATE"
@@ -26,7 +28,6 @@ inline constexpr std::uint32_t kLayoutVersion = 3;
 
 inline constexpr std::size_t kMaxAgents = 16;    // logical agents (registry entries)
 inline constexpr std::size_t kMaxChannels = 32;  // attached processes (a swap briefly needs two)
-inline constexpr std::size_t kMaxWaypoints = 32;
 inline constexpr std::size_t kNameLen = 32;
 inline constexpr std::size_t kObstacleNameLen = 128;  // CAD part paths ("bay/rack_2/panel")
 inline constexpr std::size_t kPathLen = 256;
@@ -35,69 +36,6 @@ inline constexpr std::size_t kMessageLen = 192;
 inline constexpr std::size_t kCommandRing = 32;
 inline constexpr std::size_t kResultRing = 32;
 inline constexpr std::size_t kCacheLine = 64;
-
-/// The rate of activity λ_i (an agent acts every λ_i ticks): the one range every reader accepts.
-inline constexpr std::uint32_t kRateMin = 1;
-inline constexpr std::uint32_t kRateMax = 1000000;
-
-/// Contribution components, in this order: trunk translation (x, y), trunk rotation θ, trunk
-/// height z, head angles α, β, θ_b, cone half-angle ε. Metres and radians.
-enum Dof : std::uint32_t { kX = 0, kY, kTheta, kZ, kAlpha, kBeta, kThetaB, kEps, kDofCount };
-
-/// Which Δ normalizes a degree of freedom: written here once, for the master's normalization and
-/// for the agents that shape their steps to it.
-enum class DofClass { kTranslation, kRotation, kCone };
-constexpr DofClass dofClass(Dof d) {
-  switch (d) {
-    case kX:
-    case kY:
-    case kZ:
-      return DofClass::kTranslation;
-    case kEps:
-      return DofClass::kCone;
-    default:
-      return DofClass::kRotation;
-  }
-}
-/// Δ_pos for translation, Δ_or for rotation and for the cone half-angle.
-constexpr double deltaOf(Dof d, double delta_pos, double delta_or) {
-  return dofClass(d) == DofClass::kTranslation ? delta_pos : delta_or;
-}
-
-struct Contribution {
-  double v[kDofCount];
-};
-
-enum class RunStatus : std::uint32_t {
-  kStarting = 0,
-  kRunning,
-  kSolved,
-  kMaxTicks,
-  kStopped,
-  kFailed
-};
-
-/// The dynamic state every agent reads as one consistent snapshot.
-struct DynamicState {
-  std::uint64_t tick;
-  double x, y, theta, z;        // trunk pose x_m (m, rad)
-  double alpha, beta, theta_b;  // head joint q_b (rad)
-  double eps;                   // cone half-angle ε_c (rad)
-  double target[3];             // current target (m)
-  double target_radius;
-  double delta_pos, delta_or;          // normalization (m, rad)
-  double waypoints[kMaxWaypoints][2];  // intermediate targets on the floor
-  std::uint32_t waypoint_count;
-  std::uint32_t waypoint_active;  // index of the current intermediate target; == count: none left
-  std::uint32_t status;           // RunStatus
-  std::uint32_t still_ticks;      // consecutive ticks without a significant change
-  // The standing spot: where the trunk should stand to see the target (on the floor), once the
-  // intermediate targets are passed. Proposed by agents that know one (navigator, comfort);
-  // attraction walks onto it instead of approaching the target to the standing distance.
-  double spot[2];
-  std::uint32_t spot_set;  // 1 when `spot` holds a standing spot
-  std::uint32_t spot_pad;
-};
 
 /// Two seqlocked copies of T: the writer fills the copy readers are not pointed at, then flips
 /// `latest`. A reader is only disturbed when the writer laps it twice, so a server publishing at
@@ -233,23 +171,6 @@ struct AttachRequest {
   std::uint32_t rate;  // for a slot the server does not know yet
   std::uint32_t paused;
   std::uint32_t successor;  // 1: take the slot over from a live process at a tick boundary
-};
-
-enum class WaypointOp : std::uint32_t { kNone = 0, kReplace, kAdd, kClear };
-enum class SpotOp : std::uint32_t { kNone = 0, kSet, kClear };
-
-/// What an agent may propose beside its Δ contribution: the intermediate targets (replace the
-/// list, add one, clear them), the standing spot (set, clear) and a cone half-angle. The server
-/// validates them like the contribution (finite, within the scene's bounds, rate-limited per agent)
-/// and applies them at the tick boundary, in registry order.
-struct Proposals {
-  std::uint32_t waypoint_op;     // WaypointOp
-  std::uint32_t waypoint_count;  // points used by kReplace (<= kMaxWaypoints) and kAdd (1)
-  double waypoints[kMaxWaypoints][2];
-  std::uint32_t cone_request;  // 1: set ε_c to cone_eps (clamped to the scene's range)
-  std::uint32_t spot_op;       // SpotOp
-  double cone_eps;             // rad
-  double spot[2];              // floor point for SpotOp::kSet
 };
 
 struct MailboxPost {

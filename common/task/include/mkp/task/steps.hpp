@@ -12,7 +12,7 @@
 #include <cmath>
 #include <cstddef>
 
-#include "mkp/blackboard/layout.hpp"
+#include "mkp/state/state.hpp"
 
 namespace mkp::task {
 

@@ -30,18 +30,19 @@
 // TaskModel is move-only (it owns FCL BVHs) and thread-compatible: its const functions only read.
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
 
-#include "mkp/blackboard/layout.hpp"
 #include "mkp/collision/collision_geometry.hpp"
 #include "mkp/collision/collision_line.hpp"
 #include "mkp/comfort/comfort.hpp"
 #include "mkp/manikin/manikin.hpp"
 #include "mkp/mesh/tri_mesh.hpp"
 #include "mkp/scene/scene.hpp"
+#include "mkp/state/state.hpp"
 
 namespace mkp::task {
 
@@ -59,12 +60,13 @@ inline constexpr double kSupportTolerance = 0.01;
 inline constexpr double kLimitTolerance = 1e-9;
 
 /// The static task parameters (from the scene).
-struct TaskParams {
-  double stature = 1.75;                  // m
-  scene::HeadLimits head_limits{};        // rad
-  double cone_min = 0.0, cone_max = 0.0;  // half-angle range, rad
-  int cone_facets = 8;
-  double standing_distance = 0.5;  // m, horizontal trunk-target distance where attraction stops
+struct TaskParams {  // defaults: the scene library's (a TaskParams{} is paramsOf(Scene{}))
+  double stature = scene::kDefaultStature;                         // m
+  scene::HeadLimits head_limits = scene::defaultHeadLimits();      // rad
+  double cone_min = scene::kDefaultConeMinDeg * scene::kDegToRad;  // half-angle range, rad
+  double cone_max = scene::kDefaultConeMaxDeg * scene::kDegToRad;
+  int cone_facets = scene::kDefaultConeFacets;
+  double standing_distance = scene::kDefaultStandingDistance;  // m, where attraction stops
   double viewing_min = scene::kDefaultViewingMin;  // m, the task's eye-target viewing distance
   double viewing_max = scene::kDefaultViewingMax;
 };
@@ -127,10 +129,8 @@ struct ManikinContact {
   [[nodiscard]] bool slideAllowed(const Eigen::Vector2d& dir, double tolerance = 0.3) const {
     const double n = dir.norm();
     if (!(n > 0)) return false;
-    for (const auto& m : member_normals) {
-      if (m.dot(dir) / n > tolerance) return false;
-    }
-    return true;
+    return std::none_of(member_normals.begin(), member_normals.end(),
+                        [&](const Eigen::Vector2d& m) { return m.dot(dir) / n > tolerance; });
   }
   [[nodiscard]] bool collides() const { return length > 0.0 || inside; }
 };

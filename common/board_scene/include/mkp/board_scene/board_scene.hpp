@@ -1,0 +1,28 @@
+#pragma once
+// A scene as the state segment stores it, and back: the server writes sceneImage(scene) into the
+// segment; agents, the viewer and the solve check read sceneOf(view).
+
+#include <cstdint>
+#include <vector>
+
+#include "mkp/blackboard/blackboard.hpp"
+#include "mkp/mesh/tri_mesh.hpp"
+#include "mkp/scene/scene.hpp"
+
+namespace mkp::bb {
+
+/// The segment's image of a scene: parameters, obstacle records, world-frame vertices and
+/// triangles (vertex indices global, each triangle with its obstacle's index).
+[[nodiscard]] SceneImage sceneImage(const scene::Scene& scene);
+
+/// The static scene as the scene library's value (obstacles with their world meshes, manikin,
+/// cone range, task parameters): exactly what the server wrote. Target, Δ values and intermediate
+/// targets live in the dynamic state and are left at their defaults. Throws BlackboardError
+/// (kLayoutMismatch) on inconsistent records.
+[[nodiscard]] scene::Scene sceneOf(const SceneView& view);
+
+/// All obstacles merged in one world-frame mesh, with the obstacle index of each triangle.
+[[nodiscard]] mesh::TriMesh environmentOf(const SceneView& view,
+                                          std::vector<std::uint32_t>* obstacle_of_triangle);
+
+}  // namespace mkp::bb

@@ -1,0 +1,131 @@
+#include "mkp/board_scene/board_scene.hpp"
+
+#include <fmt/format.h>
+
+#include <cstring>
+#include <string>
+
+#include "mkp/blackboard/sync.hpp"
+
+namespace mkp::bb {
+
+// The scene library keeps obstacle names short enough for the record (with its terminator).
+static_assert(sizeof(ObstacleRecord::name) > scene::kMaxObstacleNameBytes);
+
+SceneImage sceneImage(const scene::Scene& s) {
+  SceneImage image;
+  StaticScene& out = image.params;
+  copyName(out.name, s.name.c_str());
+  copyName(out.source, s.source.string().c_str());
+  out.stature = s.manikin.stature;
+  out.start[0] = s.manikin.start_x;
+  out.start[1] = s.manikin.start_y;
+  out.start[2] = s.manikin.start_theta;
+  out.start[3] = s.manikin.start_z;
+  const auto& h = s.manikin.head_limits;
+  const double limits[6] = {h.alpha_min, h.alpha_max, h.beta_min,
+                            h.beta_max,  h.theta_min, h.theta_max};
+  std::memcpy(out.head_limits, limits, sizeof(limits));
+  out.cone_min = s.cone.min_rad;
+  out.cone_max = s.cone.max_rad;
+  out.cone_facets = static_cast<std::uint32_t>(s.cone.facets);
+  out.standing_distance = s.standing_distance;
+  out.viewing_min = s.viewing_min;
+  out.viewing_max = s.viewing_max;
+
+  std::size_t nv = 0, nt = 0;
+  for (const auto& o : s.obstacles) {
+    nv += o.mesh_W.vertices.size();
+    nt += o.mesh_W.triangles.size();
+  }
+  image.obstacles.resize(s.obstacles.size());
+  image.vertices.reserve(nv);
+  image.triangles.reserve(nt);
+  for (std::size_t i = 0; i < s.obstacles.size(); ++i) {
+    const auto& o = s.obstacles[i];
+    ObstacleRecord& r = image.obstacles[i];
+    copyName(r.name, o.name.c_str());
+    copyName(r.kind, o.kind.c_str());
+    r.first_triangle = image.triangles.size();
+    r.triangle_count = o.mesh_W.triangles.size();
+    r.first_vertex = image.vertices.size();
+    r.vertex_count = o.mesh_W.vertices.size();
+    const auto base_vertex = static_cast<std::uint32_t>(image.vertices.size());
+    for (const auto& p : o.mesh_W.vertices)
+      image.vertices.push_back(SceneVertex{{p.x(), p.y(), p.z()}});
+    for (const auto& t : o.mesh_W.triangles) {
+      image.triangles.push_back(
+          SceneTriangle{{t[0] + base_vertex, t[1] + base_vertex, t[2] + base_vertex},
+                        static_cast<std::uint32_t>(i)});
+    }
+  }
+  return image;
+}
+
+scene::Scene sceneOf(const SceneView& view) {
+  const StaticScene& p = view.params();
+  scene::Scene s;
+  s.name = std::string(fixedString(p.name));
+  s.source = std::string(fixedString(p.source));
+  s.manikin.stature = p.stature;
+  s.manikin.start_x = p.start[0];
+  s.manikin.start_y = p.start[1];
+  s.manikin.start_theta = p.start[2];
+  s.manikin.start_z = p.start[3];
+  const double* l = p.head_limits;
+  s.manikin.head_limits = scene::HeadLimits{l[0], l[1], l[2], l[3], l[4], l[5]};
+  s.cone.min_rad = p.cone_min;
+  s.cone.max_rad = p.cone_max;
+  s.cone.facets = static_cast<int>(p.cone_facets);
+  s.standing_distance = p.standing_distance;
+  s.viewing_min = p.viewing_min;
+  s.viewing_max = p.viewing_max;
+  const auto vertices = view.vertices();
+  const auto triangles = view.triangles();
+  for (const auto& r : view.obstacles()) {
+    if (r.first_vertex + r.vertex_count > vertices.size() ||
+        r.first_triangle + r.triangle_count > triangles.size()) {
+      throw BlackboardError(
+          ErrorCode::kLayoutMismatch,
+          fmt::format("obstacle '{}' lies outside the scene arrays", fixedString(r.name)));
+    }
+    scene::Obstacle o;
+    o.name = std::string(fixedString(r.name));
+    o.kind = std::string(fixedString(r.kind));
+    o.mesh_W.vertices.reserve(r.vertex_count);
+    for (std::uint64_t v = 0; v < r.vertex_count; ++v) {
+      const auto& q = vertices[r.first_vertex + v].p;
+      o.mesh_W.vertices.emplace_back(q[0], q[1], q[2]);
+    }
+    o.mesh_W.triangles.reserve(r.triangle_count);
+    const auto base = static_cast<std::uint32_t>(r.first_vertex);
+    for (std::uint64_t t = 0; t < r.triangle_count; ++t) {
+      const auto& v = triangles[r.first_triangle + t].v;
+      if (v[0] < base || v[1] < base || v[2] < base || v[0] - base >= r.vertex_count ||
+          v[1] - base >= r.vertex_count || v[2] - base >= r.vertex_count) {
+        throw BlackboardError(
+            ErrorCode::kLayoutMismatch,
+            fmt::format("obstacle '{}' has a triangle outside its vertices", fixedString(r.name)));
+      }
+      o.mesh_W.triangles.push_back({v[0] - base, v[1] - base, v[2] - base});
+    }
+    s.obstacles.push_back(std::move(o));
+  }
+  return s;
+}
+
+mesh::TriMesh environmentOf(const SceneView& view,
+                            std::vector<std::uint32_t>* obstacle_of_triangle) {
+  mesh::TriMesh m;
+  m.vertices.reserve(view.vertices().size());
+  for (const auto& v : view.vertices()) m.vertices.emplace_back(v.p[0], v.p[1], v.p[2]);
+  m.triangles.reserve(view.triangles().size());
+  if (obstacle_of_triangle) obstacle_of_triangle->clear();
+  for (const auto& t : view.triangles()) {
+    m.triangles.push_back({t.v[0], t.v[1], t.v[2]});
+    if (obstacle_of_triangle) obstacle_of_triangle->push_back(t.obstacle);
+  }
+  return m;
+}
+
+}  // namespace mkp::bb
