@@ -15,6 +15,7 @@ double deg(double rad) { return rad * 180.0 / M_PI; }
 
 std::vector<std::string> namesOf(const task::TaskModel& m, const std::vector<std::uint32_t>& ids) {
   std::vector<std::string> out;
+  out.reserve(ids.size());
   for (auto id : ids) out.push_back(m.obstacleName(id));
   return out;
 }

@@ -24,7 +24,8 @@ target_link_libraries(fuzz_mesh PRIVATE mkp::mesh mkp::cad mkp::options)
 # The server's reader as the server compiles it (mkp_server_core would drag in the whole server).
 mkp_fuzzer(agent_set ${PROJECT_SOURCE_DIR}/blackboard_server/agent_set.cpp)
 target_include_directories(fuzz_agent_set PRIVATE ${PROJECT_SOURCE_DIR}/blackboard_server)
-target_link_libraries(fuzz_agent_set PRIVATE nlohmann_json::nlohmann_json fmt::fmt mkp::options)
+target_link_libraries(fuzz_agent_set PRIVATE mkp::json_reader mkp::blackboard nlohmann_json::nlohmann_json fmt::fmt
+  mkp::options)
 
 mkp_fuzzer(operator_config)
 target_link_libraries(fuzz_operator_config PRIVATE mkp::operator_core mkp::options)

@@ -38,6 +38,7 @@ void bbctl(std::string_view text) {
     start = end + 1;
   }
   std::vector<const char*> argv;
+  argv.reserve(words.size());
   for (const auto& w : words) argv.push_back(w.c_str());
   try {
     const auto inv = mkp::bbctl::parseCommandLine(static_cast<int>(argv.size()), argv.data());

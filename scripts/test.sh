@@ -15,8 +15,7 @@ export TSAN_OPTIONS="${TSAN_OPTIONS:-halt_on_error=0:second_deadlock_stack=1}"
 ctest --preset tsan "$@"
 # Fuzzing: every libFuzzer target briefly over its committed corpus (preset fuzz: clang with
 # ASan+UBSan; the long runs are scripts/fuzz.sh --seconds 600). A crash, leak or hang fails.
-# A fixed seed: CI replays the same inputs every time (finding new bugs is the long runs' job;
-# one OCCT crash found by them is not fixed yet, see README "Reliability").
+# A fixed seed: CI replays the same inputs every time (finding new bugs is the long runs' job).
 MKP_FUZZ_SEED="${MKP_FUZZ_SEED:-1}" "$root/scripts/fuzz.sh" --seconds "${MKP_FUZZ_SECONDS:-10}"
 # Chaos soak, one minute, on the ASan build (memory errors under chaos show up too). ASan's
 # quarantine (256 MB by default) would fill for minutes and read as growth: a small one, and a

@@ -11,9 +11,25 @@ if [[ ! -f "$db/compile_commands.json" ]]; then
 fi
 cd "$root"
 if (($#)); then files=("$@"); else mapfile -t files < <(git ls-files '*.cpp' | grep -v -E '^(tests|bench)/'); fi
+# fuzz/ is built by the fuzz preset only (clang, MKP_FUZZ=ON): its files take that build's
+# compile commands.
+main_files=() fuzz_files=()
+for f in "${files[@]}"; do
+  if [[ "$f" == fuzz/* ]]; then fuzz_files+=("$f"); else main_files+=("$f"); fi
+done
+fuzz_db="$root/build/fuzz"
+if ((${#fuzz_files[@]})) && [[ ! -f "$fuzz_db/compile_commands.json" ]]; then
+  cmake --preset fuzz -S "$root" >/dev/null || { echo "tidy.sh: cannot configure $fuzz_db" >&2; exit 2; }
+fi
 out=$(mktemp)
 trap 'rm -f "$out"' EXIT
-printf '%s\n' "${files[@]}" | xargs -P "${MKP_JOBS:-$(nproc)}" -n 4 clang-tidy -p "$db" --quiet 2>/dev/null >"$out" || true
+jobs="${MKP_JOBS:-$(nproc)}"
+if ((${#main_files[@]})); then
+  printf '%s\n' "${main_files[@]}" | xargs -P "$jobs" -n 4 clang-tidy -p "$db" --quiet 2>/dev/null >>"$out" || true
+fi
+if ((${#fuzz_files[@]})); then
+  printf '%s\n' "${fuzz_files[@]}" | xargs -P "$jobs" -n 4 clang-tidy -p "$fuzz_db" --quiet 2>/dev/null >>"$out" || true
+fi
 if grep -q -E 'warning:|error:' "$out"; then
   cat "$out"
   echo "tidy.sh: $(grep -c -E 'warning:|error:' "$out") findings" >&2

@@ -26,7 +26,7 @@ constexpr std::size_t kMaxBanned = 5;
 constexpr double kTurnCheck = 10.0 * M_PI / 180.0;  // rad, spacing of the checks of the turn
 constexpr double kBanRadius = 0.3;  // m, candidates this close to a banned spot are skipped
 constexpr std::size_t kMaxRouteSearches = 40;  // A* runs (and turn checks) per plan
-constexpr std::size_t kMaxGridCells = 400 * 400;
+constexpr std::size_t kMaxGridCells = std::size_t{400} * 400;
 constexpr std::size_t kMemoPlans = 4;
 // Weighted A*: the heuristic counts twice, so the search heads for the spot and checks far fewer
 // cells; the route found is at most twice the shortest (the straight cuts then shorten it).
@@ -71,7 +71,7 @@ double parseNumber(const std::string& flag, const std::string& v) {
 
 NavigatorCore::Options parseOptions(const std::vector<std::string>& args) {
   NavigatorCore::Options o;
-  for (std::size_t i = 0; i < args.size(); ++i) {
+  for (std::size_t i = 0; i < args.size(); i += 2) {  // every option takes a value
     const std::string& a = args[i];
     if (i + 1 >= args.size()) throw std::invalid_argument("navigator: " + a + " needs a value");
     const double v = parseNumber(a, args[i + 1]);
@@ -93,7 +93,6 @@ NavigatorCore::Options parseOptions(const std::vector<std::string>& args) {
       throw std::invalid_argument("navigator: unknown option " + a +
                                   " (known: --cell M, --stall-ticks N, --off-route M)");
     }
-    ++i;
   }
   return o;
 }
@@ -336,7 +335,9 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
   });
 
   // 2. Route to the first valid, reachable candidate.
-  const auto [si, sj] = cellOf(start);
+  // Plain ints, not a structured binding: the A* lambda below captures them (clang 14, which
+  // clang-tidy uses, cannot capture bindings yet).
+  const int si = cellOf(start).first, sj = cellOf(start).second;
   std::vector<std::int8_t> closed_any(n, 0);  // cells reached by some failed search
   bool any_failed = false;
   std::size_t searches = 0;
@@ -358,7 +359,7 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
       out.spots_tested += 1;
       if (!task::evaluate(model, probe_at, 0, true).solved) continue;
       if (pass == 0) wide_ok[ci] = 1;
-      const auto [ti, tj] = cellOf(k.p);
+      const int ti = cellOf(k.p).first, tj = cellOf(k.p).second;
       if (any_failed) {  // a failed search has explored the whole start component
         bool near = false;
         const int r = static_cast<int>(std::ceil(kNearRadius / c));

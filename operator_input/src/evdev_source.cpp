@@ -153,7 +153,7 @@ bool EvdevSource::open() {
     m.path = node;
     m.abs_axes = !all_rel;
     const std::string id = fmt::format("{:04x}:{:04x}", vendor, product);
-    const bool listed = m.cfg.full_scale_by_device.count(id) != 0;
+    const bool listed = m.cfg.full_scale_by_device.contains(id);
     for (int i = 0; i < 6; ++i) {
       m.full_scale[i] = m.cfg.fullScaleFor(id);
       if (m.abs_axes && !listed) {

@@ -32,6 +32,7 @@ double since(Clock::time_point t0) {
 /// server stops its agents and removes its segments on SIGTERM.
 pid_t spawn(const std::vector<std::string>& argv, const fs::path& out, const fs::path& err) {
   std::vector<char*> args;
+  args.reserve(argv.size() + 1);
   for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
   const pid_t parent = getpid();

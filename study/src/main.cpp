@@ -7,6 +7,7 @@
 #include <CLI/CLI.hpp>
 #include <climits>
 #include <csignal>
+#include <cstdio>
 #include <ctime>
 #include <fstream>
 #include <thread>
@@ -72,9 +73,7 @@ int finish(bool mpi, int code, int rank, bool lost_rank = false) {
   return code;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
   CLI::App app{
       "mkp_study: runs every (target x manikin) job of a study file, each a real lockstep session "
       "(blackboard_server and one process per agent, as scripts/solve.sh), and writes "
@@ -225,4 +224,17 @@ int main(int argc, char** argv) {
     code = 1;
   }
   return finish(mpi, code, rank, lost_rank);
+}
+}  // namespace
+
+// Nothing escapes main (CLI11's set-up can throw too): one line and exit 2, as for bad input.
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "mkp_study: %s\n", e.what());
+  } catch (...) {
+    std::fputs("mkp_study: unknown error\n", stderr);
+  }
+  return 2;
 }

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <thread>
 
 #include "mkp/study/results.hpp"
@@ -13,7 +14,7 @@ std::atomic<bool> g_interrupted{false};
 
 namespace {
 std::string clock(double s) {
-  const long t = static_cast<long>(s + 0.5);
+  const long t = std::lround(s);
   return t >= 3600 ? fmt::format("{}:{:02}:{:02}", t / 3600, t / 60 % 60, t % 60)
                    : fmt::format("{}:{:02}", t / 60, t % 60);
 }
@@ -84,7 +85,7 @@ JobSpec Context::spec(std::size_t index, int attempt) const {
 std::vector<std::size_t> Context::missing() const {
   std::vector<std::size_t> out;
   for (std::size_t i = 0; i < jobCount(); ++i) {
-    if (!journal || !journal->done().count(i)) out.push_back(i);
+    if (!journal || !journal->done().contains(i)) out.push_back(i);
   }
   return out;
 }
@@ -92,7 +93,7 @@ std::vector<std::size_t> Context::missing() const {
 bool Context::recordEntry(const nlohmann::json& entry) {
   std::lock_guard lock(mu);
   const auto index = entry.at("job").get<std::size_t>();
-  if (journal->done().count(index)) return false;
+  if (journal->done().contains(index)) return false;
   journal->append(entry);
   if (progress) {
     const nlohmann::json rec = mkp::study::record(entry);

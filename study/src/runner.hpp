@@ -38,6 +38,9 @@ class Progress {
   std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
 };
 
+// nlohmann::json's noexcept move runs its invariant assertion, which clang-tidy 14
+// counts as a possible throw.
+// NOLINTNEXTLINE(bugprone-exception-escape)
 struct Context {
   Study study;
   RunConfig cfg;

@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <csignal>
+#include <cstdio>
 #include <filesystem>
 #include <thread>
 
@@ -19,9 +20,8 @@ namespace fs = std::filesystem;
 namespace {
 std::atomic<bool> g_stop{false};
 extern "C" void onSignal(int) { g_stop.store(true); }
-}  // namespace
 
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
   CLI::App app{
       "mkp_viewer: the browser view of a session (scene, manikin, cone, path) and its master agent "
       "window (pause/work, rates, delta_pos/delta_or, intermediate targets), over HTTP + "
@@ -110,4 +110,17 @@ int main(int argc, char** argv) {
     fmt::print(stderr, "mkp_viewer: {}\n", e.what());
     return 2;
   }
+}
+}  // namespace
+
+// Nothing escapes main (CLI11's set-up can throw too): one line and exit 2, as for bad input.
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "mkp_viewer: %s\n", e.what());
+  } catch (...) {
+    std::fputs("mkp_viewer: unknown error\n", stderr);
+  }
+  return 2;
 }

@@ -81,22 +81,17 @@ std::vector<std::string> OriginPolicy::hosts() const {
 bool OriginPolicy::originAllowed(std::optional<std::string_view> origin) const {
   if (!origin) return true;
   const std::string o = lower(*origin);
-  for (const auto& e : extra_) {
-    if (o == e) return true;
-  }
-  for (const auto& h : hosts()) {
-    if (o == "http://" + h) return true;
-  }
-  return false;
+  if (std::find(extra_.begin(), extra_.end(), o) != extra_.end()) return true;
+  const std::vector<std::string> allowed = hosts();
+  return std::any_of(allowed.begin(), allowed.end(),
+                     [&](const auto& h) { return o == "http://" + h; });
 }
 
 bool OriginPolicy::hostAllowed(std::string_view host) const {
   if (!isLoopback(bind_)) return true;
   const std::string h = lower(host);
-  for (const auto& a : hosts()) {
-    if (h == a) return true;
-  }
-  return false;
+  const std::vector<std::string> allowed = hosts();
+  return std::find(allowed.begin(), allowed.end(), h) != allowed.end();
 }
 
 }  // namespace mkp::viewer

@@ -28,8 +28,8 @@ using Clock = std::chrono::steady_clock;
 namespace {
 
 constexpr std::size_t kMaxCommandsPending = 64;
-constexpr std::size_t kMaxRequestBytes = 16 * 1024;
-constexpr std::size_t kMaxWsMessage = 16 * 1024;
+constexpr std::size_t kMaxRequestBytes = std::size_t{16} * 1024;
+constexpr std::size_t kMaxWsMessage = std::size_t{16} * 1024;
 
 struct Message {
   std::shared_ptr<const std::string> data;
@@ -65,6 +65,9 @@ class CommandWorker {
   }
 
  private:
+  // nlohmann::json's noexcept move runs its invariant assertion, which clang-tidy 14
+  // counts as a possible throw.
+  // NOLINTNEXTLINE(bugprone-exception-escape)
   struct Job {
     json request;
     std::function<void(json)> done;
@@ -158,7 +161,9 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     }
   }
 
-  void run(http::request<http::string_body> req) {
+  /// Takes the upgrade request: it is kept until the accept completes.
+  void run(http::request<http::string_body>&& req) {
+    upgrade_ = std::move(req);
     beast::get_lowest_layer(ws_).expires_never();
     ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
     ws_.set_option(websocket::stream_base::decorator(
@@ -175,7 +180,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     } catch (...) {
       peer_ = "?";
     }
-    ws_.async_accept(req, beast::bind_front_handler(&WsSession::onAccept, shared_from_this()));
+    ws_.async_accept(upgrade_, beast::bind_front_handler(&WsSession::onAccept, shared_from_this()));
   }
 
   /// Queues a message; state frames beyond the bound replace the oldest unsent one.
@@ -299,6 +304,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   }
 
   websocket::stream<beast::tcp_stream> ws_;
+  http::request<http::string_body> upgrade_;  // the upgrade request, until the accept completes
   std::shared_ptr<WebServer::Impl> hub_;
   beast::flat_buffer buffer_;
   std::deque<Message> queue_;

@@ -124,13 +124,12 @@ bool isClosedAndOriented(const TriMesh& mesh) {
       if (++directed[edgeKey(a, b)] > 1) return false;
     }
   }
-  for (const auto& entry : directed) {
+  return std::all_of(directed.begin(), directed.end(), [&](const auto& entry) {
     const std::uint64_t key = entry.first;
     const auto a = static_cast<Index>(key >> 32);
     const auto b = static_cast<Index>(key & 0xffffffffu);
-    if (!directed.contains(edgeKey(b, a))) return false;
-  }
-  return true;
+    return directed.contains(edgeKey(b, a));
+  });
 }
 
 }  // namespace mkp::mesh

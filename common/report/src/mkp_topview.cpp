@@ -3,11 +3,13 @@
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
+#include <cstdio>
 #include <fstream>
 
 #include "mkp/report/topview.hpp"
 
-int main(int argc, char** argv) {
+namespace {
+int run(int argc, char** argv) {
   CLI::App app{
       "mkp_topview: draws a run seen from above (obstacle footprints, target, path, final manikin, "
       "cone)"};
@@ -35,4 +37,17 @@ int main(int argc, char** argv) {
     fmt::print(stderr, "mkp_topview: {}\n", e.what());
     return 2;
   }
+}
+}  // namespace
+
+// Nothing escapes main (CLI11's set-up can throw too): one line and exit 2, as for bad input.
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "mkp_topview: %s\n", e.what());
+  } catch (...) {
+    std::fputs("mkp_topview: unknown error\n", stderr);
+  }
+  return 2;
 }

@@ -212,6 +212,9 @@ const std::vector<Eigen::Vector2d>& TaskModel::obstacleFootprint(std::size_t obs
 Eigen::Vector3d TaskModel::eye(const bb::DynamicState& s) const {
   return impl_->man.p_WE(trunkPose(s), headAngles(s));
 }
+// A member like eye(), although the vision axis needs no member of the model: callers ask the model
+// for both and it keeps the freedom to (e.g. for a manikin with other eye geometry).
+// NOLINTNEXTLINE(readability-convert-member-functions-to-static)
 Eigen::Vector3d TaskModel::gaze(const bb::DynamicState& s) const {
   return manikin::Manikin::gazeDir_W(trunkPose(s), headAngles(s));
 }

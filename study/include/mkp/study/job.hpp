@@ -26,6 +26,9 @@ struct RunConfig {
   double startup_timeout_s = 120;
 };
 
+// nlohmann::json's noexcept move runs its invariant assertion, which clang-tidy 14
+// counts as a possible throw.
+// NOLINTNEXTLINE(bugprone-exception-escape)
 struct JobSpec {
   std::size_t index = 0;  // in the study's order: target-major
   std::string target, manikin;
@@ -37,6 +40,9 @@ struct JobSpec {
 
 /// What became of a job. ran: the session ran to its end (solved or not); otherwise reason says
 /// why it could not run (bad input, crash, timeout, interrupted).
+// nlohmann::json's noexcept move runs its invariant assertion, which clang-tidy 14
+// counts as a possible throw.
+// NOLINTNEXTLINE(bugprone-exception-escape)
 struct JobOutcome {
   bool ran = false;
   std::string reason;

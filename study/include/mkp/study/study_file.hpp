@@ -20,18 +20,27 @@ class StudyError : public json_reader::Error {
   using json_reader::Error::Error;
 };
 
+// nlohmann::json's noexcept move runs its invariant assertion, which clang-tidy 14
+// counts as a possible throw.
+// NOLINTNEXTLINE(bugprone-exception-escape)
 struct Target {
   std::string name;           // [A-Za-z0-9_.-]{1,64}: it names a directory
   double xyz[3] = {0, 0, 0};  // m, world frame
   nlohmann::json overrides;   // the scene keys it replaces: {"target": {...}, "task": {...}}
 };
 
+// nlohmann::json's noexcept move runs its invariant assertion, which clang-tidy 14
+// counts as a possible throw.
+// NOLINTNEXTLINE(bugprone-exception-escape)
 struct Manikin {
   std::string name;       // [A-Za-z0-9_.-]{1,64}
   double stature = 0;     // m (the scene's when the study does not give one)
   nlohmann::json fields;  // scene "manikin" keys given by the study (merged per key)
 };
 
+// nlohmann::json's noexcept move runs its invariant assertion, which clang-tidy 14
+// counts as a possible throw.
+// NOLINTNEXTLINE(bugprone-exception-escape)
 struct Study {
   std::filesystem::path source;  // the study file, absolute
   std::string name;

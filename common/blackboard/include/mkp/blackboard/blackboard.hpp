@@ -38,7 +38,7 @@ struct SceneImage {
 };
 
 /// Bytes the state segment needs for this scene.
-std::size_t stateSegmentSize(const SceneImage& scene);
+std::size_t stateSegmentSize(const SceneImage& image);
 
 /// The server's handle: move-only; removes both segment names when destroyed.
 class ServerBlackboard {
