@@ -35,8 +35,11 @@ bb::Contribution HeadOrientationCore::contribution(const bb::DynamicState& s) co
   c.v[bb::kThetaB] = theta_c - s.theta_b;
   // Yaw beyond the neck's range: the trunk turns.
   c.v[bb::kTheta] = want.theta_b - theta_c;
-  // Pitch beyond the neck's range: step back so the target's elevation comes within it.
-  if (want.alpha != alpha_c) {
+  // Pitch beyond the neck's range: step back so the target's elevation comes within it. Not for
+  // an excess within half the cone's half-angle: the gaze is still well inside the cone, and
+  // attraction holding the trunk on a standing spot at the limit would otherwise undo each step
+  // back, a shuttle that never goes still.
+  if (std::abs(want.alpha - alpha_c) > 0.5 * s.eps) {
     const double h = u_W.z();
     const double limit = want.alpha < lim.alpha_min ? -lim.alpha_min : lim.alpha_max;
     const Eigen::Vector2d u_xy(u_W.x(), u_W.y());

@@ -64,5 +64,30 @@ TEST(agents_HeadOrientation, PitchBeyondTheLimitStepsBackFromAHighTarget) {
   EXPECT_NEAR(c.v[bb::kX], 0.0, 1e-9);
 }
 
+// At the limit, an excess within half the cone's half-angle is no reason to step back: the gaze
+// stays well inside the cone, and stepping back for it made the trunk shuttle for ever between
+// head_orientation and attraction under an overhead hatch (bench room overhead_hatch 20240508).
+TEST(agents_HeadOrientation, PitchJustBeyondTheLimitWithinTheConeDoesNotStepBack) {
+  HeadOrientationCore h(params());
+  manikin::Manikin m(1.75);
+  const auto stateAt = [&](double elevation_deg) {
+    auto s = state(0.0, 0.0, 0.0);
+    s.alpha = -45 * kDeg;  // at the extension limit
+    s.eps = 1 * kDeg;
+    const Eigen::Vector3d eye = m.p_WE(task::trunkPose(s), task::headAngles(s));
+    const double e = elevation_deg * kDeg;
+    const Eigen::Vector3d g = eye + Eigen::Vector3d(0.0, std::cos(e), std::sin(e));  // ahead: +y
+    s.target[0] = g.x();
+    s.target[1] = g.y();
+    s.target[2] = g.z();
+    return s;
+  };
+  const auto within = h.contribution(stateAt(45.3));  // 0.3 deg beyond, half-angle 1 deg
+  EXPECT_EQ(within.v[bb::kX], 0.0);
+  EXPECT_EQ(within.v[bb::kY], 0.0);
+  const auto beyond = h.contribution(stateAt(46.0));  // 1 deg beyond: more than half the cone
+  EXPECT_LT(beyond.v[bb::kY], 0.0);
+}
+
 }  // namespace
 }  // namespace mkp::agents
