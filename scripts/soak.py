@@ -143,7 +143,7 @@ class Session:
                 "--agents", s.agent_set(self.mode), "--mode", self.mode, "--max-ticks", "0",
                 "--solve", "none", "--trajectory", self.traj, "--report", self.report]
         if self.mode == "realtime":
-            args += ["--hz", "100"]
+            args += ["--hz", f"{s.a.hz:g}"]
         else:
             # A stopped agent costs each of its due ticks this long (not the 2 s default), so
             # the other agents' posts stay within the promised second.
@@ -876,8 +876,13 @@ def main():
                    help="seconds an agent may take to exit after its server's SIGKILL (default 3)")
     p.add_argument("--pace-us", type=int, default=5000,
                    help="the lockstep pacer's sleep per tick (default 5000: <= 200 ticks/s)")
+    p.add_argument("--hz", type=float, default=100.0,
+                   help="the realtime session's tick rate (default 100; a sanitizer build, several "
+                   "times slower, needs a longer period for the agents' posts to be on time)")
     p.add_argument("--verbose", action="store_true", help="print every chaos action")
     a = p.parse_args()
+    if not (a.hz >= 1 and a.hz <= 1000):
+        p.error(f"--hz must be in [1, 1000], got {a.hz}")
     if not (a.minutes > 0 and math.isfinite(a.minutes)):
         p.error(f"--minutes must be a positive number, got {a.minutes}")
     if a.seed is None:

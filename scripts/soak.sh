@@ -3,7 +3,7 @@
 # valid and hostile control values, vanishing viewer clients and one server kill with --resume,
 # with invariants checked all along (see scripts/soak.py for the list and their tolerances).
 #   scripts/soak.sh --minutes N [--seed S] [--scene FILE] [--out DIR] [--verbose]
-#                   [--rss-tolerance PCT] [--exit-limit S] [--pace-us US]
+#                   [--rss-tolerance PCT] [--exit-limit S] [--pace-us US] [--hz HZ]
 # Uses the release build (build/release/bin; MKP_BIN_DIR or MKP_BUILD_DIR choose another).
 # Bounded: ends after N minutes (plus the stop); kills everything it started and removes what is
 # left in /dev/shm on every path, Ctrl-C included. Prints a summary table; exit 1 names the
@@ -18,7 +18,7 @@ while (($#)); do
     --seed) pass+=(--seed "${2:?--seed needs a number}"); shift 2;;
     --scene) scene="${2:?--scene needs a file}"; shift 2;;
     --out) out="${2:?--out needs a folder}"; shift 2;;
-    --rss-tolerance|--exit-limit|--pace-us) pass+=("$1" "${2:?$1 needs a value}"); shift 2;;
+    --rss-tolerance|--exit-limit|--pace-us|--hz) pass+=("$1" "${2:?$1 needs a value}"); shift 2;;
     --verbose) pass+=(--verbose); shift;;
     -h|--help) usage; exit 0;;
     *) echo "soak.sh: unknown option '$1' (see --help)" >&2; exit 2;;

@@ -19,10 +19,13 @@ ctest --preset tsan "$@"
 MKP_FUZZ_SEED="${MKP_FUZZ_SEED:-1}" "$root/scripts/fuzz.sh" --seconds "${MKP_FUZZ_SECONDS:-10}"
 # Chaos soak, one minute, on the ASan build (memory errors under chaos show up too). ASan's
 # quarantine (256 MB by default) would fill for minutes and read as growth: a small one, and a
-# wider RSS tolerance than the Release soak's 10 % for the allocator's own caches.
+# wider RSS tolerance than the Release soak's 10 % for the allocator's own caches. The realtime
+# session ticks at 25 Hz, not 100: under ASan the comfort agent's evaluation of its candidate
+# spots (about 1 ms in Release) takes more than a 10 ms period, so every such post would be late
+# and the slot would look silent.
 ASAN_OPTIONS="detect_leaks=1:abort_on_error=0:quarantine_size_mb=4" \
   MKP_BIN_DIR="$root/build/asan/bin" "$root/scripts/soak.sh" --minutes 1 --seed 12 \
-  --rss-tolerance 25 --out "$root/build/asan/soak"
+  --rss-tolerance 25 --hz 25 --out "$root/build/asan/soak"
 left=$(ls /dev/shm 2>/dev/null | grep '^mkp\.' || true)
 if [[ -n "$left" ]]; then
   echo "test.sh: the tests left shared memory behind: $left" >&2
