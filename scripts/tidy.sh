@@ -23,13 +23,15 @@ if ((${#fuzz_files[@]})) && [[ ! -f "$fuzz_db/compile_commands.json" ]]; then
 fi
 out=$(mktemp)
 trap 'rm -f "$out"' EXIT
-jobs="${MKP_JOBS:-$(nproc)}"
-if ((${#main_files[@]})); then
-  printf '%s\n' "${main_files[@]}" | xargs -P "$jobs" -n 4 clang-tidy -p "$db" --quiet 2>/dev/null >>"$out" || true
-fi
-if ((${#fuzz_files[@]})); then
-  printf '%s\n' "${fuzz_files[@]}" | xargs -P "$jobs" -n 4 clang-tidy -p "$fuzz_db" --quiet 2>/dev/null >>"$out" || true
-fi
+# tidyWith DB FILE...: clang-tidy over the files with that build's compile commands, into $out.
+tidyWith() {
+  local with="$1"
+  shift
+  (($#)) || return 0
+  printf '%s\n' "$@" | xargs -P "${MKP_JOBS:-$(nproc)}" -n 4 clang-tidy -p "$with" --quiet 2>/dev/null >>"$out" || true
+}
+tidyWith "$db" "${main_files[@]}"
+tidyWith "$fuzz_db" "${fuzz_files[@]}"
 if grep -q -E 'warning:|error:' "$out"; then
   cat "$out"
   echo "tidy.sh: $(grep -c -E 'warning:|error:' "$out") findings" >&2

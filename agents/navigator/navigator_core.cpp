@@ -337,7 +337,8 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
   // 2. Route to the first valid, reachable candidate.
   // Plain ints, not a structured binding: the A* lambda below captures them (clang 14, which
   // clang-tidy uses, cannot capture bindings yet).
-  const int si = cellOf(start).first, sj = cellOf(start).second;
+  const std::pair<int, int> start_cell = cellOf(start);
+  const int si = start_cell.first, sj = start_cell.second;
   std::vector<std::int8_t> closed_any(n, 0);  // cells reached by some failed search
   bool any_failed = false;
   std::size_t searches = 0;
@@ -359,7 +360,8 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
       out.spots_tested += 1;
       if (!task::evaluate(model, probe_at, 0, true).solved) continue;
       if (pass == 0) wide_ok[ci] = 1;
-      const int ti = cellOf(k.p).first, tj = cellOf(k.p).second;
+      const std::pair<int, int> spot_cell = cellOf(k.p);
+      const int ti = spot_cell.first, tj = spot_cell.second;
       if (any_failed) {  // a failed search has explored the whole start component
         bool near = false;
         const int r = static_cast<int>(std::ceil(kNearRadius / c));

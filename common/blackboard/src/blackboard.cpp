@@ -39,19 +39,15 @@ void writeScene(void* base, StaticScene& out, const SceneImage& image) {
   out.vertices_offset = l.vertices;
   out.triangles_offset = l.triangles;
   auto* bytes = static_cast<char*>(base);
-  // Empty vectors may hold null data(): memcpy's arguments must not be null even for 0 bytes.
-  if (!image.obstacles.empty()) {
-    std::memcpy(bytes + l.obstacles, image.obstacles.data(),
-                image.obstacles.size() * sizeof(ObstacleRecord));
-  }
-  if (!image.vertices.empty()) {
-    std::memcpy(bytes + l.vertices, image.vertices.data(),
-                image.vertices.size() * sizeof(SceneVertex));
-  }
-  if (!image.triangles.empty()) {
-    std::memcpy(bytes + l.triangles, image.triangles.data(),
-                image.triangles.size() * sizeof(SceneTriangle));
-  }
+  const auto copyAt = [bytes](std::size_t offset, const auto& records) {
+    // An empty vector may hold a null data(): memcpy's arguments must not be null, even for 0.
+    if (!records.empty()) {
+      std::memcpy(bytes + offset, records.data(), records.size() * sizeof(records[0]));
+    }
+  };
+  copyAt(l.obstacles, image.obstacles);
+  copyAt(l.vertices, image.vertices);
+  copyAt(l.triangles, image.triangles);
 }
 
 void checkVersion(std::uint32_t theirs, const std::string& session) {

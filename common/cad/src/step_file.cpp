@@ -330,24 +330,25 @@ Handle(Standard_Transient)
 
 /// OCCT 7.6's accessors of an oriented entity (its vertices, bounds, faces) ask its element, by
 /// recursion: an oriented entity that is, through other oriented ones, its own element overflows
-/// the stack in the transfer (StepShape_OrientedEdge::EdgeStart; found by fuzz/fuzz_mesh.cpp).
-/// Such a cycle is refused before the transfer, naming it. Linear in the model: each entity is
-/// followed once.
+/// the stack in OCCT's semantic check and in the transfer (StepShape_OrientedEdge::EdgeStart;
+/// found by fuzz/fuzz_mesh.cpp). Such a cycle is refused first, naming it. Linear in the model:
+/// each oriented entity is followed once; the others are only looked at.
 void refuseOrientedCycles(const fs::path& file, const Handle(Interface_InterfaceModel) & model) {
   if (model.IsNull()) return;
   enum class Mark : std::uint8_t { none, on_path, done };
-  std::unordered_map<const Standard_Transient*, Mark> mark;
+  std::unordered_map<const Standard_Transient*, Mark> mark;  // oriented entities only
+  std::vector<Handle(Standard_Transient)> path;
   for (int i = 1; i <= model->NbEntities(); ++i) {
-    std::vector<Handle(Standard_Transient)> path;
+    path.clear();
     Handle(Standard_Transient) e = model->Value(i);
-    while (!e.IsNull()) {
+    const char* keyword = "";
+    for (Handle(Standard_Transient) next; !(next = orientedElement(e, keyword)).IsNull();
+         e = next) {
       Mark& m = mark[e.get()];
       if (m == Mark::done) break;
       if (m == Mark::on_path) {
         const auto start = std::find_if(path.begin(), path.end(),
                                         [&](const auto& p) { return p.get() == e.get(); });
-        const char* keyword = "";
-        (void)orientedElement(e, keyword);
         std::string through;
         for (auto it = std::next(start); it != path.end(); ++it) {
           through += model->StringLabel(*it)->ToCString() + std::string(", ");
@@ -356,11 +357,8 @@ void refuseOrientedCycles(const fs::path& file, const Handle(Interface_Interface
         fail(file, fmt::format("broken STEP file: {} = {} refers to itself through {}",
                                model->StringLabel(e)->ToCString(), keyword, through));
       }
-      const char* keyword = "";
-      Handle(Standard_Transient) next = orientedElement(e, keyword);
-      m = next.IsNull() ? Mark::done : Mark::on_path;
-      if (m == Mark::on_path) path.push_back(e);
-      e = next;
+      m = Mark::on_path;
+      path.push_back(e);
     }
     for (const auto& p : path) mark[p.get()] = Mark::done;
   }
