@@ -31,6 +31,8 @@ constexpr std::size_t kMemoPlans = 4;
 // Weighted A*: the heuristic counts twice, so the search heads for the spot and checks far fewer
 // cells; the route found is at most twice the shortest (the straight cuts then shorten it).
 constexpr float kHeuristicWeight = 2.0F;
+constexpr int kLimitDirections = 72;        // rays for the candidates at the head's pitch limit
+constexpr double kLimitResolution = 0.002;  // m, bisection of the pitch limit along a ray
 
 /// What the navigator keeps between its ticks (agent::Memory, 256 bytes).
 struct NavMemory {
@@ -304,28 +306,51 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
   const double reach = std::sqrt(std::max(p.viewing_max * p.viewing_max - h * h, 0.0)) + 0.3;
   const comfort::HeadRanges ranges = task::headRanges(p.head_limits);
   std::vector<Cand> cands;
+  auto consider = [&](const Eigen::Vector2d& q) {
+    if ((q - g).norm() > reach) return;
+    if (q.x() < lo.x() || q.y() < lo.y() || q.x() > hi.x() || q.y() > hi.y()) return;
+    for (const auto& b : banned) {
+      if ((q - b).norm() < kBanRadius) return;
+    }
+    const bb::DynamicState aimed = task::facingTarget(model, s, q.x(), q.y());
+    if (!task::headWithinLimits(model, aimed)) return;
+    const double d_eye = (G - model.eye(aimed)).norm();
+    if (d_eye < p.viewing_min || d_eye > p.viewing_max) return;
+    Cand k;
+    k.p = q;
+    k.aimed = aimed;
+    const manikin::HeadAngles a = task::headAngles(aimed);
+    k.iso = comfort::rankPosture(a, ranges).iso;
+    k.dist = (q - start).norm();
+    cands.push_back(k);
+  };
   {
     const auto [gi, gj] = cellOf(g);
     const int span = static_cast<int>(std::ceil(reach / c));
     for (int j = std::max(0, gj - span); j <= std::min(ny - 1, gj + span); ++j) {
-      for (int i = std::max(0, gi - span); i <= std::min(nx - 1, gi + span); ++i) {
-        const Eigen::Vector2d q = centre(i, j);
-        if ((q - g).norm() > reach) continue;
-        bool is_banned = false;
-        for (const auto& b : banned) is_banned = is_banned || (q - b).norm() < kBanRadius;
-        if (is_banned) continue;
-        const bb::DynamicState aimed = task::facingTarget(model, s, q.x(), q.y());
-        if (!task::headWithinLimits(model, aimed)) continue;
-        const double d_eye = (G - model.eye(aimed)).norm();
-        if (d_eye < p.viewing_min || d_eye > p.viewing_max) continue;
-        Cand k;
-        k.p = q;
-        k.aimed = aimed;
-        const manikin::HeadAngles a = task::headAngles(aimed);
-        k.iso = comfort::rankPosture(a, ranges).iso;
-        k.dist = (q - start).norm();
-        cands.push_back(k);
+      for (int i = std::max(0, gi - span); i <= std::min(nx - 1, gi + span); ++i)
+        consider(centre(i, j));
+    }
+  }
+  // Where the head's pitch limit sets the nearest view (a target above the eyes, seen through an
+  // overhead opening), the views can lie in a band narrower than a cell between that limit and an
+  // edge that hides the target further out; the grid would step over it. So, in every direction
+  // from the target, the spot just outside the pitch limit is a candidate too.
+  {
+    auto aimable = [&](double r, const Eigen::Vector2d& dir) {
+      const Eigen::Vector2d q = g + r * dir;
+      return task::headWithinLimits(model, task::facingTarget(model, s, q.x(), q.y()));
+    };
+    for (int k = 0; k < kLimitDirections; ++k) {
+      const double phi = 2 * M_PI * k / kLimitDirections;
+      const Eigen::Vector2d dir(std::cos(phi), std::sin(phi));
+      double near = 0.05, far = reach;
+      if (aimable(near, dir) || !aimable(far, dir)) continue;  // no limit crossed on this ray
+      while (far - near > kLimitResolution) {
+        const double mid = 0.5 * (near + far);
+        (aimable(mid, dir) ? far : near) = mid;
       }
+      consider(g + (far + kLimitResolution) * dir);
     }
   }
   std::sort(cands.begin(), cands.end(), [](const Cand& a, const Cand& b) {

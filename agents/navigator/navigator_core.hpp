@@ -10,7 +10,10 @@
 //     `cell` in distance and along the ring), the trunk facing the target, the head aimed at it.
 //     A candidate is kept when the aim is within the head's joint limits, the eye-target
 //     distance within the task's viewing distance, the real body collision-free and the vision
-//     cone at its minimum width free: the solve predicate apart from stillness. Candidates are
+//     cone at its minimum width free: the solve predicate apart from stillness. On every one of
+//     72 rays from the target's floor point, the spot 2 mm beyond the head's pitch limit is a
+//     candidate too: under an overhead opening the views can lie in a band narrower than a cell,
+//     between that limit and the edge that hides the target further out. Candidates are
 //     tried in order of their ISO 11226 class (mkp::comfort::rankPosture), then of their
 //     straight distance from the manikin: the nearest acceptable view first; the comfort agent
 //     refines the posture once there. Spots where the agents already stalled are skipped.

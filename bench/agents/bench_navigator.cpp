@@ -1,6 +1,7 @@
 // bench_navigator: the navigator agent's time to its first proposal, i.e. one plan (viewing spots
 // and route) from the start pose, on every shipped scene and on halls of growing size.
-//   bench_navigator [--smoke] [--repeats N]
+//   bench_navigator [--smoke] [--repeats N] [SCENE...]
+// With scene files, only those (to see why the navigator finds no plan in a scene of one's own).
 // A hall is L x L metres (walls 2.5 m high) with a grid of 0.4 m pillars every 1.6 m, the start in
 // one corner and the target on a carrier in the opposite one, so the route crosses the whole
 // hall. Each plan runs on a fresh agent (no memo); the median of N repeats is shown, with the grid
@@ -64,29 +65,36 @@ double median(std::vector<double> v) {
 int main(int argc, char** argv) {
   bool smoke = false;
   int repeats = 5;
+  std::vector<std::filesystem::path> files;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--smoke") {
       smoke = true;
     } else if (a == "--repeats" && i + 1 < argc) {
       repeats = std::max(1, std::atoi(argv[++i]));
+    } else if (!a.empty() && a[0] != '-') {
+      files.emplace_back(a);
     } else {
-      fmt::print(stderr, "usage: bench_navigator [--smoke] [--repeats N]\n");
+      fmt::print(stderr, "usage: bench_navigator [--smoke] [--repeats N] [SCENE...]\n");
       return a == "--help" || a == "-h" ? 0 : 2;
     }
   }
   if (smoke) repeats = 1;
   try {
     std::vector<scene::Scene> scenes;
-    std::vector<std::filesystem::path> files;
-    for (const auto& e :
-         std::filesystem::directory_iterator(std::filesystem::path(MKP_SOURCE_DIR) / "scenes")) {
-      if (e.path().extension() == ".json") files.push_back(e.path());
+    const bool own_scenes = !files.empty();
+    if (!own_scenes) {
+      for (const auto& e :
+           std::filesystem::directory_iterator(std::filesystem::path(MKP_SOURCE_DIR) / "scenes")) {
+        if (e.path().extension() == ".json") files.push_back(e.path());
+      }
+      std::sort(files.begin(), files.end());
     }
-    std::sort(files.begin(), files.end());
     for (const auto& f : files) scenes.push_back(scene::loadScene(f));
-    for (const double L : smoke ? std::vector<double>{5} : std::vector<double>{5, 10, 20, 40})
-      scenes.push_back(hall(L));
+    if (!own_scenes) {
+      for (const double L : smoke ? std::vector<double>{5} : std::vector<double>{5, 10, 20, 40})
+        scenes.push_back(hall(L));
+    }
     fmt::print("{:<22}{:>10}{:>10}{:>12}{:>10}{:>8}{:>8}{:>8}  {}\n", "scene", "obstacles",
                "triangles", "first_ms", "build_ms", "cells", "spots", "route", "result");
     for (const auto& sc : scenes) {

@@ -365,6 +365,13 @@ int writeScene(const std::vector<std::string>& args) {
   fmt::print("wrote {} ({} {}, {} obstacles): {}{}\n", file.string(), args[0], seed,
              room.scene.obstacles.size(), bench::toString(room.discard),
              room.solvable_without_floor ? " (solvable without the floor panels)" : "");
+  if (room.viewing_pose) {
+    const auto& v = *room.viewing_pose;
+    fmt::print(
+        "a viewing pose (the discard check's): x {:.3f} y {:.3f} theta {:.1f} deg, head "
+        "alpha {:.1f} theta_b {:.1f} deg\n",
+        v.x, v.y, v.theta * 180 / M_PI, v.alpha * 180 / M_PI, v.theta_b * 180 / M_PI);
+  }
   if (room.discard != bench::Discard::kKept) {
     fmt::print(stderr, "bench_tasks: note: the benchmark discards this room ({})\n",
                bench::toString(room.discard));

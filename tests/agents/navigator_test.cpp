@@ -161,6 +161,38 @@ TEST(agents_Navigator, SaysWhyWhenNoSpotExistsAndDoesNotRetryEveryTick) {
       << "planned again at once";
 }
 
+// A target 0.4 m above a ceiling hatch, where the views lie in a band narrower than the grid
+// between the neck's extension limit (nearer, the head cannot look up enough) and the hatch edge
+// (further, the ceiling hides the target): bench room mix 20240506. The grid alone found no spot
+// there and the manikin stood still with the target hidden until the tick limit.
+TEST(agents_Navigator, FindsAViewInABandNarrowerThanItsGrid) {
+  const scene::Scene sc =
+      scene::loadScene(testing::sourceDir() / "tests/agents/data/narrow_hatch.json");
+  const auto model = std::make_shared<const task::TaskModel>(task::TaskModel::fromScene(sc));
+  const auto s = master::initialState(sc);
+  // The band, measured along the ray from the target's floor point through the spot found.
+  const NavigatorCore nav(model);
+  const auto p = nav.plan(s);
+  ASSERT_TRUE(p.found) << p.why;
+  const Eigen::Vector2d g(sc.target_W.x(), sc.target_W.y());
+  const Eigen::Vector2d dir = (p.spot - g).normalized();
+  auto seen = [&](double r) {
+    const Eigen::Vector2d q = g + r * dir;
+    auto at = task::facingTarget(*model, s, q.x(), q.y());
+    at.eps = sc.cone.min_rad;
+    return task::evaluate(*model, at, 0, false).solved;
+  };
+  const double r_spot = (p.spot - g).norm();
+  ASSERT_TRUE(seen(r_spot));
+  double band = 0;
+  for (double r = r_spot - 0.2; r < r_spot + 0.2; r += 0.001) band += seen(r) ? 0.001 : 0.0;
+  EXPECT_LT(band, 0.10) << "the view band is as wide as a grid cell: this scene tests nothing";
+  // And the default agent set stands there and sees the target.
+  auto run = InProcessRun::defaultSet(sc, model);
+  const auto r = run.run(5000);
+  EXPECT_TRUE(r.solved) << r.evaluation.failed << " after " << r.ticks << " ticks";
+}
+
 TEST(agents_Navigator, BadOptionsAreNamed) {
   auto error = [](std::vector<std::string> args) {
     try {
