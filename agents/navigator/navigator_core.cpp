@@ -371,6 +371,24 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
   // agent, which widens ε wherever the cone is free, has nothing to push against; then those seen
   // only through a narrower one.
   std::vector<std::int8_t> wide_ok(cands.size(), 0);
+  // The solve predicate apart from stillness at a candidate, for cone half-angle `eps`: the
+  // conditions of task::evaluate, cheapest and most often failing first (the cone, one query,
+  // before the body, sixteen), and the body's verdict kept for the second pass (it does not
+  // depend on the cone).
+  std::vector<std::int8_t> body_free(cands.size(), -1);
+  auto seesFrom = [&](std::size_t ci, double eps) {
+    bb::DynamicState at = cands[ci].aimed;
+    at.eps = eps;
+    eps = std::max(eps, p.cone_min);
+    if (!task::headWithinLimits(model, at)) return false;
+    const Eigen::Vector3d to = G - model.eye(at);
+    if (to.norm() > 0 &&
+        std::acos(std::clamp(model.gaze(at).dot(to.normalized()), -1.0, 1.0)) > eps)
+      return false;
+    if (!model.coneFree(at, eps)) return false;
+    if (body_free[ci] < 0) body_free[ci] = model.collisionFree(at) ? 1 : 0;
+    return body_free[ci] == 1;
+  };
   for (int pass = 0; pass < 2 && !out.found; ++pass) {
     searches = 0;
     for (std::size_t ci = 0; ci < cands.size(); ++ci) {
@@ -379,11 +397,9 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
         out.why = "no route to the first viewing spots found";
         break;
       }
-      if (pass == 1 && wide_ok[ci]) continue;  // tried in the first pass
-      bb::DynamicState probe_at = k.aimed;
-      probe_at.eps = pass == 0 ? p.cone_max : p.cone_min;
+      if (pass == 1 && (wide_ok[ci] || body_free[ci] == 0)) continue;  // tried already
       out.spots_tested += 1;
-      if (!task::evaluate(model, probe_at, 0, true).solved) continue;
+      if (!seesFrom(ci, pass == 0 ? p.cone_max : p.cone_min)) continue;
       if (pass == 0) wide_ok[ci] = 1;
       const std::pair<int, int> spot_cell = cellOf(k.p);
       const int ti = spot_cell.first, tj = spot_cell.second;

@@ -115,7 +115,8 @@ int main(int argc, char** argv) {
       }
       fmt::print("{:<22}{:>10}{:>10}{:>12.1f}{:>10.1f}{:>8}{:>8}{:>8}  {}\n", sc.name,
                  sc.obstacles.size(), tris, median(plan_ms), median(build_ms), p.cells_checked,
-                 p.spots_tested, p.route.size(), p.found ? "spot found" : p.why);
+                 p.spots_tested, p.route.size(),
+                 p.found ? fmt::format("spot ({:.3f}, {:.3f})", p.spot.x(), p.spot.y()) : p.why);
       std::fflush(stdout);
     }
     return 0;
