@@ -18,9 +18,10 @@
 #include "collector.hpp"
 #include "command_executor.hpp"
 #include "mkp/blackboard/blackboard.hpp"
-#include "mkp/board_scene/board_scene.hpp"
 #include "mkp/blackboard/sync.hpp"
+#include "mkp/board_scene/board_scene.hpp"
 #include "mkp/master/master.hpp"
+#include "mkp/task/clearance.hpp"
 #include "resume.hpp"
 #include "run_output.hpp"
 #include "slots.hpp"
@@ -45,6 +46,7 @@ struct Server::Impl {
   bb::DynamicState state{};
   master::WorldBounds bounds{};
   master::Limits limits;
+  std::optional<task::Clearance> clearance;  // for the automatic Δ_pos (limits.delta_auto_max > 1)
   std::optional<ResumePoint> resume_point;
   std::optional<TrajectoryWriter> trajectory;
   std::vector<std::pair<std::uint64_t, std::string>> answers_on_publish;  // see answerOnPublish
@@ -245,7 +247,7 @@ struct Server::Impl {
     books.resize(due.size());
     verdicts.resize(due.size());
     for (std::size_t i = 0; i < due.size(); ++i) books[i] = slots.art[due[i].agent].book;
-    master::tick(state, posts, books, verdicts, limits);
+    master::tick(state, posts, books, verdicts, limits, clearance ? clearance->at(state) : 0.0);
     for (std::size_t i = 0; i < due.size(); ++i) {
       const std::uint32_t a = due[i].agent;
       auto& e = slots.entry(a);
@@ -290,6 +292,12 @@ struct Server::Impl {
     const std::uint64_t period = realtime ? static_cast<std::uint64_t>(1e9 / cfg.hz) : 0;
     std::uint64_t next_tick_ns = bb::monotonicNs();
     limits = master::limitsOf(scene);
+    if (limits.delta_auto_max > 1) {
+      auto model = check->taskModel();
+      if (!model)
+        model = std::make_shared<const task::TaskModel>(task::TaskModel::fromScene(scene));
+      clearance.emplace(std::move(model));
+    }
     const std::function<void()> quiet = [this] { quietSlice(); };
     for (;;) {
       housekeeping();

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "mkp/blackboard/blackboard.hpp"
+#include "mkp/task/task_model.hpp"
 
 namespace mkp::server {
 
@@ -19,6 +20,8 @@ class SolveCheck {
   virtual void prepare(const bb::SceneView& scene) { (void)scene; }
   /// True when the task is solved in this state.
   virtual bool solved(const bb::DynamicState& state) = 0;
+  /// The task model it built in prepare(), if any (the server's clearance shares it).
+  [[nodiscard]] virtual std::shared_ptr<const task::TaskModel> taskModel() const { return {}; }
   /// Extra report fields for the final state (merged into the run report).
   virtual nlohmann::json report(const bb::DynamicState& state) {
     (void)state;

@@ -33,7 +33,7 @@ double testedEps(const task::TaskModel& m, const bb::DynamicState& s) {
 }  // namespace
 
 void TaskSolveCheck::prepare(const bb::SceneView& scene) {
-  model_ = std::make_unique<task::TaskModel>(task::TaskModel::fromScene(bb::sceneOf(scene)));
+  model_ = std::make_shared<const task::TaskModel>(task::TaskModel::fromScene(bb::sceneOf(scene)));
 }
 
 bool TaskSolveCheck::solved(const bb::DynamicState& state) {

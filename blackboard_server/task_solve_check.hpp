@@ -21,10 +21,11 @@ class TaskSolveCheck final : public SolveCheck {
   bool solved(const bb::DynamicState& state) override;
   nlohmann::json report(const bb::DynamicState& state) override;
   std::string summary(const bb::DynamicState& state) override;
+  [[nodiscard]] std::shared_ptr<const task::TaskModel> taskModel() const override { return model_; }
 
  private:
   std::uint32_t still_ticks_;
-  std::unique_ptr<task::TaskModel> model_;
+  std::shared_ptr<const task::TaskModel> model_;
 };
 
 }  // namespace mkp::server

@@ -1,5 +1,6 @@
 #include "comfort_core.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -12,6 +13,24 @@ constexpr double kMinRadius = 0.05;           // m, no search on the target's ow
 constexpr std::uint32_t kSettledTicks = 6;    // still ticks before judging the posture
 constexpr double kFacingTolerance = 5.0 * M_PI / 180.0;  // |θ_b|: the head nearly straight
 constexpr double kWalkCheck = 0.05;  // m, spacing of the body checks on the way there
+// A proposed spot not reached within this many ticks per Δ_pos of its distance (at least
+// kReachMinTicks) is given up: the agent set has come to a balance on the way (the cone's flank
+// against an edge, say) and would move to and fro there for ever, short of a posture it had.
+constexpr double kReachTicksPerDelta = 12.0;
+constexpr double kReachMinTicks = 300.0;
+constexpr std::size_t kMaxGivenUp = 4;
+constexpr double kGivenUpRadius = 0.05;  // m, candidates this close to a spot given up are skipped
+
+/// What the agent keeps between its ticks: its last proposal, where it was made from, and the
+/// spots it gave up.
+struct ComfortMemory {
+  std::uint32_t proposed;  // 1: `to` is our proposal, not yet reached
+  std::uint32_t given_up_count;
+  std::uint64_t proposal_tick;
+  double from[2], to[2];
+  double given_up[kMaxGivenUp][2];
+};
+static_assert(sizeof(ComfortMemory) <= agent::Memory::kBytes);
 }  // namespace
 
 bool ComfortCore::Rank::betterThan(const Rank& o) const {
@@ -62,30 +81,60 @@ bool ComfortCore::clearWalk(const bb::DynamicState& s, const Eigen::Vector2d& fr
   return true;
 }
 
-agent::Output ComfortCore::compute(const bb::DynamicState& s, const agent::Memory&) const {
+agent::Output ComfortCore::compute(const bb::DynamicState& s, const agent::Memory& memory) const {
   agent::Output out;
-  if (s.waypoint_active < s.waypoint_count) return out;  // still on the way
+  ComfortMemory m = memory.as<ComfortMemory>();
+  auto finish = [&]() {
+    out.memory = agent::Memory::of(m);
+    return out;
+  };
+  const Eigen::Vector2d pos(s.x, s.y);
+  if (m.proposed) {
+    const Eigen::Vector2d to(m.to[0], m.to[1]), from(m.from[0], m.from[1]);
+    if (!s.spot_set || s.spot[0] != m.to[0] || s.spot[1] != m.to[1] ||
+        (pos - to).norm() <= kArrived) {
+      m.proposed = 0;  // reached, or someone else set the spot since
+    } else {
+      const double allowed = std::max(
+          kReachMinTicks, kReachTicksPerDelta * (to - from).norm() / std::max(s.delta_pos, 1e-9));
+      if (static_cast<double>(s.tick - m.proposal_tick) <= allowed) return finish();
+      // Given up: back to the spot it was proposed from, where the posture held.
+      if (m.given_up_count < kMaxGivenUp) {
+        m.given_up[m.given_up_count][0] = to.x();
+        m.given_up[m.given_up_count][1] = to.y();
+        m.given_up_count += 1;
+      }
+      m.proposed = 0;
+      out.setSpot(from.x(), from.y());
+      return finish();
+    }
+  }
+  if (m.given_up_count >= kMaxGivenUp) return finish();       // it has done what it could
+  if (s.waypoint_active < s.waypoint_count) return finish();  // still on the way
   // Settled first (trunk turned, head aimed): candidates are judged facing the target, and a
   // manikin still turning would meet the next spot with its eye, hence its cone, elsewhere.
-  if (s.still_ticks < kSettledTicks) return out;
+  if (s.still_ticks < kSettledTicks) return finish();
   // ... and facing the target: candidates are judged, and their walk checked, with the trunk
   // facing it; a trunk still turning would sweep its arms through what the checks did not see.
-  if (std::abs(s.theta_b) > kFacingTolerance) return out;
-  const Eigen::Vector2d pos(s.x, s.y);
-  if (s.spot_set && (pos - Eigen::Vector2d(s.spot[0], s.spot[1])).norm() > kArrived) return out;
+  if (std::abs(s.theta_b) > kFacingTolerance) return finish();
+  if (s.spot_set && (pos - Eigen::Vector2d(s.spot[0], s.spot[1])).norm() > kArrived)
+    return finish();
   // The target is seen from the current posture (the predicate apart from stillness).
-  if (!task::evaluate(*model_, s, 0, true).solved) return out;
+  if (!task::evaluate(*model_, s, 0, true).solved) return finish();
 
   const Eigen::Vector2d g(s.target[0], s.target[1]);
   const Eigen::Vector2d radial = pos - g;
   const double d = radial.norm();
-  if (d < kMinRadius) return out;
+  if (d < kMinRadius) return finish();
   const Eigen::Vector2d u = radial / d;
   const double bearing = std::atan2(u.y(), u.x());
   Rank best = rankAt(s, s.x, s.y);
   Eigen::Vector2d best_p = pos;
   bool improved = false;
   auto consider = [&](const Eigen::Vector2d& q) {
+    for (std::uint32_t i = 0; i < m.given_up_count; ++i) {
+      if ((q - Eigen::Vector2d(m.given_up[i][0], m.given_up[i][1])).norm() < kGivenUpRadius) return;
+    }
     const Rank r = rankAt(s, q.x(), q.y());
     if (r.betterThan(best) && clearWalk(s, pos, q)) {
       best = r;
@@ -100,8 +149,16 @@ agent::Output ComfortCore::compute(const bb::DynamicState& s, const agent::Memor
       consider(g + d * Eigen::Vector2d(std::cos(a), std::sin(a)));
     }
   }
-  if (improved) out.setSpot(best_p.x(), best_p.y());
-  return out;
+  if (improved) {
+    out.setSpot(best_p.x(), best_p.y());
+    m.proposed = 1;
+    m.proposal_tick = s.tick;
+    m.from[0] = pos.x();
+    m.from[1] = pos.y();
+    m.to[0] = best_p.x();
+    m.to[1] = best_p.y();
+  }
+  return finish();
 }
 
 }  // namespace mkp::agents

@@ -25,7 +25,11 @@
 //     (mkp::comfort::jointDiscomfort).
 // The best candidate is proposed when it is strictly better than the current posture, so the
 // sequence of spots improves monotonically and ends; then the agent is silent and the agent set
-// comes to rest. Where no ISO-acceptable posture exists (a target above the eyes needs neck
+// comes to rest. A proposed spot the manikin has not reached after 12 ticks per Δ_pos of its
+// distance (300 at least) is given up: the agents have found a balance on the way (the cone's
+// flank against an edge, say) where they would move to and fro for ever. The agent then proposes
+// the spot it started from, where the posture held, and never that spot again; after four such
+// spots it stays silent. Where no ISO-acceptable posture exists (a target above the eyes needs neck
 // extension) it still finds the least uncomfortable one; the run report gives the ISO rule.
 //
 // Not modelled: Hill & Kroemer's preferred line of sight (-29 deg ± 11.6 deg below the

@@ -10,6 +10,7 @@ InProcessRun::InProcessRun(bb::DynamicState initial, std::shared_ptr<const task:
                            std::vector<InProcessAgent> agents, master::Limits limits)
     : state_(initial), model_(std::move(model)), agents_(std::move(agents)), limits_(limits) {
   if (!model_) throw std::invalid_argument("InProcessRun needs a task model");
+  if (limits_.delta_auto_max > 1) clearance_ = std::make_unique<task::Clearance>(model_);
 }
 
 InProcessRun InProcessRun::defaultSet(const scene::Scene& scene,
@@ -50,7 +51,8 @@ void InProcessRun::tick(std::string* trajectory) {
   books_.resize(due_.size());
   verdicts_.resize(due_.size());
   for (std::size_t k = 0; k < due_.size(); ++k) books_[k] = agents_[due_[k]].book;
-  master::tick(state_, posts_, books_, verdicts_, limits_);
+  master::tick(state_, posts_, books_, verdicts_, limits_,
+               clearance_ ? clearance_->at(state_) : 0.0);
   for (std::size_t k = 0; k < due_.size(); ++k) {
     agents_[due_[k]].book = books_[k];
     if (verdicts_[k].proposals_applied) controls_changed_ = true;

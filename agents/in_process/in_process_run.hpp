@@ -11,6 +11,7 @@
 
 #include "mkp/agent/agent.hpp"
 #include "mkp/master/master.hpp"
+#include "mkp/task/clearance.hpp"
 #include "mkp/task/task_model.hpp"
 
 namespace mkp::agents {
@@ -67,6 +68,7 @@ class InProcessRun {
   std::shared_ptr<const task::TaskModel> model_;
   std::vector<InProcessAgent> agents_;
   master::Limits limits_;
+  std::unique_ptr<task::Clearance> clearance_;  // the automatic Δ_pos, as the server's
   std::vector<master::Post> posts_;
   std::vector<master::AgentBook> books_;
   std::vector<master::Verdict> verdicts_;

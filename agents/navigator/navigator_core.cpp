@@ -9,17 +9,15 @@
 
 #include "mkp/collision/collision_line.hpp"
 #include "mkp/comfort/comfort.hpp"
+#include "mkp/task/envelope.hpp"
 
 namespace mkp::agents {
 
 namespace {
 
-constexpr double kLayer = 0.05;           // m, height of the envelope's layers
-constexpr double kEnvelopeMargin = 0.02;  // m, beyond the members (head turning, round-off)
-constexpr int kSides = 16;                // of the envelope's polygonal section
-constexpr double kNearRadius = 0.5;       // m, real-body checks round the start and the spot
-constexpr double kProgress = 0.10;        // m, less than this over stall_ticks is no progress
-constexpr double kTurnProgress = 0.2;     // rad, ... unless the trunk turned by more than this
+constexpr double kNearRadius = 0.5;    // m, real-body checks round the start and the spot
+constexpr double kProgress = 0.10;     // m, less than this over stall_ticks is no progress
+constexpr double kTurnProgress = 0.2;  // rad, ... unless the trunk turned by more than this
 constexpr std::uint64_t kRepostTicks = 20;
 constexpr std::uint64_t kRetryTicks = 1000;  // after "no spot": try again this much later
 constexpr std::size_t kMaxBanned = 5;
@@ -31,8 +29,9 @@ constexpr std::size_t kMemoPlans = 4;
 // Weighted A*: the heuristic counts twice, so the search heads for the spot and checks far fewer
 // cells; the route found is at most twice the shortest (the straight cuts then shorten it).
 constexpr float kHeuristicWeight = 2.0F;
-constexpr int kLimitDirections = 72;        // rays for the candidates at the head's pitch limit
-constexpr double kLimitResolution = 0.002;  // m, bisection of the pitch limit along a ray
+constexpr double kMinFacingDistance = 0.10;  // m, as attraction: nearer, u's floor part is noise
+constexpr int kLimitDirections = 72;         // rays for the candidates at the head's pitch limit
+constexpr double kLimitResolution = 0.002;   // m, bisection of the pitch limit along a ray
 
 /// What the navigator keeps between its ticks (agent::Memory, 256 bytes).
 struct NavMemory {
@@ -99,103 +98,6 @@ NavigatorCore::Options parseOptions(const std::vector<std::string>& args) {
   return o;
 }
 
-/// Closed solid of revolution about z_T: layers [z_k, z_k+1] of radius r_k (runs of equal radius
-/// merged, so that no face is degenerate), polygon circumscribing the circle.
-mesh::TriMesh latheMesh(const std::vector<std::pair<double, double>>& runs /* (z_top, r) */,
-                        double z_bottom) {
-  mesh::TriMesh m;
-  const double k = 1.0 / std::cos(M_PI / kSides);
-  auto ring = [&](double z, double r) {
-    const auto first = static_cast<std::uint32_t>(m.vertices.size());
-    for (int i = 0; i < kSides; ++i) {
-      const double a = 2 * M_PI * i / kSides;
-      m.vertices.emplace_back(k * r * std::cos(a), k * r * std::sin(a), z);
-    }
-    return first;
-  };
-  auto tri = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c, const Eigen::Vector3d& out) {
-    const Eigen::Vector3d n = (m.vertices[b] - m.vertices[a]).cross(m.vertices[c] - m.vertices[a]);
-    if (n.dot(out) >= 0) {
-      m.triangles.push_back({a, b, c});
-    } else {
-      m.triangles.push_back({a, c, b});
-    }
-  };
-  auto at = [](std::uint32_t first, int i) {
-    return first + static_cast<std::uint32_t>(i % kSides);
-  };
-  const auto bottom_centre = static_cast<std::uint32_t>(m.vertices.size());
-  m.vertices.emplace_back(0, 0, z_bottom);
-  double z = z_bottom;
-  std::uint32_t below = 0;  // top ring of the previous run
-  for (std::size_t j = 0; j < runs.size(); ++j) {
-    const auto [z_top, r] = runs[j];
-    const std::uint32_t b = ring(z, r), t = ring(z_top, r);
-    for (int i = 0; i < kSides; ++i) {
-      const Eigen::Vector3d radial(std::cos(2 * M_PI * (i + 0.5) / kSides),
-                                   std::sin(2 * M_PI * (i + 0.5) / kSides), 0);
-      tri(at(b, i), at(b, i + 1), at(t, i + 1), radial);
-      tri(at(b, i), at(t, i + 1), at(t, i), radial);
-      if (j == 0) {
-        tri(bottom_centre, at(b, i), at(b, i + 1), -Eigen::Vector3d::UnitZ());
-      } else {
-        const Eigen::Vector3d out(0, 0, runs[j - 1].second > r ? 1.0 : -1.0);
-        tri(at(below, i), at(below, i + 1), at(b, i + 1), out);
-        tri(at(below, i), at(b, i + 1), at(b, i), out);
-      }
-    }
-    below = t;
-    z = z_top;
-  }
-  const auto top_centre = static_cast<std::uint32_t>(m.vertices.size());
-  m.vertices.emplace_back(0, 0, z);
-  for (int i = 0; i < kSides; ++i)
-    tri(top_centre, at(below, i), at(below, i + 1), Eigen::Vector3d::UnitZ());
-  return m;
-}
-
-/// The envelope of the manikin turning about its trunk axis, widened by `margin`.
-mesh::TriMesh rotationEnvelope(const manikin::Manikin& man, double margin) {
-  const double z0 = task::kSupportTolerance;
-  const double top = man.stature() + kEnvelopeMargin;
-  const int layers = static_cast<int>(std::ceil((top - z0) / kLayer));
-  std::vector<double> r(static_cast<std::size_t>(layers), 0.0);
-  const manikin::TrunkPose at_origin{};
-  const manikin::HeadAngles neutral{};
-  for (std::size_t i = 0; i < man.members().size(); ++i) {
-    const auto& mem = man.members()[i];
-    const Eigen::Isometry3d X = man.X_WM(i, at_origin, neutral);
-    for (const auto& t : mem.mesh_M.triangles) {
-      for (int e = 0; e < 3; ++e) {
-        const Eigen::Vector3d a = X * mem.mesh_M.vertices[t[e]];
-        const Eigen::Vector3d b = X * mem.mesh_M.vertices[t[(e + 1) % 3]];
-        const int steps = 1 + static_cast<int>((b - a).norm() / 0.01);
-        for (int k = 0; k <= steps; ++k) {
-          const Eigen::Vector3d p = a + (b - a) * (static_cast<double>(k) / steps);
-          const int layer = std::clamp(static_cast<int>((p.z() - z0) / kLayer), 0, layers - 1);
-          auto& rl = r[static_cast<std::size_t>(layer)];
-          rl = std::max(rl, std::hypot(p.x(), p.y()));
-        }
-      }
-    }
-  }
-  std::vector<std::pair<double, double>> runs;
-  for (int l = 0; l < layers; ++l) {
-    // Whole centimetres, so that neighbouring layers of nearly equal radius merge.
-    const double rl =
-        std::ceil((std::max(r[static_cast<std::size_t>(l)], 0.05) + kEnvelopeMargin + margin) *
-                  100.0) /
-        100.0;
-    const double z_top = std::min(top, z0 + (l + 1) * kLayer);
-    if (!runs.empty() && runs.back().second == rl) {
-      runs.back().first = z_top;
-    } else {
-      runs.emplace_back(z_top, rl);
-    }
-  }
-  return latheMesh(runs, z0);
-}
-
 struct Cand {
   Eigen::Vector2d p;
   bb::DynamicState aimed;  // standing there, facing the target, head aimed
@@ -219,7 +121,7 @@ NavigatorCore::NavigatorCore(std::shared_ptr<const task::TaskModel> model, const
     : model_(std::move(model)), options_(options), memo_(std::make_unique<Memo>()) {
   if (!model_) throw std::invalid_argument("NavigatorCore needs a task model");
   if (!(options_.cell > 0)) throw std::invalid_argument("navigator: the cell size must be > 0");
-  envelope_mesh_ = rotationEnvelope(model_->manikin(), options_.cell * M_SQRT1_2);
+  envelope_mesh_ = task::rotationEnvelope(model_->manikin(), options_.cell * M_SQRT1_2);
   envelope_ = std::make_unique<collision::CollisionBody>(envelope_mesh_);
 }
 
@@ -562,21 +464,34 @@ double distanceToSegment(const Eigen::Vector2d& q, const Eigen::Vector2d& a,
 
 namespace {
 /// The navigator walks the manikin along its own route: a step toward the current intermediate
-/// target, or toward its standing spot once they are passed (raw; the master scales it to Δ_pos).
-/// The route was checked with the body's envelope, so the walk needs no care of its own; near the
-/// spot, repulsion still answers for the contacts.
-void walkAlong(const bb::DynamicState& s, const NavMemory& m, bool ours, bb::Contribution& c) {
+/// target, or toward its standing spot once they are passed (raw; the master scales it to Δ_pos),
+/// and the trunk's turn, with attraction's rule (toward the intermediate target, then facing the
+/// target: the floor projection of the eye-target line), both at half attraction's gain. The route
+/// was checked with the body's envelope, and the turn at the spot with the real body, so the walk
+/// needs no care of its own; near the spot, repulsion still answers for the contacts.
+void walkAlong(const bb::DynamicState& s, const NavMemory& m, bool ours,
+               const Eigen::Vector3d& eye_W, bb::Contribution& c) {
   if (!m.have_plan || !m.seen || !ours) return;
   Eigen::Vector2d goal;
+  Eigen::Vector2d facing;
   if (s.waypoint_active < s.waypoint_count && s.waypoint_active < bb::kMaxWaypoints) {
     goal = {s.waypoints[s.waypoint_active][0], s.waypoints[s.waypoint_active][1]};
+    facing = goal - Eigen::Vector2d(s.x, s.y);
   } else if (s.spot_set && s.spot[0] == m.spot[0] && s.spot[1] == m.spot[1]) {
     goal = {m.spot[0], m.spot[1]};
+    facing = Eigen::Vector2d(s.target[0] - eye_W.x(), s.target[1] - eye_W.y());
+    if (facing.norm() < kMinFacingDistance) facing = goal - Eigen::Vector2d(s.x, s.y);
   } else {
     return;  // someone else (the comfort agent) moved the spot: attraction walks there
   }
-  c.v[bb::kX] = goal.x() - s.x;
-  c.v[bb::kY] = goal.y() - s.y;
+  // Half the remaining step and heading error: attraction posts the whole of them on its ticks,
+  // and the two together must not overshoot the spot (an error e becomes -e/2 on attraction's
+  // ticks and e/2 on the others: it settles). Along the route both are far beyond Δ anyway.
+  c.v[bb::kX] = 0.5 * (goal.x() - s.x);
+  c.v[bb::kY] = 0.5 * (goal.y() - s.y);
+  if (facing.norm() > 1e-9)
+    c.v[bb::kTheta] =
+        0.5 * std::remainder(task::headingToward(facing.x(), facing.y()) - s.theta, 2 * M_PI);
 }
 }  // namespace
 
@@ -672,7 +587,7 @@ agent::Output NavigatorCore::compute(const bb::DynamicState& s, const agent::Mem
   }
   if (m.no_spot && !replan && s.tick >= m.plan_tick + kRetryTicks) replan = true;
   if (!replan) {
-    walkAlong(s, m, ours, out.delta);
+    walkAlong(s, m, ours, model_->eye(s), out.delta);
     return finish();
   }
 

@@ -2,6 +2,8 @@
 # evaluation of the solve conditions. Used by every agent core and by the server's solve check.
 add_library(mkp_task
   src/task_model.cpp
+  src/envelope.cpp
+  src/clearance.cpp
 )
 add_library(mkp::task ALIAS mkp_task)
 target_include_directories(mkp_task PUBLIC

@@ -38,15 +38,25 @@ TEST(comfort_RankPosture, IsoClassComesBeforeDiscomfort) {
   EXPECT_TRUE(comfort::rankPosture({5 * kDeg, 0, 0}, kRanges).betterThan(flex));
 }
 
+/// Standing 0.7 m in front of open_room's target, facing it, the head aimed and settled: the
+/// target is seen, but the neck is bent.
+struct Settled {
+  bb::DynamicState s0, s;
+  Eigen::Vector2d p;
+};
+Settled settledInFront(const fixtures::ShippedScene& l) {
+  Settled out;
+  out.s0 = master::initialState(l.scene);
+  out.p = Eigen::Vector2d(out.s0.target[0], out.s0.target[1]) + Eigen::Vector2d(0, -0.7);
+  out.s = task::facingTarget(*l.model, out.s0, out.p.x(), out.p.y());
+  out.s.still_ticks = 10;
+  return out;
+}
+
 TEST(agents_Comfort, ProposesAMoreComfortableSpotOnlyOnceTheTargetIsSeen) {
   const auto l = loadShipped("open_room");
   const ComfortCore agent(l.model);
-  const auto s0 = master::initialState(l.scene);
-  const Eigen::Vector2d g(s0.target[0], s0.target[1]);
-  // 0.7 m in front of the target, facing it, the head aimed: seen, but the neck is bent.
-  const Eigen::Vector2d p = g + Eigen::Vector2d(0, -0.7);
-  auto s = task::facingTarget(*l.model, s0, p.x(), p.y());
-  s.still_ticks = 10;  // settled
+  const auto [s0, s, p] = settledInFront(l);
   const auto out = agent.compute(s, agent::Memory{});
   ASSERT_EQ(out.proposals.spot_op, static_cast<std::uint32_t>(bb::SpotOp::kSet));
   const auto here = agent.rankAt(s, s.x, s.y);
@@ -67,6 +77,53 @@ TEST(agents_Comfort, ProposesAMoreComfortableSpotOnlyOnceTheTargetIsSeen) {
   unaimed.alpha = unaimed.theta_b = 0;
   unaimed.theta += 1.0;  // looking away
   EXPECT_EQ(agent.compute(unaimed, agent::Memory{}).proposals.spot_op, 0u);
+}
+
+// A proposed spot the agent set does not reach is given up: the agent proposes the spot it came
+// from again (where the posture held) and never that one again.
+TEST(agents_Comfort, GivesUpASpotThatIsNotReachedAndGoesBack) {
+  const auto l = loadShipped("open_room");
+  const ComfortCore agent(l.model);
+  auto [s0, s, p] = settledInFront(l);
+  s.tick = 100;
+  const auto first = agent.compute(s, agent::Memory{});
+  ASSERT_EQ(first.proposals.spot_op, static_cast<std::uint32_t>(bb::SpotOp::kSet));
+  const Eigen::Vector2d to(first.proposals.spot[0], first.proposals.spot[1]);
+  // On the blackboard now; the manikin stays where it was (held in a balance on the way).
+  auto stuck = s;
+  stuck.spot_set = 1;
+  stuck.spot[0] = to.x();
+  stuck.spot[1] = to.y();
+  stuck.still_ticks = 0;
+  stuck.tick = 150;
+  const auto waiting = agent.compute(stuck, first.memory);
+  EXPECT_EQ(waiting.proposals.spot_op, 0u) << "gave up at once";
+  stuck.tick = 100 + 5000;
+  const auto back = agent.compute(stuck, waiting.memory);
+  ASSERT_EQ(back.proposals.spot_op, static_cast<std::uint32_t>(bb::SpotOp::kSet));
+  EXPECT_NEAR(back.proposals.spot[0], p.x(), 1e-12);
+  EXPECT_NEAR(back.proposals.spot[1], p.y(), 1e-12);
+  // Back on its first spot and settled: it does not propose the spot it gave up.
+  auto home = s;
+  home.spot_set = 1;
+  home.spot[0] = p.x();
+  home.spot[1] = p.y();
+  home.tick = 5200;
+  const auto again = agent.compute(home, back.memory);
+  if (again.proposals.spot_op == static_cast<std::uint32_t>(bb::SpotOp::kSet)) {
+    EXPECT_GT((Eigen::Vector2d(again.proposals.spot[0], again.proposals.spot[1]) - to).norm(),
+              0.04);
+  }
+  // Reached in time, a spot is not given up.
+  auto arrived = task::facingTarget(*l.model, s0, to.x(), to.y());
+  arrived.spot_set = 1;
+  arrived.spot[0] = to.x();
+  arrived.spot[1] = to.y();
+  arrived.tick = 100 + 5000;
+  const auto there = agent.compute(arrived, first.memory);
+  EXPECT_FALSE(there.proposals.spot_op == static_cast<std::uint32_t>(bb::SpotOp::kSet) &&
+               std::abs(there.proposals.spot[0] - p.x()) < 1e-12 &&
+               std::abs(there.proposals.spot[1] - p.y()) < 1e-12);
 }
 
 TEST(agents_Comfort, KeepsTheTasksViewingDistance) {

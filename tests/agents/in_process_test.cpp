@@ -77,16 +77,16 @@ struct Pinned {
 TEST(agents_InProcess, ReadmeTickCountsAndFinalPosesArePinned) {
   const std::vector<Pinned> pinned = {
       // The default set (navigator and comfort agents included).
-      {"aircraft_trap", {}, {}, true, 413, -0.50, -0.20, -68},
+      {"aircraft_trap", {}, {}, true, 135, -0.50, -0.20, -68},
       {"open_room", {}, {}, true, 50, 0.00, 0.00, 0},
-      {"shelf_blocks", {}, {}, true, 146, 0.55, 1.30, 16},
-      {"u_trap", {}, {}, true, 560, -0.06, 2.70, -4},
+      {"shelf_blocks", {}, {}, true, 65, 0.55, 1.30, 16},
+      {"u_trap", {}, {}, true, 275, -0.06, 2.70, -4},
       // The paper's four agents.
       {"aircraft_trap", {}, kPaperSet, true, 651, -0.50, -0.04, -85},
       {"open_room", {}, kPaperSet, true, 480, 0.00, 1.50, 0},
       {"shelf_blocks", {}, kPaperSet, true, 978, 0.18, 2.78, 21},
       {"u_trap", {}, kPaperSet, false, 3000, NAN, NAN, NAN},
-      {"u_trap", {Eigen::Vector2d(2.4, 2.9)}, kPaperSet, true, 3402, 0.48, 3.46, 73},
+      {"u_trap", {Eigen::Vector2d(2.4, 2.9)}, kPaperSet, true, 792, 0.47, 3.44, 72},
   };
   for (const auto& p : pinned) {
     auto sc = scene::loadScene(testing::sourceDir() / "scenes" / (std::string(p.scene) + ".json"));

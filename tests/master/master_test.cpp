@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 namespace mkp::master {
@@ -120,10 +121,10 @@ struct Tick {
   std::vector<Post> posts;
   std::vector<AgentBook> books;
   std::vector<Verdict> verdicts;
-  void run(bb::DynamicState& s, const Limits& l) {
+  void run(bb::DynamicState& s, const Limits& l, double clearance = 0.0) {
     books.resize(posts.size());
     verdicts.resize(posts.size());
-    tick(s, posts, books, verdicts, l);
+    tick(s, posts, books, verdicts, l, clearance);
   }
 };
 
@@ -188,6 +189,76 @@ TEST(master_Tick, StillCounterAndIntermediateTargetRule) {
   t.run(s, wideLimits());
   EXPECT_EQ(s.waypoint_active, 1u);
   EXPECT_EQ(s.still_ticks, 1u);
+}
+
+// The automatic Δ: along a route, in the clear, the trunk walks and turns faster; near obstacles,
+// at the standing spot, with no route, or with auto_max 1, the paper's fixed Δ.
+TEST(master_AutoDelta, ScalesTheWalkWithTheClearanceAlongARouteOnly) {
+  auto l = wideLimits();
+  l.delta_auto_max = 8;
+  auto s = startState();  // Δ_pos 1 cm
+  s.waypoint_count = 1;
+  s.waypoints[0][0] = 5.0;
+  EXPECT_EQ(posScale(0.0, 1, s, l), 1.0);
+  EXPECT_EQ(posScale(0.01, 1, s, l), 1.0);         // 1 cm clear: no larger step than Δ_pos
+  EXPECT_DOUBLE_EQ(posScale(0.08, 1, s, l), 4.0);  // steps within half the clearance
+  EXPECT_DOUBLE_EQ(posScale(0.08, 2, s, l), 2.0);  // ... all the translating posts together
+  EXPECT_EQ(posScale(std::numeric_limits<double>::infinity(), 1, s, l), 8.0);
+  EXPECT_EQ(posScale(1.0, 0, s, l), 1.0);
+  auto fixed = l;
+  fixed.delta_auto_max = 1;
+  EXPECT_EQ(posScale(1.0, 1, s, fixed), 1.0);
+  auto at_spot = s;  // the route passed, the spot near: the agents negotiate with Δ_pos
+  at_spot.waypoint_active = 1;
+  at_spot.spot_set = 1;
+  at_spot.spot[0] = kScaledWalkStop - 0.01;
+  EXPECT_EQ(posScale(1.0, 1, at_spot, l), 1.0);
+  at_spot.spot[0] = kScaledWalkStop + 0.01;  // still walking to it
+  EXPECT_EQ(posScale(1.0, 1, at_spot, l), 8.0);
+  auto no_route = s;
+  no_route.waypoint_count = 0;
+  EXPECT_EQ(posScale(1.0, 1, no_route, l), 1.0);
+  EXPECT_EQ(turnScale(0.0, l), 1.0);
+  EXPECT_EQ(turnScale(0.01, l), 8.0);
+  EXPECT_EQ(turnScale(0.01, fixed), 1.0);
+}
+
+TEST(master_AutoDelta, TickScalesOnlyTheWalkAndTheTurn) {
+  auto l = wideLimits();
+  l.delta_auto_max = 8;
+  auto s = startState();  // Δ_pos 1 cm, Δ_or 0.05 rad
+  s.waypoint_count = 1;
+  s.waypoints[0][0] = 5.0;
+  Tick t;
+  t.posts = {postOf(7, {3, 0, 1, 1, 1, 1, 1, 1})};
+  t.run(s, l, /*clearance=*/1.0);
+  EXPECT_NEAR(s.x, 0.08 * 3 / std::sqrt(10.0), 1e-12);  // the translation: 8 Δ_pos ...
+  EXPECT_NEAR(s.z, 0.01, 1e-12);                        // ... z within Δ_pos (supports)
+  EXPECT_NEAR(s.theta, 0.4, 1e-12);                     // the trunk's turn: 8 Δ_or
+  const double head = std::sqrt(s.alpha * s.alpha + s.beta * s.beta + s.theta_b * s.theta_b);
+  EXPECT_NEAR(head, 0.05, 1e-12);   // the head: Δ_or
+  EXPECT_NEAR(s.eps, 0.15, 1e-12);  // ε: Δ_or
+  // The still counter keeps the blackboard's Δ: a step of 2 Δ_pos is not still.
+  auto t2 = startState();
+  t2.waypoint_count = 1;
+  t2.waypoints[0][0] = 5.0;
+  Tick u;
+  u.posts = {postOf(7, {0.02, 0, 0, 0, 0, 0, 0, 0})};
+  t2.still_ticks = 3;
+  u.run(t2, l, 1.0);
+  EXPECT_NEAR(t2.x, 0.02, 1e-15);
+  EXPECT_EQ(t2.still_ticks, 0u);
+  // Without clearance, exactly the fixed Δ: the same as auto_max 1.
+  auto a = startState(), b = startState();
+  a.waypoint_count = b.waypoint_count = 1;
+  a.waypoints[0][0] = b.waypoints[0][0] = 5.0;
+  Tick ta, tb;
+  ta.posts = tb.posts = {postOf(7, {3, 1, 1, 0, 1, 1, 1, 1})};
+  ta.run(a, l, 0.0);
+  auto fixed = l;
+  fixed.delta_auto_max = 1;
+  tb.run(b, fixed, 1.0);
+  EXPECT_EQ(std::memcmp(&a, &b, sizeof a), 0);
 }
 
 TEST(master_Proposals, ReplaceAddClearAndConeAreAppliedAfterTheStep) {

@@ -89,6 +89,7 @@ TEST(scene_Load, FullFileRoundTripsEveryField) {
   EXPECT_EQ(s.cone.facets, 12);
   EXPECT_DOUBLE_EQ(s.deltas.pos, 0.02);
   EXPECT_NEAR(s.deltas.or_rad, 1.5 * kDeg, 1e-12);
+  EXPECT_DOUBLE_EQ(s.deltas.auto_max, 1.0);
   ASSERT_EQ(s.waypoints.size(), 2u);
   EXPECT_TRUE(s.waypoints[0].isApprox(Eigen::Vector2d(0.0, 1.0)));
   EXPECT_TRUE(s.waypoints[1].isApprox(Eigen::Vector2d(-0.5, 2.5)));
@@ -174,6 +175,7 @@ TEST_F(scene_File, MinimalFileGetsDefaults) {
   EXPECT_EQ(s.cone.facets, 8);
   EXPECT_DOUBLE_EQ(s.deltas.pos, 0.01);
   EXPECT_NEAR(s.deltas.or_rad, 0.5 * kDeg, 1e-12);
+  EXPECT_DOUBLE_EQ(s.deltas.auto_max, kDefaultDeltaAutoMax);
   EXPECT_TRUE(s.waypoints.empty());
   EXPECT_DOUBLE_EQ(s.standing_distance, 0.5);
 }
@@ -348,6 +350,9 @@ TEST_F(scene_File, HeadLimitMinAboveMax) {
 TEST_F(scene_File, DeltasNotPositive) {
   errorOf(withExtra(R"("deltas": {"pos": 0})"), "deltas.pos");
   errorOf(withExtra(R"("deltas": {"or_deg": -0.5})"), "deltas.or_deg");
+  EXPECT_THAT(errorOf(withExtra(R"("deltas": {"auto_max": 0.5})"), "deltas.auto_max"),
+              HasSubstr("must be in [1, 100]"));
+  errorOf(withExtra(R"("deltas": {"auto_max": 1000})"), "deltas.auto_max");
 }
 
 TEST_F(scene_File, ScaleOnAPrimitive) {

@@ -162,6 +162,7 @@ Limits limitsOf(const scene::Scene& scene) {
   l.eps_min = scene.cone.min_rad;
   l.eps_max = scene.cone.max_rad;
   l.bounds = worldBounds(scene);
+  l.delta_auto_max = scene.deltas.auto_max;
   return l;
 }
 
@@ -189,7 +190,25 @@ bb::DynamicState initialState(const scene::Scene& scene) {
   return state;
 }
 
-void applyStep(bb::DynamicState& s, const bb::Contribution& sum, const Limits& limits) {
+double posScale(double clearance, std::size_t posts, const bb::DynamicState& s,
+                const Limits& limits) {
+  if (!(limits.delta_auto_max > 1) || posts == 0 || !(s.delta_pos > 0) || !(clearance > 0))
+    return 1.0;
+  // Only along a route (an intermediate target ahead, or the standing spot still far): where the
+  // agents negotiate a pose, larger steps than theirs would overshoot the balance.
+  const bool on_route = s.waypoint_active < s.waypoint_count;
+  if (!on_route && !(s.spot_set && std::hypot(s.x - s.spot[0], s.y - s.spot[1]) >= kScaledWalkStop))
+    return 1.0;
+  const double k = clearance / (2.0 * static_cast<double>(posts) * s.delta_pos);
+  return std::clamp(k, 1.0, limits.delta_auto_max);  // clearance may be +inf: the largest scale
+}
+
+double turnScale(double clearance, const Limits& limits) {
+  return limits.delta_auto_max > 1 && clearance > 0 ? limits.delta_auto_max : 1.0;
+}
+
+void applyStep(bb::DynamicState& s, const bb::Contribution& sum, const Limits& limits,
+               double pos_scale) {
   const auto& lim = limits.head;
   const double old[bb::kDofCount] = {s.x, s.y, s.theta, s.z, s.alpha, s.beta, s.theta_b, s.eps};
   s.x += sum.v[bb::kX];
@@ -211,7 +230,7 @@ void applyStep(bb::DynamicState& s, const bb::Contribution& sum, const Limits& l
   if (s.waypoint_active < s.waypoint_count) {
     const double dx = s.x - s.waypoints[s.waypoint_active][0];
     const double dy = s.y - s.waypoints[s.waypoint_active][1];
-    if (std::hypot(dx, dy) <= std::max(2 * s.delta_pos, 0.05)) {
+    if (std::hypot(dx, dy) <= std::max(2 * pos_scale * s.delta_pos, 0.05)) {
       s.waypoint_active += 1;
       s.still_ticks = 0;
     }
@@ -219,8 +238,8 @@ void applyStep(bb::DynamicState& s, const bb::Contribution& sum, const Limits& l
 }
 
 void tick(bb::DynamicState& state, std::span<const Post> posts, std::span<AgentBook> books,
-          std::span<Verdict> verdicts, const Limits& limits) {
-  bb::Contribution sum{};
+          std::span<Verdict> verdicts, const Limits& limits, double clearance) {
+  std::size_t translating = 0;  // accepted posts that move the trunk
   for (std::size_t i = 0; i < posts.size(); ++i) {
     const Post& p = posts[i];
     Verdict& v = verdicts[i];
@@ -239,10 +258,29 @@ void tick(bb::DynamicState& state, std::span<const Post> posts, std::span<AgentB
     }
     if (!v.rejected.empty()) continue;
     v.accepted = true;
-    const bb::Contribution n = normalize(m.c, state.delta_pos, state.delta_or);
+    if (m.c.v[bb::kX] != 0 || m.c.v[bb::kY] != 0 || m.c.v[bb::kZ] != 0) translating += 1;
+  }
+  const double scale = posScale(clearance, translating, state, limits);
+  const double turn_scale = turnScale(clearance, limits);
+  bb::Contribution sum{};
+  for (std::size_t i = 0; i < posts.size(); ++i) {
+    if (!verdicts[i].accepted) continue;
+    const bb::Contribution& raw = posts[i].post.c;
+    bb::Contribution n = normalize(raw, scale * state.delta_pos, state.delta_or);
+    // Only the trunk's walk and turn are scaled: the clearance leaves out the supports under the
+    // feet (no faster step toward them), and the envelope holds the body at any heading.
+    n.v[bb::kZ] = std::clamp(n.v[bb::kZ], -state.delta_pos, state.delta_pos);
+    if (turn_scale > 1) {  // θ on its own limit, the head angles together within Δ_or
+      bb::Contribution head = raw;
+      head.v[bb::kTheta] = 0;
+      head = normalize(head, state.delta_pos, state.delta_or);
+      for (const bb::Dof d : {bb::kAlpha, bb::kBeta, bb::kThetaB}) n.v[d] = head.v[d];
+      const double turn = turn_scale * state.delta_or;
+      n.v[bb::kTheta] = std::clamp(raw.v[bb::kTheta], -turn, turn);
+    }
     for (std::uint32_t d = 0; d < bb::kDofCount; ++d) sum.v[d] += n.v[d];
   }
-  applyStep(state, sum, limits);
+  applyStep(state, sum, limits, scale);
   for (std::size_t i = 0; i < posts.size(); ++i) {
     Verdict& v = verdicts[i];
     if (!v.accepted) continue;

@@ -320,10 +320,17 @@ class Loader : public json_reader::Reader {
     Deltas d;
     if (v) {
       requireObject(*v, path);
-      allowKeys(*v, path, {"pos", "or_deg"});
+      allowKeys(*v, path, {"pos", "or_deg", "auto_max"});
       if (const json* x = optional(*v, "pos")) d.pos = positive(*x, child(path, "pos"));
       if (const json* x = optional(*v, "or_deg")) {
         d.or_rad = positive(*x, child(path, "or_deg")) * kDegToRad;
+      }
+      if (const json* x = optional(*v, "auto_max")) {
+        d.auto_max = number(*x, child(path, "auto_max"));
+        if (!(d.auto_max >= 1 && d.auto_max <= kMaxDeltaAutoMax)) {
+          fail(child(path, "auto_max"), fmt::format("must be in [1, {}] (1: a fixed pos), got {}",
+                                                    kMaxDeltaAutoMax, d.auto_max));
+        }
       }
     }
     return d;

@@ -7,7 +7,8 @@
 //  1. validation of every post: the slot's generation, tick t, a finite non-negative compute
 //     time, finite components within ±kMaxComponent; a rejected post counts for nothing;
 //  2. normalization of each accepted contribution (translation to Δ_pos, rotation to Δ_or, ε to
-//     ±Δ_or; a part smaller than its Δ is kept);
+//     ±Δ_or; a part smaller than its Δ is kept); with the automatic Δ_pos the translation's limit
+//     grows with the manikin's clearance (posScale), z keeping Δ_pos;
 //  3. the sum in registry order and the step (applyStep: θ wraps, z ≥ 0, head angles and ε_c
 //     clamped, the still counter, the intermediate-target rule);
 //  4. the proposals of the accepted posts, in registry order (validated: known operation, finite
@@ -53,6 +54,7 @@ inline constexpr std::uint64_t kDefaultProposalInterval = 10;
 struct Limits {
   scene::HeadLimits head{};
   double eps_min = 0, eps_max = 0;
+  double delta_auto_max = 1.0;  // automatic Δ_pos: the largest scale (1: the paper's fixed Δ_pos)
   WorldBounds bounds = {{-1e3, -1e3, -1e3}, {1e3, 1e3, 1e3}, 0.0};
   std::uint64_t proposal_interval = kDefaultProposalInterval;
 };
@@ -64,9 +66,27 @@ bb::DynamicState initialState(const scene::Scene& scene);
 
 /// Adds `sum` (already normalized per agent) to the state; θ wraps to (−π, π], z stays ≥ 0, head
 /// angles and ε_c are clamped to their limits. `still_ticks` counts consecutive ticks in which
-/// every applied step stayed below a twentieth of its Δ (the agent set is in balance). The current
-/// intermediate target is passed once the trunk stands within max(2 Δ_pos, 5 cm) of it.
-void applyStep(bb::DynamicState& state, const bb::Contribution& sum, const Limits& limits);
+/// every applied step stayed below a twentieth of its Δ (the agent set is in balance; the Δ on
+/// the blackboard, not the scaled one). The current intermediate target is passed once the trunk
+/// stands within max(2 `pos_scale` Δ_pos, 5 cm) of it.
+void applyStep(bb::DynamicState& state, const bb::Contribution& sum, const Limits& limits,
+               double pos_scale = 1.0);
+
+/// Automatic Δ (`limits.delta_auto_max` > 1; Bidault et al. set Δ_pos to "the scale of the
+/// environment", and in the clear the scale is larger). The factor by which the tick scales Δ_pos
+/// when `posts` accepted contributions translate the trunk and the manikin's clearance is
+/// `clearance` metres (task::Clearance): all their translations together stay within half the
+/// clearance, so that no step carries a member into an obstacle that a step of Δ_pos would not.
+/// Only along a route: while an intermediate target is ahead, or the standing spot is at least
+/// kScaledWalkStop away; where the agents negotiate the final pose (at the spot, or with no route
+/// on the blackboard) the factor is 1, the paper's fixed Δ_pos. At most `delta_auto_max`.
+double posScale(double clearance, std::size_t posts, const bb::DynamicState& state,
+                const Limits& limits);
+inline constexpr double kScaledWalkStop = 0.25;  // m
+/// The factor for the trunk's turn θ: `delta_auto_max` whenever the clearance is positive (the
+/// body lies inside its rotation envelope at every heading, so no turn can meet an obstacle), else
+/// 1. The head angles and ε keep Δ_or, and z keeps Δ_pos.
+double turnScale(double clearance, const Limits& limits);
 
 /// A due agent's post, as the master sees it.
 struct Post {
@@ -89,9 +109,10 @@ struct Verdict {
 };
 
 /// One master tick (see the header comment). `posts`, `books` and `verdicts` are parallel arrays
-/// in registry order (one entry per due agent).
+/// in registry order (one entry per due agent). `clearance`: the manikin's clearance at `state`
+/// (task::Clearance) for the automatic Δ_pos; 0 (or limits.delta_auto_max 1) keeps Δ_pos fixed.
 void tick(bb::DynamicState& state, std::span<const Post> posts, std::span<AgentBook> books,
-          std::span<Verdict> verdicts, const Limits& limits);
+          std::span<Verdict> verdicts, const Limits& limits, double clearance = 0.0);
 
 /// The trajectory record of the state after a tick: one JSON object on one line (newline
 /// included) with the pose, head, ε, waypoint index and stillness in shortest round-trip form,

@@ -34,6 +34,10 @@ inline constexpr int kDefaultConeFacets = 8;
 inline constexpr int kMaxConeFacets = 256;
 inline constexpr double kDefaultDeltaPos = 0.01;  // m
 inline constexpr double kDefaultDeltaOrDeg = 0.5;
+// The master's automatic Δ_pos (mkp::master::tick): in the clear it scales Δ_pos with the
+// manikin's clearance up to this factor; 1 keeps the paper's fixed Δ_pos.
+inline constexpr double kDefaultDeltaAutoMax = 8.0;
+inline constexpr double kMaxDeltaAutoMax = 100.0;
 inline constexpr double kDefaultStandingDistance = 0.5;  // m
 inline constexpr double kHeadLimitDeg = 180.0;  // head limits are given within [-180, 180] deg
 
@@ -79,6 +83,7 @@ struct ConeParams {
 struct Deltas {
   double pos = kDefaultDeltaPos;                   // m
   double or_rad = kDefaultDeltaOrDeg * kDegToRad;  // rad
+  double auto_max = kDefaultDeltaAutoMax;  // most the master scales Δ_pos by in the clear; 1: fixed
 };
 
 // Viewing distance, eye to target, when the scene gives none: from a comfortable near-reading

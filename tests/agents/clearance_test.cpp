@@ -1,0 +1,84 @@
+// task::Clearance, the lower bound of the manikin's distance to what it could walk into that the
+// master's automatic Δ rests on.
+#include "mkp/task/clearance.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "mkp/master/master.hpp"
+#include "mkp/task/envelope.hpp"
+
+namespace mkp::task {
+namespace {
+
+scene::Scene emptyRoom() {
+  scene::Scene sc;
+  sc.name = "clearance";
+  sc.target_W = {3, 0, 1.2};
+  sc.manikin.stature = 1.75;
+  return sc;
+}
+
+void addBox(scene::Scene& sc, const std::string& name, const Eigen::Vector3d& size,
+            const Eigen::Vector3d& centre) {
+  sc.obstacles.push_back(
+      {name, "box",
+       mesh::transformed(mesh::makeBox(size), Eigen::Isometry3d(Eigen::Translation3d(centre)))});
+}
+
+double clearanceIn(const scene::Scene& sc) {
+  Clearance c(std::make_shared<const TaskModel>(TaskModel::fromScene(sc)));
+  return c.at(master::initialState(sc));
+}
+
+/// The envelope's largest radius (m), with the head anywhere in its limits.
+double envelopeRadius() {
+  const manikin::Manikin man(1.75);
+  double r = 0;
+  for (const auto& v : rotationEnvelope(man).vertices) r = std::max(r, std::hypot(v.x(), v.y()));
+  return r;
+}
+
+TEST(task_Clearance, FloorsUnderTheFeetAreSupportsNotObstacles) {
+  auto sc = emptyRoom();
+  addBox(sc, "floor_panel", {4, 4, 0.02}, {0, 0, -0.01});   // its top exactly under the soles
+  addBox(sc, "platform_far", {1, 1, 0.3}, {-20, 0, 0.15});  // not under the feet: 19 m away
+  const double c = clearanceIn(sc);
+  EXPECT_GT(c, 1.0) << "the floor panel under the soles held the clearance down";
+}
+
+TEST(task_Clearance, IsALowerBoundOfTheDistanceToAWall) {
+  const double r = envelopeRadius();
+  for (const double gap : {0.005, 0.03, 0.1, 0.3, 0.7}) {
+    auto sc = emptyRoom();
+    addBox(sc, "wall", {0.1, 4, 2.5}, {r + gap + 0.05, 0, 1.25});  // its face gap beyond r
+    const double c = clearanceIn(sc);
+    EXPECT_LE(c, gap + 0.02) << "gap " << gap;  // a bound (2 cm: the envelope's round-off)
+    if (gap >= 0.1) {
+      EXPECT_GE(c, gap / 4) << "gap " << gap;  // and not a useless one
+    }
+  }
+}
+
+TEST(task_Clearance, AKerbBesideTheFeetAndACeilingAboveTheHeadCount) {
+  auto kerb = emptyRoom();
+  addBox(kerb, "kerb", {0.3, 2, 0.05}, {0.45, 0, 0.025});  // 5 cm high, beside the feet
+  EXPECT_LT(clearanceIn(kerb), 0.3);
+  auto ceiling = emptyRoom();
+  addBox(ceiling, "slab", {4, 4, 0.1}, {0, 0, 1.75 + 0.1 + 0.05});  // 10 cm above the head
+  EXPECT_LE(clearanceIn(ceiling), 0.1);
+}
+
+TEST(task_Clearance, ZeroInsideAnObstacleOrAroundOne) {
+  auto inside = emptyRoom();
+  addBox(inside, "hangar", {3, 3, 3}, {0, 0, 1.0});  // encloses the manikin, surfaces far
+  EXPECT_EQ(clearanceIn(inside), 0.0);
+  auto around = emptyRoom();
+  addBox(around, "cable_tie", {0.02, 0.02, 0.02}, {0.0, 0.0, 1.0});  // inside the envelope
+  EXPECT_EQ(clearanceIn(around), 0.0);
+}
+
+}  // namespace
+}  // namespace mkp::task
