@@ -36,10 +36,12 @@
 // runs and the in-process replica stay byte-identical) and checks each cell once, lazily.
 //
 // Walking: while its route and spot are on the blackboard, the navigator also posts the step
-// toward the current intermediate target (then the spot), as attraction does; it acts every tick
-// (rate 1) where attraction acts every third, so a planned route is walked about four times as
-// fast as attraction alone would walk it. The route was checked with the body's envelope; near
-// the spot, repulsion answers for the contacts as always.
+// and the trunk's turn toward the current intermediate target (then onto the spot, facing the
+// target), as attraction does but at half its gain, so that the two together settle on the spot
+// instead of overshooting it; it acts every tick (rate 1) where attraction acts every third, so a
+// planned route is walked about four times as fast as attraction alone would walk it (both
+// saturate at Δ there). The route was checked with the body's envelope; near the spot, repulsion
+// answers for the contacts as always.
 //
 // Replanning (the agent keeps its bookkeeping in its Memory, 256 bytes):
 //  - at its first tick, and when the target or Δ change;
