@@ -1,10 +1,15 @@
 include(GoogleTest)
 # One test executable per area; each area adds its own sources.
+# TIMEOUT: seconds per test (default 120); a test that runs whole studies or sessions under the
+# sanitizers sets more.
 function(mkp_gtest name)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "" "TIMEOUT" "SOURCES;LIBS" ${ARGN})
+  if(NOT T_TIMEOUT)
+    set(T_TIMEOUT 120)
+  endif()
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main GTest::gmock mkp::options)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${T_TIMEOUT}
     # Two single-valued properties: gtest_discover_tests flattens a ;-separated list.
     ENVIRONMENT "MKP_BIN_DIR=${MKP_BIN_DIR}"
     ENVIRONMENT_MODIFICATION "MKP_SOURCE_DIR=set:${PROJECT_SOURCE_DIR}")
