@@ -166,6 +166,16 @@ struct Server::Impl {
     board.heartbeat();
   }
 
+  /// The automatic Δ's clearance (its BVHs), built before any agent is spawned: agents that have
+  /// attached take a server that does not heartbeat for a second as gone (under ASan and load
+  /// the build took that long, and whole agent sets exited).
+  void prepareClearance() {
+    if (!(scene.deltas.auto_max > 1)) return;
+    auto model = check->taskModel();
+    if (!model) model = std::make_shared<const task::TaskModel>(task::TaskModel::fromScene(scene));
+    clearance.emplace(std::move(model));
+  }
+
   // -------------------------------------------------------------- tick loop
   void initState() {
     state = master::initialState(scene);
@@ -292,12 +302,6 @@ struct Server::Impl {
     const std::uint64_t period = realtime ? static_cast<std::uint64_t>(1e9 / cfg.hz) : 0;
     std::uint64_t next_tick_ns = bb::monotonicNs();
     limits = master::limitsOf(scene);
-    if (limits.delta_auto_max > 1) {
-      auto model = check->taskModel();
-      if (!model)
-        model = std::make_shared<const task::TaskModel>(task::TaskModel::fromScene(scene));
-      clearance.emplace(std::move(model));
-    }
     const std::function<void()> quiet = [this] { quietSlice(); };
     for (;;) {
       housekeeping();
@@ -371,6 +375,7 @@ int Server::run() {
   auto& s = *impl_;
   s.initState();
   s.check->prepare(s.board.sceneView());
+  s.prepareClearance();
   auto& h = s.header();
   h.mode = s.cfg.mode == Mode::kLockstep ? 0 : 1;
   h.hz = static_cast<std::uint32_t>(s.cfg.hz);
