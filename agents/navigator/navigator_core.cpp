@@ -274,19 +274,15 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
   // only through a narrower one.
   std::vector<std::int8_t> wide_ok(cands.size(), 0);
   // The solve predicate apart from stillness at a candidate, for cone half-angle `eps`: the
-  // conditions of task::evaluate, cheapest and most often failing first (the cone, one query,
-  // before the body, sixteen), and the body's verdict kept for the second pass (it does not
-  // depend on the cone).
+  // conditions of task::evaluate (the head limits held when the candidate was made), cheapest
+  // and most often failing first (the cone, one query, before the body, sixteen), and the body's
+  // verdict kept for the second pass (it does not depend on the cone).
   std::vector<std::int8_t> body_free(cands.size(), -1);
   auto seesFrom = [&](std::size_t ci, double eps) {
     bb::DynamicState at = cands[ci].aimed;
     at.eps = eps;
     eps = std::max(eps, p.cone_min);
-    if (!task::headWithinLimits(model, at)) return false;
-    const Eigen::Vector3d to = G - model.eye(at);
-    if (to.norm() > 0 &&
-        std::acos(std::clamp(model.gaze(at).dot(to.normalized()), -1.0, 1.0)) > eps)
-      return false;
+    if (task::gazeError(model, at) > eps) return false;
     if (!model.coneFree(at, eps)) return false;
     if (body_free[ci] < 0) body_free[ci] = model.collisionFree(at) ? 1 : 0;
     return body_free[ci] == 1;

@@ -470,6 +470,18 @@ LateralShadow lateralShadow(const TaskModel& model, const Eigen::Vector3d& p_WE,
   return out;
 }
 
+namespace {
+/// Angle between the unit vector `gaze_W` and `to`; 0 for a zero `to`.
+double angleToward(const Eigen::Vector3d& gaze_W, const Eigen::Vector3d& to) {
+  const double n = to.norm();
+  return n > 0 ? std::acos(std::clamp(gaze_W.dot(to / n), -1.0, 1.0)) : 0.0;
+}
+}  // namespace
+
+double gazeError(const TaskModel& model, const bb::DynamicState& s) {
+  return angleToward(model.gaze(s), targetOf(s) - model.eye(s));
+}
+
 Evaluation evaluate(const TaskModel& model, const bb::DynamicState& s,
                     std::uint32_t still_ticks_needed, bool short_circuit) {
   Evaluation e;
@@ -487,8 +499,7 @@ Evaluation evaluate(const TaskModel& model, const bb::DynamicState& s,
   e.gaze_W = model.gaze(s);
   const Eigen::Vector3d d = targetOf(s) - e.eye_W;
   e.eye_target_m = d.norm();
-  e.gaze_error_rad =
-      e.eye_target_m > 0 ? std::acos(std::clamp(e.gaze_W.dot(d / e.eye_target_m), -1.0, 1.0)) : 0.0;
+  e.gaze_error_rad = angleToward(e.gaze_W, d);
   const double eps = std::max(s.eps, model.params().cone_min);
   e.gaze_in_cone = e.gaze_error_rad <= eps;
   // Cheap tests first on the per-tick path.

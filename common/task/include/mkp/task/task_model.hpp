@@ -249,6 +249,9 @@ struct Evaluation {
 [[nodiscard]] comfort::HeadRanges headRanges(const scene::HeadLimits& limits);
 /// Whether the head angles of `s` are within the model's joint limits (kLimitTolerance).
 [[nodiscard]] bool headWithinLimits(const TaskModel& model, const bb::DynamicState& s);
+/// The angle (rad) between the vision axis y_s of `s` and the eye-target line u; 0 when the eye is
+/// on the target. The solve predicate's gaze_in_cone compares it with ε.
+[[nodiscard]] double gazeError(const TaskModel& model, const bb::DynamicState& s);
 
 /// Comfort of the head posture (mkp::comfort), trunk upright.
 [[nodiscard]] comfort::ComfortReport comfortOf(const bb::DynamicState& s);
