@@ -15,8 +15,8 @@
 #include <thread>
 
 #include "mkp/blackboard/blackboard.hpp"
-#include "mkp/board_scene/board_scene.hpp"
 #include "mkp/blackboard/sync.hpp"
+#include "mkp/board_scene/board_scene.hpp"
 #include "pause_watchdog.hpp"
 
 namespace mkp::runtime {
@@ -270,12 +270,19 @@ int runAgent(int argc, char** argv, const agent::Info& info, const agent::Factor
   }
   for (;;) {
     std::optional<bb::ClientBlackboard> bb;
+    // A session still starting (its server builds the scene's geometry before it publishes the
+    // first state) has a server: it is waited for, as long as an attach answer, even without
+    // --wait-server.
+    const std::uint64_t starting_deadline =
+        bb::monotonicNs() + static_cast<std::uint64_t>(opt.attach_timeout_s * 1e9);
     while (!bb) {
       try {
         bb.emplace(bb::ClientBlackboard::open(opt.session));
       } catch (const bb::BlackboardError& e) {
+        const bool starting =
+            e.code() == bb::ErrorCode::kStarting && bb::monotonicNs() < starting_deadline;
         if (e.code() == bb::ErrorCode::kBadSessionName ||
-            e.code() == bb::ErrorCode::kLayoutMismatch || !opt.wait_server) {
+            e.code() == bb::ErrorCode::kLayoutMismatch || (!opt.wait_server && !starting)) {
           fmt::print(stderr, "{}: {}\n", who, e.what());
           return e.code() == bb::ErrorCode::kBadSessionName ? 2 : 3;
         }

@@ -204,7 +204,7 @@ ClientBlackboard ClientBlackboard::open(const std::string& session) {
   const auto& h = *static_cast<const StateHeader*>(state_seg.data());
   checkHeader(h, session);
   if (atomicRef(h.ready).load(std::memory_order_acquire) != 1) {
-    throw BlackboardError(ErrorCode::kNoSession, "session '" + session + "' is still starting");
+    throw BlackboardError(ErrorCode::kStarting, "session '" + session + "' is still starting");
   }
   Segment mbox_seg = Segment::open(mboxSegmentName(session), Segment::Access::kReadWrite);
   if (mbox_seg.size() < sizeof(MboxHeader) ||

@@ -13,6 +13,7 @@ namespace mkp::bb {
 enum class ErrorCode {
   kBadSessionName,
   kNoSession,
+  kStarting,  // the session's server is there but has not published its first state yet
   kSessionLive,
   kLayoutMismatch,
   kSystem,
