@@ -1,6 +1,7 @@
 #include "comfort_core.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 
@@ -21,16 +22,63 @@ constexpr double kReachMinTicks = 300.0;
 constexpr std::size_t kMaxGivenUp = 4;
 constexpr double kGivenUpRadius = 0.05;  // m, candidates this close to a spot given up are skipped
 
-/// What the agent keeps between its ticks: its last proposal, where it was made from, and the
-/// spots it gave up.
+// The candidates are ranked a few per activation, the search's state kept in the agent's memory:
+// all of them in one activation took 25-60 ms under ASan, more than a 40 ms realtime period, so
+// every such post came late, was dropped with the memory it carried, and the slot went silent.
+constexpr std::uint32_t kCandidatesPerActivation = 4;
+constexpr std::size_t kMaxCandidates = 12;
+// The search goes on while the settled manikin drifts less than this from where it started.
+constexpr double kOriginDrift = 0.01;               // m
+constexpr double kOriginTurn = 1.0 * M_PI / 180.0;  // rad
+enum SearchPhase : std::uint32_t { kNoSearch = 0, kSearching = 1, kExhausted = 2 };
+
+/// What the agent keeps between its ticks: its last proposal, where it was made from, the spots
+/// it gave up, and the search in progress (or the last one, which found nothing better).
 struct ComfortMemory {
   std::uint32_t proposed;  // 1: `to` is our proposal, not yet reached
   std::uint32_t given_up_count;
   std::uint64_t proposal_tick;
   double from[2], to[2];
   double given_up[kMaxGivenUp][2];
+  std::uint32_t phase;      // SearchPhase
+  std::uint32_t next;       // the next candidate to rank
+  double origin[3];         // x, y, θ searched from
+  double origin_target[3];  // the target then
+  std::uint32_t origin_given_up;
+  std::uint32_t best_valid;
+  std::int32_t best_iso;
+  std::uint32_t improved;
+  double best_excess, best_discomfort;
+  double best_p[2];
 };
 static_assert(sizeof(ComfortMemory) <= agent::Memory::kBytes);
+
+/// The candidates round `origin` for the target's floor point `g`, in a fixed order.
+std::size_t candidatesAround(const Eigen::Vector2d& origin, const Eigen::Vector2d& g,
+                             std::array<Eigen::Vector2d, kMaxCandidates>& out) {
+  const Eigen::Vector2d radial = origin - g;
+  const double d = radial.norm();
+  if (d < kMinRadius) return 0;
+  const Eigen::Vector2d u = radial / d;
+  const double bearing = std::atan2(u.y(), u.x());
+  std::size_t n = 0;
+  for (const double step : kSteps) {
+    for (const double sign : {-1.0, 1.0}) {
+      if (d + sign * step > kMinRadius) out[n++] = g + (d + sign * step) * u;
+      const double a = bearing + sign * step / d;  // an arc of `step` round the target
+      out[n++] = g + d * Eigen::Vector2d(std::cos(a), std::sin(a));
+    }
+  }
+  return n;
+}
+
+/// The search in memory was started from (about) this state and is still its search.
+bool sameOrigin(const ComfortMemory& m, const bb::DynamicState& s) {
+  return std::hypot(s.x - m.origin[0], s.y - m.origin[1]) <= kOriginDrift &&
+         std::abs(std::remainder(s.theta - m.origin[2], 2 * M_PI)) <= kOriginTurn &&
+         s.target[0] == m.origin_target[0] && s.target[1] == m.origin_target[1] &&
+         s.target[2] == m.origin_target[2] && m.given_up_count == m.origin_given_up;
+}
 }  // namespace
 
 bool ComfortCore::Rank::betterThan(const Rank& o) const {
@@ -119,45 +167,74 @@ agent::Output ComfortCore::compute(const bb::DynamicState& s, const agent::Memor
   if (std::abs(s.theta_b) > kFacingTolerance) return finish();
   if (s.spot_set && (pos - Eigen::Vector2d(s.spot[0], s.spot[1])).norm() > kArrived)
     return finish();
-  // The target is seen from the current posture (the predicate apart from stillness).
-  if (!task::evaluate(*model_, s, 0, true).solved) return finish();
+  if (m.phase != kNoSearch && sameOrigin(m, s)) {
+    if (m.phase == kExhausted) return finish();  // searched from here already: nothing better
+  } else {
+    // A new search. The target is seen from the current posture (the predicate apart from
+    // stillness).
+    m.phase = kNoSearch;
+    if (!task::evaluate(*model_, s, 0, true).solved) return finish();
+    if ((pos - Eigen::Vector2d(s.target[0], s.target[1])).norm() < kMinRadius) return finish();
+    const Rank here = rankAt(s, s.x, s.y);
+    m.phase = kSearching;
+    m.next = 0;
+    m.origin[0] = s.x;
+    m.origin[1] = s.y;
+    m.origin[2] = s.theta;
+    for (int i = 0; i < 3; ++i) m.origin_target[i] = s.target[i];
+    m.origin_given_up = m.given_up_count;
+    m.best_valid = here.valid ? 1 : 0;
+    m.best_iso = here.posture.iso;
+    m.best_excess = here.distance_excess;
+    m.best_discomfort = here.posture.discomfort;
+    m.best_p[0] = s.x;
+    m.best_p[1] = s.y;
+    m.improved = 0;
+  }
 
-  const Eigen::Vector2d g(s.target[0], s.target[1]);
-  const Eigen::Vector2d radial = pos - g;
-  const double d = radial.norm();
-  if (d < kMinRadius) return finish();
-  const Eigen::Vector2d u = radial / d;
-  const double bearing = std::atan2(u.y(), u.x());
-  Rank best = rankAt(s, s.x, s.y);
-  Eigen::Vector2d best_p = pos;
-  bool improved = false;
-  auto consider = [&](const Eigen::Vector2d& q) {
+  const Eigen::Vector2d origin(m.origin[0], m.origin[1]);
+  std::array<Eigen::Vector2d, kMaxCandidates> candidates;
+  const std::size_t count =
+      candidatesAround(origin, Eigen::Vector2d(s.target[0], s.target[1]), candidates);
+  Rank best;
+  best.valid = m.best_valid != 0;
+  best.distance_excess = m.best_excess;
+  best.posture = {m.best_iso, m.best_discomfort};
+  const std::size_t stop = std::min<std::size_t>(count, m.next + kCandidatesPerActivation);
+  for (; m.next < stop; ++m.next) {
+    const Eigen::Vector2d& q = candidates[m.next];
+    bool skipped = false;
     for (std::uint32_t i = 0; i < m.given_up_count; ++i) {
-      if ((q - Eigen::Vector2d(m.given_up[i][0], m.given_up[i][1])).norm() < kGivenUpRadius) return;
+      if ((q - Eigen::Vector2d(m.given_up[i][0], m.given_up[i][1])).norm() < kGivenUpRadius)
+        skipped = true;
     }
+    if (skipped) continue;
     const Rank r = rankAt(s, q.x(), q.y());
-    if (r.betterThan(best) && clearWalk(s, pos, q)) {
+    if (r.betterThan(best) && clearWalk(s, origin, q)) {
       best = r;
-      best_p = q;
-      improved = true;
-    }
-  };
-  for (const double step : kSteps) {
-    for (const double sign : {-1.0, 1.0}) {
-      if (d + sign * step > kMinRadius) consider(g + (d + sign * step) * u);
-      const double a = bearing + sign * step / d;  // an arc of `step` round the target
-      consider(g + d * Eigen::Vector2d(std::cos(a), std::sin(a)));
+      m.best_p[0] = q.x();
+      m.best_p[1] = q.y();
+      m.improved = 1;
     }
   }
-  if (improved) {
-    out.setSpot(best_p.x(), best_p.y());
-    m.proposed = 1;
-    m.proposal_tick = s.tick;
-    m.from[0] = pos.x();
-    m.from[1] = pos.y();
-    m.to[0] = best_p.x();
-    m.to[1] = best_p.y();
+  m.best_valid = best.valid ? 1 : 0;
+  m.best_iso = best.posture.iso;
+  m.best_excess = best.distance_excess;
+  m.best_discomfort = best.posture.discomfort;
+  if (m.next < count) return finish();  // the rest at the next activations
+
+  if (!m.improved) {
+    m.phase = kExhausted;
+    return finish();
   }
+  m.phase = kNoSearch;
+  out.setSpot(m.best_p[0], m.best_p[1]);
+  m.proposed = 1;
+  m.proposal_tick = s.tick;
+  m.from[0] = origin.x();
+  m.from[1] = origin.y();
+  m.to[0] = m.best_p[0];
+  m.to[1] = m.best_p[1];
   return finish();
 }
 

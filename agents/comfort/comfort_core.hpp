@@ -23,14 +23,17 @@
 //  3. the joint-range discomfort of Yang, Marler, Kim, Arora & Abdel-Malek (2004): each head
 //     angle's deviation from neutral normalised by its range, plus their penalty near the limits
 //     (mkp::comfort::jointDiscomfort).
-// The best candidate is proposed when it is strictly better than the current posture, so the
-// sequence of spots improves monotonically and ends; then the agent is silent and the agent set
-// comes to rest. A proposed spot the manikin has not reached after 12 ticks per Δ_pos of its
-// distance (300 at least) is given up: the agents have found a balance on the way (the cone's
-// flank against an edge, say) where they would move to and fro for ever. The agent then proposes
-// the spot it started from, where the posture held, and never that spot again; after four such
-// spots it stays silent. Where no ISO-acceptable posture exists (a target above the eyes needs neck
-// extension) it still finds the least uncomfortable one; the run report gives the ISO rule.
+// The candidates are ranked four per activation (the search's state in the agent's memory, so
+// that no activation overruns a realtime period), and the search goes on while the manikin stays
+// within 1 cm and 1 deg of where it started; a search that found nothing is not repeated from
+// the same place. The best candidate is proposed when it is strictly better than the current
+// posture, so the sequence of spots improves monotonically and ends; then the agent is silent and
+// the agent set comes to rest. A proposed spot the manikin has not reached after 12 ticks per Δ_pos
+// of its distance (300 at least) is given up: the agents have found a balance on the way (the
+// cone's flank against an edge, say) where they would move to and fro for ever. The agent then
+// proposes the spot it started from, where the posture held, and never that spot again; after four
+// such spots it stays silent. Where no ISO-acceptable posture exists (a target above the eyes needs
+// neck extension) it still finds the least uncomfortable one; the run report gives the ISO rule.
 //
 // Not modelled: Hill & Kroemer's preferred line of sight (-29 deg ± 11.6 deg below the
 // horizontal) mixes eye and head rotation, while this manikin's vision axis is the head's own

@@ -53,11 +53,23 @@ Settled settledInFront(const fixtures::ShippedScene& l) {
   return out;
 }
 
+/// The agent's activations on one state until it proposes a spot (the search is spread over a
+/// few activations) or has searched without finding one; the last output.
+agent::Output search(const ComfortCore& agent, bb::DynamicState s, agent::Memory memory = {}) {
+  agent::Output out;
+  for (int k = 0; k < 8; ++k, ++s.tick) {
+    out = agent.compute(s, memory);
+    if (out.proposals.spot_op != 0) break;
+    memory = out.memory;
+  }
+  return out;
+}
+
 TEST(agents_Comfort, ProposesAMoreComfortableSpotOnlyOnceTheTargetIsSeen) {
   const auto l = loadShipped("open_room");
   const ComfortCore agent(l.model);
   const auto [s0, s, p] = settledInFront(l);
-  const auto out = agent.compute(s, agent::Memory{});
+  const auto out = search(agent, s);
   ASSERT_EQ(out.proposals.spot_op, static_cast<std::uint32_t>(bb::SpotOp::kSet));
   const auto here = agent.rankAt(s, s.x, s.y);
   const auto there = agent.rankAt(s, out.proposals.spot[0], out.proposals.spot[1]);
@@ -67,16 +79,16 @@ TEST(agents_Comfort, ProposesAMoreComfortableSpotOnlyOnceTheTargetIsSeen) {
   // says nothing.
   auto moving = s;
   moving.still_ticks = 2;
-  EXPECT_EQ(agent.compute(moving, agent::Memory{}).proposals.spot_op, 0u);
+  EXPECT_EQ(search(agent, moving).proposals.spot_op, 0u);
   auto walking = s;
   walking.spot_set = 1;
   walking.spot[0] = p.x() + 1.0;
   walking.spot[1] = p.y();
-  EXPECT_EQ(agent.compute(walking, agent::Memory{}).proposals.spot_op, 0u);
+  EXPECT_EQ(search(agent, walking).proposals.spot_op, 0u);
   auto unaimed = s;
   unaimed.alpha = unaimed.theta_b = 0;
   unaimed.theta += 1.0;  // looking away
-  EXPECT_EQ(agent.compute(unaimed, agent::Memory{}).proposals.spot_op, 0u);
+  EXPECT_EQ(search(agent, unaimed).proposals.spot_op, 0u);
 }
 
 // A proposed spot the agent set does not reach is given up: the agent proposes the spot it came
@@ -86,7 +98,7 @@ TEST(agents_Comfort, GivesUpASpotThatIsNotReachedAndGoesBack) {
   const ComfortCore agent(l.model);
   auto [s0, s, p] = settledInFront(l);
   s.tick = 100;
-  const auto first = agent.compute(s, agent::Memory{});
+  const auto first = search(agent, s);
   ASSERT_EQ(first.proposals.spot_op, static_cast<std::uint32_t>(bb::SpotOp::kSet));
   const Eigen::Vector2d to(first.proposals.spot[0], first.proposals.spot[1]);
   // On the blackboard now; the manikin stays where it was (held in a balance on the way).
@@ -109,7 +121,7 @@ TEST(agents_Comfort, GivesUpASpotThatIsNotReachedAndGoesBack) {
   home.spot[0] = p.x();
   home.spot[1] = p.y();
   home.tick = 5200;
-  const auto again = agent.compute(home, back.memory);
+  const auto again = search(agent, home, back.memory);
   if (again.proposals.spot_op == static_cast<std::uint32_t>(bb::SpotOp::kSet)) {
     EXPECT_GT((Eigen::Vector2d(again.proposals.spot[0], again.proposals.spot[1]) - to).norm(),
               0.04);
@@ -120,7 +132,7 @@ TEST(agents_Comfort, GivesUpASpotThatIsNotReachedAndGoesBack) {
   arrived.spot[0] = to.x();
   arrived.spot[1] = to.y();
   arrived.tick = 100 + 5000;
-  const auto there = agent.compute(arrived, first.memory);
+  const auto there = search(agent, arrived, first.memory);
   EXPECT_FALSE(there.proposals.spot_op == static_cast<std::uint32_t>(bb::SpotOp::kSet) &&
                std::abs(there.proposals.spot[0] - p.x()) < 1e-12 &&
                std::abs(there.proposals.spot[1] - p.y()) < 1e-12);
@@ -138,7 +150,7 @@ TEST(agents_Comfort, KeepsTheTasksViewingDistance) {
   s.still_ticks = 10;  // settled
   // Climb the ranking spot after spot, as the agent set would.
   for (int k = 0; k < 30; ++k) {
-    const auto out = agent.compute(s, agent::Memory{});
+    const auto out = search(agent, s);
     if (out.proposals.spot_op == 0) break;
     s = task::facingTarget(*model, s, out.proposals.spot[0], out.proposals.spot[1]);
   }

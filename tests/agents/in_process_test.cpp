@@ -80,7 +80,7 @@ TEST(agents_InProcess, ReadmeTickCountsAndFinalPosesArePinned) {
       {"aircraft_trap", {}, {}, true, 135, -0.50, -0.20, -68},
       {"open_room", {}, {}, true, 50, 0.00, 0.00, 0},
       {"shelf_blocks", {}, {}, true, 65, 0.55, 1.30, 16},
-      {"u_trap", {}, {}, true, 275, -0.06, 2.70, -4},
+      {"u_trap", {}, {}, true, 287, -0.06, 2.70, -4},
       // The paper's four agents.
       {"aircraft_trap", {}, kPaperSet, true, 651, -0.50, -0.04, -85},
       {"open_room", {}, kPaperSet, true, 480, 0.00, 1.50, 0},
