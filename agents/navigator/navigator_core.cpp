@@ -466,15 +466,18 @@ namespace {
 /// was checked with the body's envelope, and the turn at the spot with the real body, so the walk
 /// needs no care of its own; near the spot, repulsion still answers for the contacts.
 void walkAlong(const bb::DynamicState& s, const NavMemory& m, bool ours,
-               const Eigen::Vector3d& eye_W, bb::Contribution& c) {
+               const manikin::Manikin& manikin, bb::Contribution& c) {
   if (!m.have_plan || !m.seen || !ours) return;
   Eigen::Vector2d goal;
   Eigen::Vector2d facing;
+  std::optional<double> heading;
   if (s.waypoint_active < s.waypoint_count && s.waypoint_active < bb::kMaxWaypoints) {
     goal = {s.waypoints[s.waypoint_active][0], s.waypoints[s.waypoint_active][1]};
     facing = goal - Eigen::Vector2d(s.x, s.y);
   } else if (s.spot_set && s.spot[0] == m.spot[0] && s.spot[1] == m.spot[1]) {
     goal = {m.spot[0], m.spot[1]};
+    heading = task::eyeFacingHeading(manikin, s, kMinFacingDistance);
+    const Eigen::Vector3d eye_W = manikin.p_WE(task::trunkPose(s), task::headAngles(s));
     facing = Eigen::Vector2d(s.target[0] - eye_W.x(), s.target[1] - eye_W.y());
     if (facing.norm() < kMinFacingDistance) facing = goal - Eigen::Vector2d(s.x, s.y);
   } else {
@@ -485,9 +488,8 @@ void walkAlong(const bb::DynamicState& s, const NavMemory& m, bool ours,
   // ticks and e/2 on the others: it settles). Along the route both are far beyond Δ anyway.
   c.v[bb::kX] = 0.5 * (goal.x() - s.x);
   c.v[bb::kY] = 0.5 * (goal.y() - s.y);
-  if (facing.norm() > 1e-9)
-    c.v[bb::kTheta] =
-        0.5 * std::remainder(task::headingToward(facing.x(), facing.y()) - s.theta, 2 * M_PI);
+  if (!heading && facing.norm() > 1e-9) heading = task::headingToward(facing.x(), facing.y());
+  if (heading) c.v[bb::kTheta] = 0.5 * std::remainder(*heading - s.theta, 2 * M_PI);
 }
 }  // namespace
 
@@ -583,7 +585,7 @@ agent::Output NavigatorCore::compute(const bb::DynamicState& s, const agent::Mem
   }
   if (m.no_spot && !replan && s.tick >= m.plan_tick + kRetryTicks) replan = true;
   if (!replan) {
-    walkAlong(s, m, ours, model_->eye(s), out.delta);
+    walkAlong(s, m, ours, model_->manikin(), out.delta);
     return finish();
   }
 

@@ -62,6 +62,22 @@ TEST(agents_InProcess, UTrapIsSolvedByTheDefaultSet) {
   EXPECT_TRUE(solveScene("u_trap", 8000).solved);
 }
 
+// bench_tasks' floor_panel room 20240535: the target 0.4 m from the eye, below it. Facing it by
+// the eye's bearing, which turns back by a third of each trunk turn (the eye is ahead of the
+// trunk's axis), attraction and the navigator posting that error together turned the trunk to
+// and fro by 0.3 deg for ever: not still at 10,000 ticks. Facing by the bearing's fixed point
+// (task::eyeFacingHeading), it settles.
+TEST(agents_InProcess, SettlesFacingATargetCloseBelowTheEyes) {
+  const auto sc =
+      scene::loadScene(testing::sourceDir() / "tests/agents/data/close_floor_view.json");
+  auto model = std::make_shared<const task::TaskModel>(task::TaskModel::fromScene(sc));
+  auto run = InProcessRun::defaultSet(sc, model);
+  const auto r = run.run(3000);
+  EXPECT_TRUE(r.solved) << r.evaluation.failed << " after " << r.ticks << " ticks";
+  const Eigen::Vector3d eye = model->eye(run.state());
+  EXPECT_LT((task::targetOf(run.state()) - eye).norm(), 0.5) << "not the close view it tests";
+}
+
 // The README's table of results per shipped scene ("Results of scripts/solve.sh"): the replica
 // runs the server's own master tick, so these are the real processes' figures too (the
 // byte-identical trajectory test in tests/system checks that). A change of any of them is a
@@ -84,7 +100,7 @@ TEST(agents_InProcess, ReadmeTickCountsAndFinalPosesArePinned) {
       // The paper's four agents.
       {"aircraft_trap", {}, kPaperSet, true, 651, -0.50, -0.04, -85},
       {"open_room", {}, kPaperSet, true, 480, 0.00, 1.50, 0},
-      {"shelf_blocks", {}, kPaperSet, true, 978, 0.18, 2.78, 21},
+      {"shelf_blocks", {}, kPaperSet, true, 975, 0.18, 2.78, 21},
       {"u_trap", {}, kPaperSet, false, 3000, NAN, NAN, NAN},
       {"u_trap", {Eigen::Vector2d(2.4, 2.9)}, kPaperSet, true, 792, 0.47, 3.44, 72},
   };

@@ -90,6 +90,38 @@ TEST(task_Model, FacingTargetAimsTheHeadAtTheTarget) {
   EXPECT_TRUE(headWithinLimits(*l.model, s));
 }
 
+// The heading at which the eye faces the target is the fixed point of the eye's bearing, which
+// moves with the trunk (the eye sits ahead of its axis); near the target the two differ.
+TEST(task_Model, EyeFacingHeadingIsTheFixedPointOfTheEyesBearing) {
+  auto l = load("open_room");
+  const auto s0 = master::initialState(l.scene);
+  const auto& man = l.model->manikin();
+  auto bearing = [&](const bb::DynamicState& s) {
+    const Eigen::Vector3d u = targetOf(s) - man.p_WE(trunkPose(s), headAngles(s));
+    return headingToward(u.x(), u.y());
+  };
+  for (const double r : {0.25, 0.4, 0.7, 1.5}) {
+    for (const double a : {0.0, 1.0, 2.5}) {
+      auto s = facingTarget(*l.model, s0, s0.target[0] + r * std::cos(a),
+                            s0.target[1] + r * std::sin(a));
+      s.theta += 0.3;  // turned away
+      const auto h = eyeFacingHeading(man, s, 0.1);
+      ASSERT_TRUE(h.has_value()) << "r " << r << " a " << a;
+      const double moved_by_turn = std::abs(std::remainder(bearing(s) - *h, 2 * M_PI));
+      s.theta = *h;
+      EXPECT_NEAR(std::remainder(bearing(s) - *h, 2 * M_PI), 0.0, 1e-9) << "r " << r;
+      if (r < 0.5) {
+        EXPECT_GT(moved_by_turn, 0.01) << "the bearing does not move: tests nothing";
+      }
+    }
+  }
+  // On the target's floor point there is nothing to face.
+  auto on = s0;
+  on.x = s0.target[0];
+  on.y = s0.target[1];
+  EXPECT_FALSE(eyeFacingHeading(man, on, 0.5).has_value());
+}
+
 TEST(task_Model, StartOfTheOpenRoomIsNotStillButOtherwiseFine) {
   auto l = load("open_room");
   auto s = master::initialState(l.scene);

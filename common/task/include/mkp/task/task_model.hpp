@@ -33,6 +33,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -78,6 +79,18 @@ struct TaskParams {  // defaults: the scene library's (a TaskParams{} is paramsO
 [[nodiscard]] double coneShortening(double target_radius);
 /// Heading angle theta that makes y_T point along the horizontal direction (dx, dy).
 [[nodiscard]] double headingToward(double dx, double dy);
+
+/// The trunk heading at which the eye faces the target: the floor projection of the eye-target
+/// line along the trunk's forward axis, the trunk at the state's position and the head at its
+/// angles. The eye sits ahead of the trunk's axis, so turning the trunk moves it, and the eye's
+/// bearing of the target turns back by about e/d of the turn (e the eye's offset, d its distance
+/// to the target: a third at 0.3 m); an agent re-taking that bearing every tick overshoots the
+/// heading, and two agents posting it at once (attraction and the navigator) met a limit cycle.
+/// The heading is the fixed point of that bearing, found by secant steps; std::nullopt when
+/// the eye comes within `min_distance` of the target's floor point or no fixed point is found.
+[[nodiscard]] std::optional<double> eyeFacingHeading(const manikin::Manikin& manikin,
+                                                     const bb::DynamicState& s,
+                                                     double min_distance);
 
 /// The faceted vision cone C in world coordinates.
 struct VisionCone {
