@@ -20,9 +20,9 @@ MKP_FUZZ_SEED="${MKP_FUZZ_SEED:-1}" "$root/scripts/fuzz.sh" --seconds "${MKP_FUZ
 # Chaos soak, one minute, on the ASan build (memory errors under chaos show up too). ASan's
 # quarantine (256 MB by default) would fill for minutes and read as growth: a small one, and a
 # wider RSS tolerance than the Release soak's 10 % for the allocator's own caches. The realtime
-# session ticks at 25 Hz, not 100: under ASan the comfort agent's evaluation of its candidate
-# spots (about 1 ms in Release) takes more than a 10 ms period, so every such post would be late
-# and the slot would look silent.
+# session ticks at 25 Hz, not 100: under ASan an agent's activation takes about 10x its Release time
+# (the comfort agent's, four candidate spots, about 12 ms), and a 10 ms period would make such
+# posts late and the slot look silent.
 ASAN_OPTIONS="detect_leaks=1:abort_on_error=0:quarantine_size_mb=4" \
   MKP_BIN_DIR="$root/build/asan/bin" "$root/scripts/soak.sh" --minutes 1 --seed 12 \
   --rss-tolerance 25 --hz 25 --out "$root/build/asan/soak"
