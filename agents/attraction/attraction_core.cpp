@@ -56,13 +56,9 @@ bb::Contribution AttractionCore::contribution(const bb::DynamicState& s) const {
       goal = Eigen::Vector2d(s.target[0], s.target[1]);
       d_stop = stopDistance(s);
     }
-    const Eigen::Vector3d p_WE = manikin_.p_WE(task::trunkPose(s), task::headAngles(s));
-    const Eigen::Vector2d u(s.target[0] - p_WE.x(), s.target[1] - p_WE.y());
     const Eigen::Vector2d to = goal - p;
     if (const auto facing = task::eyeFacingHeading(manikin_, s, kMinEyeDistance)) {
       heading = *facing;
-    } else if (u.norm() >= kMinEyeDistance) {
-      heading = task::headingToward(u.x(), u.y());
     } else if (to.norm() > 1e-9) {
       heading = task::headingToward(to.x(), to.y());
     }

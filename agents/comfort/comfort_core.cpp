@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <stdexcept>
+#include <type_traits>
 
 namespace mkp::agents {
 
@@ -45,13 +46,12 @@ struct ComfortMemory {
   double origin[3];         // x, y, θ searched from
   double origin_target[3];  // the target then
   std::uint32_t origin_given_up;
-  std::uint32_t best_valid;
-  std::int32_t best_iso;
-  std::uint32_t improved;
-  double best_excess, best_discomfort;
+  std::uint32_t improved;  // 1: `best` is a candidate's, at best_p
+  ComfortCore::Rank best;  // the best so far, the current posture's at first
   double best_p[2];
 };
-static_assert(sizeof(ComfortMemory) <= agent::Memory::kBytes);
+static_assert(std::is_trivially_copyable_v<ComfortMemory> &&
+              sizeof(ComfortMemory) <= agent::Memory::kBytes);
 
 /// The candidates round `origin` for the target's floor point `g`, in a fixed order.
 std::size_t candidatesAround(const Eigen::Vector2d& origin, const Eigen::Vector2d& g,
@@ -183,10 +183,7 @@ agent::Output ComfortCore::compute(const bb::DynamicState& s, const agent::Memor
     m.origin[2] = s.theta;
     for (int i = 0; i < 3; ++i) m.origin_target[i] = s.target[i];
     m.origin_given_up = m.given_up_count;
-    m.best_valid = here.valid ? 1 : 0;
-    m.best_iso = here.posture.iso;
-    m.best_excess = here.distance_excess;
-    m.best_discomfort = here.posture.discomfort;
+    m.best = here;
     m.best_p[0] = s.x;
     m.best_p[1] = s.y;
     m.improved = 0;
@@ -196,31 +193,25 @@ agent::Output ComfortCore::compute(const bb::DynamicState& s, const agent::Memor
   std::array<Eigen::Vector2d, kMaxCandidates> candidates;
   const std::size_t count =
       candidatesAround(origin, Eigen::Vector2d(s.target[0], s.target[1]), candidates);
-  Rank best;
-  best.valid = m.best_valid != 0;
-  best.distance_excess = m.best_excess;
-  best.posture = {m.best_iso, m.best_discomfort};
+  auto givenUp = [&m](const Eigen::Vector2d& q) {
+    for (std::uint32_t i = 0; i < m.given_up_count; ++i) {
+      if ((q - Eigen::Vector2d(m.given_up[i][0], m.given_up[i][1])).norm() < kGivenUpRadius)
+        return true;
+    }
+    return false;
+  };
   const std::size_t stop = std::min<std::size_t>(count, m.next + kCandidatesPerActivation);
   for (; m.next < stop; ++m.next) {
     const Eigen::Vector2d& q = candidates[m.next];
-    bool skipped = false;
-    for (std::uint32_t i = 0; i < m.given_up_count; ++i) {
-      if ((q - Eigen::Vector2d(m.given_up[i][0], m.given_up[i][1])).norm() < kGivenUpRadius)
-        skipped = true;
-    }
-    if (skipped) continue;
+    if (givenUp(q)) continue;
     const Rank r = rankAt(s, q.x(), q.y());
-    if (r.betterThan(best) && clearWalk(s, origin, q)) {
-      best = r;
+    if (r.betterThan(m.best) && clearWalk(s, origin, q)) {
+      m.best = r;
       m.best_p[0] = q.x();
       m.best_p[1] = q.y();
       m.improved = 1;
     }
   }
-  m.best_valid = best.valid ? 1 : 0;
-  m.best_iso = best.posture.iso;
-  m.best_excess = best.distance_excess;
-  m.best_discomfort = best.posture.discomfort;
   if (m.next < count) return finish();  // the rest at the next activations
 
   if (!m.improved) {

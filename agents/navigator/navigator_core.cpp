@@ -469,17 +469,12 @@ void walkAlong(const bb::DynamicState& s, const NavMemory& m, bool ours,
                const manikin::Manikin& manikin, bb::Contribution& c) {
   if (!m.have_plan || !m.seen || !ours) return;
   Eigen::Vector2d goal;
-  Eigen::Vector2d facing;
-  std::optional<double> heading;
+  std::optional<double> heading;  // facing the target at the spot, else along the way
   if (s.waypoint_active < s.waypoint_count && s.waypoint_active < bb::kMaxWaypoints) {
     goal = {s.waypoints[s.waypoint_active][0], s.waypoints[s.waypoint_active][1]};
-    facing = goal - Eigen::Vector2d(s.x, s.y);
   } else if (s.spot_set && s.spot[0] == m.spot[0] && s.spot[1] == m.spot[1]) {
     goal = {m.spot[0], m.spot[1]};
     heading = task::eyeFacingHeading(manikin, s, kMinFacingDistance);
-    const Eigen::Vector3d eye_W = manikin.p_WE(task::trunkPose(s), task::headAngles(s));
-    facing = Eigen::Vector2d(s.target[0] - eye_W.x(), s.target[1] - eye_W.y());
-    if (facing.norm() < kMinFacingDistance) facing = goal - Eigen::Vector2d(s.x, s.y);
   } else {
     return;  // someone else (the comfort agent) moved the spot: attraction walks there
   }
@@ -488,7 +483,8 @@ void walkAlong(const bb::DynamicState& s, const NavMemory& m, bool ours,
   // ticks and e/2 on the others: it settles). Along the route both are far beyond Δ anyway.
   c.v[bb::kX] = 0.5 * (goal.x() - s.x);
   c.v[bb::kY] = 0.5 * (goal.y() - s.y);
-  if (!heading && facing.norm() > 1e-9) heading = task::headingToward(facing.x(), facing.y());
+  const Eigen::Vector2d way = goal - Eigen::Vector2d(s.x, s.y);
+  if (!heading && way.norm() > 1e-9) heading = task::headingToward(way.x(), way.y());
   if (heading) c.v[bb::kTheta] = 0.5 * std::remainder(*heading - s.theta, 2 * M_PI);
 }
 }  // namespace

@@ -27,29 +27,36 @@ std::optional<double> eyeFacingHeading(const manikin::Manikin& manikin, const bb
                                        double min_distance) {
   const Eigen::Vector3d G = targetOf(s);
   const manikin::HeadAngles head = headAngles(s);
-  // The error f(θ) = bearing(θ) - θ; its root is the heading.
-  auto error = [&](double theta) -> std::optional<double> {
+  // The eye's bearing of the target with the trunk at heading θ; nullopt within min_distance.
+  auto bearing = [&](double theta) -> std::optional<double> {
     manikin::TrunkPose pose = trunkPose(s);
     pose.theta = theta;
     const Eigen::Vector3d eye = manikin.p_WE(pose, head);
     const Eigen::Vector2d u(G.x() - eye.x(), G.y() - eye.y());
     if (!(u.norm() >= min_distance)) return std::nullopt;
-    return std::remainder(headingToward(u.x(), u.y()) - theta, 2 * M_PI);
+    return headingToward(u.x(), u.y());
   };
+  // The error f(θ) = bearing(θ) - θ; its root is the heading.
+  auto error = [&](double theta) -> std::optional<double> {
+    const std::optional<double> b = bearing(theta);
+    if (!b) return std::nullopt;
+    return std::remainder(*b - theta, 2 * M_PI);
+  };
+  const std::optional<double> here = bearing(s.theta);
+  if (!here) return std::nullopt;
   double theta = s.theta;
-  std::optional<double> f = error(theta);
-  if (!f) return std::nullopt;
+  std::optional<double> f = std::remainder(*here - theta, 2 * M_PI);
   constexpr double kProbe = 1e-4;  // rad, for the slope
   const std::optional<double> f_probe = error(theta + kProbe);
-  if (!f_probe) return std::nullopt;
+  if (!f_probe) return here;
   double slope = (*f_probe - *f) / kProbe;  // -1 for an eye on the trunk's axis
   // A slope near 0 means the bearing follows the trunk round: an eye about as far from the
   // target as from the trunk's axis, with no heading to settle on.
-  if (!(slope < -0.2)) return std::nullopt;
+  if (!(slope < -0.2)) return here;
   for (int k = 0; k < 12 && std::abs(*f) > 1e-13; ++k) {  // secant steps
     const double next = theta - *f / slope;
     const std::optional<double> f_next = error(next);
-    if (!f_next) return std::nullopt;
+    if (!f_next) return here;
     if (std::abs(next - theta) > 1e-15) {
       const double secant = (*f_next - *f) / (next - theta);
       if (secant < -0.2) slope = secant;
@@ -57,7 +64,7 @@ std::optional<double> eyeFacingHeading(const manikin::Manikin& manikin, const bb
     theta = next;
     f = f_next;
   }
-  if (std::abs(*f) > 1e-6) return std::nullopt;
+  if (std::abs(*f) > 1e-6) return here;
   return std::remainder(theta, 2 * M_PI);
 }
 

@@ -86,8 +86,9 @@ struct TaskParams {  // defaults: the scene library's (a TaskParams{} is paramsO
 /// bearing of the target turns back by about e/d of the turn (e the eye's offset, d its distance
 /// to the target: a third at 0.3 m); an agent re-taking that bearing every tick overshoots the
 /// heading, and two agents posting it at once (attraction and the navigator) met a limit cycle.
-/// The heading is the fixed point of that bearing, found by secant steps; std::nullopt when
-/// the eye comes within `min_distance` of the target's floor point or no fixed point is found.
+/// The heading is the fixed point of that bearing, found by secant steps; where none is found,
+/// the bearing itself. std::nullopt when the eye is within `min_distance` of the target's floor
+/// point (its bearing is noise there).
 [[nodiscard]] std::optional<double> eyeFacingHeading(const manikin::Manikin& manikin,
                                                      const bb::DynamicState& s,
                                                      double min_distance);
