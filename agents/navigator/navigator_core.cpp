@@ -1,6 +1,7 @@
 #include "navigator_core.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -32,6 +33,14 @@ constexpr float kHeuristicWeight = 2.0F;
 constexpr double kMinFacingDistance = 0.10;  // m, as attraction: nearer, u's floor part is noise
 constexpr int kLimitDirections = 72;         // rays for the candidates at the head's pitch limit
 constexpr double kLimitResolution = 0.002;   // m, bisection of the pitch limit along a ray
+// The narrow-place search's headings of travel: its 16 steps, to the 8 neighbours and the 8
+// knight's-move cells (a heading every 22.5 degrees or so; 8 missed passages at 30 degrees).
+constexpr int kLatticeHeadings = 16;
+constexpr std::size_t kMaxNarrowGoals = 400;       // seeing spots the narrow-place search heads for
+constexpr std::size_t kNarrowChecksPerCall = 100;  // body checks: 5 ms in Release, 40 under ASan
+constexpr int kLatticeStep[kLatticeHeadings][2] = {
+    {1, 0},  {2, 1},   {1, 1},   {1, 2},   {0, 1},  {-1, 2}, {-1, 1}, {-2, 1},
+    {-1, 0}, {-2, -1}, {-1, -1}, {-1, -2}, {0, -1}, {1, -2}, {1, -1}, {2, -1}};
 
 /// What the navigator keeps between its ticks (agent::Memory, 256 bytes).
 struct NavMemory {
@@ -49,10 +58,11 @@ struct NavMemory {
   std::uint32_t seen;         // 1: our proposal showed on the blackboard
   std::uint32_t banned_count;
   double banned[kMaxBanned][2];
-  std::uint32_t no_spot;  // 1: the last plan found no reachable viewing spot
-  float anchor_theta;     // heading at the anchor (turning in place is progress too)
-  double origin_theta;    // heading the current plan started from (with `origin`: its memo key)
-  double pad;
+  std::uint32_t no_spot;   // 1: the last plan found no reachable viewing spot
+  float anchor_theta;      // heading at the anchor (turning in place is progress too)
+  double origin_theta;     // heading the current plan started from (with `origin`: its memo key)
+  std::uint32_t planning;  // 1: a plan from `origin` is under way (Plan::pending); go on with it
+  std::uint32_t pad;
 };
 static_assert(sizeof(NavMemory) <= agent::Memory::kBytes);
 
@@ -107,6 +117,262 @@ struct Cand {
 
 }  // namespace
 
+/// The narrow-place search (step 3 of the plan, see the header), resumable: it runs a budget of
+/// body checks per call, so that no activation of the agent outlasts a realtime tick (under ASan
+/// a check costs 0.4 ms, and a whole search can take 20,000 of them). Deterministic: the same
+/// calls give the same route, whatever the clock.
+struct NavigatorCore::Narrow {
+  struct Goal {
+    Eigen::Vector2d spot;
+    double facing;  // trunk heading facing the target there
+  };
+  Narrow(const task::TaskModel& model, const collision::CollisionBody& envelope,
+         std::vector<std::int8_t>& envelope_free, const bb::DynamicState& s, Eigen::Vector2d lo,
+         double c, int nx, int ny, std::vector<std::int32_t> goal_of, std::vector<Goal> goals,
+         Plan so_far)
+      : model_(model),
+        envelope_(envelope),
+        envelope_free_(envelope_free),
+        probe_(s),
+        lo_(std::move(lo)),
+        c_(c),
+        nx_(nx),
+        ny_(ny),
+        n_(envelope_free.size()),
+        goal_of_(std::move(goal_of)),
+        goals_(std::move(goals)),
+        out_(std::move(so_far)),
+        start_(s.x, s.y),
+        start_theta_(s.theta),
+        per_rad_(s.delta_or > 0 ? s.delta_pos / s.delta_or : 1.0),
+        body_at_(n_ * kBins, -1),
+        h_cell_(n_, -1.0F),
+        cost_(n_ * kLatticeHeadings, std::numeric_limits<float>::infinity()),
+        parent_(n_ * kLatticeHeadings, -1),
+        closed_(n_ * kLatticeHeadings, 0) {
+    probe_.alpha = probe_.beta = probe_.theta_b = 0;
+    for (int h = 0; h < kLatticeHeadings; ++h) {  // travel headings, and half way between them
+      const int* a = kLatticeStep[h];
+      const int* b = kLatticeStep[(h + 1) % kLatticeHeadings];
+      const double la = std::hypot(a[0], a[1]), lb = std::hypot(b[0], b[1]);
+      bin_heading_[static_cast<std::size_t>(h) * 2] = task::headingToward(a[0], a[1]);
+      bin_heading_[static_cast<std::size_t>(h) * 2 + 1] =
+          task::headingToward(a[0] / la + b[0] / lb, a[1] / la + b[1] / lb);
+    }
+    int start_h = 0;  // the heading of travel nearest the trunk's
+    auto off = [&](int h) { return std::abs(std::remainder(travel(h) - start_theta_, 2 * M_PI)); };
+    for (int h = 1; h < kLatticeHeadings; ++h) {
+      if (off(h) < off(start_h)) start_h = h;
+    }
+    const auto [si, sj] = cellOf(start_);
+    start_state_ = index(si, sj) * kLatticeHeadings + static_cast<std::size_t>(start_h);
+    cost_[start_state_] = 0;
+    open_.emplace(kHeuristicWeight * heuristic(index(si, sj)),
+                  static_cast<std::int32_t>(start_state_));
+  }
+
+  /// Runs until the route is found, the search is exhausted or `budget` body checks are spent;
+  /// false while it must go on.
+  bool run(std::size_t budget, std::size_t max_expansions) {
+    const std::size_t stop = checks_ + budget;
+    while (!open_.empty() && expansions_ < max_expansions && checks_ < stop) {
+      const auto u = static_cast<std::size_t>(open_.top().second);
+      open_.pop();
+      if (closed_[u]) continue;
+      closed_[u] = 1;
+      ++expansions_;
+      const std::size_t cell = u / kLatticeHeadings;
+      const int h = static_cast<int>(u % kLatticeHeadings);
+      if (const std::int32_t gi = goal_of_[cell]; gi >= 0) {
+        const double arrive = u == start_state_ ? start_theta_ : travel(h);
+        const Goal& goal = goals_[static_cast<std::size_t>(gi)];
+        if (turnFree(goal.spot, arrive, goal.facing)) {
+          finish(u, goal);
+          return true;
+        }
+        goal_of_[cell] = -1;  // cannot turn to face the target there
+      }
+      for (const int dh : {-1, 1}) {  // turn in place to the next heading
+        const int h2 = (h + dh + kLatticeHeadings) % kLatticeHeadings;
+        if (freeAt(cell, 2 * h + dh) && freeAt(cell, 2 * h2)) {
+          const double turn = std::remainder(travel(h2) - travel(h), 2 * M_PI);
+          // A turn costs the walk it would buy at Δ_pos per Δ_or.
+          relax(u, cell * kLatticeHeadings + static_cast<std::size_t>(h2),
+                static_cast<float>(per_rad_ * std::abs(turn)));
+        }
+      }
+      const int di = kLatticeStep[h][0], dj = kLatticeStep[h][1];  // a step forward
+      const int ui = static_cast<int>(cell % static_cast<std::size_t>(nx_));
+      const int uj = static_cast<int>(cell / static_cast<std::size_t>(nx_));
+      const int vi = ui + di, vj = uj + dj;
+      if (vi < 0 || vj < 0 || vi >= nx_ || vj >= ny_) continue;
+      const std::size_t v = index(vi, vj);
+      if (!freeAt(v, 2 * h)) continue;
+      if (std::abs(di) + std::abs(dj) == 3) {  // a knight's move: half way too
+        const Eigen::Vector2d half = 0.5 * (centre(ui, uj) + centre(vi, vj));
+        if (!pointFree(half, travel(h))) continue;
+      }
+      relax(u, v * kLatticeHeadings + static_cast<std::size_t>(h),
+            static_cast<float>(c_ * std::hypot(di, dj)));
+    }
+    if (checks_ >= stop && !open_.empty() && expansions_ < max_expansions) return false;
+    out_.cells_checked += checks_;
+    return true;  // exhausted: not found
+  }
+  [[nodiscard]] const Plan& plan() const { return out_; }
+  [[nodiscard]] std::size_t grid_cells() const { return n_; }
+
+ private:
+  static constexpr int kBins = 2 * kLatticeHeadings;  // body checks at and between headings
+
+  /// The trunk's heading walking at heading of travel h.
+  [[nodiscard]] double travel(int h) const { return bin_heading_[static_cast<std::size_t>(h) * 2]; }
+
+  [[nodiscard]] Eigen::Vector2d centre(int i, int j) const {
+    return {lo_.x() + i * c_, lo_.y() + j * c_};
+  }
+  [[nodiscard]] std::size_t index(int i, int j) const {
+    return static_cast<std::size_t>(j) * static_cast<std::size_t>(nx_) +
+           static_cast<std::size_t>(i);
+  }
+  [[nodiscard]] std::pair<int, int> cellOf(const Eigen::Vector2d& q) const {
+    return {std::clamp(static_cast<int>(std::lround((q.x() - lo_.x()) / c_)), 0, nx_ - 1),
+            std::clamp(static_cast<int>(std::lround((q.y() - lo_.y()) / c_)), 0, ny_ - 1)};
+  }
+  bool envelopeFree(int i, int j) {
+    auto& f = envelope_free_[index(i, j)];
+    if (f < 0) {
+      const Eigen::Vector2d q = centre(i, j);
+      Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+      X.translation() = Eigen::Vector3d(q.x(), q.y(), probe_.z);
+      f = collision::collides(model_.environment(), envelope_, X, true) ? 0 : 1;
+      ++checks_;
+    }
+    return f == 1;
+  }
+  bool realFree(const Eigen::Vector2d& q, double theta) {
+    probe_.x = q.x();
+    probe_.y = q.y();
+    probe_.theta = theta;
+    ++checks_;
+    return model_.collisionFree(probe_);
+  }
+  /// The body at `q`, heading `theta`: free for the envelope, or for the real body.
+  bool pointFree(const Eigen::Vector2d& q, double theta) {
+    const auto [i, j] = cellOf(q);
+    return envelopeFree(i, j) || realFree(q, theta);
+  }
+  bool freeAt(std::size_t cell, int bin) {
+    bin = ((bin % kBins) + kBins) % kBins;
+    const int i = static_cast<int>(cell % static_cast<std::size_t>(nx_));
+    const int j = static_cast<int>(cell / static_cast<std::size_t>(nx_));
+    if (envelopeFree(i, j)) return true;
+    auto& f = body_at_[cell * kBins + static_cast<std::size_t>(bin)];
+    if (f < 0) f = realFree(centre(i, j), bin_heading_[bin]) ? 1 : 0;
+    return f == 1;
+  }
+  bool turnFree(const Eigen::Vector2d& q, double from, double to) {
+    const double turn = std::remainder(to - from, 2 * M_PI);
+    const int steps = 1 + static_cast<int>(std::abs(turn) / kTurnCheck);
+    for (int k = 1; k <= steps; ++k) {
+      if (!realFree(q, from + turn * k / steps)) return false;
+    }
+    return true;
+  }
+  float heuristic(std::size_t cell) {
+    float& h = h_cell_[cell];
+    if (h < 0) {
+      const Eigen::Vector2d q = centre(static_cast<int>(cell % static_cast<std::size_t>(nx_)),
+                                       static_cast<int>(cell / static_cast<std::size_t>(nx_)));
+      double best = std::numeric_limits<double>::infinity();
+      for (const auto& goal : goals_) best = std::min(best, (goal.spot - q).norm());
+      h = static_cast<float>(best);
+    }
+    return h;
+  }
+  void relax(std::size_t u, std::size_t v, float step) {
+    if (closed_[v] || cost_[u] + step >= cost_[v]) return;
+    cost_[v] = cost_[u] + step;
+    parent_[v] = static_cast<std::int32_t>(u);
+    open_.emplace(cost_[v] + kHeuristicWeight * heuristic(v / kLatticeHeadings),
+                  static_cast<std::int32_t>(v));
+  }
+  /// The cells where the walk changes direction, then straight cuts: a leg from a corner is kept
+  /// while the body is free at the leg's heading along it (every half cell), through the turn
+  /// onto it at the corner and, on the last leg, through the turn to face the target at the spot.
+  void finish(std::size_t reached, const Goal& goal) {
+    std::vector<Eigen::Vector2d> cells;
+    for (auto v = static_cast<std::int32_t>(reached); v >= 0;
+         v = parent_[static_cast<std::size_t>(v)]) {
+      const std::size_t cell = static_cast<std::size_t>(v) / kLatticeHeadings;
+      const Eigen::Vector2d q = centre(static_cast<int>(cell % static_cast<std::size_t>(nx_)),
+                                       static_cast<int>(cell / static_cast<std::size_t>(nx_)));
+      if (cells.empty() || (cells.back() - q).norm() > 1e-9) cells.push_back(q);
+    }
+    std::reverse(cells.begin(), cells.end());
+    cells.front() = start_;
+    auto headingOf = [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+      return task::headingToward(b.x() - a.x(), b.y() - a.y());
+    };
+    auto legFree = [&](const Eigen::Vector2d& a, double heading_at_a, const Eigen::Vector2d& b) {
+      const double heading = headingOf(a, b);
+      const auto [ai, aj] = cellOf(a);
+      if (!envelopeFree(ai, aj) && !turnFree(a, heading_at_a, heading)) return false;
+      const int steps = 1 + static_cast<int>((b - a).norm() / (0.5 * c_));
+      for (int k = 1; k <= steps; ++k) {
+        if (!pointFree(a + (b - a) * (static_cast<double>(k) / steps), heading)) return false;
+      }
+      return true;
+    };
+    std::vector<Eigen::Vector2d> corners;
+    std::size_t at = 0;
+    double heading_at = start_theta_;
+    while (at + 1 < cells.size()) {
+      std::size_t next = at + 1;  // the lattice's own step, checked at its cells
+      while (next + 1 < cells.size() && legFree(cells[at], heading_at, cells[next + 1]) &&
+             (next + 2 < cells.size() ||
+              turnFree(goal.spot, headingOf(cells[at], cells[next + 1]), goal.facing)))
+        ++next;
+      heading_at = headingOf(cells[at], cells[next]);
+      at = next;
+      corners.push_back(cells[at]);
+    }
+    // The last corner is the spot's cell: kept as an intermediate target, so that the turn to
+    // face the target is made there, in place, as checked.
+    if (corners.size() > bb::kMaxWaypoints) corners.resize(bb::kMaxWaypoints);
+    out_.found = true;
+    out_.spot = goal.spot;
+    out_.route = std::move(corners);
+    out_.why.clear();
+    out_.cells_checked += checks_;
+  }
+
+  const task::TaskModel& model_;
+  const collision::CollisionBody& envelope_;
+  std::vector<std::int8_t>& envelope_free_;  // the memo's, shared with the envelope's grid
+  bb::DynamicState probe_;
+  Eigen::Vector2d lo_;
+  double c_;
+  int nx_, ny_;
+  std::size_t n_;
+  std::vector<std::int32_t> goal_of_;  // cell -> goal standing there
+  std::vector<Goal> goals_;
+  Plan out_;
+  Eigen::Vector2d start_;
+  double start_theta_;
+  double per_rad_;
+  std::array<double, kBins> bin_heading_{};
+  std::size_t start_state_ = 0;
+  std::size_t checks_ = 0, expansions_ = 0;
+  std::vector<std::int8_t> body_at_;  // (cell, bin) -> -1 unknown, 0 blocked, 1 free
+  std::vector<float> h_cell_;
+  std::vector<float> cost_;
+  std::vector<std::int32_t> parent_;
+  std::vector<std::int8_t> closed_;
+  using Item = std::pair<float, std::int32_t>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> open_;
+};
+
 struct NavigatorCore::Memo {
   double grid_z = std::numeric_limits<double>::quiet_NaN();
   std::vector<std::int8_t> envelope_free;  // -1 unknown, 0 blocked, 1 free
@@ -114,7 +380,9 @@ struct NavigatorCore::Memo {
     std::vector<double> key;
     Plan plan;
   };
-  std::vector<Entry> plans;  // newest last
+  std::vector<Entry> plans;        // newest last
+  std::unique_ptr<Narrow> narrow;  // a narrow-place search under way, for the inputs below
+  std::vector<double> narrow_key;
 };
 
 NavigatorCore::NavigatorCore(std::shared_ptr<const task::TaskModel> model, const Options& options)
@@ -143,6 +411,10 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
   for (const auto& b : banned) key.insert(key.end(), {b.x(), b.y()});
   for (const auto& e : memo_->plans) {
     if (e.key == key) return e.plan;
+  }
+  if (memo_->narrow) {
+    if (memo_->narrow_key == key) return resumeNarrow();
+    memo_->narrow.reset();  // asked for another plan: that search is moot
   }
 
   Plan out;
@@ -438,11 +710,47 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
       break;
     }
   }
+  // 3. Where no route exists for the rotation envelope: the narrow-place search, toward every
+  // seeing spot at once (the nearest by the walk is taken), resumed call after call.
+  if (!out.found) {
+    std::vector<std::int32_t> goal_of(n, -1);  // cell -> the best seeing candidate standing there
+    std::vector<Narrow::Goal> goals;
+    for (std::size_t ci = 0; ci < cands.size() && goals.size() < kMaxNarrowGoals; ++ci) {
+      const auto [gi, gj] = cellOf(cands[ci].p);
+      const std::size_t gc = index(gi, gj);
+      if (goal_of[gc] >= 0 || body_free[ci] == 0) continue;
+      if (!seesFrom(ci, p.cone_min)) continue;
+      goal_of[gc] = static_cast<std::int32_t>(goals.size());
+      goals.push_back({cands[ci].p, cands[ci].aimed.theta});
+    }
+    if (!goals.empty()) {
+      memo_->narrow = std::make_unique<Narrow>(model, *envelope_, memo_->envelope_free, s, lo, c,
+                                               nx, ny, std::move(goal_of), std::move(goals), out);
+      memo_->narrow_key = std::move(key);
+      return resumeNarrow();
+    }
+  }
   if (!out.found && out.why.empty())
     out.why = cands.empty() ? "no candidate viewing spot within the task's viewing distance"
                             : "no viewing spot reachable";
   memo_->plans.push_back({std::move(key), out});
   if (memo_->plans.size() > kMemoPlans) memo_->plans.erase(memo_->plans.begin());
+  return out;
+}
+
+NavigatorCore::Plan NavigatorCore::resumeNarrow() const {
+  Narrow& search = *memo_->narrow;
+  if (!search.run(kNarrowChecksPerCall, options_.max_expansions)) {
+    Plan pending = search.plan();
+    pending.pending = true;
+    pending.why = "searching for a route through narrow places";
+    return pending;
+  }
+  Plan out = search.plan();
+  if (!out.found && out.why.empty()) out.why = "no viewing spot reachable";
+  memo_->plans.push_back({std::move(memo_->narrow_key), out});
+  if (memo_->plans.size() > kMemoPlans) memo_->plans.erase(memo_->plans.begin());
+  memo_->narrow.reset();
   return out;
 }
 
@@ -504,6 +812,7 @@ agent::Output NavigatorCore::compute(const bb::DynamicState& s, const agent::Mem
       (m.target[0] != s.target[0] || m.target[1] != s.target[1] || m.target[2] != s.target[2]);
   if (!m.started || target_changed || m.delta_pos != s.delta_pos || m.delta_or != s.delta_or) {
     replan = true;
+    m.planning = 0;  // from here, not from where a search under way began
     if (target_changed) m.banned_count = 0;
   }
   m.started = 1;
@@ -539,6 +848,7 @@ agent::Output NavigatorCore::compute(const bb::DynamicState& s, const agent::Mem
     m.have_plan = 0;
   }
 
+  if (m.planning) replan = true;  // go on with the search under way
   // Progress watchdog.
   if (!replan) {
     if ((pos - Eigen::Vector2d(m.anchor[0], m.anchor[1])).norm() > kProgress ||
@@ -588,7 +898,7 @@ agent::Output NavigatorCore::compute(const bb::DynamicState& s, const agent::Mem
   // Plan: from the pose of the last post when re-posting a lost proposal (memo hit), else from
   // here.
   bb::DynamicState from = s;
-  if (pending) {
+  if (pending || m.planning) {
     from.x = m.origin[0];
     from.y = m.origin[1];
     from.theta = m.origin_theta;
@@ -597,7 +907,25 @@ agent::Output NavigatorCore::compute(const bb::DynamicState& s, const agent::Mem
   for (std::uint32_t i = 0; i < m.banned_count; ++i)
     banned.emplace_back(m.banned[i][0], m.banned[i][1]);
   const Plan p = plan(from, banned);
-  m.plans += 1;
+  if (p.pending) {  // nothing to post yet; the watchdogs wait for the result
+    if (!m.planning) m.plans += 1;
+    m.planning = 1;
+    m.origin[0] = from.x;
+    m.origin[1] = from.y;
+    m.origin_theta = from.theta;
+    m.anchor[0] = s.x;
+    m.anchor[1] = s.y;
+    m.anchor_theta = static_cast<float>(s.theta);
+    m.anchor_tick = s.tick;
+    if (m.have_plan) {  // the route it replaces led nowhere: the local agents act meanwhile
+      if (ours) out.clearWaypoints();
+      out.clearSpot();
+      m.have_plan = 0;
+    }
+    return finish();
+  }
+  if (!m.planning) m.plans += 1;
+  m.planning = 0;
   m.plan_tick = s.tick;
   m.post_tick = s.tick;
   m.anchor[0] = s.x;

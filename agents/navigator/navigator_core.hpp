@@ -29,6 +29,19 @@
 //     straight cuts through free cells, and its corners become the intermediate targets. At the
 //     spot the real body must also be free through the turn from the last leg's heading to
 //     facing the target (repulsion would undo a turn that meets something, tick after tick).
+//  3. Narrow places. Where the envelope's grid reaches no seeing spot (the manikin starts, or the
+//     views lie, where there is no room to turn round), the body walks at its heading of travel,
+//     as attraction walks a route: A* over (cell, one of 16 headings: the 8 neighbours and the 8
+//     knight's moves), a step forward needing the real body free at that heading in the next cell
+//     (and half way for a knight's move), a turn to the next heading needing it free there and
+//     half way, a turn costing the walk it would buy at Δ_pos per Δ_or. It heads for all the
+//     seeing spots at once and takes the first it reaches where the body can also turn to face
+//     the target; the path is shortened by straight cuts checked at the leg's heading (and the
+//     turn onto each leg), and the spot's cell stays the last intermediate target, so that the
+//     final turn is made there, in place, as checked. This search can take 20,000 body checks
+//     (0.4 ms each under ASan), so it runs in parts, 100 checks per activation (Plan::pending),
+//     and no activation outlasts a realtime tick; the parts are counted in checks, not time, so
+//     runs stay deterministic.
 //
 // Why a grid and A* rather than OMPL: walking the manikin is a 2-D problem once the body is
 // replaced by its rotation envelope, and a grid search there is resolution-complete (it says "no
@@ -44,7 +57,8 @@
 // answers for the contacts as always.
 //
 // Replanning (the agent keeps its bookkeeping in its Memory, 256 bytes):
-//  - at its first tick, and when the target or Δ change;
+//  - at its first tick, and when the target or Δ change (a search under way is dropped);
+//  - while a narrow-place search is under way: its next part, from the pose it began at;
 //  - when the manikin has made no progress (moved less than 10 cm, turned less than 0.2 rad) for
 //    `stall_ticks` ticks while
 //    the solve predicate (apart from stillness) fails: the spot it was heading for is then banned;
@@ -94,6 +108,9 @@ class NavigatorCore final : public agent::Agent {
     std::size_t spots_tested = 0;        // candidates checked geometrically
     std::size_t cells_checked = 0;       // grid cells whose collision was evaluated
     std::string why;                     // when not found
+    /// The narrow-place search is under way: call again with the same inputs (a budget of body
+    /// checks per call), the manikin standing as it may meanwhile.
+    bool pending = false;
   };
   /// A plan from the trunk pose of `s` (pure; memoised on its inputs).
   [[nodiscard]] Plan plan(const bb::DynamicState& s,
@@ -103,6 +120,8 @@ class NavigatorCore final : public agent::Agent {
 
  private:
   struct Memo;
+  struct Narrow;
+  [[nodiscard]] Plan resumeNarrow() const;  // memo_mutex_ held
   std::shared_ptr<const task::TaskModel> model_;
   Options options_;
   mesh::TriMesh envelope_mesh_;

@@ -95,27 +95,38 @@ int main(int argc, char** argv) {
       for (const double L : smoke ? std::vector<double>{5} : std::vector<double>{5, 10, 20, 40})
         scenes.push_back(hall(L));
     }
-    fmt::print("{:<22}{:>10}{:>10}{:>12}{:>10}{:>8}{:>8}{:>8}  {}\n", "scene", "obstacles",
-               "triangles", "first_ms", "build_ms", "cells", "spots", "route", "result");
+    fmt::print("{:<22}{:>10}{:>10}{:>12}{:>10}{:>7}{:>10}{:>8}{:>8}{:>8}  {}\n", "scene",
+               "obstacles", "triangles", "first_ms", "build_ms", "calls", "call_ms", "cells",
+               "spots", "route", "result");
     for (const auto& sc : scenes) {
       std::size_t tris = 0;
       for (const auto& o : sc.obstacles) tris += o.mesh_W.triangles.size();
       auto model = std::make_shared<const task::TaskModel>(task::TaskModel::fromScene(sc));
       const auto s = master::initialState(sc);
-      std::vector<double> plan_ms, build_ms;
+      std::vector<double> plan_ms, build_ms, call_ms;
       agents::NavigatorCore::Plan p;
+      std::size_t calls = 0;
       for (int r = 0; r < repeats; ++r) {
         const auto t0 = Clock::now();
         const agents::NavigatorCore nav(model);
         const auto t1 = Clock::now();
-        p = nav.plan(s);
+        calls = 0;
+        double longest = 0;
+        do {  // a narrow-place search runs over several calls (activations), a budget each
+          const auto c0 = Clock::now();
+          p = nav.plan(s);
+          longest = std::max(longest,
+                             std::chrono::duration<double, std::milli>(Clock::now() - c0).count());
+          ++calls;
+        } while (p.pending);
         const auto t2 = Clock::now();
         build_ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
         plan_ms.push_back(std::chrono::duration<double, std::milli>(t2 - t1).count());
+        call_ms.push_back(longest);
       }
-      fmt::print("{:<22}{:>10}{:>10}{:>12.1f}{:>10.1f}{:>8}{:>8}{:>8}  {}\n", sc.name,
-                 sc.obstacles.size(), tris, median(plan_ms), median(build_ms), p.cells_checked,
-                 p.spots_tested, p.route.size(),
+      fmt::print("{:<22}{:>10}{:>10}{:>12.1f}{:>10.1f}{:>7}{:>10.1f}{:>8}{:>8}{:>8}  {}\n", sc.name,
+                 sc.obstacles.size(), tris, median(plan_ms), median(build_ms), calls,
+                 median(call_ms), p.cells_checked, p.spots_tested, p.route.size(),
                  p.found ? fmt::format("spot ({:.3f}, {:.3f})", p.spot.x(), p.spot.y()) : p.why);
       std::fflush(stdout);
     }

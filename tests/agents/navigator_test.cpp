@@ -193,6 +193,34 @@ TEST(agents_Navigator, FindsAViewInABandNarrowerThanItsGrid) {
   EXPECT_TRUE(r.solved) << r.evaluation.failed << " after " << r.ticks << " ticks";
 }
 
+// Bench room clutter 20240535: the manikin starts where the clutter leaves no room to turn round
+// in, and none of the seeing spots lies in the region its rotation envelope can reach from there.
+// The envelope's grid found no route ("no viewing spot reachable") and the manikin stood still,
+// the target hidden, until the tick limit (10,000 ticks).
+TEST(agents_Navigator, WalksOutOfAPlaceTooNarrowToTurnRoundIn) {
+  const scene::Scene sc =
+      scene::loadScene(testing::sourceDir() / "tests/agents/data/narrow_start.json");
+  const auto model = std::make_shared<const task::TaskModel>(task::TaskModel::fromScene(sc));
+  const auto s = master::initialState(sc);
+  const NavigatorCore nav(model);
+  // Only the narrow-place search runs in parts (a budget of body checks per call: the agent's
+  // activations), for the same inputs; then the route.
+  auto p = nav.plan(s);
+  ASSERT_TRUE(p.pending) << "the envelope's grid found a route: this scene tests nothing";
+  int calls = 1;
+  for (; p.pending && calls < 100000; ++calls) p = nav.plan(s);
+  EXPECT_GT(calls, 1);
+  ASSERT_TRUE(p.found) << p.why;
+  EXPECT_FALSE(p.route.empty());
+  const auto at = task::facingTarget(*model, s, p.spot.x(), p.spot.y());
+  EXPECT_TRUE(task::evaluate(*model, at, 0, false).solved)
+      << task::evaluate(*model, at, 0, false).failed;
+  // The default agent set walks the route and sees the target.
+  auto run = InProcessRun::defaultSet(sc, model);
+  const auto r = run.run(3000);
+  EXPECT_TRUE(r.solved) << r.evaluation.failed << " after " << r.ticks << " ticks";
+}
+
 TEST(agents_Navigator, BadOptionsAreNamed) {
   auto error = [](std::vector<std::string> args) {
     try {
