@@ -91,6 +91,10 @@ bb::Contribution VisibilityCore::contribution(const bb::DynamicState& s, Analysi
     const bool axis_blocked =
         model_->coneBlocked(task::makeVisionCone(E, G, s.target_radius, kNeedle, p.cone_facets));
     seen.axis_blocked = axis_blocked;
+    // A cone wider than its least that only its flanks block is narrowed, the body left where it
+    // stands: moving it as well, against the agents that hold it there, and widening again once
+    // free, was a to-and-fro of a centimetre and half a degree that never went still.
+    if (!axis_blocked && eps > p.cone_min + 1e-12) return c;
     const bool body_clear = model_->collisionFree(s);
     seen.body_contact = !body_clear;
     if (axis_blocked) {

@@ -19,8 +19,12 @@
 // the query's total dl/dq weighted so that the along-axis motion cancels exactly.
 //
 // Contributions while C collides (ε shrinks by Δ_or in every case):
-//  * only C's flanks collide (the axis E -> G is free; tested with a needle cone of 1e-3 rad) and
-//    the manikin is clear: a full steepest-descent step of -grad J in scaled coordinates
+//  * only C's flanks collide and ε is above cone_min: nothing else. Narrowing alone frees such a
+//    cone; moving the body off the edge as well, against attraction holding it on its spot, and
+//    widening again once free, was a to-and-fro of a centimetre that never went still (bench room
+//    mix 20240502);
+//  * only C's flanks collide (the axis E -> G is free; tested with a needle cone of 1e-3 rad) at
+//    ε = cone_min and the manikin is clear: a full steepest-descent step of -grad J in scaled coordinates
 //    (task::addDescentStep) on x, y, θ and α_b, θ_b (the head moves the eye too, as the paper
 //    notes); a cone contained in an obstacle uses the fallback gradient;
 //  * the axis is blocked: -grad J is no guide there (null in the middle of a wide occluder, and

@@ -78,6 +78,19 @@ TEST(agents_InProcess, SettlesFacingATargetCloseBelowTheEyes) {
   EXPECT_LT((task::targetOf(run.state()) - eye).norm(), 0.5) << "not the close view it tests";
 }
 
+// Bench room mix 20240502: at the spot a cone wider than the least meets an edge with its flank.
+// The visibility agent narrowed the cone and moved the body off the edge at once, attraction
+// walked it back onto the spot, the cone, free, widened again: a centimetre and half a degree to
+// and fro, not still after 10,000 ticks. Now a wider cone is narrowed first, the body left alone.
+TEST(agents_InProcess, SettlesWhereAWiderConesFlankMeetsAnEdge) {
+  const auto sc = scene::loadScene(testing::sourceDir() / "tests/agents/data/cone_flank_spot.json");
+  auto model = std::make_shared<const task::TaskModel>(task::TaskModel::fromScene(sc));
+  auto run = InProcessRun::defaultSet(sc, model);
+  const auto r = run.run(3000);
+  EXPECT_TRUE(r.solved) << r.evaluation.failed << " after " << r.ticks << " ticks";
+  EXPECT_LT(run.state().eps, sc.cone.max_rad) << "the widest cone is free: not the case it tests";
+}
+
 // The README's table of results per shipped scene ("Results of scripts/solve.sh"): the replica
 // runs the server's own master tick, so these are the real processes' figures too (the
 // byte-identical trajectory test in tests/system checks that). A change of any of them is a
@@ -98,9 +111,9 @@ TEST(agents_InProcess, ReadmeTickCountsAndFinalPosesArePinned) {
       {"shelf_blocks", {}, {}, true, 65, 0.55, 1.30, 16},
       {"u_trap", {}, {}, true, 287, -0.06, 2.70, -4},
       // The paper's four agents.
-      {"aircraft_trap", {}, kPaperSet, true, 651, -0.50, -0.04, -85},
+      {"aircraft_trap", {}, kPaperSet, true, 654, -0.50, -0.04, -85},
       {"open_room", {}, kPaperSet, true, 480, 0.00, 1.50, 0},
-      {"shelf_blocks", {}, kPaperSet, true, 975, 0.18, 2.78, 21},
+      {"shelf_blocks", {}, kPaperSet, true, 981, 0.18, 2.78, 21},
       {"u_trap", {}, kPaperSet, false, 3000, NAN, NAN, NAN},
       {"u_trap", {Eigen::Vector2d(2.4, 2.9)}, kPaperSet, true, 792, 0.47, 3.44, 72},
   };

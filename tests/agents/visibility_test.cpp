@@ -48,9 +48,8 @@ TEST(agents_Visibility, ShrinksTheConeWhenTheGazeIsOutside) {
   EXPECT_NEAR(v.contribution(s).v[bb::kEps], -s.delta_or, 1e-12);
 }
 
-TEST(agents_Visibility, ConeGrazingAnEdgeMovesOffTheOccluder) {
-  // open room with the target just behind the table's far edge... use the shelf: the eye beside
-  // its +x edge, the axis free, the cone's flank inside the shelf.
+// The eye beside the shelf's +x edge, the axis free, the cone's flank inside the shelf.
+TEST(agents_Visibility, ConeWiderThanItsLeastIsNarrowedWithoutMovingTheBody) {
   auto f = load("shelf_blocks");
   VisibilityCore v(f.model);
   auto s = master::initialState(f.scene);
@@ -63,7 +62,29 @@ TEST(agents_Visibility, ConeGrazingAnEdgeMovesOffTheOccluder) {
   VisibilityCore::Analysis seen;
   const auto c = v.contribution(s, &seen);
   EXPECT_FALSE(seen.axis_blocked);
-  EXPECT_LT(c.v[bb::kEps], 0.0);  // colliding: shrink
+  EXPECT_NEAR(c.v[bb::kEps], -s.delta_or, 1e-12);
+  for (const auto dof : {bb::kX, bb::kY, bb::kTheta, bb::kAlpha, bb::kThetaB})
+    EXPECT_EQ(c.v[dof], 0.0) << "dof " << dof;
+}
+
+TEST(agents_Visibility, ConeGrazingAnEdgeAtItsLeastMovesOffTheOccluder) {
+  auto f = load("shelf_blocks");
+  VisibilityCore v(f.model);
+  auto s = master::initialState(f.scene);
+  s.y = 1.0;
+  s.eps = f.scene.cone.min_rad;
+  // Nearer the edge than above, where even the narrowest cone's flank enters the shelf.
+  bool grazing = false;
+  for (double x = 0.45; x > 0.2 && !grazing; x -= 0.001) {
+    s.x = x;
+    aim(*f.model, s);
+    grazing =
+        f.model->collisionFree(s) && !f.model->coneFree(s, s.eps) && f.model->coneFree(s, 1e-4);
+  }
+  ASSERT_TRUE(grazing) << "no pose where only the narrowest cone's flank meets the shelf";
+  VisibilityCore::Analysis seen;
+  const auto c = v.contribution(s, &seen);
+  EXPECT_FALSE(seen.axis_blocked);
   // Moving by the step lowers the criterion (the cone leaves the shelf).
   auto s2 = s;
   s2.x += c.v[bb::kX];
