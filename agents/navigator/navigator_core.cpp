@@ -115,6 +115,43 @@ struct Cand {
   double dist;
 };
 
+/// The navigator's floor grid: cell (i, j) centred at lo + c (i, j), indexed row by row.
+struct FloorGrid {
+  Eigen::Vector2d lo;
+  double c;
+  int nx, ny;
+  [[nodiscard]] Eigen::Vector2d centre(int i, int j) const {
+    return {lo.x() + i * c, lo.y() + j * c};
+  }
+  [[nodiscard]] Eigen::Vector2d centre(std::size_t cell) const {
+    return centre(static_cast<int>(cell % static_cast<std::size_t>(nx)),
+                  static_cast<int>(cell / static_cast<std::size_t>(nx)));
+  }
+  [[nodiscard]] std::size_t index(int i, int j) const {
+    return static_cast<std::size_t>(j) * static_cast<std::size_t>(nx) + static_cast<std::size_t>(i);
+  }
+  [[nodiscard]] std::pair<int, int> cellOf(const Eigen::Vector2d& q) const {
+    return {std::clamp(static_cast<int>(std::lround((q.x() - lo.x()) / c)), 0, nx - 1),
+            std::clamp(static_cast<int>(std::lround((q.y() - lo.y()) / c)), 0, ny - 1)};
+  }
+};
+
+/// Is the body's rotation envelope free standing in cell (i, j) at height z? Evaluated once per
+/// cell into `known` (-1 unknown, 0 blocked, 1 free); `checks` counts the evaluations.
+bool envelopeFreeAt(const FloorGrid& grid, const collision::CollisionEnvironment& environment,
+                    const collision::CollisionBody& envelope, double z,
+                    std::vector<std::int8_t>& known, int i, int j, std::size_t& checks) {
+  auto& f = known[grid.index(i, j)];
+  if (f < 0) {
+    const Eigen::Vector2d q = grid.centre(i, j);
+    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+    X.translation() = Eigen::Vector3d(q.x(), q.y(), z);
+    f = collision::collides(environment, envelope, X, true) ? 0 : 1;
+    ++checks;
+  }
+  return f == 1;
+}
+
 }  // namespace
 
 /// The narrow-place search (step 3 of the plan, see the header), resumable: it runs a budget of
@@ -127,17 +164,13 @@ struct NavigatorCore::Narrow {
     double facing;  // trunk heading facing the target there
   };
   Narrow(const task::TaskModel& model, const collision::CollisionBody& envelope,
-         std::vector<std::int8_t>& envelope_free, const bb::DynamicState& s, Eigen::Vector2d lo,
-         double c, int nx, int ny, std::vector<std::int32_t> goal_of, std::vector<Goal> goals,
-         Plan so_far)
+         std::vector<std::int8_t>& envelope_free, const bb::DynamicState& s, const FloorGrid& grid,
+         std::vector<std::int32_t> goal_of, std::vector<Goal> goals, Plan so_far)
       : model_(model),
         envelope_(envelope),
         envelope_free_(envelope_free),
         probe_(s),
-        lo_(std::move(lo)),
-        c_(c),
-        nx_(nx),
-        ny_(ny),
+        grid_(grid),
         n_(envelope_free.size()),
         goal_of_(std::move(goal_of)),
         goals_(std::move(goals)),
@@ -164,10 +197,10 @@ struct NavigatorCore::Narrow {
     for (int h = 1; h < kLatticeHeadings; ++h) {
       if (off(h) < off(start_h)) start_h = h;
     }
-    const auto [si, sj] = cellOf(start_);
-    start_state_ = index(si, sj) * kLatticeHeadings + static_cast<std::size_t>(start_h);
+    const auto [si, sj] = grid_.cellOf(start_);
+    start_state_ = grid_.index(si, sj) * kLatticeHeadings + static_cast<std::size_t>(start_h);
     cost_[start_state_] = 0;
-    open_.emplace(kHeuristicWeight * heuristic(index(si, sj)),
+    open_.emplace(kHeuristicWeight * heuristic(grid_.index(si, sj)),
                   static_cast<std::int32_t>(start_state_));
   }
 
@@ -202,25 +235,24 @@ struct NavigatorCore::Narrow {
         }
       }
       const int di = kLatticeStep[h][0], dj = kLatticeStep[h][1];  // a step forward
-      const int ui = static_cast<int>(cell % static_cast<std::size_t>(nx_));
-      const int uj = static_cast<int>(cell / static_cast<std::size_t>(nx_));
+      const int ui = static_cast<int>(cell % static_cast<std::size_t>(grid_.nx));
+      const int uj = static_cast<int>(cell / static_cast<std::size_t>(grid_.nx));
       const int vi = ui + di, vj = uj + dj;
-      if (vi < 0 || vj < 0 || vi >= nx_ || vj >= ny_) continue;
-      const std::size_t v = index(vi, vj);
+      if (vi < 0 || vj < 0 || vi >= grid_.nx || vj >= grid_.ny) continue;
+      const std::size_t v = grid_.index(vi, vj);
       if (!freeAt(v, 2 * h)) continue;
       if (std::abs(di) + std::abs(dj) == 3) {  // a knight's move: half way too
-        const Eigen::Vector2d half = 0.5 * (centre(ui, uj) + centre(vi, vj));
+        const Eigen::Vector2d half = 0.5 * (grid_.centre(ui, uj) + grid_.centre(vi, vj));
         if (!pointFree(half, travel(h))) continue;
       }
       relax(u, v * kLatticeHeadings + static_cast<std::size_t>(h),
-            static_cast<float>(c_ * std::hypot(di, dj)));
+            static_cast<float>(grid_.c * std::hypot(di, dj)));
     }
     if (checks_ >= stop && !open_.empty() && expansions_ < max_expansions) return false;
     out_.cells_checked += checks_;
     return true;  // exhausted: not found
   }
   [[nodiscard]] const Plan& plan() const { return out_; }
-  [[nodiscard]] std::size_t grid_cells() const { return n_; }
 
  private:
   static constexpr int kBins = 2 * kLatticeHeadings;  // body checks at and between headings
@@ -228,27 +260,9 @@ struct NavigatorCore::Narrow {
   /// The trunk's heading walking at heading of travel h.
   [[nodiscard]] double travel(int h) const { return bin_heading_[static_cast<std::size_t>(h) * 2]; }
 
-  [[nodiscard]] Eigen::Vector2d centre(int i, int j) const {
-    return {lo_.x() + i * c_, lo_.y() + j * c_};
-  }
-  [[nodiscard]] std::size_t index(int i, int j) const {
-    return static_cast<std::size_t>(j) * static_cast<std::size_t>(nx_) +
-           static_cast<std::size_t>(i);
-  }
-  [[nodiscard]] std::pair<int, int> cellOf(const Eigen::Vector2d& q) const {
-    return {std::clamp(static_cast<int>(std::lround((q.x() - lo_.x()) / c_)), 0, nx_ - 1),
-            std::clamp(static_cast<int>(std::lround((q.y() - lo_.y()) / c_)), 0, ny_ - 1)};
-  }
   bool envelopeFree(int i, int j) {
-    auto& f = envelope_free_[index(i, j)];
-    if (f < 0) {
-      const Eigen::Vector2d q = centre(i, j);
-      Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-      X.translation() = Eigen::Vector3d(q.x(), q.y(), probe_.z);
-      f = collision::collides(model_.environment(), envelope_, X, true) ? 0 : 1;
-      ++checks_;
-    }
-    return f == 1;
+    return envelopeFreeAt(grid_, model_.environment(), envelope_, probe_.z, envelope_free_, i, j,
+                          checks_);
   }
   bool realFree(const Eigen::Vector2d& q, double theta) {
     probe_.x = q.x();
@@ -259,16 +273,16 @@ struct NavigatorCore::Narrow {
   }
   /// The body at `q`, heading `theta`: free for the envelope, or for the real body.
   bool pointFree(const Eigen::Vector2d& q, double theta) {
-    const auto [i, j] = cellOf(q);
+    const auto [i, j] = grid_.cellOf(q);
     return envelopeFree(i, j) || realFree(q, theta);
   }
   bool freeAt(std::size_t cell, int bin) {
     bin = ((bin % kBins) + kBins) % kBins;
-    const int i = static_cast<int>(cell % static_cast<std::size_t>(nx_));
-    const int j = static_cast<int>(cell / static_cast<std::size_t>(nx_));
+    const int i = static_cast<int>(cell % static_cast<std::size_t>(grid_.nx));
+    const int j = static_cast<int>(cell / static_cast<std::size_t>(grid_.nx));
     if (envelopeFree(i, j)) return true;
     auto& f = body_at_[cell * kBins + static_cast<std::size_t>(bin)];
-    if (f < 0) f = realFree(centre(i, j), bin_heading_[bin]) ? 1 : 0;
+    if (f < 0) f = realFree(grid_.centre(i, j), bin_heading_[bin]) ? 1 : 0;
     return f == 1;
   }
   bool turnFree(const Eigen::Vector2d& q, double from, double to) {
@@ -282,8 +296,7 @@ struct NavigatorCore::Narrow {
   float heuristic(std::size_t cell) {
     float& h = h_cell_[cell];
     if (h < 0) {
-      const Eigen::Vector2d q = centre(static_cast<int>(cell % static_cast<std::size_t>(nx_)),
-                                       static_cast<int>(cell / static_cast<std::size_t>(nx_)));
+      const Eigen::Vector2d q = grid_.centre(cell);
       double best = std::numeric_limits<double>::infinity();
       for (const auto& goal : goals_) best = std::min(best, (goal.spot - q).norm());
       h = static_cast<float>(best);
@@ -305,8 +318,7 @@ struct NavigatorCore::Narrow {
     for (auto v = static_cast<std::int32_t>(reached); v >= 0;
          v = parent_[static_cast<std::size_t>(v)]) {
       const std::size_t cell = static_cast<std::size_t>(v) / kLatticeHeadings;
-      const Eigen::Vector2d q = centre(static_cast<int>(cell % static_cast<std::size_t>(nx_)),
-                                       static_cast<int>(cell / static_cast<std::size_t>(nx_)));
+      const Eigen::Vector2d q = grid_.centre(cell);
       if (cells.empty() || (cells.back() - q).norm() > 1e-9) cells.push_back(q);
     }
     std::reverse(cells.begin(), cells.end());
@@ -316,9 +328,9 @@ struct NavigatorCore::Narrow {
     };
     auto legFree = [&](const Eigen::Vector2d& a, double heading_at_a, const Eigen::Vector2d& b) {
       const double heading = headingOf(a, b);
-      const auto [ai, aj] = cellOf(a);
+      const auto [ai, aj] = grid_.cellOf(a);
       if (!envelopeFree(ai, aj) && !turnFree(a, heading_at_a, heading)) return false;
-      const int steps = 1 + static_cast<int>((b - a).norm() / (0.5 * c_));
+      const int steps = 1 + static_cast<int>((b - a).norm() / (0.5 * grid_.c));
       for (int k = 1; k <= steps; ++k) {
         if (!pointFree(a + (b - a) * (static_cast<double>(k) / steps), heading)) return false;
       }
@@ -351,9 +363,7 @@ struct NavigatorCore::Narrow {
   const collision::CollisionBody& envelope_;
   std::vector<std::int8_t>& envelope_free_;  // the memo's, shared with the envelope's grid
   bb::DynamicState probe_;
-  Eigen::Vector2d lo_;
-  double c_;
-  int nx_, ny_;
+  FloorGrid grid_;
   std::size_t n_;
   std::vector<std::int32_t> goal_of_;  // cell -> goal standing there
   std::vector<Goal> goals_;
@@ -444,25 +454,10 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
     memo_->grid_z = s.z;
     memo_->envelope_free.assign(n, -1);
   }
-  auto centre = [&](int i, int j) { return Eigen::Vector2d(lo.x() + i * c, lo.y() + j * c); };
-  auto index = [&](int i, int j) {
-    return static_cast<std::size_t>(j) * static_cast<std::size_t>(nx) + static_cast<std::size_t>(i);
-  };
-  auto cellOf = [&](const Eigen::Vector2d& q) {
-    return std::pair<int, int>{
-        std::clamp(static_cast<int>(std::lround((q.x() - lo.x()) / c)), 0, nx - 1),
-        std::clamp(static_cast<int>(std::lround((q.y() - lo.y()) / c)), 0, ny - 1)};
-  };
+  const FloorGrid grid{lo, c, nx, ny};
   auto envelopeFree = [&](int i, int j) {
-    auto& f = memo_->envelope_free[index(i, j)];
-    if (f < 0) {
-      const Eigen::Vector2d q = centre(i, j);
-      Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-      X.translation() = Eigen::Vector3d(q.x(), q.y(), s.z);
-      f = collision::collides(model.environment(), *envelope_, X, true) ? 0 : 1;
-      out.cells_checked += 1;
-    }
-    return f == 1;
+    return envelopeFreeAt(grid, model.environment(), *envelope_, s.z, memo_->envelope_free, i, j,
+                          out.cells_checked);
   };
   bb::DynamicState probe = s;
   auto realFree = [&](const Eigen::Vector2d& q, double theta) {
@@ -499,11 +494,11 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
     cands.push_back(k);
   };
   {
-    const auto [gi, gj] = cellOf(g);
+    const auto [gi, gj] = grid.cellOf(g);
     const int span = static_cast<int>(std::ceil(reach / c));
     for (int j = std::max(0, gj - span); j <= std::min(ny - 1, gj + span); ++j) {
       for (int i = std::max(0, gi - span); i <= std::min(nx - 1, gi + span); ++i)
-        consider(centre(i, j));
+        consider(grid.centre(i, j));
     }
   }
   // Where the head's pitch limit sets the nearest view (a target above the eyes, seen through an
@@ -536,7 +531,7 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
   // 2. Route to the first valid, reachable candidate.
   // Plain ints, not a structured binding: the A* lambda below captures them (clang 14, which
   // clang-tidy uses, cannot capture bindings yet).
-  const std::pair<int, int> start_cell = cellOf(start);
+  const std::pair<int, int> start_cell = grid.cellOf(start);
   const int si = start_cell.first, sj = start_cell.second;
   std::vector<std::int8_t> closed_any(n, 0);  // cells reached by some failed search
   bool any_failed = false;
@@ -571,7 +566,7 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
       out.spots_tested += 1;
       if (!seesFrom(ci, pass == 0 ? p.cone_max : p.cone_min)) continue;
       if (pass == 0) wide_ok[ci] = 1;
-      const std::pair<int, int> spot_cell = cellOf(k.p);
+      const std::pair<int, int> spot_cell = grid.cellOf(k.p);
       const int ti = spot_cell.first, tj = spot_cell.second;
       if (any_failed) {  // a failed search has explored the whole start component
         bool near = false;
@@ -579,7 +574,7 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
         for (int dj = -r; dj <= r && !near; ++dj)
           for (int di = -r; di <= r && !near; ++di) {
             const int i = ti + di, j = tj + dj;
-            near = i >= 0 && j >= 0 && i < nx && j < ny && closed_any[index(i, j)];
+            near = i >= 0 && j >= 0 && i < nx && j < ny && closed_any[grid.index(i, j)];
           }
         if (!near) continue;
       }
@@ -589,11 +584,11 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
       auto traversable = [&](int i, int j) {
         if ((i == si && j == sj) || (i == ti && j == tj)) return true;
         if (envelopeFree(i, j)) return true;
-        const Eigen::Vector2d q = centre(i, j);
+        const Eigen::Vector2d q = grid.centre(i, j);
         const bool by_start = (q - start).norm() <= kNearRadius;
         const bool by_spot = (q - k.p).norm() <= kNearRadius;
         if (!by_start && !by_spot) return false;
-        auto& f = near_free[index(i, j)];
+        auto& f = near_free[grid.index(i, j)];
         if (f < 0) {
           const Eigen::Vector2d to = g - q;
           const double theta =
@@ -608,12 +603,12 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
       std::vector<std::int8_t> closed(n, 0);
       using Item = std::pair<float, std::int32_t>;
       std::priority_queue<Item, std::vector<Item>, std::greater<>> open;
-      const Eigen::Vector2d goal = centre(ti, tj);
+      const Eigen::Vector2d goal = grid.centre(ti, tj);
       auto heuristic = [&](int i, int j) {
-        return static_cast<float>((centre(i, j) - goal).norm());
+        return static_cast<float>((grid.centre(i, j) - goal).norm());
       };
-      cost[index(si, sj)] = 0;
-      open.emplace(heuristic(si, sj), static_cast<std::int32_t>(index(si, sj)));
+      cost[grid.index(si, sj)] = 0;
+      open.emplace(heuristic(si, sj), static_cast<std::int32_t>(grid.index(si, sj)));
       bool reached = false;
       std::size_t expansions = 0;
       while (!open.empty() && expansions < options_.max_expansions) {
@@ -635,7 +630,7 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
             if (!di && !dj) continue;
             const int vi = ui + di, vj = uj + dj;
             if (vi < 0 || vj < 0 || vi >= nx || vj >= ny) continue;
-            const std::size_t v = index(vi, vj);
+            const std::size_t v = grid.index(vi, vj);
             if (closed[v] || !traversable(vi, vj)) continue;
             // A diagonal step needs both side cells too (no corner cutting).
             if (di && dj && (!traversable(ui + di, uj) || !traversable(ui, uj + dj))) continue;
@@ -655,7 +650,7 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
       }
       // The cell path, then straight cuts through traversable cells.
       std::vector<std::pair<int, int>> path;
-      for (auto v = static_cast<std::int32_t>(index(ti, tj)); v >= 0;
+      for (auto v = static_cast<std::int32_t>(grid.index(ti, tj)); v >= 0;
            v = parent[static_cast<std::size_t>(v)]) {
         path.emplace_back(
             static_cast<int>(static_cast<std::size_t>(v) % static_cast<std::size_t>(nx)),
@@ -665,7 +660,7 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
       auto clearLine = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
         const int steps = 1 + static_cast<int>((b - a).norm() / (0.5 * c));
         for (int k2 = 1; k2 < steps; ++k2) {
-          const auto [i, j] = cellOf(a + (b - a) * (static_cast<double>(k2) / steps));
+          const auto [i, j] = grid.cellOf(a + (b - a) * (static_cast<double>(k2) / steps));
           if (!traversable(i, j)) return false;
         }
         return true;
@@ -676,13 +671,13 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
       while (at + 1 < path.size()) {
         std::size_t best = at + 1;
         for (std::size_t j = path.size() - 1; j > at + 1; --j) {
-          if (clearLine(from, centre(path[j].first, path[j].second))) {
+          if (clearLine(from, grid.centre(path[j].first, path[j].second))) {
             best = j;
             break;
           }
         }
         at = best;
-        from = centre(path[at].first, path[at].second);
+        from = grid.centre(path[at].first, path[at].second);
         corners.push_back(from);
       }
       if (!corners.empty()) corners.pop_back();  // the last corner is the spot's cell
@@ -716,16 +711,16 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
     std::vector<std::int32_t> goal_of(n, -1);  // cell -> the best seeing candidate standing there
     std::vector<Narrow::Goal> goals;
     for (std::size_t ci = 0; ci < cands.size() && goals.size() < kMaxNarrowGoals; ++ci) {
-      const auto [gi, gj] = cellOf(cands[ci].p);
-      const std::size_t gc = index(gi, gj);
+      const auto [gi, gj] = grid.cellOf(cands[ci].p);
+      const std::size_t gc = grid.index(gi, gj);
       if (goal_of[gc] >= 0 || body_free[ci] == 0) continue;
       if (!seesFrom(ci, p.cone_min)) continue;
       goal_of[gc] = static_cast<std::int32_t>(goals.size());
       goals.push_back({cands[ci].p, cands[ci].aimed.theta});
     }
     if (!goals.empty()) {
-      memo_->narrow = std::make_unique<Narrow>(model, *envelope_, memo_->envelope_free, s, lo, c,
-                                               nx, ny, std::move(goal_of), std::move(goals), out);
+      memo_->narrow = std::make_unique<Narrow>(model, *envelope_, memo_->envelope_free, s, grid,
+                                               std::move(goal_of), std::move(goals), out);
       memo_->narrow_key = std::move(key);
       return resumeNarrow();
     }
@@ -907,31 +902,31 @@ agent::Output NavigatorCore::compute(const bb::DynamicState& s, const agent::Mem
   for (std::uint32_t i = 0; i < m.banned_count; ++i)
     banned.emplace_back(m.banned[i][0], m.banned[i][1]);
   const Plan p = plan(from, banned);
-  if (p.pending) {  // nothing to post yet; the watchdogs wait for the result
-    if (!m.planning) m.plans += 1;
-    m.planning = 1;
-    m.origin[0] = from.x;
-    m.origin[1] = from.y;
-    m.origin_theta = from.theta;
-    m.anchor[0] = s.x;
-    m.anchor[1] = s.y;
-    m.anchor_theta = static_cast<float>(s.theta);
-    m.anchor_tick = s.tick;
-    if (m.have_plan) {  // the route it replaces led nowhere: the local agents act meanwhile
-      if (ours) out.clearWaypoints();
-      out.clearSpot();
-      m.have_plan = 0;
-    }
-    return finish();
-  }
-  if (!m.planning) m.plans += 1;
-  m.planning = 0;
-  m.plan_tick = s.tick;
-  m.post_tick = s.tick;
+  if (!m.planning) m.plans += 1;  // a search in parts is one plan
   m.anchor[0] = s.x;
   m.anchor[1] = s.y;
   m.anchor_theta = static_cast<float>(s.theta);
   m.anchor_tick = s.tick;
+  // Withdraw what we had posted (the route led nowhere, or a search replaces it): the local
+  // agents act meanwhile.
+  auto withdraw = [&]() {
+    if (m.have_plan) {
+      if (ours) out.clearWaypoints();
+      out.clearSpot();
+    }
+    m.have_plan = 0;
+  };
+  if (p.pending) {  // nothing to post yet; the watchdogs wait for the result
+    m.planning = 1;
+    m.origin[0] = from.x;
+    m.origin[1] = from.y;
+    m.origin_theta = from.theta;
+    withdraw();
+    return finish();
+  }
+  m.planning = 0;
+  m.plan_tick = s.tick;
+  m.post_tick = s.tick;
   if (p.found) {
     std::vector<std::pair<double, double>> route;
     for (const auto& w : p.route) route.emplace_back(w.x(), w.y());
@@ -949,11 +944,7 @@ agent::Output NavigatorCore::compute(const bb::DynamicState& s, const agent::Mem
     m.route_last[0] = route.empty() ? 0.0 : route.back().first;
     m.route_last[1] = route.empty() ? 0.0 : route.back().second;
   } else {
-    if (m.have_plan) {  // withdraw what we had posted; the local agents take over
-      if (ours) out.clearWaypoints();
-      out.clearSpot();
-    }
-    m.have_plan = 0;
+    withdraw();
     m.no_spot = 1;
   }
   return finish();
