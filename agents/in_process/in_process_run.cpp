@@ -40,6 +40,7 @@ void InProcessRun::tick(std::string* trajectory) {
     const agent::Output out = a.agent->compute(snapshot, a.memory);
     const double us =
         std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+    a.compute_s += us * 1e-6;
     a.memory = out.memory;
     master::Post p;
     p.expected_generation = 1;
@@ -51,8 +52,10 @@ void InProcessRun::tick(std::string* trajectory) {
   books_.resize(due_.size());
   verdicts_.resize(due_.size());
   for (std::size_t k = 0; k < due_.size(); ++k) books_[k] = agents_[due_[k]].book;
+  const auto m0 = std::chrono::steady_clock::now();
   master::tick(state_, posts_, books_, verdicts_, limits_,
                clearance_ ? clearance_->at(state_) : 0.0);
+  master_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - m0).count();
   for (std::size_t k = 0; k < due_.size(); ++k) {
     agents_[due_[k]].book = books_[k];
     if (verdicts_[k].proposals_applied) controls_changed_ = true;
@@ -72,7 +75,10 @@ InProcessResult InProcessRun::run(std::uint64_t max_ticks, std::uint32_t still_t
   InProcessResult r;
   while (state_.tick < max_ticks) {
     tick(trajectory);
-    if (task::evaluate(*model_, state_, still_ticks, true).solved) {
+    const auto e0 = std::chrono::steady_clock::now();
+    const bool solved = task::evaluate(*model_, state_, still_ticks, true).solved;
+    solve_check_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - e0).count();
+    if (solved) {
       r.solved = true;
       break;
     }

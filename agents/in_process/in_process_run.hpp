@@ -33,6 +33,7 @@ struct InProcessAgent {
   bool paused = false;
   agent::Memory memory{};    // what the shell would hold between the agent's ticks
   master::AgentBook book{};  // what the server holds for it
+  double compute_s = 0;      // wall time spent in compute() so far (benchmarks' breakdown)
 };
 
 struct InProcessResult {
@@ -62,6 +63,10 @@ class InProcessRun {
   [[nodiscard]] bb::DynamicState& mutableState() { return state_; }
   [[nodiscard]] std::vector<InProcessAgent>& agents() { return agents_; }
   [[nodiscard]] const task::TaskModel& model() const { return *model_; }
+  /// Wall time so far in the master tick (with the automatic Δ's clearance query) and in run()'s
+  /// solve checks: with the agents' compute_s, where a run's time goes.
+  [[nodiscard]] double masterSeconds() const { return master_s_; }
+  [[nodiscard]] double solveCheckSeconds() const { return solve_check_s_; }
 
  private:
   bb::DynamicState state_;
@@ -73,6 +78,7 @@ class InProcessRun {
   std::vector<master::AgentBook> books_;
   std::vector<master::Verdict> verdicts_;
   std::vector<std::size_t> due_;
+  double master_s_ = 0, solve_check_s_ = 0;
   bool controls_changed_ = true;  // the first trajectory line carries the control fields too
 };
 

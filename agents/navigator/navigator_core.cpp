@@ -108,11 +108,24 @@ NavigatorCore::Options parseOptions(const std::vector<std::string>& args) {
   return o;
 }
 
+/// A candidate viewing spot: standing at p facing the target, the head aimed at it
+/// (task::facingTarget's trunk heading and head angles; kept small, there are thousands).
 struct Cand {
   Eigen::Vector2d p;
-  bb::DynamicState aimed;  // standing there, facing the target, head aimed
+  double theta, alpha, beta, theta_b;
   int iso;
   double dist;
+  [[nodiscard]] bb::DynamicState aimed(const bb::DynamicState& s, double eps) const {
+    bb::DynamicState at = s;
+    at.x = p.x();
+    at.y = p.y();
+    at.theta = theta;
+    at.alpha = alpha;
+    at.beta = beta;
+    at.theta_b = theta_b;
+    at.eps = eps;
+    return at;
+  }
 };
 
 /// The navigator's floor grid: cell (i, j) centred at lo + c (i, j), indexed row by row.
@@ -487,7 +500,10 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
     if (d_eye < p.viewing_min || d_eye > p.viewing_max) return;
     Cand k;
     k.p = q;
-    k.aimed = aimed;
+    k.theta = aimed.theta;
+    k.alpha = aimed.alpha;
+    k.beta = aimed.beta;
+    k.theta_b = aimed.theta_b;
     const manikin::HeadAngles a = task::headAngles(aimed);
     k.iso = comfort::rankPosture(a, ranges).iso;
     k.dist = (q - start).norm();
@@ -534,6 +550,9 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
   const std::pair<int, int> start_cell = grid.cellOf(start);
   const int si = start_cell.first, sj = start_cell.second;
   std::vector<std::int8_t> closed_any(n, 0);  // cells reached by some failed search
+  // The real body near the start (at the start's heading) and near a spot (facing the target),
+  // per cell: the same for every search, so evaluated once per plan.
+  std::vector<std::int8_t> real_free_as_start(n, -1), real_free_facing(n, -1);
   bool any_failed = false;
   std::size_t searches = 0;
   // Two passes: first the spots seen through the widest cone (cone_max), where the visibility
@@ -546,8 +565,7 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
   // verdict kept for the second pass (it does not depend on the cone).
   std::vector<std::int8_t> body_free(cands.size(), -1);
   auto seesFrom = [&](std::size_t ci, double eps) {
-    bb::DynamicState at = cands[ci].aimed;
-    at.eps = eps;
+    const bb::DynamicState at = cands[ci].aimed(s, eps);
     eps = std::max(eps, p.cone_min);
     if (task::gazeError(model, at) > eps) return false;
     if (!model.coneFree(at, eps)) return false;
@@ -580,7 +598,6 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
       }
       searches += 1;
       // A* with lazily evaluated cells.
-      std::vector<std::int8_t> near_free(n, -1);
       auto traversable = [&](int i, int j) {
         if ((i == si && j == sj) || (i == ti && j == tj)) return true;
         if (envelopeFree(i, j)) return true;
@@ -588,12 +605,11 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
         const bool by_start = (q - start).norm() <= kNearRadius;
         const bool by_spot = (q - k.p).norm() <= kNearRadius;
         if (!by_start && !by_spot) return false;
-        auto& f = near_free[grid.index(i, j)];
+        const Eigen::Vector2d to = g - q;
+        const bool facing = by_spot && to.norm() > 1e-9;
+        auto& f = (facing ? real_free_facing : real_free_as_start)[grid.index(i, j)];
         if (f < 0) {
-          const Eigen::Vector2d to = g - q;
-          const double theta =
-              by_spot && to.norm() > 1e-9 ? task::headingToward(to.x(), to.y()) : s.theta;
-          f = realFree(q, theta) ? 1 : 0;
+          f = realFree(q, facing ? task::headingToward(to.x(), to.y()) : s.theta) ? 1 : 0;
           out.cells_checked += 1;
         }
         return f == 1;
@@ -689,7 +705,7 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
         const Eigen::Vector2d last = corners.empty() ? start : corners.back();
         const Eigen::Vector2d leg = k.p - last;
         const double arrive = leg.norm() > 1e-6 ? task::headingToward(leg.x(), leg.y()) : s.theta;
-        const double turn = std::remainder(k.aimed.theta - arrive, 2 * M_PI);
+        const double turn = std::remainder(k.theta - arrive, 2 * M_PI);
         const int steps = 1 + static_cast<int>(std::abs(turn) / kTurnCheck);
         bool free_turn = true;
         for (int q = 0; q < steps && free_turn; ++q) {
@@ -716,7 +732,7 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
       if (goal_of[gc] >= 0 || body_free[ci] == 0) continue;
       if (!seesFrom(ci, p.cone_min)) continue;
       goal_of[gc] = static_cast<std::int32_t>(goals.size());
-      goals.push_back({cands[ci].p, cands[ci].aimed.theta});
+      goals.push_back({cands[ci].p, cands[ci].theta});
     }
     if (!goals.empty()) {
       memo_->narrow = std::make_unique<Narrow>(model, *envelope_, memo_->envelope_free, s, grid,

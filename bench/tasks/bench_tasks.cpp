@@ -82,7 +82,8 @@ struct Attempt {
   std::uint64_t ticks = 0;  // agents only
   double cost = 0;          // OMPL: final path length
   comfort::ComfortReport comfort;
-  std::string note;  // failure reason
+  std::string note;                     // failure reason
+  std::map<std::string, double> parts;  // agents: seconds per agent, master tick, solve check
 };
 using Attempts = std::array<std::vector<Attempt>, kMethods>;
 
@@ -183,6 +184,10 @@ Attempt runAgents(const scene::Scene& sc, const std::shared_ptr<const task::Task
     a.ticks = r.ticks;
     a.comfort = task::comfortOf(run.state());
     a.note = r.solved ? "" : fmt::format("{} after {} ticks", r.evaluation.failed, r.ticks);
+    a.parts.clear();
+    for (const auto& ag : run.agents()) a.parts[ag.name] = ag.compute_s;
+    a.parts["(master tick)"] = run.masterSeconds();
+    a.parts["(solve check)"] = run.solveCheckSeconds();
     if (!r.solved) break;  // deterministic: a failure fails again; do not spend the time
   }
   a.time_s = median(times);
@@ -379,6 +384,31 @@ int writeScene(const std::vector<std::string>& args) {
   return 0;
 }
 
+/// Where the agents' time goes over the rooms they solved: per agent (its compute calls), the
+/// master tick and the solve check; the rest of a run's wall time is the loop itself.
+json printTimeParts(const std::vector<Attempt>& agents) {
+  std::map<std::string, std::vector<double>> per_room;
+  double total = 0;
+  for (const auto& a : agents) {
+    if (!a.solved) continue;
+    total += a.time_s;
+    for (const auto& [part, sec] : a.parts) per_room[part].push_back(sec);
+  }
+  json j = json::object();
+  if (per_room.empty() || total <= 0) return j;
+  fmt::print("\nWhere the agents' time goes ({} solved rooms, {:.2f} s in all):\n",
+             per_room.begin()->second.size(), total);
+  fmt::print("{:<18}{:>10}{:>8}{:>14}{:>12}\n", "part", "total_s", "share", "median_ms", "p90_ms");
+  for (const auto& [part, secs] : per_room) {
+    double sum = 0;
+    for (const double x : secs) sum += x;
+    fmt::print("{:<18}{:>10.3f}{:>7.1f}%{:>14.2f}{:>12.2f}\n", part, sum, 100 * sum / total,
+               1e3 * median(secs), 1e3 * percentile(secs, 90));
+    j[part] = {{"total_s", sum}, {"median_s", median(secs)}, {"p90_s", percentile(secs, 90)}};
+  }
+  return j;
+}
+
 /// One PASS/FAIL line, also kept for the JSON.
 void target(json& out, const std::string& name, bool pass, const std::string& detail) {
   fmt::print("{}  {}: {}\n", pass ? "PASS" : "FAIL", name, detail);
@@ -547,6 +577,7 @@ int main(int argc, char** argv) {
       json j = methodsJson(so);
       j["scene"] = "overall";
       j["kind"] = "overall";
+      j["agents_time_parts"] = printTimeParts(all[kAgents]);
       tasks.push_back(j);
       fmt::print("\n");
     }

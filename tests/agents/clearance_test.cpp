@@ -80,5 +80,34 @@ TEST(task_Clearance, ZeroInsideAnObstacleOrAroundOne) {
   EXPECT_EQ(clearanceIn(around), 0.0);
 }
 
+// The search starts from the last answer's level (and a position asked twice is answered from
+// memory): along a walk toward a wall, through it and back, with jumps, every answer must be the
+// one a fresh Clearance gives at that point.
+TEST(task_Clearance, ASearchFromTheLastAnswerGivesTheFreshAnswer) {
+  const double r = envelopeRadius();
+  auto sc = emptyRoom();
+  addBox(sc, "wall", {0.1, 4, 2.5}, {r + 1.5, 0, 1.25});
+  addBox(sc, "crate", {0.4, 0.4, 0.6}, {-r - 0.4, 1.0, 0.3});
+  const auto model = std::make_shared<const TaskModel>(TaskModel::fromScene(sc));
+  Clearance walking(model);
+  auto s = master::initialState(sc);
+  std::vector<double> xs;
+  for (double x = -0.6; x <= 1.9; x += 0.07) xs.push_back(x);
+  for (double x = 1.9; x >= -0.6; x -= 0.11) xs.push_back(x);
+  for (const double x : {1.5, -0.5, 0.9, 0.9, 1.55, 0.0}) xs.push_back(x);  // jumps, a repeat
+  int zero = 0, wide = 0;
+  for (const double x : xs) {
+    s.x = x;
+    s.y = 0.3 * std::sin(3 * x);
+    Clearance fresh(model);
+    const double expected = fresh.at(s);
+    EXPECT_EQ(walking.at(s), expected) << "x " << x;
+    zero += expected == 0.0;
+    wide += expected >= 0.32;
+  }
+  EXPECT_GT(zero, 0);  // the walk must reach contact...
+  EXPECT_GT(wide, 0);  // ... and open floor, so that the level moves over its whole range
+}
+
 }  // namespace
 }  // namespace mkp::task

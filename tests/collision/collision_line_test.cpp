@@ -522,5 +522,74 @@ TEST(collision_Line, LineCollidesAgreesWithTheFullQuery) {
   EXPECT_THROW((void)lineCollides(env, mesh::TriMesh{}), std::invalid_argument);
 }
 
+// One obstacle in three separate boxes (a U, open on +x): its box holds what stands in the U
+// without the U holding it, so containment must cast its parity rays.
+mesh::TriMesh uShape() {
+  mesh::TriMesh u = boxAt(Vector3d(0.2, 1.2, 1.0), Vector3d(-0.5, 0, 0));
+  mesh::append(u, boxAt(Vector3d(1.0, 0.2, 1.0), Vector3d(0, 0.5, 0)));
+  mesh::append(u, boxAt(Vector3d(1.0, 0.2, 1.0), Vector3d(0, -0.5, 0)));
+  return u;
+}
+
+// A small body (the vision cone: a dozen triangles) is tested without a tree of its own, and its
+// containment against obstacles with few triangles by rays cast at them one by one: the same
+// answers as the full query, in a U, inside its walls, inside a finely meshed block and clear.
+TEST(collision_Line, SmallBodiesWithoutATreeAgreeWithTheFullQuery) {
+  const auto env = CollisionEnvironment::fromObstacles(
+      {uShape(), mesh::refined(boxAt(Vector3d(1.2, 1.2, 1.2), Vector3d(2.0, 0, 0)), 3)});
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> x(-0.8, 2.8), y(-0.8, 0.8), z(-0.6, 0.6), len(0.02, 0.9),
+      unit(-1.0, 1.0);
+  int yes = 0, no = 0, inside = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const Vector3d apex(x(rng), y(rng), z(rng));
+    const Vector3d axis = Vector3d(unit(rng), unit(rng), unit(rng)).normalized();
+    const auto cone = mesh::makeFacetedCone(apex, apex + len(rng) * axis, 0.2, 6);
+    ASSERT_LE(cone.triangles.size(), 64U);
+    const auto full = collisionLineGeneral(env, cone, {});
+    EXPECT_EQ(lineCollides(env, cone), full.collides()) << "trial " << trial;
+    EXPECT_EQ(lineCollides(env, cone, false), full.length > 0.0) << "trial " << trial;
+    (full.collides() ? yes : no) += 1;
+    inside += full.inside;
+  }
+  EXPECT_GT(yes, 20);
+  EXPECT_GT(no, 20);
+  EXPECT_GT(inside, 5);
+}
+
+// collides() skips containment where no obstacle's box could hold the body nor the body's box an
+// obstacle's: the same answers as the collision line, clear, crossing and contained either way.
+TEST(collision_Line, BooleanCollidesAgreesWithTheCollisionLine) {
+  const auto env = CollisionEnvironment::fromObstacles(
+      {uShape(), mesh::refined(boxAt(Vector3d(1.2, 1.2, 1.2), Vector3d(2.0, 0, 0)), 3),
+       boxAt(Vector3d(0.05, 0.05, 0.05), Vector3d(0.9, 1.2, 0.0))});
+  const CollisionBody cube(mesh::makeBox(Vector3d(0.12, 0.12, 0.12)));
+  const CollisionBody crate(mesh::makeBox(Vector3d(0.4, 0.4, 0.4)));
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> x(-0.8, 2.8), y(-0.8, 1.5), z(-0.6, 0.6), ang(-3, 3);
+  int yes = 0, no = 0, inside = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const Isometry3d X = Translation3d(x(rng), y(rng), z(rng)) *
+                         AngleAxisd(ang(rng), Vector3d(ang(rng), ang(rng), 1.0).normalized());
+    for (const CollisionBody* body : {&cube, &crate}) {
+      const auto line = collisionLine(env, *body, X);
+      EXPECT_EQ(collides(env, *body, X), line.collides()) << "trial " << trial;
+      (line.collides() ? yes : no) += 1;
+      inside += line.inside;
+    }
+  }
+  EXPECT_GT(yes, 40);
+  EXPECT_GT(no, 40);
+  EXPECT_GT(inside, 10);
+  // Each kind of containment once, for certain: the cube in a wall of the U (rays cast at the U's
+  // own triangles), in the finely meshed block (down the tree), standing in the U (its box holds
+  // the cube, the U does not), and the crate round the small box.
+  EXPECT_TRUE(collides(env, cube, translation(Vector3d(-0.5, 0.1, 0.1))));
+  EXPECT_TRUE(collides(env, cube, translation(Vector3d(2.1, -0.1, 0.2))));
+  EXPECT_FALSE(collides(env, cube, translation(Vector3d(0.0, 0.0, 0.0))));
+  EXPECT_TRUE(collides(env, crate, translation(Vector3d(0.92, 1.18, 0.01))));
+  EXPECT_FALSE(collides(env, crate, translation(Vector3d(0.92, 1.18, 0.01)), false));
+}
+
 }  // namespace
 }  // namespace mkp::collision

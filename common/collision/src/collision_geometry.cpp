@@ -230,6 +230,16 @@ std::vector<std::uint32_t> EnvironmentImpl::oddObstacles(const Eigen::Vector3d& 
   return odd;
 }
 
+std::size_t EnvironmentImpl::rayHits(std::uint32_t k, const Eigen::Vector3d& o,
+                                     const Eigen::Vector3d& d) const {
+  std::size_t hits = 0;
+  for (std::uint32_t i = obstacle_first[k]; i < obstacle_first[k + 1]; ++i) {
+    const Triangle3 T = triangle(obstacle_triangles[i]);
+    if (rayHitsTriangle(o, d, T[0], T[1], T[2])) ++hits;
+  }
+  return hits;
+}
+
 }  // namespace detail
 
 CollisionEnvironment::CollisionEnvironment(const mesh::TriMesh& mesh_W,
@@ -255,6 +265,16 @@ CollisionEnvironment::CollisionEnvironment(const mesh::TriMesh& mesh_W,
       impl_->obstacle_probe[k] = mesh_W.vertices[mesh_W.triangles[i][0]];
     }
     for (std::uint32_t v : mesh_W.triangles[i]) impl_->obstacle_box[k].extend(mesh_W.vertices[v]);
+  }
+  impl_->obstacle_first.assign(impl_->obstacle_count + 1, 0);
+  for (const std::uint32_t k : obstacle_of_triangle) ++impl_->obstacle_first[k + 1];
+  for (std::uint32_t k = 0; k < impl_->obstacle_count; ++k)
+    impl_->obstacle_first[k + 1] += impl_->obstacle_first[k];
+  impl_->obstacle_triangles.resize(obstacle_of_triangle.size());
+  {
+    std::vector<std::uint32_t> next(impl_->obstacle_first.begin(), impl_->obstacle_first.end() - 1);
+    for (std::size_t i = 0; i < obstacle_of_triangle.size(); ++i)
+      impl_->obstacle_triangles[next[obstacle_of_triangle[i]]++] = static_cast<std::uint32_t>(i);
   }
   impl_->obstacle_of_triangle = std::move(obstacle_of_triangle);
   impl_->bvh = detail::buildBvh(mesh_W);
@@ -316,6 +336,7 @@ CollisionBody::CollisionBody(const mesh::TriMesh& mesh_M)
     : impl_(std::make_unique<detail::BodyImpl>()) {
   detail::validateMesh(mesh_M, "CollisionBody");
   impl_->mesh_M = mesh_M;
+  for (const auto& p_M : mesh_M.vertices) impl_->box_M.extend(p_M);
   impl_->bvh = detail::buildBvh(mesh_M);
 }
 

@@ -39,6 +39,9 @@ struct EnvironmentImpl {
   std::uint32_t obstacle_count = 0;
   std::vector<Eigen::AlignedBox3d> obstacle_box;  // per obstacle, empty box when no triangle
   std::vector<Eigen::Vector3d> obstacle_probe;    // one vertex of each obstacle
+  // Obstacle k's triangles: obstacle_triangles[obstacle_first[k] .. obstacle_first[k + 1]).
+  std::vector<std::uint32_t> obstacle_first;
+  std::vector<std::uint32_t> obstacle_triangles;
 
   [[nodiscard]] Triangle3 triangle(std::size_t i) const {
     const fcl::Triangle& t = bvh->tri_indices[i];
@@ -47,11 +50,15 @@ struct EnvironmentImpl {
   /// Obstacles crossed an odd number of times by the ray from o along d, ascending.
   [[nodiscard]] std::vector<std::uint32_t> oddObstacles(const Eigen::Vector3d& o,
                                                         const Eigen::Vector3d& d) const;
+  /// How many of obstacle k's triangles the ray from o along d crosses (as oddObstacles counts).
+  [[nodiscard]] std::size_t rayHits(std::uint32_t k, const Eigen::Vector3d& o,
+                                    const Eigen::Vector3d& d) const;
 };
 
 struct BodyImpl {
   std::unique_ptr<Bvh> bvh;
   mesh::TriMesh mesh_M;
+  Eigen::AlignedBox3d box_M;  // of mesh_M's vertices
 };
 
 }  // namespace mkp::collision::detail

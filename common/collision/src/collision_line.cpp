@@ -4,6 +4,7 @@
 #include <fcl/narrowphase/distance.h>
 
 #include <algorithm>
+#include <array>
 #include <stdexcept>
 #include <string>
 
@@ -17,7 +18,8 @@ namespace {
 using detail::Bvh;
 using detail::EnvironmentImpl;
 
-// The body at its pose: BVH in frame M, pose, vertices in W.
+// The body at its pose: BVH in frame M (none for the small bodies tested without one), pose,
+// vertices in W.
 struct PosedBody {
   const Bvh* bvh = nullptr;
   fcl::Transform3d X_WM = fcl::Transform3d::Identity();
@@ -25,8 +27,8 @@ struct PosedBody {
   std::vector<Eigen::Vector3d> p_W;  // vertices in world
   Eigen::AlignedBox3d box_W;
 
-  PosedBody(const Bvh& bvh_in, const Eigen::Isometry3d& X, const mesh::TriMesh& mesh_M)
-      : bvh(&bvh_in), triangles(&mesh_M.triangles) {
+  PosedBody(const Bvh* bvh_in, const Eigen::Isometry3d& X, const mesh::TriMesh& mesh_M)
+      : bvh(bvh_in), triangles(&mesh_M.triangles) {
     X_WM.matrix() = X.matrix();
     p_W.reserve(mesh_M.vertices.size());
     for (const auto& p_M : mesh_M.vertices) {
@@ -101,6 +103,10 @@ bool bodyContainsPoint(const PosedBody& body, const Eigen::Vector3d& p_W) {
   return votes >= 2;
 }
 
+// Up to this many triangles in the obstacles that may hold the body, containment casts its
+// parity rays against them one by one rather than down the environment's tree.
+constexpr std::size_t kRayTrianglesByHand = 256;
+
 // Containment for the obstacles with zero crossing length; fills inside / inside_obstacles.
 void containment(const EnvironmentImpl& env, const PosedBody& body, CollisionLine& out) {
   std::vector<std::uint32_t> body_inside_candidates;
@@ -113,7 +119,20 @@ void containment(const EnvironmentImpl& env, const PosedBody& body, CollisionLin
       out.inside_obstacles.push_back(k);  // obstacle k inside the body
     }
   }
-  if (!body_inside_candidates.empty()) {
+  std::size_t candidate_triangles = 0;
+  for (const std::uint32_t k : body_inside_candidates)
+    candidate_triangles += env.obstacle_first[k + 1] - env.obstacle_first[k];
+  if (!body_inside_candidates.empty() && candidate_triangles <= kRayTrianglesByHand) {
+    // Few triangles: the parity rays against the candidates' own triangles (the same counts as
+    // the environment's tree gives, without walking it across the whole scene).
+    const Eigen::Vector3d& o = body.p_W[(*body.triangles)[0][0]];
+    for (const std::uint32_t k : body_inside_candidates) {
+      int votes = 0;
+      for (const Eigen::Vector3d& d : detail::parityDirections())
+        votes += static_cast<int>(env.rayHits(k, o, d) % 2);
+      if (votes >= 2) out.inside_obstacles.push_back(k);
+    }
+  } else if (!body_inside_candidates.empty()) {
     std::vector<std::uint32_t> votes;
     for (const Eigen::Vector3d& d : detail::parityDirections()) {
       const auto odd = env.oddObstacles(body.p_W[(*body.triangles)[0][0]], d);
@@ -135,6 +154,73 @@ bool containedEitherWay(const EnvironmentImpl& env, const PosedBody& body) {
   line.length_per_obstacle.assign(env.obstacle_count, 0.0);
   containment(env, body, line);
   return line.inside;
+}
+
+// Whether containment either way is possible at all, without posing the body's vertices: an
+// obstacle's box can hold the body's box only if it holds the body's first vertex, and the
+// body's box can hold an obstacle's box only if a box round the body's posed local box does. So
+// containedEitherWay is false whenever this is (the boolean queries on a clear body, every tick).
+bool containmentPossible(const EnvironmentImpl& env, const detail::BodyImpl& b,
+                         const Eigen::Isometry3d& X_WM) {
+  if (b.mesh_M.vertices.empty()) return false;
+  const Eigen::Vector3d first_W = X_WM * b.mesh_M.vertices.front();
+  const Eigen::Vector3d c_M = b.box_M.center(), h_M = 0.5 * b.box_M.sizes();
+  const Eigen::Vector3d c_W = X_WM * c_M;
+  // Rounding margin: the posed vertices are computed with other roundings than this box.
+  const double pad = 1e-9 * (1.0 + c_W.cwiseAbs().maxCoeff() + h_M.maxCoeff());
+  const Eigen::Vector3d h_W = X_WM.linear().cwiseAbs() * h_M + Eigen::Vector3d::Constant(pad);
+  const Eigen::AlignedBox3d outer(c_W - h_W, c_W + h_W);
+  return std::ranges::any_of(env.obstacle_box, [&](const Eigen::AlignedBox3d& box) {
+    return !box.isEmpty() && (box.contains(first_W) || outer.contains(box));
+  });
+}
+
+// A body of at most this many triangles, given in world frame and asked only whether it crosses
+// the environment (the vision cone, every tick and at every navigator candidate), is tested
+// without a tree of its own: building one cost more than the descent.
+constexpr std::size_t kSmallBody = 64;
+
+// anyCrossing for such a body: the environment's tree against the body's box, each environment
+// leaf against the body's triangles whose boxes meet the leaf's. The pairs that cross are the
+// same as with a tree (a crossing pair's boxes always overlap), so is the answer.
+bool anyCrossingSmall(const EnvironmentImpl& env, const mesh::TriMesh& body_W) {
+  std::array<Triangle3, kSmallBody> tri;
+  std::array<Eigen::AlignedBox3d, kSmallBody> box;
+  const std::size_t nb = body_W.triangles.size();
+  Eigen::AlignedBox3d all;
+  for (std::size_t i = 0; i < nb; ++i) {
+    const auto& t = body_W.triangles[i];
+    tri[i] = {body_W.vertices[t[0]], body_W.vertices[t[1]], body_W.vertices[t[2]]};
+    box[i] = Eigen::AlignedBox3d(tri[i][0]);
+    box[i].extend(tri[i][1]).extend(tri[i][2]);
+    all.extend(box[i]);
+  }
+  if (nb == 0 || env.bvh->getNumBVs() <= 0) return false;
+  const Eigen::Vector3d centre = all.center(), half = 0.5 * all.sizes();
+  thread_local std::vector<int> stack;
+  stack.assign(1, 0);
+  while (!stack.empty()) {
+    const int id = stack.back();
+    stack.pop_back();
+    const auto& node = env.bvh->getBV(id);
+    const fcl::OBBd& e = node.bv.obb;
+    const Eigen::Matrix3d B = e.axis.transpose();
+    if (fcl::obbDisjoint(B, Eigen::Vector3d(B * (centre - e.To)), e.extent, half)) continue;
+    if (!node.isLeaf()) {
+      stack.push_back(node.rightChild());
+      stack.push_back(node.leftChild());
+      continue;
+    }
+    const Triangle3 T = env.triangle(static_cast<std::size_t>(node.primitiveId()));
+    Eigen::AlignedBox3d leaf_box(T[0]);
+    leaf_box.extend(T[1]).extend(T[2]);
+    for (std::size_t i = 0; i < nb; ++i) {
+      if (!box[i].intersects(leaf_box)) continue;
+      const auto seg = intersectTriangles(tri[i], T);
+      if (seg && seg->length() > 0.0) return true;
+    }
+  }
+  return false;
 }
 
 // The BVH of a body given in world frame and rebuilt per call (the vision cone): FCL's cheaper
@@ -223,7 +309,7 @@ Eigen::VectorXd toParams(const std::vector<Eigen::Matrix<double, 3, Eigen::Dynam
 CollisionLine collisionLine(const CollisionEnvironment& env, const CollisionBody& body,
                             const Eigen::Isometry3d& X_WM, const QueryOptions& options) {
   checkPose(X_WM);
-  const PosedBody posed(*body.impl().bvh, X_WM, body.impl().mesh_M);
+  const PosedBody posed(body.impl().bvh.get(), X_WM, body.impl().mesh_M);
   CollisionLine out;
   crossingLine(env.impl(), posed, options, out, nullptr);
   if (options.detect_containment) containment(env.impl(), posed, out);
@@ -235,7 +321,7 @@ RigidCollisionLine collisionLineRigid(const CollisionEnvironment& env, const Col
                                       const QueryOptions& options) {
   checkPose(X_WM);
   if (!p_WC.allFinite()) throw std::invalid_argument("collisionLineRigid: p_WC is not finite");
-  const PosedBody posed(*body.impl().bvh, X_WM, body.impl().mesh_M);
+  const PosedBody posed(body.impl().bvh.get(), X_WM, body.impl().mesh_M);
   RigidCollisionLine out;
   Eigen::Matrix3Xd G = Eigen::Matrix3Xd::Zero(3, static_cast<Eigen::Index>(posed.p_W.size()));
   crossingLine(env.impl(), posed, options, out, &G);
@@ -272,7 +358,7 @@ GeneralCollisionLine collisionLineGeneral(
     }
   }
   const auto bvh = worldBodyBvh(body_W);
-  const PosedBody posed(*bvh, Eigen::Isometry3d::Identity(), body_W);
+  const PosedBody posed(bvh.get(), Eigen::Isometry3d::Identity(), body_W);
   GeneralCollisionLine out;
   Eigen::Matrix3Xd G = Eigen::Matrix3Xd::Zero(3, static_cast<Eigen::Index>(posed.p_W.size()));
   crossingLine(env.impl(), posed, options, out, k > 0 ? &G : nullptr);
@@ -292,8 +378,14 @@ GeneralCollisionLine collisionLineGeneral(
 bool lineCollides(const CollisionEnvironment& env, const mesh::TriMesh& body_W,
                   bool detect_containment) {
   detail::validateMesh(body_W, "lineCollides");
+  if (body_W.triangles.size() <= kSmallBody) {
+    if (anyCrossingSmall(env.impl(), body_W)) return true;
+    return detect_containment &&
+           containedEitherWay(env.impl(),
+                              PosedBody(nullptr, Eigen::Isometry3d::Identity(), body_W));
+  }
   const auto bvh = worldBodyBvh(body_W);
-  const PosedBody posed(*bvh, Eigen::Isometry3d::Identity(), body_W);
+  const PosedBody posed(bvh.get(), Eigen::Isometry3d::Identity(), body_W);
   if (anyCrossing(env.impl(), posed)) return true;
   return detect_containment && containedEitherWay(env.impl(), posed);
 }
@@ -308,7 +400,8 @@ bool collides(const CollisionEnvironment& env, const CollisionBody& body,
   fcl::CollisionResultd result;
   fcl::collide(b.bvh.get(), X, env.impl().bvh.get(), fcl::Transform3d::Identity(), request, result);
   if (result.isCollision()) return true;
-  return detect_containment && containedEitherWay(env.impl(), PosedBody(*b.bvh, X_WM, b.mesh_M));
+  return detect_containment && containmentPossible(env.impl(), b, X_WM) &&
+         containedEitherWay(env.impl(), PosedBody(b.bvh.get(), X_WM, b.mesh_M));
 }
 
 DistanceResult minimumDistance(const CollisionEnvironment& env, const CollisionBody& body,

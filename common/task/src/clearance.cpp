@@ -29,6 +29,11 @@ struct Clearance::Impl {
   double built_for_z = std::numeric_limits<double>::quiet_NaN();
   bool has_supports = false;
   std::optional<collision::CollisionEnvironment> without_supports;
+  // The last answer and the trunk position it was for: the bound depends on the position alone,
+  // and the trunk stands still on many ticks (the head turning, the still ticks at the end).
+  std::array<double, 3> last_at{std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0};
+  double last_value = 0.0;
+  std::size_t last_level = 0;  // where the next search starts
 
   explicit Impl(std::shared_ptr<const TaskModel> m) : model(std::move(m)) {
     const EnvelopeProfile profile =
@@ -70,6 +75,37 @@ struct Clearance::Impl {
     }
     if (!kept.triangles.empty()) without_supports.emplace(kept, std::move(obstacle_of));
   }
+
+  double widestFreeLevel(const bb::DynamicState& s) {
+    constexpr double kBeyond = std::numeric_limits<double>::infinity();
+    prepare(s.z);
+    const collision::CollisionEnvironment* env = &model->environment();
+    if (has_supports) {
+      if (!without_supports) return kBeyond;
+      env = &*without_supports;
+    }
+    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+    X.translation() = Eigen::Vector3d(s.x, s.y, s.z);
+    // Free at a level means free at every narrower one, so the widest free level is one answer
+    // however it is searched: from the last answer's level outward (the trunk moves a few
+    // millimetres per tick, so the level mostly stays or moves by one: two tests, where a
+    // bisection of the eight levels takes four).
+    auto free = [&](std::size_t i) { return !collision::collides(*env, levels[i], X, true); };
+    std::size_t at = last_level;
+    if (free(at)) {
+      while (at + 1 < kClearanceLevels.size() && free(at + 1)) ++at;
+    } else {
+      do {
+        if (at == 0) {
+          last_level = 0;
+          return 0.0;
+        }
+        --at;
+      } while (!free(at));
+    }
+    last_level = at;
+    return kClearanceLevels[at];
+  }
 };
 
 Clearance::Clearance(std::shared_ptr<const TaskModel> model) {
@@ -84,23 +120,10 @@ double Clearance::at(const bb::DynamicState& s) {
   Impl& im = *impl_;
   constexpr double kBeyond = std::numeric_limits<double>::infinity();
   if (im.top_z.empty()) return kBeyond;
-  im.prepare(s.z);
-  const collision::CollisionEnvironment* env = &im.model->environment();
-  if (im.has_supports) {
-    if (!im.without_supports) return kBeyond;
-    env = &*im.without_supports;
-  }
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.translation() = Eigen::Vector3d(s.x, s.y, s.z);
-  // Free at a level means free at every narrower one: bisection for the widest free level.
-  auto free = [&](std::size_t i) { return !collision::collides(*env, im.levels[i], X, true); };
-  if (!free(0)) return 0.0;
-  std::size_t lo = 0, hi = kClearanceLevels.size();  // free(lo); hi: not known free
-  while (hi - lo > 1) {
-    const std::size_t mid = (lo + hi) / 2;
-    (free(mid) ? lo : hi) = mid;
-  }
-  return kClearanceLevels[lo];
+  if (im.last_at == std::array<double, 3>{s.x, s.y, s.z}) return im.last_value;
+  im.last_at = {s.x, s.y, s.z};
+  im.last_value = im.widestFreeLevel(s);
+  return im.last_value;
 }
 
 }  // namespace mkp::task

@@ -19,8 +19,9 @@
 // angles, keeps every member off every obstacle but the supports.
 //
 // Deterministic in the state (no history), so that a resumed server and the in-process replica
-// compute the same values; the environment without the supports is rebuilt when the trunk's
-// height changes. Not thread-safe (one per tick loop).
+// compute the same values; the last answer is kept for the position it was computed at (the trunk
+// stands still on many ticks), and the environment without the supports is rebuilt when the
+// trunk's height changes. Not thread-safe (one per tick loop).
 #include <array>
 #include <limits>
 #include <memory>
