@@ -257,7 +257,10 @@ struct Server::Impl {
     books.resize(due.size());
     verdicts.resize(due.size());
     for (std::size_t i = 0; i < due.size(); ++i) books[i] = slots.art[due[i].agent].book;
-    master::tick(state, posts, books, verdicts, limits, clearance ? clearance->at(state) : 0.0);
+    const double clear =
+        clearance ? clearance->at(state, master::clearanceEnough(state, posts.size(), limits))
+                  : 0.0;
+    master::tick(state, posts, books, verdicts, limits, clear);
     for (std::size_t i = 0; i < due.size(); ++i) {
       const std::uint32_t a = due[i].agent;
       auto& e = slots.entry(a);

@@ -53,8 +53,10 @@ void InProcessRun::tick(std::string* trajectory) {
   verdicts_.resize(due_.size());
   for (std::size_t k = 0; k < due_.size(); ++k) books_[k] = agents_[due_[k]].book;
   const auto m0 = std::chrono::steady_clock::now();
-  master::tick(state_, posts_, books_, verdicts_, limits_,
-               clearance_ ? clearance_->at(state_) : 0.0);
+  const double clearance =
+      clearance_ ? clearance_->at(state_, master::clearanceEnough(state_, posts_.size(), limits_))
+                 : 0.0;
+  master::tick(state_, posts_, books_, verdicts_, limits_, clearance);
   master_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - m0).count();
   for (std::size_t k = 0; k < due_.size(); ++k) {
     agents_[due_[k]].book = books_[k];

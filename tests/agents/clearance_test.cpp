@@ -107,6 +107,28 @@ TEST(task_Clearance, ASearchFromTheLastAnswerGivesTheFreshAnswer) {
   }
   EXPECT_GT(zero, 0);  // the walk must reach contact...
   EXPECT_GT(wide, 0);  // ... and open floor, so that the level moves over its whole range
+
+  // Asked for no more than `enough`: the exact answer below it, a free level of at least it
+  // above (and never more than the exact one), whatever was asked before at the same spot.
+  Clearance capped(model);
+  int stopped = 0;
+  for (const double x : xs) {
+    s.x = x;
+    s.y = 0.3 * std::sin(3 * x);
+    Clearance fresh(model);
+    const double exact = fresh.at(s);
+    for (const double enough : {0.05, std::numeric_limits<double>::min(), 0.3, 2.0, 0.05}) {
+      const double got = capped.at(s, enough);
+      if (exact < enough) {
+        EXPECT_EQ(got, exact) << "x " << x << " enough " << enough;
+      } else {
+        EXPECT_GE(got, enough) << "x " << x;
+        EXPECT_LE(got, exact) << "x " << x;
+        stopped += got < exact;
+      }
+    }
+  }
+  EXPECT_GT(stopped, 0);  // some searches did stop short
 }
 
 }  // namespace

@@ -223,6 +223,40 @@ TEST(master_AutoDelta, ScalesTheWalkWithTheClearanceAlongARouteOnly) {
   EXPECT_EQ(turnScale(0.01, fixed), 1.0);
 }
 
+// The clearance the tick can use: beyond clearanceEnough, every clearance gives the factors the
+// exact one gives, for any number of translating posts up to the bound.
+TEST(master_AutoDelta, BeyondTheClearanceEnoughTheFactorsDoNotChange) {
+  auto l = wideLimits();
+  l.delta_auto_max = 8;
+  auto route = startState();  // Δ_pos 1 cm
+  route.waypoint_count = 1;
+  route.waypoints[0][0] = 5.0;
+  auto at_spot = route;
+  at_spot.waypoint_active = 1;
+  at_spot.spot_set = 1;
+  at_spot.spot[0] = 0.05;
+  auto no_route = route;
+  no_route.waypoint_count = 0;
+  for (const auto& s : {route, at_spot, no_route}) {
+    for (std::size_t posts = 0; posts <= 4; ++posts) {
+      const double enough = clearanceEnough(s, posts, l);
+      ASSERT_GT(enough, 0.0);
+      for (const double beyond : {enough, 1.5 * enough + 0.01, 2.0, 1e9}) {
+        for (std::size_t moving = 0; moving <= posts; ++moving) {
+          EXPECT_EQ(posScale(beyond, moving, s, l), posScale(enough, moving, s, l))
+              << "posts " << posts << " moving " << moving << " clearance " << beyond;
+        }
+        EXPECT_EQ(turnScale(beyond, l), turnScale(enough, l));
+      }
+    }
+  }
+  EXPECT_DOUBLE_EQ(clearanceEnough(route, 2, l), 2 * 2 * 0.01 * 8);  // where posScale saturates
+  EXPECT_LT(clearanceEnough(at_spot, 2, l), 1e-300);                 // only "positive" counts
+  auto fixed = l;
+  fixed.delta_auto_max = 1;
+  EXPECT_EQ(clearanceEnough(route, 2, fixed), 0.0);  // the automatic Δ is off: none needed
+}
+
 TEST(master_AutoDelta, TickScalesOnlyTheWalkAndTheTurn) {
   auto l = wideLimits();
   l.delta_auto_max = 8;

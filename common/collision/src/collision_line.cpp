@@ -18,28 +18,67 @@ namespace {
 using detail::Bvh;
 using detail::EnvironmentImpl;
 
-// The body at its pose: BVH in frame M (none for the small bodies tested without one), pose,
-// vertices in W.
-struct PosedBody {
+// A box round the body's vertices at pose X, from their box in the body's frame: it holds the
+// posed vertices' own box (with a margin for their other roundings) without posing them.
+Eigen::AlignedBox3d outerBox(const Eigen::AlignedBox3d& box_M, const Eigen::Isometry3d& X) {
+  const Eigen::Vector3d c_W = X * box_M.center(), h_M = 0.5 * box_M.sizes();
+  const double pad = 1e-9 * (1.0 + c_W.cwiseAbs().maxCoeff() + h_M.maxCoeff());
+  const Eigen::Vector3d h_W = X.linear().cwiseAbs() * h_M + Eigen::Vector3d::Constant(pad);
+  return {c_W - h_W, c_W + h_W};
+}
+
+// The body at its pose: BVH in frame M (none for the small bodies tested without one), pose, and
+// its vertices in W, each posed when first asked for: a query that meets nothing poses none.
+class PosedBody {
+ public:
   const Bvh* bvh = nullptr;
   fcl::Transform3d X_WM = fcl::Transform3d::Identity();
   const std::vector<std::array<std::uint32_t, 3>>* triangles = nullptr;
-  std::vector<Eigen::Vector3d> p_W;  // vertices in world
-  Eigen::AlignedBox3d box_W;
 
-  PosedBody(const Bvh* bvh_in, const Eigen::Isometry3d& X, const mesh::TriMesh& mesh_M)
-      : bvh(bvh_in), triangles(&mesh_M.triangles) {
+  PosedBody(const Bvh* bvh_in, const Eigen::Isometry3d& X, const mesh::TriMesh& mesh_M,
+            const Eigen::AlignedBox3d* box_M = nullptr)
+      : bvh(bvh_in),
+        triangles(&mesh_M.triangles),
+        X_(X),
+        mesh_M_(&mesh_M),
+        box_M_(box_M),
+        p_W_(mesh_M.vertices.size()),
+        posed_(mesh_M.vertices.size(), 0) {
     X_WM.matrix() = X.matrix();
-    p_W.reserve(mesh_M.vertices.size());
-    for (const auto& p_M : mesh_M.vertices) {
-      p_W.push_back(X * p_M);
-      box_W.extend(p_W.back());
+  }
+  [[nodiscard]] const Eigen::Vector3d& vertex(std::size_t j) const {
+    if (!posed_[j]) {
+      p_W_[j] = X_ * mesh_M_->vertices[j];
+      posed_[j] = 1;
     }
+    return p_W_[j];
+  }
+  [[nodiscard]] bool posed(std::size_t j) const { return posed_[j] != 0; }
+  [[nodiscard]] std::size_t vertexCount() const { return p_W_.size(); }
+  [[nodiscard]] const Eigen::AlignedBox3d& box_W() const {
+    if (!boxed_) {
+      for (std::size_t j = 0; j < p_W_.size(); ++j) box_W_.extend(vertex(j));
+      boxed_ = true;
+    }
+    return box_W_;
+  }
+  /// A box holding box_W(), posing no vertex when the body's own box was given.
+  [[nodiscard]] Eigen::AlignedBox3d outerBox_W() const {
+    return box_M_ != nullptr ? outerBox(*box_M_, X_) : box_W();
   }
   [[nodiscard]] Triangle3 triangle(std::size_t i) const {
     const auto& t = (*triangles)[i];
-    return {p_W[t[0]], p_W[t[1]], p_W[t[2]]};
+    return {vertex(t[0]), vertex(t[1]), vertex(t[2])};
   }
+
+ private:
+  Eigen::Isometry3d X_;
+  const mesh::TriMesh* mesh_M_;
+  const Eigen::AlignedBox3d* box_M_;
+  mutable std::vector<Eigen::Vector3d> p_W_;
+  mutable std::vector<unsigned char> posed_;
+  mutable Eigen::AlignedBox3d box_W_;
+  mutable bool boxed_ = false;
 };
 
 void checkPose(const Eigen::Isometry3d& X_WM) {
@@ -110,12 +149,18 @@ constexpr std::size_t kRayTrianglesByHand = 256;
 // Containment for the obstacles with zero crossing length; fills inside / inside_obstacles.
 void containment(const EnvironmentImpl& env, const PosedBody& body, CollisionLine& out) {
   std::vector<std::uint32_t> body_inside_candidates;
+  if (body.vertexCount() == 0) return;
+  // Cheap necessary conditions first (see containmentPossible), so that a clear body is posed
+  // no further than its crossing test needed.
+  const Eigen::Vector3d& first_W = body.vertex(0);
+  const Eigen::AlignedBox3d outer_W = body.outerBox_W();
   for (std::uint32_t k = 0; k < env.obstacle_count; ++k) {
     const Eigen::AlignedBox3d& box = env.obstacle_box[k];
     if (box.isEmpty() || out.length_per_obstacle[k] > 0.0) continue;
-    if (box.contains(body.box_W)) {
+    if (!box.contains(first_W) && !outer_W.contains(box)) continue;
+    if (box.contains(body.box_W())) {
       body_inside_candidates.push_back(k);
-    } else if (body.box_W.contains(box) && bodyContainsPoint(body, env.obstacle_probe[k])) {
+    } else if (body.box_W().contains(box) && bodyContainsPoint(body, env.obstacle_probe[k])) {
       out.inside_obstacles.push_back(k);  // obstacle k inside the body
     }
   }
@@ -125,7 +170,7 @@ void containment(const EnvironmentImpl& env, const PosedBody& body, CollisionLin
   if (!body_inside_candidates.empty() && candidate_triangles <= kRayTrianglesByHand) {
     // Few triangles: the parity rays against the candidates' own triangles (the same counts as
     // the environment's tree gives, without walking it across the whole scene).
-    const Eigen::Vector3d& o = body.p_W[(*body.triangles)[0][0]];
+    const Eigen::Vector3d& o = body.vertex((*body.triangles)[0][0]);
     for (const std::uint32_t k : body_inside_candidates) {
       int votes = 0;
       for (const Eigen::Vector3d& d : detail::parityDirections())
@@ -135,7 +180,7 @@ void containment(const EnvironmentImpl& env, const PosedBody& body, CollisionLin
   } else if (!body_inside_candidates.empty()) {
     std::vector<std::uint32_t> votes;
     for (const Eigen::Vector3d& d : detail::parityDirections()) {
-      const auto odd = env.oddObstacles(body.p_W[(*body.triangles)[0][0]], d);
+      const auto odd = env.oddObstacles(body.vertex((*body.triangles)[0][0]), d);
       votes.insert(votes.end(), odd.begin(), odd.end());
     }
     std::sort(votes.begin(), votes.end());
@@ -164,12 +209,7 @@ bool containmentPossible(const EnvironmentImpl& env, const detail::BodyImpl& b,
                          const Eigen::Isometry3d& X_WM) {
   if (b.mesh_M.vertices.empty()) return false;
   const Eigen::Vector3d first_W = X_WM * b.mesh_M.vertices.front();
-  const Eigen::Vector3d c_M = b.box_M.center(), h_M = 0.5 * b.box_M.sizes();
-  const Eigen::Vector3d c_W = X_WM * c_M;
-  // Rounding margin: the posed vertices are computed with other roundings than this box.
-  const double pad = 1e-9 * (1.0 + c_W.cwiseAbs().maxCoeff() + h_M.maxCoeff());
-  const Eigen::Vector3d h_W = X_WM.linear().cwiseAbs() * h_M + Eigen::Vector3d::Constant(pad);
-  const Eigen::AlignedBox3d outer(c_W - h_W, c_W + h_W);
+  const Eigen::AlignedBox3d outer = outerBox(b.box_M, X_WM);
   return std::ranges::any_of(env.obstacle_box, [&](const Eigen::AlignedBox3d& box) {
     return !box.isEmpty() && (box.contains(first_W) || outer.contains(box));
   });
@@ -275,7 +315,7 @@ void fallbackVertexGradient(const EnvironmentImpl& env, const PosedBody& body,
     // Touching: use a face normal. Body inside the obstacle: point into it (-n_env);
     // obstacle inside the body: the body's outward normal.
     const std::uint32_t k = env.obstacle_of_triangle[env_tri];
-    const bool obstacle_inside_body = !env.obstacle_box[k].contains(body.box_W);
+    const bool obstacle_inside_body = !env.obstacle_box[k].contains(body.box_W());
     n = obstacle_inside_body ? unitNormal(body.triangle(body_tri))
                              : Eigen::Vector3d(-unitNormal(env.triangle(env_tri)));
   }
@@ -288,8 +328,10 @@ TwistGradient toTwist(const PosedBody& body, const Eigen::Matrix3Xd& G,
                       const Eigen::Vector3d& p_WC) {
   TwistGradient g;
   for (Eigen::Index j = 0; j < G.cols(); ++j) {
+    // A vertex never posed belongs to no crossing triangle: its column is zero.
+    if (!body.posed(static_cast<std::size_t>(j))) continue;
     g.v += G.col(j);
-    g.w += (body.p_W[static_cast<std::size_t>(j)] - p_WC).cross(G.col(j));
+    g.w += (body.vertex(static_cast<std::size_t>(j)) - p_WC).cross(G.col(j));
   }
   return g;
 }
@@ -309,7 +351,7 @@ Eigen::VectorXd toParams(const std::vector<Eigen::Matrix<double, 3, Eigen::Dynam
 CollisionLine collisionLine(const CollisionEnvironment& env, const CollisionBody& body,
                             const Eigen::Isometry3d& X_WM, const QueryOptions& options) {
   checkPose(X_WM);
-  const PosedBody posed(body.impl().bvh.get(), X_WM, body.impl().mesh_M);
+  const PosedBody posed(body.impl().bvh.get(), X_WM, body.impl().mesh_M, &body.impl().box_M);
   CollisionLine out;
   crossingLine(env.impl(), posed, options, out, nullptr);
   if (options.detect_containment) containment(env.impl(), posed, out);
@@ -321,9 +363,9 @@ RigidCollisionLine collisionLineRigid(const CollisionEnvironment& env, const Col
                                       const QueryOptions& options) {
   checkPose(X_WM);
   if (!p_WC.allFinite()) throw std::invalid_argument("collisionLineRigid: p_WC is not finite");
-  const PosedBody posed(body.impl().bvh.get(), X_WM, body.impl().mesh_M);
+  const PosedBody posed(body.impl().bvh.get(), X_WM, body.impl().mesh_M, &body.impl().box_M);
   RigidCollisionLine out;
-  Eigen::Matrix3Xd G = Eigen::Matrix3Xd::Zero(3, static_cast<Eigen::Index>(posed.p_W.size()));
+  Eigen::Matrix3Xd G = Eigen::Matrix3Xd::Zero(3, static_cast<Eigen::Index>(posed.vertexCount()));
   crossingLine(env.impl(), posed, options, out, &G);
   out.gradient = toTwist(posed, G, p_WC);
   if (options.detect_containment) {
@@ -360,7 +402,7 @@ GeneralCollisionLine collisionLineGeneral(
   const auto bvh = worldBodyBvh(body_W);
   const PosedBody posed(bvh.get(), Eigen::Isometry3d::Identity(), body_W);
   GeneralCollisionLine out;
-  Eigen::Matrix3Xd G = Eigen::Matrix3Xd::Zero(3, static_cast<Eigen::Index>(posed.p_W.size()));
+  Eigen::Matrix3Xd G = Eigen::Matrix3Xd::Zero(3, static_cast<Eigen::Index>(posed.vertexCount()));
   crossingLine(env.impl(), posed, options, out, k > 0 ? &G : nullptr);
   out.gradient = toParams(J_W, G, k);
   out.fallback_gradient = Eigen::VectorXd::Zero(k);
@@ -401,7 +443,7 @@ bool collides(const CollisionEnvironment& env, const CollisionBody& body,
   fcl::collide(b.bvh.get(), X, env.impl().bvh.get(), fcl::Transform3d::Identity(), request, result);
   if (result.isCollision()) return true;
   return detect_containment && containmentPossible(env.impl(), b, X_WM) &&
-         containedEitherWay(env.impl(), PosedBody(b.bvh.get(), X_WM, b.mesh_M));
+         containedEitherWay(env.impl(), PosedBody(b.bvh.get(), X_WM, b.mesh_M, &b.box_M));
 }
 
 DistanceResult minimumDistance(const CollisionEnvironment& env, const CollisionBody& body,

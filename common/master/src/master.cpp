@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <initializer_list>
+#include <limits>
 
 namespace mkp::master {
 
@@ -190,17 +191,30 @@ bb::DynamicState initialState(const scene::Scene& scene) {
   return state;
 }
 
+namespace {
+// Along a route (an intermediate target ahead, or the standing spot still far): where the agents
+// negotiate a pose, larger steps than theirs would overshoot the balance.
+bool walkingARoute(const bb::DynamicState& s) {
+  return s.waypoint_active < s.waypoint_count ||
+         (s.spot_set && std::hypot(s.x - s.spot[0], s.y - s.spot[1]) >= kScaledWalkStop);
+}
+}  // namespace
+
 double posScale(double clearance, std::size_t posts, const bb::DynamicState& s,
                 const Limits& limits) {
   if (!(limits.delta_auto_max > 1) || posts == 0 || !(s.delta_pos > 0) || !(clearance > 0))
     return 1.0;
-  // Only along a route (an intermediate target ahead, or the standing spot still far): where the
-  // agents negotiate a pose, larger steps than theirs would overshoot the balance.
-  const bool on_route = s.waypoint_active < s.waypoint_count;
-  if (!on_route && !(s.spot_set && std::hypot(s.x - s.spot[0], s.y - s.spot[1]) >= kScaledWalkStop))
-    return 1.0;
+  if (!walkingARoute(s)) return 1.0;
   const double k = clearance / (2.0 * static_cast<double>(posts) * s.delta_pos);
   return std::clamp(k, 1.0, limits.delta_auto_max);  // clearance may be +inf: the largest scale
+}
+
+double clearanceEnough(const bb::DynamicState& s, std::size_t posts, const Limits& limits) {
+  if (!(limits.delta_auto_max > 1)) return 0.0;
+  const double positive = std::numeric_limits<double>::min();  // turnScale: positive or not
+  if (posts == 0 || !(s.delta_pos > 0) || !walkingARoute(s)) return positive;
+  // posScale saturates at delta_auto_max from here on; fewer translating posts saturate sooner.
+  return std::max(positive, 2.0 * static_cast<double>(posts) * s.delta_pos * limits.delta_auto_max);
 }
 
 double turnScale(double clearance, const Limits& limits) {

@@ -34,6 +34,7 @@ struct Clearance::Impl {
   std::array<double, 3> last_at{std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0};
   double last_value = 0.0;
   std::size_t last_level = 0;  // where the next search starts
+  double last_top = 0.0;       // the level the last search stopped at (+inf: the widest, exact)
 
   explicit Impl(std::shared_ptr<const TaskModel> m) : model(std::move(m)) {
     const EnvelopeProfile profile =
@@ -76,7 +77,8 @@ struct Clearance::Impl {
     if (!kept.triangles.empty()) without_supports.emplace(kept, std::move(obstacle_of));
   }
 
-  double widestFreeLevel(const bb::DynamicState& s) {
+  // The widest free level up to level `top`.
+  double widestFreeLevel(const bb::DynamicState& s, std::size_t top) {
     constexpr double kBeyond = std::numeric_limits<double>::infinity();
     prepare(s.z);
     const collision::CollisionEnvironment* env = &model->environment();
@@ -91,9 +93,9 @@ struct Clearance::Impl {
     // millimetres per tick, so the level mostly stays or moves by one: two tests, where a
     // bisection of the eight levels takes four).
     auto free = [&](std::size_t i) { return !collision::collides(*env, levels[i], X, true); };
-    std::size_t at = last_level;
+    std::size_t at = std::min(last_level, top);
     if (free(at)) {
-      while (at + 1 < kClearanceLevels.size() && free(at + 1)) ++at;
+      while (at < top && free(at + 1)) ++at;
     } else {
       do {
         if (at == 0) {
@@ -116,13 +118,20 @@ Clearance::~Clearance() = default;
 Clearance::Clearance(Clearance&&) noexcept = default;
 Clearance& Clearance::operator=(Clearance&&) noexcept = default;
 
-double Clearance::at(const bb::DynamicState& s) {
+double Clearance::at(const bb::DynamicState& s, double enough) {
   Impl& im = *impl_;
   constexpr double kBeyond = std::numeric_limits<double>::infinity();
   if (im.top_z.empty()) return kBeyond;
-  if (im.last_at == std::array<double, 3>{s.x, s.y, s.z}) return im.last_value;
+  // The last answer serves at the same position when it was exact (below the level its search
+  // stopped at) or is enough now.
+  if (im.last_at == std::array<double, 3>{s.x, s.y, s.z} &&
+      (im.last_value < im.last_top || im.last_value >= enough))
+    return im.last_value;
+  std::size_t top = 0;  // the first level of at least `enough`, or the widest
+  while (top + 1 < kClearanceLevels.size() && kClearanceLevels[top] < enough) ++top;
   im.last_at = {s.x, s.y, s.z};
-  im.last_value = im.widestFreeLevel(s);
+  im.last_top = top + 1 < kClearanceLevels.size() ? kClearanceLevels[top] : kBeyond;
+  im.last_value = im.widestFreeLevel(s, top);
   return im.last_value;
 }
 

@@ -87,6 +87,11 @@ inline constexpr double kScaledWalkStop = 0.25;  // m
 /// body lies inside its rotation envelope at every heading, so no turn can meet an obstacle), else
 /// 1. The head angles and ε keep Δ_or, and z keeps Δ_pos.
 double turnScale(double clearance, const Limits& limits);
+/// How much clearance this tick can use: posScale and turnScale give the same factors for every
+/// clearance of at least this much, when at most `posts` contributions translate the trunk (so
+/// the caller may stop measuring there: task::Clearance::at's `enough`). 0 when the automatic Δ
+/// is off; the smallest positive double where only "positive or not" matters.
+double clearanceEnough(const bb::DynamicState& state, std::size_t posts, const Limits& limits);
 
 /// A due agent's post, as the master sees it.
 struct Post {

@@ -43,8 +43,11 @@ class Clearance {
   Clearance& operator=(Clearance&&) noexcept;
 
   /// Metres: 0 when the envelope widened by the narrowest level meets an obstacle, else the
-  /// widest free level; +infinity when only supports (or nothing) are there.
-  [[nodiscard]] double at(const bb::DynamicState& s);
+  /// widest free level; +infinity when only supports (or nothing) are there. Where the widest
+  /// free level is at least `enough`, any free level of at least `enough` (the tests stop at the
+  /// first such level: the master says how much it can use, master::clearanceEnough).
+  [[nodiscard]] double at(const bb::DynamicState& s,
+                          double enough = std::numeric_limits<double>::infinity());
 
  private:
   struct Impl;
