@@ -29,19 +29,19 @@
 //     straight cuts through free cells, and its corners become the intermediate targets. At the
 //     spot the real body must also be free through the turn from the last leg's heading to
 //     facing the target (repulsion would undo a turn that meets something, tick after tick).
-//  3. Narrow places. Where the envelope's grid reaches no seeing spot (the manikin starts, or the
-//     views lie, where there is no room to turn round), the body walks at its heading of travel,
-//     as attraction walks a route: A* over (cell, one of 16 headings: the 8 neighbours and the 8
-//     knight's moves), a step forward needing the real body free at that heading in the next cell
-//     (and half way for a knight's move), a turn to the next heading needing it free there and
-//     half way, a turn costing the walk it would buy at Δ_pos per Δ_or. It heads for all the
-//     seeing spots at once and takes the first it reaches where the body can also turn to face
-//     the target; the path is shortened by straight cuts checked at the leg's heading (and the
-//     turn onto each leg), and the spot's cell stays the last intermediate target, so that the
-//     final turn is made there, in place, as checked. This search can take 20,000 body checks
-//     (0.4 ms each under ASan), so it runs in parts, 100 checks per activation (Plan::pending),
-//     and no activation outlasts a realtime tick; the parts are counted in checks, not time, so
-//     runs stay deterministic.
+//  3. Narrow places (navigator_narrow.hpp). Where the envelope's grid reaches no seeing spot (the
+//     manikin starts, or the views lie, where there is no room to turn round), the body walks at
+//     its heading of travel, as attraction walks a route: A* over (cell, one of 16 headings: the 8
+//     neighbours and the 8 knight's moves), a step forward needing the real body free at that
+//     heading in the next cell (and half way for a knight's move), a turn to the next heading
+//     needing it free there and half way, a turn costing the walk it would buy at Δ_pos per Δ_or.
+//     It heads for all the seeing spots at once and takes the first it reaches where the body can
+//     also turn to face the target; the path is shortened by straight cuts checked at the leg's
+//     heading (and the turn onto each leg), and the spot's cell stays the last intermediate
+//     target, so that the final turn is made there, in place, as checked. This search can take
+//     20,000 body checks (0.4 ms each under ASan), so it runs in parts, 100 checks per activation
+//     (Plan::pending), and no activation outlasts a realtime tick; the parts are counted in
+//     checks, not time, so runs stay deterministic.
 //
 // Why a grid and A* rather than OMPL: walking the manikin is a 2-D problem once the body is
 // replaced by its rotation envelope, and a grid search there is resolution-complete (it says "no

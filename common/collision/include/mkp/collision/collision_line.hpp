@@ -28,8 +28,10 @@
 // Costs (bench/geometry, quiet 2-core 2.1 GHz VM, capsule of 256 triangles): clear of the
 // environment 1-2 us whatever its size (1k..1.3M triangles); in contact 40-130 us (1k-200k),
 // 0.2-0.5 ms (0.8-1.3M), growing with the number of crossing pairs; a 12-triangle cone rebuilt per
-// call 3 us clear, 10-70 us in contact; lineCollides stops at the first crossing. Every query with
-// detect_containment also scans the obstacles' bounding boxes (O(obstacles)).
+// call 3 us clear, 10-70 us in contact; lineCollides stops at the first crossing, and for a body
+// of at most 64 triangles builds no tree for it (the environment's tree against the body's box).
+// Every query with detect_containment also scans the obstacles' bounding boxes (O(obstacles)),
+// and casts parity rays only where a box could hold the body or the body's box an obstacle.
 // Thread-compatible: all functions here are const on their inputs (see collision_geometry.hpp).
 
 #include <Eigen/Core>
