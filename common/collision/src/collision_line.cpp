@@ -220,23 +220,45 @@ bool containmentPossible(const EnvironmentImpl& env, const detail::BodyImpl& b,
 // without a tree of its own: building one cost more than the descent.
 constexpr std::size_t kSmallBody = 64;
 
-// anyCrossing for such a body: the environment's tree against the body's box, each environment
-// leaf against the body's triangles whose boxes meet the leaf's. The pairs that cross are the
-// same as with a tree (a crossing pair's boxes always overlap), so is the answer.
+// anyCrossing for such a body: the environment's tree against one box round the body, oriented
+// along it (from its first vertex toward the mean of the others: the axis of a cone from its apex;
+// an axis-aligned box round a long thin cone crossing a large scene held most of the scene),
+// then each environment leaf against the body's triangles whose boxes meet the leaf's. The pairs
+// that cross are the same as with a tree (a crossing pair's boxes always overlap), so is the
+// answer.
 bool anyCrossingSmall(const EnvironmentImpl& env, const mesh::TriMesh& body_W) {
+  const std::size_t nb = body_W.triangles.size();
+  if (nb == 0 || body_W.vertices.empty() || env.bvh->getNumBVs() <= 0) return false;
   std::array<Triangle3, kSmallBody> tri;
   std::array<Eigen::AlignedBox3d, kSmallBody> box;
-  const std::size_t nb = body_W.triangles.size();
-  Eigen::AlignedBox3d all;
   for (std::size_t i = 0; i < nb; ++i) {
     const auto& t = body_W.triangles[i];
     tri[i] = {body_W.vertices[t[0]], body_W.vertices[t[1]], body_W.vertices[t[2]]};
     box[i] = Eigen::AlignedBox3d(tri[i][0]);
     box[i].extend(tri[i][1]).extend(tri[i][2]);
-    all.extend(box[i]);
   }
-  if (nb == 0 || env.bvh->getNumBVs() <= 0) return false;
-  const Eigen::Vector3d centre = all.center(), half = 0.5 * all.sizes();
+  // The body's oriented box: axes R (columns), centre, half extents.
+  const Eigen::Vector3d& first = body_W.vertices.front();
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& v : body_W.vertices) mean += v;
+  mean /= static_cast<double>(body_W.vertices.size());
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  if ((mean - first).norm() > 1e-12) {
+    const Eigen::Vector3d u = (mean - first).normalized();
+    const Eigen::Vector3d any =
+        std::abs(u.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+    const Eigen::Vector3d v = u.cross(any).normalized();
+    R.col(0) = u;
+    R.col(1) = v;
+    R.col(2) = u.cross(v);
+  }
+  Eigen::AlignedBox3d local;  // the vertices in the box's axes
+  for (const auto& p : body_W.vertices) local.extend(Eigen::Vector3d(R.transpose() * p));
+  // A margin for the roundings of the projection: the box must hold every vertex.
+  const double pad =
+      1e-9 * (1.0 + local.max().cwiseAbs().maxCoeff() + local.min().cwiseAbs().maxCoeff());
+  const Eigen::Vector3d half = 0.5 * local.sizes() + Eigen::Vector3d::Constant(pad);
+  const Eigen::Vector3d centre = R * local.center();
   thread_local std::vector<int> stack;
   stack.assign(1, 0);
   while (!stack.empty()) {
@@ -244,19 +266,20 @@ bool anyCrossingSmall(const EnvironmentImpl& env, const mesh::TriMesh& body_W) {
     stack.pop_back();
     const auto& node = env.bvh->getBV(id);
     const fcl::OBBd& e = node.bv.obb;
-    const Eigen::Matrix3d B = e.axis.transpose();
-    if (fcl::obbDisjoint(B, Eigen::Vector3d(B * (centre - e.To)), e.extent, half)) continue;
+    const Eigen::Matrix3d B = e.axis.transpose() * R;
+    const Eigen::Vector3d T = e.axis.transpose() * (centre - e.To);
+    if (fcl::obbDisjoint(B, T, e.extent, half)) continue;
     if (!node.isLeaf()) {
       stack.push_back(node.rightChild());
       stack.push_back(node.leftChild());
       continue;
     }
-    const Triangle3 T = env.triangle(static_cast<std::size_t>(node.primitiveId()));
-    Eigen::AlignedBox3d leaf_box(T[0]);
-    leaf_box.extend(T[1]).extend(T[2]);
+    const Triangle3 E = env.triangle(static_cast<std::size_t>(node.primitiveId()));
+    Eigen::AlignedBox3d leaf_box(E[0]);
+    leaf_box.extend(E[1]).extend(E[2]);
     for (std::size_t i = 0; i < nb; ++i) {
       if (!box[i].intersects(leaf_box)) continue;
-      const auto seg = intersectTriangles(tri[i], T);
+      const auto seg = intersectTriangles(tri[i], E);
       if (seg && seg->length() > 0.0) return true;
     }
   }
