@@ -131,10 +131,15 @@ class Session:
         self.lines = 0
         self.seen = {}  # slot -> (pid, activations, time the count last moved)
         self.max_gap = 0.0
+        self.max_gap_agent = "-"  # whose slot the longest gap was seen on
         self.registry = []
         self.down = False  # server killed, not yet resumed
         self.stats = dict(kills=0, stops=0, restarts=0, swaps_ok=0, swaps_refused=0, valid=0,
                           hostile=0, clients=0, status_checks=0, registry_checks=0)
+
+    def note_gap(self, gap, name):
+        if gap > self.max_gap:
+            self.max_gap, self.max_gap_agent = gap, name
 
     # --- processes -------------------------------------------------------------------------
     def start_server(self, resume=False):
@@ -331,11 +336,11 @@ class Soak:
                 continue
             gap = t - prev[2]  # since the count was last seen to move (sampled every 0.25 s)
             if prev[1] != a["activations"]:
-                s.max_gap = max(s.max_gap, gap)
+                s.note_gap(gap, name)
                 s.seen[name] = (pid, a["activations"], t)
                 continue
             if gap > 1.0:
-                s.max_gap = max(s.max_gap, gap)
+                s.note_gap(gap, name)
                 self.violate("posting", f"{s.name}: '{name}' (pid {pid}) has not posted for "
                              f"{gap:.2f} s")
                 s.seen[name] = (pid, a["activations"], t)  # one report per second of silence
@@ -803,6 +808,7 @@ class Soak:
                   "clients", "registry_checks", "status_checks"):
             rows.append((k.replace("_", " "), *[s.stats[k] for s in self.sessions]))
         rows.append(("longest post gap s *", *[f"{s.max_gap:.2f}" for s in self.sessions]))
+        rows.append(("  on the slot of", *[s.max_gap_agent for s in self.sessions]))
         for r in rows:
             print(fmt.format(*[str(x) for x in r]))
         print("* between registry samples (every 0.25 s) that saw a slot's count move")
