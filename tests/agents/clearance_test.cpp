@@ -95,12 +95,17 @@ TEST(task_Clearance, ASearchFromTheLastAnswerGivesTheFreshAnswer) {
   for (double x = -0.6; x <= 1.9; x += 0.07) xs.push_back(x);
   for (double x = 1.9; x >= -0.6; x -= 0.11) xs.push_back(x);
   for (const double x : {1.5, -0.5, 0.9, 0.9, 1.55, 0.0}) xs.push_back(x);  // jumps, a repeat
-  int zero = 0, wide = 0;
-  for (const double x : xs) {
+  auto standAt = [&](double x) {
     s.x = x;
     s.y = 0.3 * std::sin(3 * x);
+  };
+  std::vector<double> fresh_answers;  // a fresh Clearance's at every point of the walk
+  int zero = 0, wide = 0;
+  for (const double x : xs) {
+    standAt(x);
     Clearance fresh(model);
     const double expected = fresh.at(s);
+    fresh_answers.push_back(expected);
     EXPECT_EQ(walking.at(s), expected) << "x " << x;
     zero += expected == 0.0;
     wide += expected >= 0.32;
@@ -112,11 +117,9 @@ TEST(task_Clearance, ASearchFromTheLastAnswerGivesTheFreshAnswer) {
   // above (and never more than the exact one), whatever was asked before at the same spot.
   Clearance capped(model);
   int stopped = 0;
-  for (const double x : xs) {
-    s.x = x;
-    s.y = 0.3 * std::sin(3 * x);
-    Clearance fresh(model);
-    const double exact = fresh.at(s);
+  for (std::size_t i = 0; i < xs.size(); ++i) {
+    const double x = xs[i], exact = fresh_answers[i];
+    standAt(x);
     for (const double enough : {0.05, std::numeric_limits<double>::min(), 0.3, 2.0, 0.05}) {
       const double got = capped.at(s, enough);
       if (exact < enough) {

@@ -191,14 +191,25 @@ TEST(master_Tick, StillCounterAndIntermediateTargetRule) {
   EXPECT_EQ(s.still_ticks, 1u);
 }
 
+// The automatic Δ's limits (the largest scale 8) and a state walking a route (an intermediate
+// target 5 m ahead), Δ_pos 1 cm.
+Limits autoDeltaLimits() {
+  auto l = wideLimits();
+  l.delta_auto_max = 8;
+  return l;
+}
+bb::DynamicState onARoute() {
+  auto s = startState();
+  s.waypoint_count = 1;
+  s.waypoints[0][0] = 5.0;
+  return s;
+}
+
 // The automatic Δ: along a route, in the clear, the trunk walks and turns faster; near obstacles,
 // at the standing spot, with no route, or with auto_max 1, the paper's fixed Δ.
 TEST(master_AutoDelta, ScalesTheWalkWithTheClearanceAlongARouteOnly) {
-  auto l = wideLimits();
-  l.delta_auto_max = 8;
-  auto s = startState();  // Δ_pos 1 cm
-  s.waypoint_count = 1;
-  s.waypoints[0][0] = 5.0;
+  const auto l = autoDeltaLimits();
+  const auto s = onARoute();
   EXPECT_EQ(posScale(0.0, 1, s, l), 1.0);
   EXPECT_EQ(posScale(0.01, 1, s, l), 1.0);         // 1 cm clear: no larger step than Δ_pos
   EXPECT_DOUBLE_EQ(posScale(0.08, 1, s, l), 4.0);  // steps within half the clearance
@@ -226,11 +237,8 @@ TEST(master_AutoDelta, ScalesTheWalkWithTheClearanceAlongARouteOnly) {
 // The clearance the tick can use: beyond clearanceEnough, every clearance gives the factors the
 // exact one gives, for any number of translating posts up to the bound.
 TEST(master_AutoDelta, BeyondTheClearanceEnoughTheFactorsDoNotChange) {
-  auto l = wideLimits();
-  l.delta_auto_max = 8;
-  auto route = startState();  // Δ_pos 1 cm
-  route.waypoint_count = 1;
-  route.waypoints[0][0] = 5.0;
+  const auto l = autoDeltaLimits();
+  const auto route = onARoute();
   auto at_spot = route;
   at_spot.waypoint_active = 1;
   at_spot.spot_set = 1;

@@ -27,6 +27,14 @@ Eigen::AlignedBox3d outerBox(const Eigen::AlignedBox3d& box_M, const Eigen::Isom
   return {c_W - h_W, c_W + h_W};
 }
 
+// Whether obstacle box `box` and the body can hold one another at all (the cheap necessary
+// conditions of containment): a box holds the body's box only if it holds the body's first vertex
+// `first_W`, and the body's box holds `box` only if `outer_W`, a box round the body, does.
+bool containmentPossibleFor(const Eigen::AlignedBox3d& box, const Eigen::Vector3d& first_W,
+                            const Eigen::AlignedBox3d& outer_W) {
+  return box.contains(first_W) || outer_W.contains(box);
+}
+
 // The body at its pose: BVH in frame M (none for the small bodies tested without one), pose, and
 // its vertices in W, each posed when first asked for: a query that meets nothing poses none.
 class PosedBody {
@@ -150,14 +158,14 @@ constexpr std::size_t kRayTrianglesByHand = 256;
 void containment(const EnvironmentImpl& env, const PosedBody& body, CollisionLine& out) {
   std::vector<std::uint32_t> body_inside_candidates;
   if (body.vertexCount() == 0) return;
-  // Cheap necessary conditions first (see containmentPossible), so that a clear body is posed
-  // no further than its crossing test needed.
+  // Cheap necessary conditions first, so that a clear body is posed no further than its crossing
+  // test needed.
   const Eigen::Vector3d& first_W = body.vertex(0);
   const Eigen::AlignedBox3d outer_W = body.outerBox_W();
   for (std::uint32_t k = 0; k < env.obstacle_count; ++k) {
     const Eigen::AlignedBox3d& box = env.obstacle_box[k];
     if (box.isEmpty() || out.length_per_obstacle[k] > 0.0) continue;
-    if (!box.contains(first_W) && !outer_W.contains(box)) continue;
+    if (!containmentPossibleFor(box, first_W, outer_W)) continue;
     if (box.contains(body.box_W())) {
       body_inside_candidates.push_back(k);
     } else if (body.box_W().contains(box) && bodyContainsPoint(body, env.obstacle_probe[k])) {
@@ -201,17 +209,16 @@ bool containedEitherWay(const EnvironmentImpl& env, const PosedBody& body) {
   return line.inside;
 }
 
-// Whether containment either way is possible at all, without posing the body's vertices: an
-// obstacle's box can hold the body's box only if it holds the body's first vertex, and the
-// body's box can hold an obstacle's box only if a box round the body's posed local box does. So
-// containedEitherWay is false whenever this is (the boolean queries on a clear body, every tick).
+// containmentPossibleFor over every obstacle, posing one vertex and making no PosedBody (its
+// buffers): containedEitherWay is false whenever this is (the boolean queries on a clear body,
+// every tick).
 bool containmentPossible(const EnvironmentImpl& env, const detail::BodyImpl& b,
                          const Eigen::Isometry3d& X_WM) {
   if (b.mesh_M.vertices.empty()) return false;
   const Eigen::Vector3d first_W = X_WM * b.mesh_M.vertices.front();
-  const Eigen::AlignedBox3d outer = outerBox(b.box_M, X_WM);
+  const Eigen::AlignedBox3d outer_W = outerBox(b.box_M, X_WM);
   return std::ranges::any_of(env.obstacle_box, [&](const Eigen::AlignedBox3d& box) {
-    return !box.isEmpty() && (box.contains(first_W) || outer.contains(box));
+    return !box.isEmpty() && containmentPossibleFor(box, first_W, outer_W);
   });
 }
 
