@@ -142,8 +142,10 @@ NavigatorCore::NavigatorCore(std::shared_ptr<const task::TaskModel> model, const
     : model_(std::move(model)), options_(options), memo_(std::make_unique<Memo>()) {
   if (!model_) throw std::invalid_argument("NavigatorCore needs a task model");
   if (!(options_.cell > 0)) throw std::invalid_argument("navigator: the cell size must be > 0");
-  envelope_mesh_ = task::rotationEnvelope(model_->manikin(), options_.cell * M_SQRT1_2);
-  envelope_ = std::make_unique<collision::CollisionBody>(envelope_mesh_);
+  const task::EnvelopeProfile profile = task::envelopeProfile(model_->manikin());
+  envelope_mesh_ = task::envelopeMesh(profile, options_.cell * M_SQRT1_2, 0.0);
+  envelope_ = std::make_unique<collision::PrismStack>(
+      task::envelopePrisms(profile, options_.cell * M_SQRT1_2, 0.0));
 }
 
 NavigatorCore::~NavigatorCore() = default;

@@ -21,7 +21,9 @@
 //     is free when an envelope of the body is collision-free there: the solid of revolution
 //     swept by the manikin turning about its trunk axis (its radius at every height, 5 cm
 //     layers, from the support tolerance above the soles to the top of the head), widened by
-//     half a cell diagonal so that no obstacle can hide between two neighbouring cells. Being
+//     half a cell diagonal so that no obstacle can hide between two neighbouring cells, and
+//     tested as the prisms it is made of (collision::PrismStack: the same answers as its mesh,
+//     at a sixth of FCL's cost). Being
 //     built from the members' real heights, it passes under what is above the head and meets a
 //     kerb at foot level the way the feet do. Near the start and the spot (half a metre), where
 //     the manikin stands close to things, a cell is free when the real body is (at the current
@@ -78,6 +80,7 @@
 
 #include "mkp/agent/agent.hpp"
 #include "mkp/collision/collision_geometry.hpp"
+#include "mkp/collision/prism_stack.hpp"
 #include "mkp/task/task_model.hpp"
 
 namespace mkp::agents {
@@ -125,7 +128,7 @@ class NavigatorCore final : public agent::Agent {
   std::shared_ptr<const task::TaskModel> model_;
   Options options_;
   mesh::TriMesh envelope_mesh_;
-  std::unique_ptr<collision::CollisionBody> envelope_;
+  std::unique_ptr<collision::PrismStack> envelope_;  // the same solid, as the grid tests it
   mutable std::mutex memo_mutex_;
   mutable std::unique_ptr<Memo> memo_;
 };

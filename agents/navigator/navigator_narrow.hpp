@@ -58,14 +58,12 @@ struct FloorGrid {
 /// cell into `known` (-1 unknown, 0 blocked, 1 free); `checks` counts the evaluations.
 inline bool envelopeFreeAt(const FloorGrid& grid,
                            const collision::CollisionEnvironment& environment,
-                           const collision::CollisionBody& envelope, double z,
+                           const collision::PrismStack& envelope, double z,
                            std::vector<std::int8_t>& known, int i, int j, std::size_t& checks) {
   auto& f = known[grid.index(i, j)];
   if (f < 0) {
     const Eigen::Vector2d q = grid.centre(i, j);
-    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-    X.translation() = Eigen::Vector3d(q.x(), q.y(), z);
-    f = collision::collides(environment, envelope, X, true) ? 0 : 1;
+    f = collision::collides(environment, envelope, Eigen::Vector3d(q.x(), q.y(), z), true) ? 0 : 1;
     ++checks;
   }
   return f == 1;
@@ -82,7 +80,7 @@ struct NavigatorCore::Narrow {
     Eigen::Vector2d spot;
     double facing;  // trunk heading facing the target there
   };
-  Narrow(const task::TaskModel& model, const collision::CollisionBody& envelope,
+  Narrow(const task::TaskModel& model, const collision::PrismStack& envelope,
          std::vector<std::int8_t>& envelope_free, const bb::DynamicState& s,
          const nav::FloorGrid& grid, std::vector<std::int32_t> goal_of, std::vector<Goal> goals,
          Plan so_far)
@@ -280,7 +278,7 @@ struct NavigatorCore::Narrow {
   }
 
   const task::TaskModel& model_;
-  const collision::CollisionBody& envelope_;
+  const collision::PrismStack& envelope_;
   std::vector<std::int8_t>& envelope_free_;  // the memo's, shared with the envelope's grid
   bb::DynamicState probe_;
   nav::FloorGrid grid_;

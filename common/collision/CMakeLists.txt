@@ -3,6 +3,7 @@ add_library(mkp_collision
   src/triangle_intersection.cpp
   src/collision_geometry.cpp
   src/collision_line.cpp
+  src/prism_stack.cpp
 )
 add_library(mkp::collision ALIAS mkp_collision)
 target_include_directories(mkp_collision PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include

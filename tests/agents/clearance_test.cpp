@@ -7,6 +7,8 @@
 #include <cmath>
 #include <limits>
 
+#include "mkp/collision/collision_line.hpp"
+#include "mkp/collision/prism_stack.hpp"
 #include "mkp/master/master.hpp"
 #include "mkp/task/envelope.hpp"
 
@@ -80,6 +82,38 @@ TEST(task_Clearance, ZeroInsideAnObstacleOrAroundOne) {
   EXPECT_EQ(clearanceIn(around), 0.0);
 }
 
+// The navigator's grid and the clearance test the envelope as prisms (collision::PrismStack), not
+// as its mesh: the same solid, so the same answers, at every margin they use, among walls, a kerb,
+// a ceiling slab, a floor panel under the feet and a box small enough to stand inside it.
+TEST(task_Clearance, TheEnvelopeAsPrismsAnswersAsItsMesh) {
+  auto sc = emptyRoom();
+  addBox(sc, "wall", {0.1, 4, 2.5}, {1.5, 0, 1.25});
+  addBox(sc, "kerb", {2.0, 0.15, 0.12}, {0.0, -1.0, 0.06});
+  addBox(sc, "ceiling", {1.5, 1.5, 0.1}, {-1.0, 0.8, 1.2});
+  addBox(sc, "panel", {3.0, 3.0, 0.02}, {0.0, 0.0, -0.01});
+  addBox(sc, "small", {0.04, 0.04, 0.04}, {0.4, 0.9, 1.0});
+  const auto model = std::make_shared<const TaskModel>(TaskModel::fromScene(sc));
+  const auto profile = envelopeProfile(model->manikin());
+  const double z = master::initialState(sc).z;
+  int yes = 0, no = 0;
+  for (const double margin : {0.0, 0.07, 0.32}) {
+    const collision::CollisionBody mesh(envelopeMesh(profile, margin, margin));
+    const collision::PrismStack prisms = envelopePrisms(profile, margin, margin);
+    for (double x = -2.0; x <= 2.2; x += 0.09) {
+      for (double y = -1.8; y <= 1.8; y += 0.09) {
+        const Eigen::Vector3d at(x, y, z);
+        const bool expected = collision::collides(
+            model->environment(), mesh, Eigen::Isometry3d(Eigen::Translation3d(at)), true);
+        EXPECT_EQ(collision::collides(model->environment(), prisms, at, true), expected)
+            << "margin " << margin << " at " << x << ", " << y;
+        (expected ? yes : no) += 1;
+      }
+    }
+  }
+  EXPECT_GT(yes, 500);
+  EXPECT_GT(no, 500);
+}
+
 // The search starts from the last answer's level (and a position asked twice is answered from
 // memory): along a walk toward a wall, through it and back, with jumps, every answer must be the
 // one a fresh Clearance gives at that point.
@@ -132,6 +166,24 @@ TEST(task_Clearance, ASearchFromTheLastAnswerGivesTheFreshAnswer) {
     }
   }
   EXPECT_GT(stopped, 0);  // some searches did stop short
+
+  // Walking in steps of a few millimetres, as the trunk does, most answers come from the slack of
+  // the last search's widest free level: each must still keep the contract above.
+  Clearance strolling(model);
+  for (double x = -0.6; x <= 1.9; x += 0.004) {
+    standAt(x);
+    Clearance fresh(model);
+    const double exact = fresh.at(s);
+    for (const double enough : {std::numeric_limits<double>::min(), 0.05, 0.3}) {
+      const double got = strolling.at(s, enough);
+      if (exact < enough) {
+        EXPECT_EQ(got, exact) << "x " << x << " enough " << enough;
+      } else {
+        EXPECT_GE(got, enough) << "x " << x << " enough " << enough;
+        EXPECT_LE(got, exact) << "x " << x << " enough " << enough;
+      }
+    }
+  }
 }
 
 }  // namespace

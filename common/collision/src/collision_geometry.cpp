@@ -240,6 +240,39 @@ std::size_t EnvironmentImpl::rayHits(std::uint32_t k, const Eigen::Vector3d& o,
   return hits;
 }
 
+// Up to this many triangles in the candidate obstacles, the parity rays are cast against their
+// own triangles one by one rather than down the environment's tree (the same counts, without
+// walking the tree across the whole scene).
+constexpr std::size_t kRayTrianglesByHand = 256;
+
+std::vector<std::uint32_t> EnvironmentImpl::holding(const std::vector<std::uint32_t>& candidates,
+                                                    const Eigen::Vector3d& o) const {
+  std::vector<std::uint32_t> out;
+  std::size_t candidate_triangles = 0;
+  for (const std::uint32_t k : candidates)
+    candidate_triangles += obstacle_first[k + 1] - obstacle_first[k];
+  if (candidate_triangles <= kRayTrianglesByHand) {
+    for (const std::uint32_t k : candidates) {
+      int votes = 0;
+      for (const Eigen::Vector3d& d : parityDirections())
+        votes += static_cast<int>(rayHits(k, o, d) % 2);
+      if (votes >= 2) out.push_back(k);
+    }
+    return out;
+  }
+  std::vector<std::uint32_t> votes;
+  for (const Eigen::Vector3d& d : parityDirections()) {
+    const auto odd = oddObstacles(o, d);
+    votes.insert(votes.end(), odd.begin(), odd.end());
+  }
+  std::sort(votes.begin(), votes.end());
+  for (const std::uint32_t k : candidates) {
+    const auto [lo, hi] = std::equal_range(votes.begin(), votes.end(), k);
+    if (hi - lo >= 2) out.push_back(k);
+  }
+  return out;
+}
+
 }  // namespace detail
 
 CollisionEnvironment::CollisionEnvironment(const mesh::TriMesh& mesh_W,

@@ -53,6 +53,10 @@ struct EnvironmentImpl {
   /// How many of obstacle k's triangles the ray from o along d crosses (as oddObstacles counts).
   [[nodiscard]] std::size_t rayHits(std::uint32_t k, const Eigen::Vector3d& o,
                                     const Eigen::Vector3d& d) const;
+  /// The obstacles among `candidates` that hold point o (two of the three parity rays odd), in
+  /// the candidates' order.
+  [[nodiscard]] std::vector<std::uint32_t> holding(const std::vector<std::uint32_t>& candidates,
+                                                   const Eigen::Vector3d& o) const;
 };
 
 struct BodyImpl {

@@ -150,10 +150,6 @@ bool bodyContainsPoint(const PosedBody& body, const Eigen::Vector3d& p_W) {
   return votes >= 2;
 }
 
-// Up to this many triangles in the obstacles that may hold the body, containment casts its
-// parity rays against them one by one rather than down the environment's tree.
-constexpr std::size_t kRayTrianglesByHand = 256;
-
 // Containment for the obstacles with zero crossing length; fills inside / inside_obstacles.
 void containment(const EnvironmentImpl& env, const PosedBody& body, CollisionLine& out) {
   std::vector<std::uint32_t> body_inside_candidates;
@@ -172,30 +168,9 @@ void containment(const EnvironmentImpl& env, const PosedBody& body, CollisionLin
       out.inside_obstacles.push_back(k);  // obstacle k inside the body
     }
   }
-  std::size_t candidate_triangles = 0;
-  for (const std::uint32_t k : body_inside_candidates)
-    candidate_triangles += env.obstacle_first[k + 1] - env.obstacle_first[k];
-  if (!body_inside_candidates.empty() && candidate_triangles <= kRayTrianglesByHand) {
-    // Few triangles: the parity rays against the candidates' own triangles (the same counts as
-    // the environment's tree gives, without walking it across the whole scene).
-    const Eigen::Vector3d& o = body.vertex((*body.triangles)[0][0]);
-    for (const std::uint32_t k : body_inside_candidates) {
-      int votes = 0;
-      for (const Eigen::Vector3d& d : detail::parityDirections())
-        votes += static_cast<int>(env.rayHits(k, o, d) % 2);
-      if (votes >= 2) out.inside_obstacles.push_back(k);
-    }
-  } else if (!body_inside_candidates.empty()) {
-    std::vector<std::uint32_t> votes;
-    for (const Eigen::Vector3d& d : detail::parityDirections()) {
-      const auto odd = env.oddObstacles(body.vertex((*body.triangles)[0][0]), d);
-      votes.insert(votes.end(), odd.begin(), odd.end());
-    }
-    std::sort(votes.begin(), votes.end());
-    for (std::uint32_t k : body_inside_candidates) {
-      const auto [lo, hi] = std::equal_range(votes.begin(), votes.end(), k);
-      if (hi - lo >= 2) out.inside_obstacles.push_back(k);
-    }
+  if (!body_inside_candidates.empty()) {
+    const auto holding = env.holding(body_inside_candidates, body.vertex((*body.triangles)[0][0]));
+    out.inside_obstacles.insert(out.inside_obstacles.end(), holding.begin(), holding.end());
   }
   std::sort(out.inside_obstacles.begin(), out.inside_obstacles.end());
   out.inside = !out.inside_obstacles.empty();
@@ -266,22 +241,8 @@ bool anyCrossingSmall(const EnvironmentImpl& env, const mesh::TriMesh& body_W) {
       1e-9 * (1.0 + local.max().cwiseAbs().maxCoeff() + local.min().cwiseAbs().maxCoeff());
   const Eigen::Vector3d half = 0.5 * local.sizes() + Eigen::Vector3d::Constant(pad);
   const Eigen::Vector3d centre = R * local.center();
-  thread_local std::vector<int> stack;
-  stack.assign(1, 0);
-  while (!stack.empty()) {
-    const int id = stack.back();
-    stack.pop_back();
-    const auto& node = env.bvh->getBV(id);
-    const fcl::OBBd& e = node.bv.obb;
-    const Eigen::Matrix3d B = e.axis.transpose() * R;
-    const Eigen::Vector3d T = e.axis.transpose() * (centre - e.To);
-    if (fcl::obbDisjoint(B, T, e.extent, half)) continue;
-    if (!node.isLeaf()) {
-      stack.push_back(node.rightChild());
-      stack.push_back(node.leftChild());
-      continue;
-    }
-    const Triangle3 E = env.triangle(static_cast<std::size_t>(node.primitiveId()));
+  return detail::forEachLeafInBox(*env.bvh, R, centre, half, [&](int leaf) {
+    const Triangle3 E = env.triangle(static_cast<std::size_t>(leaf));
     Eigen::AlignedBox3d leaf_box(E[0]);
     leaf_box.extend(E[1]).extend(E[2]);
     for (std::size_t i = 0; i < nb; ++i) {
@@ -289,8 +250,8 @@ bool anyCrossingSmall(const EnvironmentImpl& env, const mesh::TriMesh& body_W) {
       const auto seg = intersectTriangles(tri[i], E);
       if (seg && seg->length() > 0.0) return true;
     }
-  }
-  return false;
+    return false;
+  });
 }
 
 // The BVH of a body given in world frame and rebuilt per call (the vision cone): FCL's cheaper

@@ -78,4 +78,31 @@ bool forEachOverlappingLeafPair(const Bvh& env, const Bvh& body, const Eigen::Is
   return false;
 }
 
+/// Calls leaf(env_triangle) for every environment leaf whose oriented box overlaps the box with
+/// axes R (columns), centre `centre` and half extents `half`, all in world frame. leaf returns true
+/// to stop the descent; returns true when a leaf stopped it.
+template <class Leaf>
+bool forEachLeafInBox(const Bvh& env, const Eigen::Matrix3d& R, const Eigen::Vector3d& centre,
+                      const Eigen::Vector3d& half, Leaf&& leaf) {
+  if (env.getNumBVs() <= 0) return false;
+  thread_local std::vector<int> stack;
+  stack.assign(1, 0);
+  while (!stack.empty()) {
+    const int id = stack.back();
+    stack.pop_back();
+    const auto& node = env.getBV(id);
+    const fcl::OBBd& e = node.bv.obb;
+    const Eigen::Matrix3d B = e.axis.transpose() * R;
+    const Eigen::Vector3d T = e.axis.transpose() * (centre - e.To);
+    if (fcl::obbDisjoint(B, T, e.extent, half)) continue;
+    if (!node.isLeaf()) {
+      stack.push_back(node.rightChild());
+      stack.push_back(node.leftChild());
+      continue;
+    }
+    if (leaf(node.primitiveId())) return true;
+  }
+  return false;
+}
+
 }  // namespace mkp::collision::detail

@@ -22,8 +22,13 @@ std::vector<manikin::HeadAngles> headCorners(const scene::HeadLimits& l) {
 
 struct Clearance::Impl {
   std::shared_ptr<const TaskModel> model;
-  std::vector<collision::CollisionBody> levels;  // the envelope widened by kLevels[i]
-  std::vector<double> top_z;                     // per obstacle, its highest vertex
+  std::vector<collision::PrismStack> levels;  // the envelope widened by kClearanceLevels[i]
+  // slack[i][j], i > j: the least, over the layers, of level i's radius less level j's. Level j's
+  // envelope moved sideways by less than that lies inside level i's where it was (every section
+  // is the same 16-gon about the trunk axis: a polygon with inradius r moved by t lies inside the
+  // one with inradius r + |t|), so level i free there proves level j free here.
+  std::vector<std::vector<double>> slack;
+  std::vector<double> top_z;  // per obstacle, its highest vertex
   // The environment without the supports at `built_for_z` (see the header); unset when there is
   // no support there (the model's own environment serves) or nothing but supports.
   double built_for_z = std::numeric_limits<double>::quiet_NaN();
@@ -35,11 +40,34 @@ struct Clearance::Impl {
   double last_value = 0.0;
   std::size_t last_level = 0;  // where the next search starts
   double last_top = 0.0;       // the level the last search stopped at (+inf: the widest, exact)
+  // Where the last search ran, and the widest level it found free there (-1: none): the trunk
+  // walks a few millimetres per tick, so the slack between two levels answers many ticks without
+  // a test.
+  std::array<double, 3> anchor_at{std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0};
+  int anchor_level = -1;
+  // Where a test one level beyond the search's top (for slack) last failed: not tried again
+  // within kProbeAgain of it.
+  std::array<double, 3> probe_failed_at{std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0};
+  static constexpr double kProofMargin = 1e-6;  // m, kept off touching
+  static constexpr double kProbeAgain = 0.05;   // m
 
   explicit Impl(std::shared_ptr<const TaskModel> m) : model(std::move(m)) {
     const EnvelopeProfile profile =
         envelopeProfile(model->manikin(), headCorners(model->params().head_limits));
-    for (const double w : kClearanceLevels) levels.emplace_back(envelopeMesh(profile, w, w));
+    std::vector<std::vector<double>> radii;
+    for (const double w : kClearanceLevels) {
+      levels.push_back(envelopePrisms(profile, w, w));
+      radii.push_back(envelopeRadii(profile, w));
+    }
+    slack.assign(levels.size(), std::vector<double>(levels.size(), 0.0));
+    for (std::size_t i = 0; i < levels.size(); ++i) {
+      for (std::size_t j = 0; j < i; ++j) {
+        double least = std::numeric_limits<double>::infinity();
+        for (std::size_t l = 0; l < radii[i].size(); ++l)
+          least = std::min(least, radii[i][l] - radii[j][l]);
+        slack[i][j] = std::max(0.0, least);
+      }
+    }
     const auto& mesh = model->environmentMesh();
     top_z.assign(model->obstacleCount(), -std::numeric_limits<double>::infinity());
     for (std::size_t o = 0; o < top_z.size(); ++o) {
@@ -77,36 +105,60 @@ struct Clearance::Impl {
     if (!kept.triangles.empty()) without_supports.emplace(kept, std::move(obstacle_of));
   }
 
-  // The widest free level up to level `top`.
-  double widestFreeLevel(const bb::DynamicState& s, std::size_t top) {
-    constexpr double kBeyond = std::numeric_limits<double>::infinity();
-    prepare(s.z);
-    const collision::CollisionEnvironment* env = &model->environment();
-    if (has_supports) {
-      if (!without_supports) return kBeyond;
-      env = &*without_supports;
+  static double sidewaysFrom(const std::array<double, 3>& a, const bb::DynamicState& s) {
+    return a[2] == s.z ? std::hypot(s.x - a[0], s.y - a[1])
+                       : std::numeric_limits<double>::infinity();
+  }
+
+  // The widest level free by the anchor's slack alone (-1: none).
+  [[nodiscard]] int provenFree(const bb::DynamicState& s) const {
+    if (anchor_level < 0) return -1;
+    const double moved = sidewaysFrom(anchor_at, s);
+    if (moved == 0.0) return anchor_level;
+    for (int j = anchor_level - 1; j >= 0; --j) {
+      if (moved + kProofMargin <
+          slack[static_cast<std::size_t>(anchor_level)][static_cast<std::size_t>(j)])
+        return j;
     }
-    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-    X.translation() = Eigen::Vector3d(s.x, s.y, s.z);
+    return -1;
+  }
+
+  // The widest free level up to level `top` (-1: not even the narrowest).
+  int widestFreeLevel(const bb::DynamicState& s, std::size_t top) {
+    const int proven = provenFree(s);
+    if (proven >= static_cast<int>(top)) return static_cast<int>(top);
+    const collision::CollisionEnvironment* env = &model->environment();
+    if (has_supports) env = &*without_supports;
+    const Eigen::Vector3d trunk(s.x, s.y, s.z);
+    auto free = [&](int i) {
+      return i <= proven ||
+             !collision::collides(*env, levels[static_cast<std::size_t>(i)], trunk, true);
+    };
     // Free at a level means free at every narrower one, so the widest free level is one answer
     // however it is searched: from the last answer's level outward (the trunk moves a few
-    // millimetres per tick, so the level mostly stays or moves by one: two tests, where a
-    // bisection of the eight levels takes four).
-    auto free = [&](std::size_t i) { return !collision::collides(*env, levels[i], X, true); };
-    std::size_t at = std::min(last_level, top);
-    if (free(at)) {
-      while (at < top && free(at + 1)) ++at;
+    // millimetres per tick, so the level mostly stays or moves by one), never below what the
+    // anchor proves.
+    int at = std::max(std::min(static_cast<int>(last_level), static_cast<int>(top)), proven);
+    if (at >= 0 && free(at)) {
+      while (at < static_cast<int>(top) && free(at + 1)) ++at;
     } else {
-      do {
-        if (at == 0) {
-          last_level = 0;
-          return 0.0;
-        }
-        --at;
-      } while (!free(at));
+      do --at;
+      while (at >= 0 && !free(at));
     }
-    last_level = at;
-    return kClearanceLevels[at];
+    last_level = static_cast<std::size_t>(std::max(at, 0));
+    anchor_at = {s.x, s.y, s.z};
+    anchor_level = at;
+    // Free up to the top asked for: one level beyond it, free, gives the next ticks their slack
+    // (not tried again near where it last failed).
+    if (at == static_cast<int>(top) && top + 1 < levels.size() &&
+        !(sidewaysFrom(probe_failed_at, s) < kProbeAgain)) {
+      if (free(at + 1)) {
+        anchor_level = at + 1;
+      } else {
+        probe_failed_at = {s.x, s.y, s.z};
+      }
+    }
+    return at;
   }
 };
 
@@ -122,6 +174,8 @@ double Clearance::at(const bb::DynamicState& s, double enough) {
   Impl& im = *impl_;
   constexpr double kBeyond = std::numeric_limits<double>::infinity();
   if (im.top_z.empty()) return kBeyond;
+  im.prepare(s.z);
+  if (im.has_supports && !im.without_supports) return kBeyond;  // nothing but supports
   // The last answer serves at the same position when it was exact (below the level its search
   // stopped at) or is enough now.
   if (im.last_at == std::array<double, 3>{s.x, s.y, s.z} &&
@@ -131,7 +185,8 @@ double Clearance::at(const bb::DynamicState& s, double enough) {
   while (top + 1 < kClearanceLevels.size() && kClearanceLevels[top] < enough) ++top;
   im.last_at = {s.x, s.y, s.z};
   im.last_top = top + 1 < kClearanceLevels.size() ? kClearanceLevels[top] : kBeyond;
-  im.last_value = im.widestFreeLevel(s, top);
+  const int level = im.widestFreeLevel(s, top);
+  im.last_value = level < 0 ? 0.0 : kClearanceLevels[static_cast<std::size_t>(level)];
   return im.last_value;
 }
 

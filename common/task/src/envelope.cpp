@@ -15,17 +15,24 @@ constexpr double kLayer = 0.05;           // m, height of the envelope's layers
 constexpr double kEnvelopeMargin = 0.02;  // m, beyond the members (head turning, round-off)
 constexpr int kSides = 16;                // of the envelope's polygonal section
 
+/// Vertex i of the section of inradius r: the polygon circumscribes the circle of radius r.
+Eigen::Vector2d sectionVertex(int i, double r) {
+  const double k = 1.0 / std::cos(M_PI / kSides);
+  const double a = 2 * M_PI * i / kSides;
+  return {k * r * std::cos(a), k * r * std::sin(a)};
+}
+
+using Runs = std::vector<std::pair<double, double>>;  // (z_top, inradius), from z_bottom up
+
 /// Closed solid of revolution about z_T: layers [z_k, z_k+1] of radius r_k (runs of equal radius
 /// merged, so that no face is degenerate), polygon circumscribing the circle.
-mesh::TriMesh latheMesh(const std::vector<std::pair<double, double>>& runs /* (z_top, r) */,
-                        double z_bottom) {
+mesh::TriMesh latheMesh(const Runs& runs, double z_bottom) {
   mesh::TriMesh m;
-  const double k = 1.0 / std::cos(M_PI / kSides);
   auto ring = [&](double z, double r) {
     const auto first = static_cast<std::uint32_t>(m.vertices.size());
     for (int i = 0; i < kSides; ++i) {
-      const double a = 2 * M_PI * i / kSides;
-      m.vertices.emplace_back(k * r * std::cos(a), k * r * std::sin(a), z);
+      const Eigen::Vector2d v = sectionVertex(i, r);
+      m.vertices.emplace_back(v.x(), v.y(), z);
     }
     return first;
   };
@@ -106,13 +113,24 @@ EnvelopeProfile envelopeProfile(const manikin::Manikin& man,
   return e;
 }
 
-mesh::TriMesh envelopeMesh(const EnvelopeProfile& e, double margin, double rise) {
+std::vector<double> envelopeRadii(const EnvelopeProfile& e, double margin) {
+  std::vector<double> radii;
+  radii.reserve(e.radius.size());
+  // Whole centimetres, so that neighbouring layers of nearly equal radius merge.
+  for (const double r : e.radius)
+    radii.push_back(std::ceil((r + kEnvelopeMargin + margin) * 100.0) / 100.0);
+  return radii;
+}
+
+namespace {
+/// The profile's layers widened by `margin` (top raised by `rise`), runs of equal radius merged.
+Runs envelopeRuns(const EnvelopeProfile& e, double margin, double rise) {
   const double top = e.z_top + rise;
-  std::vector<std::pair<double, double>> runs;
+  Runs runs;
   const auto layers = e.radius.size();
+  const std::vector<double> radii = envelopeRadii(e, margin);
   for (std::size_t l = 0; l < layers; ++l) {
-    // Whole centimetres, so that neighbouring layers of nearly equal radius merge.
-    const double rl = std::ceil((e.radius[l] + kEnvelopeMargin + margin) * 100.0) / 100.0;
+    const double rl = radii[l];
     const double z_top = l + 1 == layers ? top : e.z_bottom + static_cast<double>(l + 1) * kLayer;
     if (!runs.empty() && runs.back().second == rl) {
       runs.back().first = z_top;
@@ -120,7 +138,26 @@ mesh::TriMesh envelopeMesh(const EnvelopeProfile& e, double margin, double rise)
       runs.emplace_back(z_top, rl);
     }
   }
-  return latheMesh(runs, e.z_bottom);
+  return runs;
+}
+}  // namespace
+
+mesh::TriMesh envelopeMesh(const EnvelopeProfile& e, double margin, double rise) {
+  return latheMesh(envelopeRuns(e, margin, rise), e.z_bottom);
+}
+
+collision::PrismStack envelopePrisms(const EnvelopeProfile& e, double margin, double rise) {
+  std::vector<collision::PrismStack::Layer> layers;
+  double z = e.z_bottom;
+  for (const auto& [z_top, r] : envelopeRuns(e, margin, rise)) {
+    collision::PrismStack::Layer l;
+    l.z_bottom = z;
+    l.z_top = z_top;
+    for (int i = 0; i < kSides; ++i) l.section.push_back(sectionVertex(i, r));
+    layers.push_back(std::move(l));
+    z = z_top;
+  }
+  return collision::PrismStack(std::move(layers));
 }
 
 mesh::TriMesh rotationEnvelope(const manikin::Manikin& man, double margin) {

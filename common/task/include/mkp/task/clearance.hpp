@@ -13,15 +13,19 @@
 // master does not scale steps in z for that reason.
 //
 // The bound is the widest of kClearanceLevels at which the envelope, widened sideways and upward
-// by it, is free of those obstacles (crossing or containment): a bisection of boolean collision
-// tests, early-exit and cheap, where a distance query costs several times a whole tick. So a
-// translation of the trunk shorter than the clearance, with any turn of the trunk and any head
-// angles, keeps every member off every obstacle but the supports.
+// by it, is free of those obstacles (crossing or containment): boolean tests of the envelope as
+// prisms (collision::PrismStack, 1-2 us each in the bench rooms), where a distance query costs
+// several times a whole tick. So a translation of the trunk shorter than the clearance, with any
+// turn of the trunk and any head angles, keeps every member off every obstacle but the supports.
 //
-// Deterministic in the state (no history), so that a resumed server and the in-process replica
-// compute the same values; the last answer is kept for the position it was computed at (the trunk
-// stands still on many ticks), and the environment without the supports is rebuilt when the
-// trunk's height changes. Not thread-safe (one per tick loop).
+// Deterministic in the state: every answer is the one a fresh search gives (or, above `enough`,
+// one the master cannot tell from it), so that a resumed server and the in-process replica
+// compute the same steps. What it keeps only saves tests: the last answer for the position it was
+// computed at (the trunk stands still on many ticks); where the last search ran and the widest
+// level free there, since a level moved sideways by less than its slack to a wider one lies inside
+// that one (the sections are the same polygon, widened), so a few millimetres' walk is answered
+// without a test; and the environment without the supports, rebuilt when the trunk's height
+// changes. Not thread-safe (one per tick loop).
 #include <array>
 #include <limits>
 #include <memory>

@@ -8,6 +8,7 @@
 // navigator: neutral; the clearance: also at the corners of the joint limits).
 #include <vector>
 
+#include "mkp/collision/prism_stack.hpp"
 #include "mkp/manikin/manikin.hpp"
 #include "mkp/mesh/tri_mesh.hpp"
 
@@ -21,9 +22,17 @@ struct EnvelopeProfile {
 /// The members at every head pose of `heads` (none: the neutral head).
 [[nodiscard]] EnvelopeProfile envelopeProfile(const manikin::Manikin& man,
                                               const std::vector<manikin::HeadAngles>& heads = {});
+/// The inradius of envelopeMesh(profile, margin, ...)'s section in every layer of the profile (m):
+/// its polygon circumscribes a circle of that radius, the layer's radius widened by `margin` and
+/// rounded up to whole centimetres.
+[[nodiscard]] std::vector<double> envelopeRadii(const EnvelopeProfile& profile, double margin);
 /// Closed mesh of the profile, its radii widened by `margin` and its top raised by `rise` (m).
 [[nodiscard]] mesh::TriMesh envelopeMesh(const EnvelopeProfile& profile, double margin,
                                          double rise);
+/// The same solid as envelopeMesh(profile, margin, rise), as prisms: one per run of layers of equal
+/// radius (collision/prism_stack.hpp tests it faster than the mesh, with the same answers).
+[[nodiscard]] collision::PrismStack envelopePrisms(const EnvelopeProfile& profile, double margin,
+                                                   double rise);
 /// envelopeMesh(envelopeProfile(man), margin, 0).
 [[nodiscard]] mesh::TriMesh rotationEnvelope(const manikin::Manikin& man, double margin = 0.0);
 
