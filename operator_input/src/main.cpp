@@ -253,11 +253,32 @@ class OperatorAgent final : public mkp::agent::Agent {
       }
       out.delta = st.c;
       // One intermediate target per post (the master applies one waypoint change per agent and
-      // tick); further presses wait for the next ticks.
-      if (!waypoints_.empty()) {
+      // tick); further presses wait for the next ticks. A proposal stays ours until the
+      // blackboard shows it: a post that comes late in a realtime session is dropped whole, and a
+      // press must not be lost with it, so it is proposed again, kReproposeTicks later (the
+      // server's default interval between two proposals of one agent, in case it was refused).
+      if (proposing_ && showsWaypoint(s, proposing_->action)) proposing_.reset();
+      if (proposing_ && s.tick >= proposing_->posted_tick + kReproposeTicks) {
+        if (proposing_->attempts >= kProposalAttempts) {
+          logLine(fmt::format(
+              "tick {}: intermediate target ({:.3f}, {:.3f}) not on the blackboard after {} "
+              "posts (refused or late); dropped",
+              s.tick, proposing_->action.p_W.x(), proposing_->action.p_W.y(), kProposalAttempts));
+          proposing_.reset();
+        } else {
+          proposing_->attempts += 1;
+          proposing_->posted_tick = s.tick;
+          out.addWaypoint(proposing_->action.p_W.x(), proposing_->action.p_W.y());
+          info(fmt::format("tick {}: intermediate target ({:.3f}, {:.3f}) proposed again", s.tick,
+                           proposing_->action.p_W.x(), proposing_->action.p_W.y()));
+          return out;
+        }
+      }
+      if (!proposing_ && !waypoints_.empty()) {
         const op::Action a = waypoints_.front();
         waypoints_.pop_front();
         out.addWaypoint(a.p_W.x(), a.p_W.y());
+        proposing_ = Proposal{a, s.tick, 1};
         info(fmt::format("tick {}: intermediate target ({:.3f}, {:.3f}) proposed ({})", s.tick,
                          a.p_W.x(), a.p_W.y(),
                          a.on_gaze ? "gaze on the floor" : "gaze misses the floor: 1 m ahead"));
@@ -301,6 +322,22 @@ class OperatorAgent final : public mkp::agent::Agent {
   std::unique_ptr<op::EventRecorder> recorder_;
   mutable ControlWorker control_;
   mutable std::deque<op::Action> waypoints_;  // pressed, not yet proposed (compute() only)
+  struct Proposal {
+    op::Action action;
+    std::uint64_t posted_tick;
+    int attempts;
+  };
+  static constexpr int kProposalAttempts = 5;
+  static constexpr std::uint64_t kReproposeTicks = 10;  // master::kDefaultProposalInterval
+  mutable std::optional<Proposal> proposing_;           // posted, not yet seen on the blackboard
+
+  static bool showsWaypoint(const bb::DynamicState& s, const op::Action& a) {
+    const std::uint32_t n = std::min<std::uint32_t>(s.waypoint_count, bb::kMaxWaypoints);
+    for (std::uint32_t i = 0; i < n; ++i) {
+      if (s.waypoints[i][0] == a.p_W.x() && s.waypoints[i][1] == a.p_W.y()) return true;
+    }
+    return false;
+  }
   mutable bool started_ = false;
   mutable bool replay_done_said_ = false;
   mutable Clock::time_point t0_{};

@@ -197,6 +197,28 @@ TEST_F(operator_session, ButtonsDropWaypointAndPauseTheOthers) {
   EXPECT_NE(logText().find("resume all: 1 agents resumed"), std::string::npos);
 }
 
+// Two presses five ticks apart, the trunk turned between them: the server takes one proposal per
+// agent every 10 ticks and refuses the second, which is proposed again until the blackboard shows
+// it; no press is lost (nor one whose post came late in a realtime session, which the server drops
+// the same way).
+TEST_F(operator_session, ARefusedProposalIsProposedAgain) {
+  const auto scene = dir_.write("scene.json", smallScene(0.5));
+  const auto replay =
+      dir_.write("presses.jsonl", buttonLine(0.0, 0, true) + buttonLine(0.01, 0, false) +
+                                      motionLine(0.01, {0, 0, 0, 0, 0, 1}) +
+                                      motionLine(0.04, {0, 0, 0, 0, 0, 0}) +
+                                      buttonLine(0.05, 0, true) + buttonLine(0.06, 0, false));
+  const json set = {
+      {"agents", json::array({operatorEntry(1, {"--replay", replay.string(), "--replay-ticks",
+                                                "--tick-hz", "100", "--frame", "world"})})}};
+  const auto s = startServer(scene, set, 60, {"--mode", "lockstep", "--solve", "none"});
+  ASSERT_EQ(waitServer(s, 60), 1) << logText();
+  const auto waypoints = readReport()["state"]["waypoints"];
+  ASSERT_EQ(waypoints.size(), 2U) << logText();
+  EXPECT_NE(waypoints[0], waypoints[1]) << logText();  // the trunk turned between the presses
+  EXPECT_NE(logText().find("proposed again"), std::string::npos) << logText();
+}
+
 TEST_F(operator_session, BadReplayFileIsReportedAndTheRunGoesOn) {
   if (!fs::exists(bin("probe_agent"))) GTEST_SKIP() << "probe_agent is not built in " << bin_;
   const auto scene = dir_.write("scene.json", smallScene(0.5));
