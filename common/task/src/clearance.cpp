@@ -38,11 +38,10 @@ struct Clearance::Impl {
   // and the trunk stands still on many ticks (the head turning, the still ticks at the end).
   std::array<double, 3> last_at{std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0};
   double last_value = 0.0;
-  std::size_t last_level = 0;  // where the next search starts
-  double last_top = 0.0;       // the level the last search stopped at (+inf: the widest, exact)
+  double last_top = 0.0;  // the level the last search stopped at (+inf: the widest, exact)
   // Where the last search ran, and the widest level it found free there (-1: none): the trunk
   // walks a few millimetres per tick, so the slack between two levels answers many ticks without
-  // a test.
+  // a test, and the next search starts from that level.
   std::array<double, 3> anchor_at{std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0};
   int anchor_level = -1;
   // Where a test one level beyond the search's top (for slack) last failed: not tried again
@@ -138,14 +137,13 @@ struct Clearance::Impl {
     // however it is searched: from the last answer's level outward (the trunk moves a few
     // millimetres per tick, so the level mostly stays or moves by one), never below what the
     // anchor proves.
-    int at = std::max(std::min(static_cast<int>(last_level), static_cast<int>(top)), proven);
+    int at = std::max(std::min(std::max(anchor_level, 0), static_cast<int>(top)), proven);
     if (at >= 0 && free(at)) {
       while (at < static_cast<int>(top) && free(at + 1)) ++at;
     } else {
       do --at;
       while (at >= 0 && !free(at));
     }
-    last_level = static_cast<std::size_t>(std::max(at, 0));
     anchor_at = {s.x, s.y, s.z};
     anchor_level = at;
     // Free up to the top asked for: one level beyond it, free, gives the next ticks their slack
