@@ -8,6 +8,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -394,6 +395,35 @@ TEST_F(cad_Step, CyclicOrientedEntitiesAreAnErrorNotAStackOverflow) {
               "broken STEP file: " + f0 + " = ORIENTED_FACE refers to itself through " + f0);
 }
 
+// A file from fuzz/fuzz_mesh.cpp (the bay fixture, mutated): OCCT 7.6's transfer dereferences a
+// null curve (SIGSEGV in StepToGeom::MakeCurve2d, under StepToTopoDS_TranslateEdge::MakePCurve),
+// past the checks made before the transfer. The reader's child process dies, the load is an
+// error, and the caller goes on.
+TEST_F(cad_Step, AReaderCrashIsAnErrorAndTheCallerGoesOn) {
+  const fs::path f = dir_ / "occt_null_curve.step";
+  fs::copy_file(mkp::testing::sourceDir() / "tests/cad/data/occt_null_curve.step", f);
+  expectError(f, "OpenCASCADE's STEP reader crashed on this file (signal 11, ");
+  // The same process reads a good file afterwards, and the crash left no cache entry.
+  testing::writeBay(dir_ / "bay.step");
+  EXPECT_EQ(loadStep(dir_ / "bay.step", options_).parts.size(), 5u);
+  EXPECT_FALSE(fs::exists(dir_ / ".mkp_cache") &&
+               std::any_of(fs::directory_iterator(dir_ / ".mkp_cache"), fs::directory_iterator(),
+                           [](const fs::directory_entry& e) {
+                             return e.path().filename().string().starts_with("occt_null_curve");
+                           }));
+}
+
+TEST_F(cad_Step, AReaderPastItsTimeLimitIsStoppedAndTheLoadIsAnError) {
+  testing::writeBay(dir_ / "bay.step");
+  options_.use_cache = false;
+  options_.linear_deflection = 1e-6;  // a mesh far finer than any study needs: seconds of work
+  options_.time_limit_s = 0.05;
+  expectError(dir_ / "bay.step", "the STEP reader did not finish within the time limit of 0.05 s");
+  options_.linear_deflection = kDefaultLinearDeflection;
+  options_.time_limit_s = 60;
+  EXPECT_EQ(loadStep(dir_ / "bay.step", options_).parts.size(), 5u);
+}
+
 TEST_F(cad_Step, BadOptionsAreErrors) {
   testing::writeBay(dir_ / "bay.step");
   options_.linear_deflection = 0;
@@ -401,6 +431,9 @@ TEST_F(cad_Step, BadOptionsAreErrors) {
   options_.linear_deflection = 0.002;
   options_.angular_deflection = std::nan("");
   expectError(dir_ / "bay.step", "angular deflection must be > 0");
+  options_.angular_deflection = kDefaultAngularDeflection;
+  options_.time_limit_s = -1;
+  expectError(dir_ / "bay.step", "time limit must be >= 0 s (0: none), got -1");
 }
 
 TEST(cad_StepPath, Extensions) {

@@ -112,18 +112,8 @@ std::string entryName(const fs::path& file, const CacheKey& key) {
                      static_cast<std::uint32_t>(p ^ (p >> 32)), kSuffix);
 }
 
-std::optional<CachedModel> readEntry(const fs::path& entry, const CacheKey& key, std::string& why) {
-  std::error_code ec;
-  if (!fs::is_regular_file(entry, ec)) {
-    why = "no entry";
-    return std::nullopt;
-  }
-  std::ifstream in(entry, std::ios::binary);
-  std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (!in.good() && !in.eof()) {
-    why = "cannot read " + entry.string();
-    return std::nullopt;
-  }
+std::optional<CachedModel> decode(const std::string& data, const CacheKey& key, std::string& why,
+                                  const std::string& what) {
   Reader r(data);
   char magic[8];
   std::uint32_t version = 0, reserved = 0, parts = 0;
@@ -135,7 +125,7 @@ std::optional<CachedModel> readEntry(const fs::path& entry, const CacheKey& key,
                       r.get(k.angular) && r.get(m.unit_m) && r.bytes(occt.data(), kVersionField) &&
                       r.get(parts);
   if (!header || std::memcmp(magic, kMagic, 8) != 0 || version != kVersion) {
-    why = "damaged or old entry " + entry.string();
+    why = "damaged or old entry " + what;
     return std::nullopt;
   }
   if (k.content_hash != key.content_hash || k.file_size != key.file_size ||
@@ -148,7 +138,7 @@ std::optional<CachedModel> readEntry(const fs::path& entry, const CacheKey& key,
     std::uint64_t nv = 0, nt = 0;
     if (!r.str(p.name) || !r.str(p.path) || !r.str(p.kind) || !r.get(nv) || !r.get(nt) ||
         nv > r.left() / 24 || nt > r.left() / 12) {
-      why = "damaged entry " + entry.string();
+      why = "damaged entry " + what;
       return std::nullopt;
     }
     p.mesh_F.vertices.resize(nv);
@@ -158,7 +148,7 @@ std::optional<CachedModel> readEntry(const fs::path& entry, const CacheKey& key,
     for (const auto& t : p.mesh_F.triangles) {
       for (auto idx : t) {
         if (idx >= nv) {
-          why = "damaged entry " + entry.string();
+          why = "damaged entry " + what;
           return std::nullopt;
         }
       }
@@ -167,14 +157,28 @@ std::optional<CachedModel> readEntry(const fs::path& entry, const CacheKey& key,
   }
   char end[8];
   if (!r.bytes(end, 8) || std::memcmp(end, kEnd, 8) != 0 || r.left() != 0) {
-    why = "damaged entry " + entry.string();
+    why = "damaged entry " + what;
     return std::nullopt;
   }
   return m;
 }
 
-bool writeEntry(const fs::path& dir, const std::string& name, const CacheKey& key,
-                const CachedModel& model, std::string& why) {
+std::optional<CachedModel> readEntry(const fs::path& entry, const CacheKey& key, std::string& why) {
+  std::error_code ec;
+  if (!fs::is_regular_file(entry, ec)) {
+    why = "no entry";
+    return std::nullopt;
+  }
+  std::ifstream in(entry, std::ios::binary);
+  std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (!in.good() && !in.eof()) {
+    why = "cannot read " + entry.string();
+    return std::nullopt;
+  }
+  return decode(data, key, why, entry.string());
+}
+
+std::string encode(const CacheKey& key, const CachedModel& model) {
   Writer w;
   w.bytes(kMagic, 8);
   w.put(kVersion);
@@ -197,7 +201,12 @@ bool writeEntry(const fs::path& dir, const std::string& name, const CacheKey& ke
     for (const auto& t : p.mesh_F.triangles) w.bytes(t.data(), 12);
   }
   w.bytes(kEnd, 8);
+  return std::move(w.data());
+}
 
+bool writeEntry(const fs::path& dir, const std::string& name, const CacheKey& key,
+                const CachedModel& model, std::string& why) {
+  const std::string bytes = encode(key, model);
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) {
@@ -212,7 +221,7 @@ bool writeEntry(const fs::path& dir, const std::string& name, const CacheKey& ke
       why = fmt::format("cannot write in {}", dir.string());
       return false;
     }
-    out.write(w.data().data(), static_cast<std::streamsize>(w.data().size()));
+    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
     out.close();
     if (!out) {
       fs::remove(tmp, ec);

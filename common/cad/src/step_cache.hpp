@@ -33,6 +33,15 @@ struct CachedModel {
   double unit_m = 1.0;
 };
 
+/// The model in the entry format (header, parts, end mark): what writeEntry stores and what the
+/// reader's child process sends back (step_file.cpp).
+std::string encode(const CacheKey& key, const CachedModel& model);
+
+/// The model in `data` (encode's output), or nothing with the reason in `why` (naming `what`)
+/// when it is damaged or made for another key.
+std::optional<CachedModel> decode(const std::string& data, const CacheKey& key, std::string& why,
+                                  const std::string& what);
+
 /// The entry's parts, or nothing (with the reason in `why`) when it is absent, stale or damaged.
 std::optional<CachedModel> readEntry(const std::filesystem::path& entry, const CacheKey& key,
                                      std::string& why);

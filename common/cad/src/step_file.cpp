@@ -3,13 +3,20 @@
 #include "mkp/cad/step_file.hpp"
 
 #include <fmt/format.h>
+#include <poll.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
 #include <cctype>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <map>
 #include <mutex>
@@ -505,6 +512,117 @@ detail::CachedModel readAndTessellate(const fs::path& file, const StepOptions& o
   return model;
 }
 
+/// Writes all of `data` to `fd`; false when the pipe broke.
+bool writeAll(int fd, const std::string& data) {
+  std::size_t done = 0;
+  while (done < data.size()) {
+    const ssize_t n = ::write(fd, data.data() + done, data.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return false;
+    done += static_cast<std::size_t>(n);
+  }
+  return true;
+}
+
+/// readAndTessellate in a forked child. OCCT 7.6 dereferences null or mistyped entities of some
+/// broken files (SIGSEGV in StepToGeom, found three times by fuzz/fuzz_mesh.cpp, each past the
+/// checks made before the transfer), and a crash must not take the server, a study or the
+/// viewer down with it: here it is a StepError. What OCCT leaks on a broken file ends with the
+/// child too. The child sends 'M' and the parts in the cache's encoding, or 'E' and the error.
+detail::CachedModel readInChild(const fs::path& file, const StepOptions& opt,
+                                const detail::CacheKey& key) {
+  int fds[2];
+  if (::pipe(fds) != 0) {
+    fail(file, fmt::format("cannot start the STEP reader: pipe: {}", std::strerror(errno)));
+  }
+  const pid_t parent = ::getpid();
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    const int err = errno;
+    ::close(fds[0]);
+    ::close(fds[1]);
+    fail(file, fmt::format("cannot start the STEP reader: fork: {}", std::strerror(err)));
+  }
+  if (pid == 0) {
+    ::close(fds[0]);
+    // The child ends with its parent (a killed server or a fuzzer's timeout), not later.
+    ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (::getppid() != parent) ::_exit(4);
+    // A crash dies by its signal, not through the handlers of a sanitizer or of libFuzzer
+    // inherited from the parent (they would report the parent's input as the culprit).
+    for (const int sig : {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT, SIGTRAP})
+      std::signal(sig, SIG_DFL);
+    std::string reply;
+    try {
+      reply = 'M' + detail::encode(key, readAndTessellate(file, opt));
+    } catch (const StepError& e) {
+      reply = std::string("E") + e.what();
+    } catch (const Standard_Failure& e) {
+      reply = fmt::format("E{}: OpenCASCADE failed: {} {}", file.string(), e.DynamicType()->Name(),
+                          e.GetMessageString() ? e.GetMessageString() : "");
+    } catch (const std::exception& e) {
+      reply = fmt::format("E{}: reading the STEP file failed: {}", file.string(), e.what());
+    } catch (...) {
+      reply = fmt::format("E{}: reading the STEP file failed (unknown exception)", file.string());
+    }
+    // _exit: no atexit handlers, no stdio flush, no leak check of what OCCT left behind.
+    ::_exit(writeAll(fds[1], reply) ? 0 : 3);
+  }
+  ::close(fds[1]);
+  std::string reply;
+  char buf[1 << 16];
+  const bool limited = opt.time_limit_s > 0.0;
+  const auto deadline = std::chrono::steady_clock::now() +
+                        std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                            std::chrono::duration<double>(limited ? opt.time_limit_s : 0.0));
+  bool timed_out = false;
+  for (;;) {
+    if (limited) {
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+          deadline - std::chrono::steady_clock::now());
+      pollfd p{fds[0], POLLIN, 0};
+      const int ready = left.count() > 0 ? ::poll(&p, 1, static_cast<int>(left.count()) + 1) : 0;
+      if (ready < 0 && errno == EINTR) continue;
+      if (ready == 0) {
+        timed_out = true;
+        ::kill(pid, SIGKILL);
+        break;
+      }
+    }
+    const ssize_t n = ::read(fds[0], buf, sizeof buf);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;
+    reply.append(buf, static_cast<std::size_t>(n));
+  }
+  ::close(fds[0]);
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0) {
+    if (errno != EINTR) {
+      fail(file, fmt::format("lost the STEP reader: waitpid: {}", std::strerror(errno)));
+    }
+  }
+  if (timed_out) {
+    fail(file, fmt::format("the STEP reader did not finish within the time limit of {} s",
+                           opt.time_limit_s));
+  }
+  if (WIFSIGNALED(status)) {
+    const int sig = WTERMSIG(status);
+    fail(file, fmt::format("OpenCASCADE's STEP reader crashed on this file (signal {}, {}): the "
+                           "file is broken in a way the reader does not check",
+                           sig, sigdescr_np(sig) ? sigdescr_np(sig) : "unknown"));
+  }
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || reply.empty()) {
+    fail(file, fmt::format("the STEP reader's process failed (exit status {})",
+                           WIFEXITED(status) ? WEXITSTATUS(status) : -1));
+  }
+  if (reply[0] == 'E') throw StepError(reply.substr(1));
+  std::string why;
+  auto model = reply[0] == 'M' ? detail::decode(reply.substr(1), key, why, "from the STEP reader")
+                               : std::nullopt;
+  if (!model) fail(file, "the STEP reader sent back a damaged model: " + why);
+  return std::move(*model);
+}
+
 std::string lower(std::string s) {
   for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return s;
@@ -541,6 +659,9 @@ StepModel loadStep(const fs::path& file, const StepOptions& opt) {
   if (!(std::isfinite(opt.angular_deflection) && opt.angular_deflection > 0.0)) {
     fail(file, fmt::format("angular deflection must be > 0, got {}", opt.angular_deflection));
   }
+  if (!(std::isfinite(opt.time_limit_s) && opt.time_limit_s >= 0.0)) {
+    fail(file, fmt::format("time limit must be >= 0 s (0: none), got {}", opt.time_limit_s));
+  }
   std::error_code ec;
   const auto st = fs::status(file, ec);
   if (ec || !fs::exists(st)) fail(file, "STEP file not found");
@@ -571,15 +692,9 @@ StepModel loadStep(const fs::path& file, const StepOptions& opt) {
 
   detail::CachedModel model;
   {
+    // One reader at a time: each holds a whole model in memory.
     const std::lock_guard lock(occtMutex());
-    try {
-      model = readAndTessellate(file, opt);
-    } catch (const StepError&) {
-      throw;
-    } catch (const Standard_Failure& e) {
-      fail(file, fmt::format("OpenCASCADE failed: {} {}", e.DynamicType()->Name(),
-                             e.GetMessageString() ? e.GetMessageString() : ""));
-    }
+    model = readInChild(file, opt, key);
   }
   if (opt.use_cache) {
     std::string why_beside, why_fallback;

@@ -18,9 +18,13 @@
 // StepLoadInfo::cache_note says why. Entries for an older content of the same file are removed
 // from the folder beside it.
 //
-// Thread safety: OCCT's reader uses process-wide settings, so loads are serialised by a mutex
-// inside; any thread may call loadStep. OCCT's default console printers are removed on first use
-// (its reader would otherwise write statistics to stdout).
+// Isolation: OCCT reads and tessellates in a forked child process, which sends the parts back
+// through a pipe. OCCT 7.6 crashes on some broken files; such a crash is a StepError naming the
+// signal, and the caller (server, study, viewer) goes on.
+//
+// Thread safety: loads are serialised by a mutex inside; any thread may call loadStep. OCCT's
+// default console printers are removed in the child (its reader would otherwise write
+// statistics to stdout).
 
 #include <cstdint>
 #include <filesystem>
@@ -50,6 +54,10 @@ struct StepOptions {
   /// Largest angle (rad) between the normals of neighbouring triangles on a curved face.
   double angular_deflection = kDefaultAngularDeflection;
   bool use_cache = true;
+  /// Longest wall time (s) of the reader and mesher; 0: no limit. Past it the reader's process is
+  /// killed and the load is a StepError. (OCCT can loop on a broken file; a large assembly can
+  /// also take minutes, hence no limit by default.)
+  double time_limit_s = 0.0;
   /// Where to cache when the folder beside the file is not writable; empty: the user cache.
   std::filesystem::path fallback_cache_dir;
 };
