@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <map>
 #include <queue>
 #include <stdexcept>
 
@@ -108,6 +109,7 @@ NavigatorCore::Options parseOptions(const std::vector<std::string>& args) {
 /// (task::facingTarget's trunk heading and head angles; kept small, there are thousands).
 struct Cand {
   Eigen::Vector2d p;
+  std::int64_t cell;  // the grid cell p is the centre of; -1 off the grid's centres
   double theta, alpha, beta, theta_b;
   int iso;
   double dist;
@@ -133,7 +135,19 @@ struct NavigatorCore::Memo {
     std::vector<double> key;
     Plan plan;
   };
-  std::vector<Entry> plans;        // newest last
+  std::vector<Entry> plans;  // newest last
+  // The solve predicate (apart from stillness) at viewing-spot candidates, per candidate point:
+  // it depends on the point, the target and the trunk's z, not on where the manikin stands or
+  // which spots are banned, so a replan (after a stall, or the operator's move) reuses it instead
+  // of a cone and a body query per candidate. -1 unknown, 0 no, 1 yes.
+  std::vector<double> seen_key;  // z, target, target radius, and the grid (origin, cell, size)
+  struct Seen {
+    std::int8_t wide = -1;    // gaze and cone free at the cone's widest
+    std::int8_t narrow = -1;  // the same at its narrowest
+    std::int8_t body = -1;    // the body collision-free there
+  };
+  std::vector<Seen> seen_at_cell;                           // candidates at grid cell centres
+  std::map<std::pair<double, double>, Seen> seen_off_grid;  // the pitch-limit ring's points
   std::unique_ptr<Narrow> narrow;  // a narrow-place search under way, for the inputs below
   std::vector<double> narrow_key;
 };
@@ -220,7 +234,7 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
   const double reach = std::sqrt(std::max(p.viewing_max * p.viewing_max - h * h, 0.0)) + 0.3;
   const comfort::HeadRanges ranges = task::headRanges(p.head_limits);
   std::vector<Cand> cands;
-  auto consider = [&](const Eigen::Vector2d& q) {
+  auto consider = [&](const Eigen::Vector2d& q, std::int64_t at_cell) {
     if ((q - g).norm() > reach) return;
     if (q.x() < lo.x() || q.y() < lo.y() || q.x() > hi.x() || q.y() > hi.y()) return;
     for (const auto& b : banned) {
@@ -232,6 +246,7 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
     if (d_eye < p.viewing_min || d_eye > p.viewing_max) return;
     Cand k;
     k.p = q;
+    k.cell = at_cell;
     k.theta = aimed.theta;
     k.alpha = aimed.alpha;
     k.beta = aimed.beta;
@@ -246,7 +261,7 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
     const int span = static_cast<int>(std::ceil(reach / c));
     for (int j = std::max(0, gj - span); j <= std::min(ny - 1, gj + span); ++j) {
       for (int i = std::max(0, gi - span); i <= std::min(nx - 1, gi + span); ++i)
-        consider(grid.centre(i, j));
+        consider(grid.centre(i, j), static_cast<std::int64_t>(grid.index(i, j)));
     }
   }
   // Where the head's pitch limit sets the nearest view (a target above the eyes, seen through an
@@ -267,7 +282,7 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
         const double mid = 0.5 * (near + far);
         (aimable(mid, dir) ? far : near) = mid;
       }
-      consider(g + (far + kLimitResolution) * dir);
+      consider(g + (far + kLimitResolution) * dir, -1);
     }
   }
   std::sort(cands.begin(), cands.end(), [](const Cand& a, const Cand& b) {
@@ -296,12 +311,32 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
   // and most often failing first (the cone, one query, before the body, sixteen), and the body's
   // verdict kept for the second pass (it does not depend on the cone).
   std::vector<std::int8_t> body_free(cands.size(), -1);
-  auto seesFrom = [&](std::size_t ci, double eps) {
-    const bb::DynamicState at = cands[ci].aimed(s, eps);
-    eps = std::max(eps, p.cone_min);
-    if (task::gazeError(model, at) > eps) return false;
-    if (!model.coneFree(at, eps)) return false;
-    if (body_free[ci] < 0) body_free[ci] = model.collisionFree(at) ? 1 : 0;
+  if (const std::vector<double> seen_key = {s.z, s.target[0], s.target[1], s.target[2],
+                                            s.target_radius, lo.x(), lo.y(), c,
+                                            static_cast<double>(nx), static_cast<double>(ny)};
+      memo_->seen_key != seen_key) {
+    memo_->seen_key = seen_key;
+    memo_->seen_at_cell.assign(n, {});
+    memo_->seen_off_grid.clear();
+  }
+  auto seesFrom = [&](std::size_t ci, bool widest) {
+    const Cand& k = cands[ci];
+    Memo::Seen& known = k.cell >= 0 ? memo_->seen_at_cell[static_cast<std::size_t>(k.cell)]
+                                    : memo_->seen_off_grid[{k.p.x(), k.p.y()}];
+    std::int8_t& view = widest ? known.wide : known.narrow;
+    const double eps = widest ? p.cone_max : p.cone_min;
+    const bb::DynamicState at = k.aimed(s, eps);
+    if (view < 0) {
+      const double tested = std::max(eps, p.cone_min);
+      view = task::gazeError(model, at) <= tested && model.coneFree(at, tested) ? 1 : 0;
+      out.views_queried += 1;
+    }
+    if (view == 0) return false;
+    if (known.body < 0) {
+      known.body = model.collisionFree(at) ? 1 : 0;
+      out.views_queried += 1;
+    }
+    body_free[ci] = known.body;
     return body_free[ci] == 1;
   };
   for (int pass = 0; pass < 2 && !out.found; ++pass) {
@@ -314,7 +349,7 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
       }
       if (pass == 1 && (wide_ok[ci] || body_free[ci] == 0)) continue;  // tried already
       out.spots_tested += 1;
-      if (!seesFrom(ci, pass == 0 ? p.cone_max : p.cone_min)) continue;
+      if (!seesFrom(ci, pass == 0)) continue;
       if (pass == 0) wide_ok[ci] = 1;
       const std::pair<int, int> spot_cell = grid.cellOf(k.p);
       const int ti = spot_cell.first, tj = spot_cell.second;
@@ -462,7 +497,7 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
       const auto [gi, gj] = grid.cellOf(cands[ci].p);
       const std::size_t gc = grid.index(gi, gj);
       if (goal_of[gc] >= 0 || body_free[ci] == 0) continue;
-      if (!seesFrom(ci, p.cone_min)) continue;
+      if (!seesFrom(ci, false)) continue;
       goal_of[gc] = static_cast<std::int32_t>(goals.size());
       goals.push_back({cands[ci].p, cands[ci].theta});
     }

@@ -58,6 +58,11 @@
 // saturate at Δ there). The route was checked with the body's envelope; near the spot, repulsion
 // answers for the contacts as always.
 //
+// What a plan learns at a viewing-spot candidate (cone free at the widest and the narrowest
+// cone, body free) depends on the candidate, the target and the trunk's z only, so it is kept for
+// the next plans (a replan after a stall was a cone and a body query per candidate again: 94 ms
+// on the 100k-triangle aircraft scene, every 200 ticks).
+//
 // Replanning (the agent keeps its bookkeeping in its Memory, 256 bytes):
 //  - at its first tick, and when the target or Δ change (a search under way is dropped);
 //  - while a narrow-place search is under way: its next part, from the pose it began at;
@@ -109,6 +114,7 @@ class NavigatorCore final : public agent::Agent {
     Eigen::Vector2d spot = Eigen::Vector2d::Zero();
     std::vector<Eigen::Vector2d> route;  // intermediate targets, the spot excluded
     std::size_t spots_tested = 0;        // candidates checked geometrically
+    std::size_t views_queried = 0;       // of their cone and body tests, those not memoised
     std::size_t cells_checked = 0;       // grid cells whose collision was evaluated
     std::string why;                     // when not found
     /// The narrow-place search is under way: call again with the same inputs (a budget of body

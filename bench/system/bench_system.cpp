@@ -285,8 +285,8 @@ int main(int argc, char** argv) {
         "\nwhole set as processes in lockstep (blackboard_server + the default agent set), "
         "{} ticks, head neutral\n",
         lockstep_ticks);
-    fmt::print("{:<18}{:>12}{:>14}{:>14}{:>14}\n", "pose", "ticks/s", "repulsion us",
-               "visibility us", "late");
+    // Every agent's mean compute time per activation (what it posts), in the report's order.
+    bool header_done = false;
     const auto dir =
         std::filesystem::temp_directory_path() / fmt::format("bench_system_{}", getpid());
     std::filesystem::create_directories(dir);
@@ -319,18 +319,23 @@ int main(int argc, char** argv) {
       std::ofstream(file) << refined_scene.dump(2);
       const auto report = runLockstep(
           file, dir, fmt::format("bench_system_{}_{}", getpid(), p.name), lockstep_ticks);
-      double rep_us = 0, vis_us = 0;
       std::uint64_t late = 0;
-      for (const auto& a : report["agents"]) {
-        if (a["name"] == "repulsion") rep_us = a["mean_us"];
-        if (a["name"] == "visibility") vis_us = a["mean_us"];
-        late += a["late"].get<std::uint64_t>();
-      }
+      nlohmann::json means = nlohmann::json::object();
+      std::string header = fmt::format("{:<18}{:>10}", "pose", "ticks/s");
       const double rate = report["ticks_per_s"];
+      std::string row = fmt::format("{:<18}{:>10.0f}", p.name, rate);
+      for (const auto& a : report["agents"]) {
+        const std::string name = a["name"];
+        means[name] = a["mean_us"];
+        late += a["late"].get<std::uint64_t>();
+        header += fmt::format("{:>21}", name + " us");
+        row += fmt::format("{:>21.1f}", a["mean_us"].get<double>());
+      }
+      if (!header_done) fmt::print("{}{:>8}\n", header, "late");
+      header_done = true;
       out["lockstep_processes"]["ticks_per_s"][poseKey(p.name)] = rate;
-      out["lockstep_processes"]["agent_mean_us"][poseKey(p.name)] = {{"repulsion", rep_us},
-                                                                     {"visibility", vis_us}};
-      fmt::print("{:<18}{:>12.0f}{:>14.1f}{:>14.1f}{:>14}\n", p.name, rate, rep_us, vis_us, late);
+      out["lockstep_processes"]["agent_mean_us"][poseKey(p.name)] = means;
+      fmt::print("{}{:>8}\n", row, late);
     }
     if (!json_file.empty()) {
       nlohmann::json doc = nlohmann::json::object();

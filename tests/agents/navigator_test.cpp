@@ -136,6 +136,43 @@ TEST(agents_Navigator, FollowsSomeoneElsesIntermediateTargetsFirst) {
   EXPECT_EQ(after.proposals.spot_op, static_cast<std::uint32_t>(bb::SpotOp::kSet));
 }
 
+// A replan (after a stall the spot is banned; the manikin stands elsewhere) reuses what the
+// first plan learnt at the candidates, and gives what a fresh agent gives; a moved target or
+// another trunk height is learnt anew.
+TEST(agents_Navigator, ReplansReuseTheViewsAtTheirCandidatesAndPlanAsAFreshAgent) {
+  const auto l = loadShipped("u_trap");
+  const NavigatorCore nav(l.model);
+  auto s = master::initialState(l.scene);
+  const auto first = nav.plan(s);
+  ASSERT_TRUE(first.found) << first.why;
+  EXPECT_GT(first.views_queried, 0u);
+
+  auto expectAsFresh = [&](const bb::DynamicState& at, const std::vector<Eigen::Vector2d>& banned,
+                           const char* what) {
+    const auto again = nav.plan(at, banned);
+    const auto fresh = NavigatorCore(l.model).plan(at, banned);
+    EXPECT_EQ(again.found, fresh.found) << what;
+    EXPECT_EQ(again.spot, fresh.spot) << what;
+    EXPECT_EQ(again.route, fresh.route) << what;
+    EXPECT_EQ(again.spots_tested, fresh.spots_tested) << what;
+    return std::pair{again.views_queried, fresh.views_queried};
+  };
+  s.x += 0.3;
+  s.theta += 0.4;
+  const auto [replan, fresh] = expectAsFresh(s, {first.spot}, "stalled, spot banned");
+  EXPECT_LT(replan, fresh / 4) << "the candidates' views were queried again";
+
+  auto moved = s;
+  moved.target[0] += 0.4;
+  moved.target[2] -= 0.3;
+  const auto [after_move, fresh_move] = expectAsFresh(moved, {}, "target moved");
+  EXPECT_EQ(after_move, fresh_move) << "views at the old target were reused";
+  auto raised = moved;
+  raised.z += 0.05;
+  const auto [after_raise, fresh_raise] = expectAsFresh(raised, {}, "trunk raised");
+  EXPECT_EQ(after_raise, fresh_raise) << "views at the old height were reused";
+}
+
 TEST(agents_Navigator, SaysWhyWhenNoSpotExistsAndDoesNotRetryEveryTick) {
   // The target sealed inside a closed box: no view anywhere.
   scene::Scene sc = loadShipped("open_room").scene;
