@@ -3,18 +3,24 @@
 
 #include "mkp/cad/step_file.hpp"
 
+#include <fcntl.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
+#include <cerrno>
 #include <cmath>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <numbers>
 #include <random>
+#include <thread>
 
 #include "process.hpp"
 #include "step_fixtures.hpp"
@@ -42,7 +48,7 @@ class cad_Step : public ::testing::Test {
     fs::permissions(dir_ / "ro", fs::perms::owner_all, ec);
     fs::remove_all(dir_, ec);
   }
-  std::map<std::string, const StepPart*> byName(const StepModel& m) const {
+  static std::map<std::string, const StepPart*> byName(const StepModel& m) {
     std::map<std::string, const StepPart*> out;
     for (const auto& p : m.parts) out[p.name] = &p;
     return out;
@@ -169,7 +175,7 @@ TEST_F(cad_Step, ShellsAndSeveralSolidsPerPart) {
   ASSERT_TRUE(parts.count("cover"));
   EXPECT_EQ(parts["cover"]->kind, "shell");
   EXPECT_EQ(parts["cover"]->mesh_F.triangles.size(), 2u);
-  ASSERT_TRUE(parts.count("spacers/solid_1") && parts.count("spacers/solid_2"));
+  ASSERT_TRUE(parts.contains("spacers/solid_1") && parts.contains("spacers/solid_2"));
   EXPECT_EQ(parts["spacers/solid_2"]->path, "kit/spacers/solid_2");
   const auto [lo, hi] = mesh::bounds(parts["spacers/solid_2"]->mesh_F);
   expectNear(lo, {0.2, 0.0, 0.0}, 1e-9, "second spacer min");
@@ -424,6 +430,91 @@ TEST_F(cad_Step, AReaderPastItsTimeLimitIsStoppedAndTheLoadIsAnError) {
   EXPECT_EQ(loadStep(dir_ / "bay.step", options_).parts.size(), 5u);
 }
 
+std::size_t openFds() {
+  std::size_t n = 0;
+  for (const auto& e : fs::directory_iterator("/proc/self/fd")) n += e.is_symlink() ? 1 : 0;
+  return n;
+}
+
+// Every way out of a load (a model, a crash, the time limit) closes the reader's pipe and reaps
+// its process.
+TEST_F(cad_Step, TheReaderLeavesNoFdNorProcessBehind) {
+  testing::writeBay(dir_ / "bay.step");
+  fs::copy_file(mkp::testing::sourceDir() / "tests/cad/data/occt_null_curve.step",
+                dir_ / "crash.step");
+  options_.use_cache = false;
+  const std::size_t before = openFds();
+  EXPECT_EQ(loadStep(dir_ / "bay.step", options_).parts.size(), 5u);
+  expectError(dir_ / "crash.step", "crashed on this file");
+  options_.linear_deflection = 1e-6;
+  options_.time_limit_s = 0.05;
+  expectError(dir_ / "bay.step", "did not finish within the time limit");
+  EXPECT_EQ(openFds(), before);
+  int status = 0;
+  EXPECT_EQ(::waitpid(-1, &status, WNOHANG), -1) << "a child is left to reap";
+  EXPECT_EQ(errno, ECHILD);
+}
+
+// A caller that ignores SIGCHLD (inherited through exec, as a service manager may leave it) has
+// its children reaped by the kernel: a whole reply still counts.
+TEST_F(cad_Step, AnIgnoredSigchldStillGivesTheModel) {
+  testing::writeBay(dir_ / "bay.step");
+  options_.use_cache = false;
+  struct sigaction ignore {
+  }, old{};
+  ignore.sa_handler = SIG_IGN;
+  ASSERT_EQ(::sigaction(SIGCHLD, &ignore, &old), 0);
+  std::size_t parts = 0;
+  try {
+    parts = loadStep(dir_ / "bay.step", options_).parts.size();
+  } catch (const StepError& e) {
+    ADD_FAILURE() << e.what();
+  }
+  ::sigaction(SIGCHLD, &old, nullptr);
+  EXPECT_EQ(parts, 5u);
+}
+
+// Another thread starting processes while a load runs: one started while the reader's pipe is
+// open must not inherit its write end and hold the load until it exits (here 30 s, beyond the
+// load's time limit of 5 s). The processes are killed at the end.
+TEST_F(cad_Step, ProcessesStartedMeanwhileDoNotHoldTheLoad) {
+  testing::writeBay(dir_ / "bay.step");
+  options_.use_cache = false;
+  options_.time_limit_s = 5;
+  std::atomic<bool> stop{false};
+  std::vector<pid_t> started;
+  std::thread spawner([&] {
+    while (!stop.load()) {
+      const pid_t pid = ::fork();
+      if (pid == 0) {
+        const int null = ::open("/dev/null", O_RDWR);
+        ::dup2(null, 0);
+        ::dup2(null, 1);
+        ::dup2(null, 2);
+        ::execl("/bin/sleep", "sleep", "30", static_cast<char*>(nullptr));
+        ::_exit(127);
+      }
+      if (pid > 0) started.push_back(pid);
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+  });
+  for (int i = 0; i < 10; ++i) {  // without close-on-exec and the length, most runs fail
+    try {
+      EXPECT_EQ(loadStep(dir_ / "bay.step", options_).parts.size(), 5u);
+    } catch (const StepError& e) {
+      ADD_FAILURE() << e.what();
+    }
+  }
+  stop = true;
+  spawner.join();
+  for (const pid_t pid : started) {
+    ::kill(pid, SIGKILL);
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+  }
+  EXPECT_GT(started.size(), 0u);
+}
+
 TEST_F(cad_Step, BadOptionsAreErrors) {
   testing::writeBay(dir_ / "bay.step");
   options_.linear_deflection = 0;
@@ -433,7 +524,9 @@ TEST_F(cad_Step, BadOptionsAreErrors) {
   expectError(dir_ / "bay.step", "angular deflection must be > 0");
   options_.angular_deflection = kDefaultAngularDeflection;
   options_.time_limit_s = -1;
-  expectError(dir_ / "bay.step", "time limit must be >= 0 s (0: none), got -1");
+  expectError(dir_ / "bay.step", "time limit must be in [0, 1000000] s (0: none), got -1");
+  options_.time_limit_s = 3e6;  // 35 days: past what poll's milliseconds and the clock hold
+  expectError(dir_ / "bay.step", "time limit must be in [0, 1000000] s (0: none), got 3000000");
 }
 
 TEST(cad_StepPath, Extensions) {

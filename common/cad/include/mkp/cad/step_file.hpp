@@ -20,7 +20,11 @@
 //
 // Isolation: OCCT reads and tessellates in a forked child process, which sends the parts back
 // through a pipe. OCCT 7.6 crashes on some broken files; such a crash is a StepError naming the
-// signal, and the caller (server, study, viewer) goes on.
+// signal, and the caller (server, study, viewer) goes on. The child is killed and reaped on
+// every way out, and dies with its parent. After fork the child allocates and runs OCCT: glibc
+// keeps malloc usable, but a lock another thread of the caller held at that moment (a sanitizer's,
+// the C++ runtime's) would stay held in the child, so a caller that loads beside busy threads
+// should set a time limit.
 //
 // Thread safety: loads are serialised by a mutex inside; any thread may call loadStep. OCCT's
 // default console printers are removed in the child (its reader would otherwise write
@@ -47,6 +51,8 @@ class StepError : public std::runtime_error {
 inline constexpr double kDefaultLinearDeflection = 0.002;               // m
 inline constexpr double kDefaultAngularDeflection = 0.349065850398866;  // rad (20 degrees)
 
+inline constexpr double kMaxTimeLimit = 1e6;  // s (11.6 days): StepOptions::time_limit_s
+
 struct StepOptions {
   /// Largest distance (m, in the file's geometry converted to metres) between the triangles and
   /// the true surface; BRepMesh's linear deflection.
@@ -57,7 +63,7 @@ struct StepOptions {
   /// Longest wall time (s) of the reader and mesher; 0: no limit. Past it the reader's process is
   /// killed and the load is a StepError. (OCCT can loop on a broken file; a large assembly can
   /// also take minutes, hence no limit by default.)
-  double time_limit_s = 0.0;
+  double time_limit_s = 0.0;  // at most kMaxTimeLimit
   /// Where to cache when the folder beside the file is not writable; empty: the user cache.
   std::filesystem::path fallback_cache_dir;
 };
