@@ -423,8 +423,8 @@ TEST_F(cad_Step, AReaderPastItsTimeLimitIsStoppedAndTheLoadIsAnError) {
   testing::writeBay(dir_ / "bay.step");
   options_.use_cache = false;
   options_.linear_deflection = 1e-6;  // a mesh far finer than any study needs: seconds of work
-  options_.time_limit_s = 0.05;
-  expectError(dir_ / "bay.step", "the STEP reader did not finish within the time limit of 0.05 s");
+  options_.time_limit_s = 0.005;
+  expectError(dir_ / "bay.step", "the STEP reader did not finish within the time limit of 0.005 s");
   options_.linear_deflection = kDefaultLinearDeflection;
   options_.time_limit_s = 60;
   EXPECT_EQ(loadStep(dir_ / "bay.step", options_).parts.size(), 5u);
@@ -447,7 +447,7 @@ TEST_F(cad_Step, TheReaderLeavesNoFdNorProcessBehind) {
   EXPECT_EQ(loadStep(dir_ / "bay.step", options_).parts.size(), 5u);
   expectError(dir_ / "crash.step", "crashed on this file");
   options_.linear_deflection = 1e-6;
-  options_.time_limit_s = 0.05;
+  options_.time_limit_s = 0.005;
   expectError(dir_ / "bay.step", "did not finish within the time limit");
   EXPECT_EQ(openFds(), before);
   int status = 0;

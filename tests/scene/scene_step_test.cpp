@@ -36,7 +36,7 @@ class scene_Step : public ::testing::Test {
     fs::remove_all(dir_, ec);
   }
   fs::path scene(const std::string& obstacles) const {
-    const fs::path p = dir_ / "scene.json";
+    fs::path p = dir_ / "scene.json";
     std::ofstream(p) << R"({"obstacles": [)" << obstacles
                      << R"(], "target": {"xyz": [1, 0, 1.5]}})";
     return p;
@@ -53,7 +53,7 @@ class scene_Step : public ::testing::Test {
     try {
       (void)loadScene(p);
     } catch (const SceneError& e) {
-      const std::string msg = e.what();
+      std::string msg = e.what();
       EXPECT_THAT(msg, HasSubstr(p.string() + ": " + field + ": ")) << msg;
       EXPECT_THAT(msg, HasSubstr(problem)) << msg;
       EXPECT_THAT(msg, Not(HasSubstr("\n"))) << msg;
@@ -136,6 +136,17 @@ TEST_F(scene_Step, FieldErrors) {
           "obstacles[0].angular_deflection_deg", "must be in [0.5, 90] deg");
   errorOf(R"({"box": [1, 1, 1], "parts": {"keep": ["a"]}})", "obstacles[0].parts",
           "applies to STEP meshes");
+  errorOf(R"({"mesh": "cad/bay.step", "reader_time_limit_s": -1})",
+          "obstacles[0].reader_time_limit_s", "must be in [0, 1000000] s");
+  errorOf(R"({"box": [1, 1, 1], "reader_time_limit_s": 5})", "obstacles[0].reader_time_limit_s",
+          "applies to STEP meshes");
+  // A limit the reader keeps loads; one it cannot keep (1 ms for parsing and meshing the file at
+  // the finest deflection allowed) is an error naming the obstacle and the file.
+  EXPECT_EQ(
+      loadScene(scene(R"({"mesh": "cad/bay.step", "reader_time_limit_s": 60})")).obstacles.size(),
+      5u);
+  errorOf(R"({"mesh": "cad/bay.step", "linear_deflection": 1e-5, "reader_time_limit_s": 0.001})",
+          "obstacles[0].mesh", "the STEP reader did not finish within the time limit of 0.001 s");
   std::ofstream(dir_ / "cube.obj") << "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
   errorOf(R"({"mesh": "cube.obj", "linear_deflection": 0.001})", "obstacles[0].linear_deflection",
           "applies to STEP meshes");

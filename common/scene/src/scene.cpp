@@ -116,7 +116,7 @@ class Loader : public json_reader::Reader {
     requireObject(v, path);
     allowKeys(v, path,
               {"name", "mesh", "box", "cylinder", "sphere", "scale", "pose", "linear_deflection",
-               "angular_deflection_deg", "parts"});
+               "angular_deflection_deg", "parts", "reader_time_limit_s"});
     Obstacle ob;
     const bool named = optional(v, "name") != nullptr;
     ob.name = named ? string(v["name"], child(path, "name")) : fmt::format("obstacle_{}", index);
@@ -156,7 +156,8 @@ class Loader : public json_reader::Reader {
       if (mesh_path.is_relative()) mesh_path = file_.parent_path() / mesh_path;
     }
     const bool step = ob.kind == "mesh" && cad::isStepPath(mesh_path);
-    for (const char* k : {"linear_deflection", "angular_deflection_deg", "parts"}) {
+    for (const char* k :
+         {"linear_deflection", "angular_deflection_deg", "parts", "reader_time_limit_s"}) {
       if (v.contains(k) && !step) {
         fail(child(path, k), fmt::format("'{}' applies to STEP meshes (.step, .stp) only", k));
       }
@@ -243,6 +244,12 @@ class Loader : public json_reader::Reader {
                       kMinAngularDeflectionDeg, kMaxAngularDeflectionDeg, "deg") *
                   kDegToRad
             : cad::kDefaultAngularDeflection;
+    // A file that makes OCCT loop is stopped there (cad::loadStep); none by default, since a
+    // large assembly can take minutes and the cache makes the next loads fast.
+    if (v.contains("reader_time_limit_s")) {
+      opt.time_limit_s = inRange(v["reader_time_limit_s"], child(path, "reader_time_limit_s"), 0.0,
+                                 cad::kMaxTimeLimit, "s");
+    }
     if (const char* c = std::getenv("MKP_STEP_CACHE"); c != nullptr && std::string(c) == "0") {
       opt.use_cache = false;
     }
