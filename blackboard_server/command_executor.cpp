@@ -140,6 +140,7 @@ CommandOutcome executeCommand(const bb::Command& cmd, const CommandScope& scope,
       }
       state.waypoints[state.waypoint_count][0] = cmd.args[0];
       state.waypoints[state.waypoint_count][1] = cmd.args[1];
+      state.waypoint_heading_mask &= ~(1U << state.waypoint_count);  // faced as it is walked
       state.waypoint_count += 1;
       state.still_ticks = 0;
       return onPublish(std::move(out), fmt::format("waypoint {} added", state.waypoint_count));
@@ -147,6 +148,7 @@ CommandOutcome executeCommand(const bb::Command& cmd, const CommandScope& scope,
     case bb::CommandKind::kWaypointClear:
       state.waypoint_count = 0;
       state.waypoint_active = 0;
+      state.waypoint_heading_mask = 0;
       return onPublish(std::move(out), "waypoints cleared");
     case bb::CommandKind::kSwap: {
       const auto a = agentOf(reg, cmd, out);

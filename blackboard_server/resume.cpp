@@ -42,15 +42,25 @@ ResumePoint readResumePoint(const std::filesystem::path& trajectory,
         const auto& w = j.at("waypoints");
         if (w.size() > bb::kMaxWaypoints) throw std::runtime_error("too many waypoints");
         s.waypoint_count = static_cast<std::uint32_t>(w.size());
+        s.waypoint_heading_mask = 0;
         for (std::size_t i = 0; i < w.size(); ++i) {
           s.waypoints[i][0] = w.at(i).at(0).get<double>();
           s.waypoints[i][1] = w.at(i).at(1).get<double>();
+          if (w.at(i).size() > 2) {  // [x, y, trunk heading]
+            s.waypoint_headings[i] = w.at(i).at(2).get<double>();
+            s.waypoint_heading_mask |= 1U << i;
+          }
         }
         s.spot_set = 0;
+        s.spot_heading_set = 0;
         if (const auto spot = j.find("spot"); spot != j.end() && !spot->is_null()) {
           s.spot[0] = spot->at(0).get<double>();
           s.spot[1] = spot->at(1).get<double>();
           s.spot_set = 1;
+          if (spot->size() > 2) {
+            s.spot_heading = spot->at(2).get<double>();
+            s.spot_heading_set = 1;
+          }
         }
         s.delta_pos = j.at("delta_pos").get<double>();
         s.delta_or = j.at("delta_or").get<double>();

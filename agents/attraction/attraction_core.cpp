@@ -48,7 +48,14 @@ bb::Contribution AttractionCore::contribution(const bb::DynamicState& s) const {
   if (s.waypoint_active < s.waypoint_count && s.waypoint_active < bb::kMaxWaypoints) {
     goal = Eigen::Vector2d(s.waypoints[s.waypoint_active][0], s.waypoints[s.waypoint_active][1]);
     const Eigen::Vector2d to = goal - p;
-    if (to.norm() > 1e-9) heading = task::headingToward(to.x(), to.y());
+    if (task::waypointHeading(s, s.waypoint_active)) {
+      heading = *task::waypointHeading(s, s.waypoint_active);  // walked at a given heading
+    } else if (to.norm() > 1e-9) {
+      heading = task::headingToward(to.x(), to.y());
+    }
+  } else if (s.spot_set && s.spot_heading_set) {
+    goal = Eigen::Vector2d(s.spot[0], s.spot[1]);  // stand on the spot at its heading
+    heading = s.spot_heading;
   } else {
     if (s.spot_set) {
       goal = Eigen::Vector2d(s.spot[0], s.spot[1]);  // stand on the spot, face the target

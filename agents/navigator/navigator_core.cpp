@@ -548,7 +548,8 @@ namespace {
 /// The navigator walks the manikin along its own route: a step toward the current intermediate
 /// target, or toward its standing spot once they are passed (raw; the master scales it to Δ_pos),
 /// and the trunk's turn, with attraction's rule (toward the intermediate target, then facing the
-/// target: the floor projection of the eye-target line), both at half attraction's gain. The route
+/// target: the floor projection of the eye-target line; or the heading given on the blackboard),
+/// both at half attraction's gain. The route
 /// was checked with the body's envelope, and the turn at the spot with the real body, so the walk
 /// needs no care of its own; near the spot, repulsion still answers for the contacts.
 void walkAlong(const bb::DynamicState& s, const NavMemory& m, bool ours,
@@ -558,9 +559,11 @@ void walkAlong(const bb::DynamicState& s, const NavMemory& m, bool ours,
   std::optional<double> heading;  // facing the target at the spot, else along the way
   if (s.waypoint_active < s.waypoint_count && s.waypoint_active < bb::kMaxWaypoints) {
     goal = {s.waypoints[s.waypoint_active][0], s.waypoints[s.waypoint_active][1]};
+    heading = task::waypointHeading(s, s.waypoint_active);  // given, else along the way
   } else if (s.spot_set && s.spot[0] == m.spot[0] && s.spot[1] == m.spot[1]) {
     goal = {m.spot[0], m.spot[1]};
-    heading = task::eyeFacingHeading(manikin, s, kMinFacingDistance);
+    heading = s.spot_heading_set ? std::optional<double>(s.spot_heading)
+                                 : task::eyeFacingHeading(manikin, s, kMinFacingDistance);
   } else {
     return;  // someone else (the comfort agent) moved the spot: attraction walks there
   }

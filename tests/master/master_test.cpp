@@ -438,6 +438,109 @@ TEST(master_Proposals, StandingSpotIsSetClearedValidatedAndRecorded) {
   EXPECT_NE(controlFields(s).find(",\"spot\":null,"), std::string::npos) << controlFields(s);
 }
 
+// Trunk headings ride with their points: replaced, added, compared, cleared, recorded, and
+// refused when not finite, beyond the points proposed or without points.
+TEST(master_Proposals, TrunkHeadingsForWaypointsAndTheSpot) {
+  auto s = startState();
+  Tick t;
+  auto post = [&](std::uint64_t tick) -> bb::Proposals& {
+    t.posts = {postOf(tick, {0, 0, 0, 0, 0, 0, 0, 0})};
+    s.tick = tick;
+    return t.posts[0].post.proposals;
+  };
+  auto refused = [&]() { return t.verdicts[0].proposals_refused; };
+  // The route (1, 0), (2, 0), the second point at 1.25 rad when `headed`.
+  auto route = [&](std::uint64_t tick, bool headed) -> bb::Proposals& {
+    auto& p = post(tick);
+    p.waypoint_op = static_cast<std::uint32_t>(bb::WaypointOp::kReplace);
+    p.waypoint_count = 2;
+    p.waypoints[0][0] = 1;
+    p.waypoints[1][0] = 2;
+    p.waypoint_heading_mask = headed ? 0b10 : 0;
+    p.waypoint_headings[1] = headed ? 1.25 : 0.0;
+    return p;
+  };
+  {
+    auto& p = route(7, true);
+    p.spot_op = static_cast<std::uint32_t>(bb::SpotOp::kSet);
+    p.spot[0] = 3;
+    p.spot_heading_set = 1;
+    p.spot_heading = -0.5;
+  }
+  t.run(s, wideLimits());
+  ASSERT_TRUE(t.verdicts[0].proposals_applied) << refused();
+  EXPECT_EQ(s.waypoint_heading_mask, 0b10u);
+  EXPECT_DOUBLE_EQ(s.waypoint_headings[1], 1.25);
+  EXPECT_EQ(s.spot_heading_set, 1u);
+  EXPECT_DOUBLE_EQ(s.spot_heading, -0.5);
+  EXPECT_NE(controlFields(s).find("\"waypoints\":[[1,0],[2,0,1.25]],\"spot\":[3,0,-0.5]"),
+            std::string::npos)
+      << controlFields(s);
+
+  // Re-posted with its headings it is the same route; without them, another one.
+  route(20, true);
+  t.run(s, wideLimits());
+  EXPECT_FALSE(t.verdicts[0].proposals_applied) << "the same route, re-posted";
+  route(40, false);
+  t.run(s, wideLimits());
+  EXPECT_TRUE(t.verdicts[0].proposals_applied) << "headings dropped: a new route";
+  EXPECT_EQ(s.waypoint_heading_mask, 0u);
+
+  // Add with and without a heading.
+  {
+    auto& p = post(60);
+    p.waypoint_op = static_cast<std::uint32_t>(bb::WaypointOp::kAdd);
+    p.waypoint_count = 1;
+    p.waypoints[0][0] = 4;
+    p.waypoint_heading_mask = 1;
+    p.waypoint_headings[0] = 0.75;
+  }
+  t.run(s, wideLimits());
+  EXPECT_EQ(s.waypoint_heading_mask, 0b100u);
+  EXPECT_DOUBLE_EQ(s.waypoint_headings[2], 0.75);
+
+  // Refused.
+  auto expectRefused = [&](const std::string& why) {
+    t.run(s, wideLimits());
+    EXPECT_NE(refused().find(why), std::string::npos) << refused();
+  };
+  {
+    auto& p = post(80);
+    p.waypoint_op = static_cast<std::uint32_t>(bb::WaypointOp::kReplace);
+    p.waypoint_count = 1;
+    p.waypoint_heading_mask = 0b10;
+  }
+  expectRefused("a trunk heading for intermediate target 1 of 1");
+  {
+    auto& p = post(100);
+    p.waypoint_op = static_cast<std::uint32_t>(bb::WaypointOp::kReplace);
+    p.waypoint_count = 1;
+    p.waypoint_heading_mask = 1;
+    p.waypoint_headings[0] = std::numeric_limits<double>::infinity();
+  }
+  expectRefused("the trunk heading at intermediate target 0 is not finite");
+  post(120).waypoint_heading_mask = 1;
+  expectRefused("trunk headings without intermediate targets to replace or add");
+  post(140).spot_heading_set = 1;
+  expectRefused("a trunk heading for the spot without a spot to set");
+  {
+    auto& p = post(160);
+    p.spot_op = static_cast<std::uint32_t>(bb::SpotOp::kSet);
+    p.spot_heading_set = 1;
+    p.spot_heading = std::numeric_limits<double>::quiet_NaN();
+  }
+  expectRefused("the trunk heading at the standing spot is not finite");
+  post(180).spot_heading_set = 2;
+  expectRefused("spot heading flag 2 (0 or 1)");
+
+  // Cleared with their points.
+  post(200).waypoint_op = static_cast<std::uint32_t>(bb::WaypointOp::kClear);
+  t.posts[0].post.proposals.spot_op = static_cast<std::uint32_t>(bb::SpotOp::kClear);
+  t.run(s, wideLimits());
+  EXPECT_EQ(s.waypoint_heading_mask, 0u);
+  EXPECT_EQ(s.spot_heading_set, 0u);
+}
+
 TEST(master_WorldBounds, SceneContentGrownByTheMargin) {
   scene::Scene sc;
   scene::Obstacle o;

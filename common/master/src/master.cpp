@@ -28,11 +28,17 @@ void scaleToNorm(bb::Contribution& c, DofClass cls, double limit) {
   }
 }
 
+bool headingBit(std::uint32_t mask, std::uint32_t i) { return ((mask >> i) & 1U) != 0; }
+
 bool sameRoute(const bb::DynamicState& s, const bb::Proposals& p) {
   if (s.waypoint_count - s.waypoint_active != p.waypoint_count) return false;
   for (std::uint32_t i = 0; i < p.waypoint_count; ++i) {
-    const auto& w = s.waypoints[s.waypoint_active + i];
+    const std::uint32_t k = s.waypoint_active + i;
+    const auto& w = s.waypoints[k];
     if (w[0] != p.waypoints[i][0] || w[1] != p.waypoints[i][1]) return false;
+    const bool has = headingBit(s.waypoint_heading_mask, k);
+    if (has != headingBit(p.waypoint_heading_mask, i)) return false;
+    if (has && s.waypoint_headings[k] != p.waypoint_headings[i]) return false;
   }
   return true;
 }
@@ -55,6 +61,14 @@ std::string checkProposals(const bb::Proposals& p, const bb::DynamicState& s, co
                                            "intermediate target");
       if (!why.empty()) return why;
     }
+    for (std::uint32_t i = 0; i < bb::kMaxWaypoints; ++i) {
+      if (!headingBit(p.waypoint_heading_mask, i)) continue;
+      if (i >= p.waypoint_count) {
+        return fmt::format("a trunk heading for intermediate target {} of {}", i, p.waypoint_count);
+      }
+      if (!std::isfinite(p.waypoint_headings[i]))
+        return fmt::format("the trunk heading at intermediate target {} is not finite", i);
+    }
     if (op == bb::WaypointOp::kAdd && s.waypoint_count >= bb::kMaxWaypoints)
       return fmt::format("at most {} intermediate targets", bb::kMaxWaypoints);
     if (book.proposed && s.tick - book.last_proposal_tick < limits.proposal_interval) {
@@ -62,9 +76,17 @@ std::string checkProposals(const bb::Proposals& p, const bb::DynamicState& s, co
                          limits.proposal_interval, book.last_proposal_tick);
     }
   }
+  if (op != bb::WaypointOp::kReplace && op != bb::WaypointOp::kAdd && p.waypoint_heading_mask != 0)
+    return "trunk headings without intermediate targets to replace or add";
   const auto spot_op = static_cast<bb::SpotOp>(p.spot_op);
   if (p.spot_op > static_cast<std::uint32_t>(bb::SpotOp::kClear))
     return fmt::format("unknown spot operation {}", p.spot_op);
+  if (p.spot_heading_set > 1)
+    return fmt::format("spot heading flag {} (0 or 1)", p.spot_heading_set);
+  if (p.spot_heading_set && spot_op != bb::SpotOp::kSet)
+    return "a trunk heading for the spot without a spot to set";
+  if (p.spot_heading_set && !std::isfinite(p.spot_heading))
+    return "the trunk heading at the standing spot is not finite";
   if (spot_op == bb::SpotOp::kSet) {
     std::string why = validateFloorPoint(limits.bounds, p.spot[0], p.spot[1], "standing spot");
     if (!why.empty()) return why;
@@ -97,33 +119,49 @@ bool applyProposals(bb::DynamicState& s, const bb::Proposals& p, AgentBook& book
       for (std::uint32_t i = 0; i < p.waypoint_count; ++i) {
         s.waypoints[i][0] = p.waypoints[i][0];
         s.waypoints[i][1] = p.waypoints[i][1];
+        s.waypoint_headings[i] =
+            headingBit(p.waypoint_heading_mask, i) ? p.waypoint_headings[i] : 0.0;
       }
+      s.waypoint_heading_mask = p.waypoint_heading_mask;
       s.waypoint_count = p.waypoint_count;
       s.waypoint_active = 0;
       changed = true;
       break;
-    case bb::WaypointOp::kAdd:
-      s.waypoints[s.waypoint_count][0] = p.waypoints[0][0];
-      s.waypoints[s.waypoint_count][1] = p.waypoints[0][1];
+    case bb::WaypointOp::kAdd: {
+      const std::uint32_t k = s.waypoint_count;
+      s.waypoints[k][0] = p.waypoints[0][0];
+      s.waypoints[k][1] = p.waypoints[0][1];
+      const bool has = headingBit(p.waypoint_heading_mask, 0);
+      s.waypoint_headings[k] = has ? p.waypoint_headings[0] : 0.0;
+      s.waypoint_heading_mask =
+          has ? s.waypoint_heading_mask | (1U << k) : s.waypoint_heading_mask & ~(1U << k);
       s.waypoint_count += 1;
       changed = true;
       break;
+    }
     case bb::WaypointOp::kClear:
       changed = s.waypoint_count != 0;
       s.waypoint_count = 0;
       s.waypoint_active = 0;
+      s.waypoint_heading_mask = 0;
       break;
     case bb::WaypointOp::kNone:
       break;
   }
   if (spot_op == bb::SpotOp::kSet) {
-    changed = changed || !s.spot_set || s.spot[0] != p.spot[0] || s.spot[1] != p.spot[1];
+    const double heading = p.spot_heading_set ? p.spot_heading : 0.0;
+    changed = changed || !s.spot_set || s.spot[0] != p.spot[0] || s.spot[1] != p.spot[1] ||
+              s.spot_heading_set != p.spot_heading_set || s.spot_heading != heading;
     s.spot[0] = p.spot[0];
     s.spot[1] = p.spot[1];
     s.spot_set = 1;
+    s.spot_heading_set = p.spot_heading_set;
+    s.spot_heading = heading;
   } else if (spot_op == bb::SpotOp::kClear) {
     changed = changed || s.spot_set;
     s.spot_set = 0;
+    s.spot_heading_set = 0;
+    s.spot_heading = 0.0;
   }
   if (p.cone_request) {
     const double eps = std::clamp(p.cone_eps, limits.eps_min, limits.eps_max);
@@ -299,7 +337,9 @@ void tick(bb::DynamicState& state, std::span<const Post> posts, std::span<AgentB
     Verdict& v = verdicts[i];
     if (!v.accepted) continue;
     const bb::Proposals& pr = posts[i].post.proposals;
-    if (pr.waypoint_op == 0 && pr.cone_request == 0 && pr.spot_op == 0) continue;
+    if (pr.waypoint_op == 0 && pr.cone_request == 0 && pr.spot_op == 0 &&
+        pr.waypoint_heading_mask == 0 && pr.spot_heading_set == 0)
+      continue;
     v.proposals_refused = checkProposals(pr, state, books[i], limits);
     if (v.proposals_refused.empty())
       v.proposals_applied = applyProposals(state, pr, books[i], limits);
@@ -309,11 +349,17 @@ void tick(bb::DynamicState& state, std::span<const Post> posts, std::span<AgentB
 
 std::string controlFields(const bb::DynamicState& s) {
   std::string wps;
-  for (std::uint32_t i = 0; i < s.waypoint_count && i < bb::kMaxWaypoints; ++i)
-    fmt::format_to(std::back_inserter(wps), "{}[{},{}]", i ? "," : "", s.waypoints[i][0],
-                   s.waypoints[i][1]);
+  // [x, y], or [x, y, heading] where the trunk heading is given.
+  for (std::uint32_t i = 0; i < s.waypoint_count && i < bb::kMaxWaypoints; ++i) {
+    fmt::format_to(
+        std::back_inserter(wps), "{}[{},{}{}]", i ? "," : "", s.waypoints[i][0], s.waypoints[i][1],
+        headingBit(s.waypoint_heading_mask, i) ? fmt::format(",{}", s.waypoint_headings[i])
+                                               : std::string());
+  }
   const std::string spot =
-      s.spot_set ? fmt::format("[{},{}]", s.spot[0], s.spot[1]) : std::string("null");
+      s.spot_set ? fmt::format("[{},{}{}]", s.spot[0], s.spot[1],
+                               s.spot_heading_set ? fmt::format(",{}", s.spot_heading) : "")
+                 : std::string("null");
   return fmt::format(
       ",\"target\":[{},{},{}],\"waypoints\":[{}],\"spot\":{},\"delta_pos\":{},\"delta_or\":{}",
       s.target[0], s.target[1], s.target[2], wps, spot, s.delta_pos, s.delta_or);

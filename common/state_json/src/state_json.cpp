@@ -29,11 +29,18 @@ json state(const bb::DynamicState& s, const Rounding& r) {
   j["target_radius"] = len(s.target_radius);
   json wps = json::array();
   for (std::uint32_t i = 0; i < s.waypoint_count && i < bb::kMaxWaypoints; ++i) {
-    wps.push_back({len(s.waypoints[i][0]), len(s.waypoints[i][1])});
+    json w = {len(s.waypoints[i][0]), len(s.waypoints[i][1])};
+    if (((s.waypoint_heading_mask >> i) & 1U) != 0) w.push_back(len(s.waypoint_headings[i]));
+    wps.push_back(std::move(w));  // [x, y], or [x, y, trunk heading] where one is given
   }
   j["waypoints"] = std::move(wps);
   j["waypoint_active"] = s.waypoint_active;
-  j["spot"] = s.spot_set ? json{len(s.spot[0]), len(s.spot[1])} : json(nullptr);
+  json spot = nullptr;
+  if (s.spot_set) {
+    spot = {len(s.spot[0]), len(s.spot[1])};
+    if (s.spot_heading_set) spot.push_back(len(s.spot_heading));
+  }
+  j["spot"] = std::move(spot);
   j["delta_pos"] = fine(s.delta_pos);
   j["delta_or"] = fine(s.delta_or);
   j["still_ticks"] = s.still_ticks;

@@ -23,6 +23,12 @@ double coneShortening(double target_radius) { return std::max(target_radius, kMi
 // y_T = (-sin theta, cos theta): theta = atan2(-dx, dy).
 double headingToward(double dx, double dy) { return std::atan2(-dx, dy); }
 
+std::optional<double> waypointHeading(const bb::DynamicState& s, std::uint32_t i) {
+  if (i >= bb::kMaxWaypoints || i >= s.waypoint_count || ((s.waypoint_heading_mask >> i) & 1U) == 0)
+    return std::nullopt;
+  return s.waypoint_headings[i];
+}
+
 std::optional<double> eyeFacingHeading(const manikin::Manikin& manikin, const bb::DynamicState& s,
                                        double min_distance) {
   const Eigen::Vector3d G = targetOf(s);

@@ -24,8 +24,8 @@
 #include <type_traits>
 #include <vector>
 
-#include "mkp/state/state.hpp"
 #include "mkp/scene/scene.hpp"
+#include "mkp/state/state.hpp"
 
 namespace mkp::agent {
 
@@ -61,8 +61,13 @@ struct Output {
   void replaceWaypoints(const std::vector<std::pair<double, double>>& points);
   void addWaypoint(double x, double y);
   void clearWaypoints();
+  /// After replaceWaypoints / addWaypoint: the trunk walks to point i at this heading (sideways
+  /// through a gap) instead of facing it.
+  void setWaypointHeading(std::size_t i, double heading_rad);
   /// The standing spot (bb::DynamicState::spot): where the trunk should end up.
   void setSpot(double x, double y);
+  /// After setSpot: the trunk stands there at this heading instead of facing the target.
+  void setSpotHeading(double heading_rad);
   void clearSpot();
   void requestCone(double eps_rad);
 };

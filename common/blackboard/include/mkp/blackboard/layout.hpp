@@ -24,7 +24,8 @@ inline constexpr std::uint64_t kMboxMagic = 0x4d4b504d424f5845ULL;   // "MKPMBOX
 // Bumped with every change of any type below (each one's size is pinned at the end of the file).
 // 2: agents' proposals in the mailbox post; obstacle names of 128 bytes and vertex ranges.
 // 3: the standing spot (state and proposals); the task's viewing distance in the static scene.
-inline constexpr std::uint32_t kLayoutVersion = 3;
+// 4: trunk headings for the intermediate targets and the spot (state and proposals).
+inline constexpr std::uint32_t kLayoutVersion = 4;
 
 inline constexpr std::size_t kMaxAgents = 16;    // logical agents (registry entries)
 inline constexpr std::size_t kMaxChannels = 32;  // attached processes (a swap briefly needs two)
@@ -268,10 +269,10 @@ static_assert(sizeof(MailboxPost) % 8 == 0 && alignof(MailboxPost) >= 8);
 // kLayoutVersion (the pins below name the version they were measured at, so the compiler stops
 // whoever changes a type without deciding about the version).
 #define MKP_SHM_PIN(T, size, align)                                                  \
-  static_assert(kLayoutVersion == 3 && sizeof(T) == (size) && alignof(T) == (align), \
+  static_assert(kLayoutVersion == 4 && sizeof(T) == (size) && alignof(T) == (align), \
                 #T ": size or alignment changed; bump kLayoutVersion and update this pin")
 MKP_SHM_PIN(Contribution, 64, 8);
-MKP_SHM_PIN(DynamicState, 672, 8);
+MKP_SHM_PIN(DynamicState, 944, 8);
 MKP_SHM_PIN(AgentEntry, 400, 8);
 MKP_SHM_PIN(Registry, 6408, 8);
 MKP_SHM_PIN(ChannelWake, 64, 64);
@@ -281,15 +282,15 @@ MKP_SHM_PIN(ObstacleRecord, 176, 8);
 MKP_SHM_PIN(SceneVertex, 24, 8);
 MKP_SHM_PIN(SceneTriangle, 16, 4);
 MKP_SHM_PIN(StaticScene, 496, 8);
-MKP_SHM_PIN(DoubleBuffered<DynamicState>, 1368, 8);
+MKP_SHM_PIN(DoubleBuffered<DynamicState>, 1912, 8);
 MKP_SHM_PIN(DoubleBuffered<Registry>, 12840, 8);
-MKP_SHM_PIN(StateHeader, 33408, 64);
+MKP_SHM_PIN(StateHeader, 33984, 64);
 MKP_SHM_PIN(AttachRequest, 344, 8);
-MKP_SHM_PIN(Proposals, 552, 8);
-MKP_SHM_PIN(MailboxPost, 640, 8);
-MKP_SHM_PIN(Channel, 1088, 64);
+MKP_SHM_PIN(Proposals, 824, 8);
+MKP_SHM_PIN(MailboxPost, 912, 8);
+MKP_SHM_PIN(Channel, 1344, 64);
 MKP_SHM_PIN(Command, 336, 8);
-MKP_SHM_PIN(MboxHeader, 45760, 64);
+MKP_SHM_PIN(MboxHeader, 53952, 64);
 #undef MKP_SHM_PIN
 
 }  // namespace mkp::bb

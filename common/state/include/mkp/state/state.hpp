@@ -70,8 +70,15 @@ struct DynamicState {
   // intermediate targets are passed. Proposed by agents that know one (navigator, comfort);
   // attraction walks onto it instead of approaching the target to the standing distance.
   double spot[2];
-  std::uint32_t spot_set;  // 1 when `spot` holds a standing spot
-  std::uint32_t spot_pad;
+  std::uint32_t spot_set;          // 1 when `spot` holds a standing spot
+  std::uint32_t spot_heading_set;  // 1 when the trunk should stand on the spot at spot_heading
+  double spot_heading;             // rad; else the trunk faces the target there
+  // Trunk headings along the route: bit i of the mask set, the trunk walks to waypoint i at
+  // waypoint_headings[i] (a sideways step through a gap narrower than the shoulders); clear, it
+  // faces the waypoint as it walks (as without headings).
+  double waypoint_headings[kMaxWaypoints];
+  std::uint32_t waypoint_heading_mask;
+  std::uint32_t waypoint_heading_pad;
 };
 
 enum class WaypointOp : std::uint32_t { kNone = 0, kReplace, kAdd, kClear };
@@ -89,6 +96,13 @@ struct Proposals {
   std::uint32_t spot_op;       // SpotOp
   double cone_eps;             // rad
   double spot[2];              // floor point for SpotOp::kSet
+  // Optional trunk headings (see DynamicState): with kReplace and kAdd, bit i of the mask gives
+  // waypoints[i] the heading waypoint_headings[i]; with SpotOp::kSet, spot_heading_set gives the
+  // spot spot_heading. Zero (no bits) proposes no headings.
+  double waypoint_headings[kMaxWaypoints];
+  std::uint32_t waypoint_heading_mask;
+  std::uint32_t spot_heading_set;
+  double spot_heading;  // rad
 };
 
 }  // namespace mkp::bb

@@ -79,6 +79,9 @@ struct TaskParams {  // defaults: the scene library's (a TaskParams{} is paramsO
 [[nodiscard]] double coneShortening(double target_radius);
 /// Heading angle theta that makes y_T point along the horizontal direction (dx, dy).
 [[nodiscard]] double headingToward(double dx, double dy);
+/// The trunk heading given for intermediate target i on the blackboard, if any (else the trunk
+/// faces the target it walks to).
+[[nodiscard]] std::optional<double> waypointHeading(const bb::DynamicState& s, std::uint32_t i);
 
 /// The trunk heading at which the eye faces the target: the floor projection of the eye-target
 /// line along the trunk's forward axis, the trunk at the state's position and the head at its
