@@ -48,8 +48,8 @@ bb::Contribution AttractionCore::contribution(const bb::DynamicState& s) const {
   if (s.waypoint_active < s.waypoint_count && s.waypoint_active < bb::kMaxWaypoints) {
     goal = Eigen::Vector2d(s.waypoints[s.waypoint_active][0], s.waypoints[s.waypoint_active][1]);
     const Eigen::Vector2d to = goal - p;
-    if (task::waypointHeading(s, s.waypoint_active)) {
-      heading = *task::waypointHeading(s, s.waypoint_active);  // walked at a given heading
+    if (const auto given = task::waypointHeading(s, s.waypoint_active)) {
+      heading = *given;  // walked at a given heading
     } else if (to.norm() > 1e-9) {
       heading = task::headingToward(to.x(), to.y());
     }

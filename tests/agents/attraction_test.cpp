@@ -58,12 +58,18 @@ TEST(agents_Attraction, StopsFartherWhenTheTargetIsTooHighForTheNeck) {
   EXPECT_NEAR(c.v[bb::kY], 3.0 - d, 1e-9);
 }
 
-TEST(agents_Attraction, HeadsForTheActiveWaypoint) {
-  AttractionCore a(params());
+/// Target at (0, 5, 1.5), one intermediate target at (-2, 0) to the manikin's left.
+bb::DynamicState walkingToAWaypoint() {
   auto s = state(0.0, 5.0, 1.5);
   s.waypoints[0][0] = -2.0;
   s.waypoints[0][1] = 0.0;
   s.waypoint_count = 1;
+  return s;
+}
+
+TEST(agents_Attraction, HeadsForTheActiveWaypoint) {
+  AttractionCore a(params());
+  auto s = walkingToAWaypoint();
   auto c = a.contribution(s);
   EXPECT_NEAR(c.v[bb::kTheta], 90 * kDeg, 1e-9);  // -x is to the left
   EXPECT_NEAR(c.v[bb::kX], -2.0, 1e-12);          // all the way onto it
@@ -76,10 +82,7 @@ TEST(agents_Attraction, HeadsForTheActiveWaypoint) {
 // standing spot is kept while walking there, instead of facing the point or the target.
 TEST(agents_Attraction, KeepsTheTrunkHeadingGivenForTheWaypointOrTheSpot) {
   AttractionCore a(params());
-  auto s = state(0.0, 5.0, 1.5);
-  s.waypoints[0][0] = -2.0;
-  s.waypoints[0][1] = 0.0;
-  s.waypoint_count = 1;
+  auto s = walkingToAWaypoint();
   s.waypoint_headings[0] = 0.0;  // facing +y while stepping toward -x
   s.waypoint_heading_mask = 1;
   s.theta = 0.2;

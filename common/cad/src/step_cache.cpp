@@ -8,6 +8,7 @@
 #include <cstring>
 #include <fstream>
 #include <random>
+#include <string_view>
 #include <system_error>
 
 namespace mkp::cad::detail {
@@ -59,7 +60,7 @@ class Writer {
 
 class Reader {
  public:
-  explicit Reader(const std::string& in) : in_(in) {}
+  explicit Reader(std::string_view in) : in_(in) {}
   bool bytes(void* p, std::size_t n) {
     if (n > in_.size() - pos_) return false;
     std::memcpy(p, in_.data() + pos_, n);
@@ -80,7 +81,7 @@ class Reader {
   [[nodiscard]] std::size_t left() const { return in_.size() - pos_; }
 
  private:
-  const std::string& in_;
+  std::string_view in_;
   std::size_t pos_ = 0;
 };
 
@@ -112,7 +113,7 @@ std::string entryName(const fs::path& file, const CacheKey& key) {
                      static_cast<std::uint32_t>(p ^ (p >> 32)), kSuffix);
 }
 
-std::optional<CachedModel> decode(const std::string& data, const CacheKey& key, std::string& why,
+std::optional<CachedModel> decode(std::string_view data, const CacheKey& key, std::string& why,
                                   const std::string& what) {
   Reader r(data);
   char magic[8];

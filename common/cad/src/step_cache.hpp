@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "mkp/cad/step_file.hpp"
@@ -39,7 +40,7 @@ std::string encode(const CacheKey& key, const CachedModel& model);
 
 /// The model in `data` (encode's output), or nothing with the reason in `why` (naming `what`)
 /// when it is damaged or made for another key.
-std::optional<CachedModel> decode(const std::string& data, const CacheKey& key, std::string& why,
+std::optional<CachedModel> decode(std::string_view data, const CacheKey& key, std::string& why,
                                   const std::string& what);
 
 /// The entry's parts, or nothing (with the reason in `why`) when it is absent, stale or damaged.

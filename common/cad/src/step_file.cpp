@@ -22,6 +22,7 @@
 #include <map>
 #include <mutex>
 #include <optional>
+#include <string_view>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -78,12 +79,17 @@ constexpr double kMinTriangleArea = 1e-12;
 /// its own copy of the nodes on a shared edge.
 constexpr double kWeldTolerance = 1e-7;
 
-[[noreturn]] void fail(const fs::path& file, const std::string& problem) {
+/// "<file>: <problem>" on one line: what StepError says, here or from the reader's child.
+std::string errorLine(const fs::path& file, const std::string& problem) {
   std::string line = fmt::format("{}: {}", file.string(), problem);
   for (char& c : line) {
     if (c == '\n' || c == '\r') c = ' ';
   }
-  throw StepError(line);
+  return line;
+}
+
+[[noreturn]] void fail(const fs::path& file, const std::string& problem) {
+  throw StepError(errorLine(file, problem));
 }
 
 std::mutex& occtMutex() {
@@ -607,12 +613,13 @@ detail::CachedModel readInChild(const fs::path& file, const StepOptions& opt,
     } catch (const StepError& e) {
       reply = std::string("E") + e.what();
     } catch (const Standard_Failure& e) {
-      reply = fmt::format("E{}: OpenCASCADE failed: {} {}", file.string(), e.DynamicType()->Name(),
-                          e.GetMessageString() ? e.GetMessageString() : "");
+      reply =
+          'E' + errorLine(file, fmt::format("OpenCASCADE failed: {} {}", e.DynamicType()->Name(),
+                                            e.GetMessageString() ? e.GetMessageString() : ""));
     } catch (const std::exception& e) {
-      reply = fmt::format("E{}: reading the STEP file failed: {}", file.string(), e.what());
+      reply = 'E' + errorLine(file, fmt::format("reading the STEP file failed: {}", e.what()));
     } catch (...) {
-      reply = fmt::format("E{}: reading the STEP file failed (unknown exception)", file.string());
+      reply = 'E' + errorLine(file, "reading the STEP file failed (unknown exception)");
     }
     const auto size = static_cast<std::uint64_t>(reply.size());
     const std::string framed =
@@ -691,8 +698,7 @@ detail::CachedModel readInChild(const fs::path& file, const StepOptions& opt,
   if (reply[0] == 'E') throw StepError(reply.substr(1));
   if (reply[0] != 'M') fail(file, "the STEP reader sent back something that is not a model");
   std::string why;
-  reply.erase(0, 1);
-  auto model = detail::decode(reply, key, why, "from the STEP reader");
+  auto model = detail::decode(std::string_view(reply).substr(1), key, why, "from the STEP reader");
   if (!model) fail(file, "the STEP reader sent back a damaged model: " + why);
   return std::move(*model);
 }

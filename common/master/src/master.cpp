@@ -28,16 +28,14 @@ void scaleToNorm(bb::Contribution& c, DofClass cls, double limit) {
   }
 }
 
-bool headingBit(std::uint32_t mask, std::uint32_t i) { return ((mask >> i) & 1U) != 0; }
-
 bool sameRoute(const bb::DynamicState& s, const bb::Proposals& p) {
   if (s.waypoint_count - s.waypoint_active != p.waypoint_count) return false;
   for (std::uint32_t i = 0; i < p.waypoint_count; ++i) {
     const std::uint32_t k = s.waypoint_active + i;
     const auto& w = s.waypoints[k];
     if (w[0] != p.waypoints[i][0] || w[1] != p.waypoints[i][1]) return false;
-    const bool has = headingBit(s.waypoint_heading_mask, k);
-    if (has != headingBit(p.waypoint_heading_mask, i)) return false;
+    const bool has = bb::headingBit(s.waypoint_heading_mask, k);
+    if (has != bb::headingBit(p.waypoint_heading_mask, i)) return false;
     if (has && s.waypoint_headings[k] != p.waypoint_headings[i]) return false;
   }
   return true;
@@ -62,7 +60,7 @@ std::string checkProposals(const bb::Proposals& p, const bb::DynamicState& s, co
       if (!why.empty()) return why;
     }
     for (std::uint32_t i = 0; i < bb::kMaxWaypoints; ++i) {
-      if (!headingBit(p.waypoint_heading_mask, i)) continue;
+      if (!bb::headingBit(p.waypoint_heading_mask, i)) continue;
       if (i >= p.waypoint_count) {
         return fmt::format("a trunk heading for intermediate target {} of {}", i, p.waypoint_count);
       }
@@ -120,7 +118,7 @@ bool applyProposals(bb::DynamicState& s, const bb::Proposals& p, AgentBook& book
         s.waypoints[i][0] = p.waypoints[i][0];
         s.waypoints[i][1] = p.waypoints[i][1];
         s.waypoint_headings[i] =
-            headingBit(p.waypoint_heading_mask, i) ? p.waypoint_headings[i] : 0.0;
+            bb::headingBit(p.waypoint_heading_mask, i) ? p.waypoint_headings[i] : 0.0;
       }
       s.waypoint_heading_mask = p.waypoint_heading_mask;
       s.waypoint_count = p.waypoint_count;
@@ -131,7 +129,7 @@ bool applyProposals(bb::DynamicState& s, const bb::Proposals& p, AgentBook& book
       const std::uint32_t k = s.waypoint_count;
       s.waypoints[k][0] = p.waypoints[0][0];
       s.waypoints[k][1] = p.waypoints[0][1];
-      const bool has = headingBit(p.waypoint_heading_mask, 0);
+      const bool has = bb::headingBit(p.waypoint_heading_mask, 0);
       s.waypoint_headings[k] = has ? p.waypoint_headings[0] : 0.0;
       s.waypoint_heading_mask =
           has ? s.waypoint_heading_mask | (1U << k) : s.waypoint_heading_mask & ~(1U << k);
@@ -353,8 +351,8 @@ std::string controlFields(const bb::DynamicState& s) {
   for (std::uint32_t i = 0; i < s.waypoint_count && i < bb::kMaxWaypoints; ++i) {
     fmt::format_to(
         std::back_inserter(wps), "{}[{},{}{}]", i ? "," : "", s.waypoints[i][0], s.waypoints[i][1],
-        headingBit(s.waypoint_heading_mask, i) ? fmt::format(",{}", s.waypoint_headings[i])
-                                               : std::string());
+        bb::headingBit(s.waypoint_heading_mask, i) ? fmt::format(",{}", s.waypoint_headings[i])
+                                                   : std::string());
   }
   const std::string spot =
       s.spot_set ? fmt::format("[{},{}{}]", s.spot[0], s.spot[1],

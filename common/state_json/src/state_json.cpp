@@ -30,7 +30,7 @@ json state(const bb::DynamicState& s, const Rounding& r) {
   json wps = json::array();
   for (std::uint32_t i = 0; i < s.waypoint_count && i < bb::kMaxWaypoints; ++i) {
     json w = {len(s.waypoints[i][0]), len(s.waypoints[i][1])};
-    if (((s.waypoint_heading_mask >> i) & 1U) != 0) w.push_back(len(s.waypoint_headings[i]));
+    if (bb::headingBit(s.waypoint_heading_mask, i)) w.push_back(len(s.waypoint_headings[i]));
     wps.push_back(std::move(w));  // [x, y], or [x, y, trunk heading] where one is given
   }
   j["waypoints"] = std::move(wps);

@@ -24,8 +24,7 @@ double coneShortening(double target_radius) { return std::max(target_radius, kMi
 double headingToward(double dx, double dy) { return std::atan2(-dx, dy); }
 
 std::optional<double> waypointHeading(const bb::DynamicState& s, std::uint32_t i) {
-  if (i >= bb::kMaxWaypoints || i >= s.waypoint_count || ((s.waypoint_heading_mask >> i) & 1U) == 0)
-    return std::nullopt;
+  if (i >= s.waypoint_count || !bb::headingBit(s.waypoint_heading_mask, i)) return std::nullopt;
   return s.waypoint_headings[i];
 }
 

@@ -81,6 +81,12 @@ struct DynamicState {
   std::uint32_t waypoint_heading_pad;
 };
 
+/// Whether bit i of a waypoint heading mask (DynamicState's or Proposals') is set.
+constexpr bool headingBit(std::uint32_t mask, std::uint32_t i) {
+  return i < kMaxWaypoints && ((mask >> i) & 1U) != 0;
+}
+static_assert(kMaxWaypoints <= 32, "the waypoint heading masks are 32 bits");
+
 enum class WaypointOp : std::uint32_t { kNone = 0, kReplace, kAdd, kClear };
 enum class SpotOp : std::uint32_t { kNone = 0, kSet, kClear };
 
