@@ -45,17 +45,20 @@ bb::Contribution AttractionCore::contribution(const bb::DynamicState& s) const {
   Eigen::Vector2d goal;
   double d_stop = 0.0;
   double heading = s.theta;
+  bool given = false;  // the heading was given with the point
   if (s.waypoint_active < s.waypoint_count && s.waypoint_active < bb::kMaxWaypoints) {
     goal = Eigen::Vector2d(s.waypoints[s.waypoint_active][0], s.waypoints[s.waypoint_active][1]);
     const Eigen::Vector2d to = goal - p;
-    if (const auto given = task::waypointHeading(s, s.waypoint_active)) {
-      heading = *given;  // walked at a given heading
+    if (const auto given_heading = task::waypointHeading(s, s.waypoint_active)) {
+      heading = *given_heading;  // walked at a given heading
+      given = true;
     } else if (to.norm() > 1e-9) {
       heading = task::headingToward(to.x(), to.y());
     }
   } else if (s.spot_set && s.spot_heading_set) {
     goal = Eigen::Vector2d(s.spot[0], s.spot[1]);  // stand on the spot at its heading
     heading = s.spot_heading;
+    given = true;
   } else {
     if (s.spot_set) {
       goal = Eigen::Vector2d(s.spot[0], s.spot[1]);  // stand on the spot, face the target
@@ -73,7 +76,7 @@ bb::Contribution AttractionCore::contribution(const bb::DynamicState& s) const {
   c.v[bb::kTheta] = std::remainder(heading - s.theta, 2 * M_PI);
   const Eigen::Vector2d to = goal - p;
   const double d = to.norm();
-  if (d > d_stop && d > 1e-12) {
+  if (d > d_stop && d > 1e-12 && !(given && std::abs(c.v[bb::kTheta]) > task::kAlignedTurn)) {
     const Eigen::Vector2d step = (d - d_stop) * to / d;
     c.v[bb::kX] = step.x();
     c.v[bb::kY] = step.y();

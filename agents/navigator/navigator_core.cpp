@@ -319,20 +319,27 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
     memo_->seen_at_cell.assign(n, {});
     memo_->seen_off_grid.clear();
   }
-  auto seesFrom = [&](std::size_t ci, bool widest) {
+  auto seenAt = [&](std::size_t ci) -> Memo::Seen& {
     const Cand& k = cands[ci];
-    Memo::Seen& known = k.cell >= 0 ? memo_->seen_at_cell[static_cast<std::size_t>(k.cell)]
-                                    : memo_->seen_off_grid[{k.p.x(), k.p.y()}];
-    std::int8_t& view = widest ? known.wide : known.narrow;
-    const double eps = widest ? p.cone_max : p.cone_min;
-    const bb::DynamicState at = k.aimed(s, eps);
+    return k.cell >= 0 ? memo_->seen_at_cell[static_cast<std::size_t>(k.cell)]
+                       : memo_->seen_off_grid[{k.p.x(), k.p.y()}];
+  };
+  auto viewFrom = [&](std::size_t ci, bool widest) {  // gaze and cone, facing the target
+    std::int8_t& view = widest ? seenAt(ci).wide : seenAt(ci).narrow;
     if (view < 0) {
+      const double eps = widest ? p.cone_max : p.cone_min;
+      const bb::DynamicState at = cands[ci].aimed(s, eps);
       const double tested = std::max(eps, p.cone_min);
       view = task::gazeError(model, at) <= tested && model.coneFree(at, tested) ? 1 : 0;
       out.views_queried += 1;
     }
-    if (view == 0) return false;
+    return view == 1;
+  };
+  auto seesFrom = [&](std::size_t ci, bool widest) {
+    if (!viewFrom(ci, widest)) return false;
+    Memo::Seen& known = seenAt(ci);
     if (known.body < 0) {
+      const bb::DynamicState at = cands[ci].aimed(s, widest ? p.cone_max : p.cone_min);
       known.body = model.collisionFree(at) ? 1 : 0;
       out.views_queried += 1;
     }
@@ -489,7 +496,9 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
     }
   }
   // 3. Where no route exists for the rotation envelope: the narrow-place search, toward every
-  // seeing spot at once (the nearest by the walk is taken), resumed call after call.
+  // seeing spot at once (the nearest by the walk is taken), resumed call after call. Its second
+  // round's spots are those whose view is free facing the target, whatever the body meets there
+  // so (it may stand turned).
   if (!out.found) {
     std::vector<std::int32_t> goal_of(n, -1);  // cell -> the best seeing candidate standing there
     std::vector<Narrow::Goal> goals;
@@ -501,9 +510,19 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
       goal_of[gc] = static_cast<std::int32_t>(goals.size());
       goals.push_back({cands[ci].p, cands[ci].theta});
     }
-    if (!goals.empty()) {
+    std::vector<Narrow::Goal> wider_goals;
+    std::vector<std::int8_t> wider_at(n, 0);
+    for (std::size_t ci = 0; ci < cands.size() && wider_goals.size() < kMaxNarrowGoals; ++ci) {
+      const auto [gi, gj] = grid.cellOf(cands[ci].p);
+      const std::size_t gc = grid.index(gi, gj);
+      if (wider_at[gc] || !viewFrom(ci, false)) continue;
+      wider_at[gc] = 1;
+      wider_goals.push_back({cands[ci].p, cands[ci].theta});
+    }
+    if (!goals.empty() || !wider_goals.empty()) {
       memo_->narrow = std::make_unique<Narrow>(model, *envelope_, memo_->envelope_free, s, grid,
-                                               std::move(goal_of), std::move(goals), out);
+                                               std::move(goal_of), std::move(goals),
+                                               std::move(wider_goals), out);
       memo_->narrow_key = std::move(key);
       return resumeNarrow();
     }
@@ -557,24 +576,29 @@ void walkAlong(const bb::DynamicState& s, const NavMemory& m, bool ours,
   if (!m.have_plan || !m.seen || !ours) return;
   Eigen::Vector2d goal;
   std::optional<double> heading;  // facing the target at the spot, else along the way
+  bool given = false;  // the heading came with the point: turn first (task::kAlignedTurn)
   if (s.waypoint_active < s.waypoint_count && s.waypoint_active < bb::kMaxWaypoints) {
     goal = {s.waypoints[s.waypoint_active][0], s.waypoints[s.waypoint_active][1]};
     heading = task::waypointHeading(s, s.waypoint_active);  // given, else along the way
+    given = heading.has_value();
   } else if (s.spot_set && s.spot[0] == m.spot[0] && s.spot[1] == m.spot[1]) {
     goal = {m.spot[0], m.spot[1]};
-    heading = s.spot_heading_set ? std::optional<double>(s.spot_heading)
-                                 : task::eyeFacingHeading(manikin, s, kMinFacingDistance);
+    given = s.spot_heading_set != 0;
+    heading = given ? std::optional<double>(s.spot_heading)
+                    : task::eyeFacingHeading(manikin, s, kMinFacingDistance);
   } else {
     return;  // someone else (the comfort agent) moved the spot: attraction walks there
   }
   // Half the remaining step and heading error: attraction posts the whole of them on its ticks,
   // and the two together must not overshoot the spot (an error e becomes -e/2 on attraction's
   // ticks and e/2 on the others: it settles). Along the route both are far beyond Δ anyway.
-  c.v[bb::kX] = 0.5 * (goal.x() - s.x);
-  c.v[bb::kY] = 0.5 * (goal.y() - s.y);
   const Eigen::Vector2d way = goal - Eigen::Vector2d(s.x, s.y);
   if (!heading && way.norm() > 1e-9) heading = task::headingToward(way.x(), way.y());
-  if (heading) c.v[bb::kTheta] = 0.5 * std::remainder(*heading - s.theta, 2 * M_PI);
+  const double turn = heading ? std::remainder(*heading - s.theta, 2 * M_PI) : 0.0;
+  c.v[bb::kTheta] = 0.5 * turn;
+  if (given && std::abs(turn) > task::kAlignedTurn) return;  // as attraction: turn, then walk
+  c.v[bb::kX] = 0.5 * way.x();
+  c.v[bb::kY] = 0.5 * way.y();
 }
 }  // namespace
 
@@ -717,7 +741,10 @@ agent::Output NavigatorCore::compute(const bb::DynamicState& s, const agent::Mem
     std::vector<std::pair<double, double>> route;
     for (const auto& w : p.route) route.emplace_back(w.x(), w.y());
     out.replaceWaypoints(route);
+    for (std::size_t i = 0; i < p.route_headings.size() && i < route.size(); ++i)
+      out.setWaypointHeading(i, p.route_headings[i]);
     out.setSpot(p.spot.x(), p.spot.y());
+    if (p.spot_heading) out.setSpotHeading(*p.spot_heading);
     m.have_plan = 1;
     m.seen = 0;
     m.no_spot = 0;

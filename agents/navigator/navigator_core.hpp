@@ -40,7 +40,12 @@
 //     It heads for all the seeing spots at once and takes the first it reaches where the body can
 //     also turn to face the target; the path is shortened by straight cuts checked at the leg's
 //     heading (and the turn onto each leg), and the spot's cell stays the last intermediate
-//     target, so that the final turn is made there, in place, as checked. This search can take
+//     target, so that the final turn is made there, in place, as checked. When that round is
+//     exhausted, a second one also steps sideways (the trunk kept at its heading) and may stand
+//     turned from the target by up to the head's axial rotation (the head makes up); its route
+//     posts the trunk heading of every leg and of the spot, which attraction and the navigator's
+//     walk keep, turning in place before a leg (measured on a cluttered room where neither side
+//     steps nor turned spots alone found a route, and both together did). This search can take
 //     20,000 body checks (0.4 ms each under ASan), so it runs in parts, 100 checks per activation
 //     (Plan::pending), and no activation outlasts a realtime tick; the parts are counted in
 //     checks, not time, so runs stay deterministic.
@@ -113,10 +118,15 @@ class NavigatorCore final : public agent::Agent {
     bool found = false;
     Eigen::Vector2d spot = Eigen::Vector2d::Zero();
     std::vector<Eigen::Vector2d> route;  // intermediate targets, the spot excluded
-    std::size_t spots_tested = 0;        // candidates checked geometrically
-    std::size_t views_queried = 0;       // of their cone and body tests, those not memoised
-    std::size_t cells_checked = 0;       // grid cells whose collision was evaluated
-    std::string why;                     // when not found
+    /// The trunk heading walking to each intermediate target, and standing on the spot, where
+    /// the route needs them (side steps, a spot turned from the target); empty / none: the trunk
+    /// faces the next point, and the target from the spot.
+    std::vector<double> route_headings;
+    std::optional<double> spot_heading;
+    std::size_t spots_tested = 0;   // candidates checked geometrically
+    std::size_t views_queried = 0;  // of their cone and body tests, those not memoised
+    std::size_t cells_checked = 0;  // grid cells whose collision was evaluated
+    std::string why;                // when not found
     /// The narrow-place search is under way: call again with the same inputs (a budget of body
     /// checks per call), the manikin standing as it may meanwhile.
     bool pending = false;

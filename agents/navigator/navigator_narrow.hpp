@@ -1,7 +1,8 @@
 #pragma once
 // Private to the navigator agent (navigator_core.hpp): its floor grid, the envelope's test per
 // cell, and the narrow-place search (step 3 of the plan), which has a concern of its own: the body
-// walking at its heading of travel where the rotation envelope cannot pass.
+// walking at its heading of travel where the rotation envelope cannot pass, then, where that finds
+// nothing, also stepping sideways and standing turned from the target.
 #include <Eigen/Core>
 #include <algorithm>
 #include <array>
@@ -29,6 +30,14 @@ inline constexpr std::size_t kMaxNarrowGoals =
     400;  // seeing spots the narrow-place search heads for
 inline constexpr std::size_t kNarrowChecksPerCall =
     100;  // body checks: 5 ms in Release, 40 under ASan
+// The second round's steps to the side: the lattice turned by a quarter (4 of its 16 headings,
+// exactly 90 degrees, the lattice being symmetric), the trunk kept at its heading. A side step is
+// slower and less natural than a forward one, so a forward route of the same length wins.
+inline constexpr int kSideStep = kLatticeHeadings / 4;
+inline constexpr float kSideStepCost = 1.5F;
+// The second round's turned viewing spots: the trunk turned from facing the target by multiples of
+// this, as far as the head's axial rotation can make up (its joint limits decide).
+inline constexpr double kTurnedSpotStep = 20.0 * M_PI / 180.0;
 inline constexpr int kLatticeStep[kLatticeHeadings][2] = {
     {1, 0},  {2, 1},   {1, 1},   {1, 2},   {0, 1},  {-1, 2}, {-1, 1}, {-2, 1},
     {-1, 0}, {-2, -1}, {-1, -1}, {-1, -2}, {0, -1}, {1, -2}, {1, -1}, {2, -1}};
@@ -75,15 +84,25 @@ inline bool envelopeFreeAt(const FloorGrid& grid,
 /// body checks per call, so that no activation of the agent outlasts a realtime tick (under ASan
 /// a check costs 0.4 ms, and a whole search can take 20,000 of them). Deterministic: the same
 /// calls give the same route, whatever the clock.
+///
+/// Two rounds. The first walks forward only and stands facing the target at spots where the body
+/// is free so. Only when it is exhausted does the second run, over the same states: it also steps
+/// sideways (the trunk kept at its heading) and may stand turned from the target (the head makes
+/// up), at every spot whose view is free facing the target, the turned posture's own view and
+/// body checked on arrival. Its route gives the trunk heading of every leg and of the spot, which
+/// attraction and the navigator's walk keep; a rotation envelope or a forward walk cannot pass
+/// where a body about 50 cm wide and 30 cm deep side-steps.
 struct NavigatorCore::Narrow {
   struct Goal {
     Eigen::Vector2d spot;
     double facing;  // trunk heading facing the target there
   };
+  /// `goal_of` maps cells to the first round's `goals`; `wider_goals` (one per cell) are the
+  /// second round's.
   Narrow(const task::TaskModel& model, const collision::PrismStack& envelope,
          std::vector<std::int8_t>& envelope_free, const bb::DynamicState& s,
          const nav::FloorGrid& grid, std::vector<std::int32_t> goal_of, std::vector<Goal> goals,
-         Plan so_far)
+         std::vector<Goal> wider_goals, Plan so_far)
       : model_(model),
         envelope_(envelope),
         envelope_free_(envelope_free),
@@ -92,6 +111,7 @@ struct NavigatorCore::Narrow {
         n_(envelope_free.size()),
         goal_of_(std::move(goal_of)),
         goals_(std::move(goals)),
+        wider_goals_(std::move(wider_goals)),
         out_(std::move(so_far)),
         start_(s.x, s.y),
         start_theta_(s.theta),
@@ -117,15 +137,43 @@ struct NavigatorCore::Narrow {
     }
     const auto [si, sj] = grid_.cellOf(start_);
     start_state_ = grid_.index(si, sj) * nav::kLatticeHeadings + static_cast<std::size_t>(start_h);
-    cost_[start_state_] = 0;
-    open_.emplace(nav::kHeuristicWeight * heuristic(grid_.index(si, sj)),
-                  static_cast<std::int32_t>(start_state_));
+    const auto& l = model_.params().head_limits;
+    const double axial = std::max(std::abs(l.theta_min), std::abs(l.theta_max));
+    turn_offsets_.push_back(0.0);
+    for (int k = 1; k * nav::kTurnedSpotStep <= axial + 1e-9; ++k) {
+      turn_offsets_.push_back(k * nav::kTurnedSpotStep);
+      turn_offsets_.push_back(-k * nav::kTurnedSpotStep);
+    }
+    if (goals_.empty()) {
+      beginWiderRound();
+    } else {
+      beginSearch();
+    }
   }
 
   /// Runs until the route is found, the search is exhausted or `budget` body checks are spent;
   /// false while it must go on.
   bool run(std::size_t budget, std::size_t max_expansions) {
     const std::size_t stop = checks_ + budget;
+    for (;;) {
+      if (search(stop, max_expansions)) return true;
+      if (checks_ >= stop && !open_.empty() && expansions_ < max_expansions) return false;
+      if (!wider_ && !wider_goals_.empty()) {
+        beginWiderRound();
+        continue;
+      }
+      out_.cells_checked += checks_;
+      return true;  // exhausted: not found
+    }
+  }
+  [[nodiscard]] const Plan& plan() const { return out_; }
+
+ private:
+  static constexpr int kBins = 2 * nav::kLatticeHeadings;  // body checks at and between headings
+
+  /// The search's own loop: true when a route is found, false when the budget, the expansions or
+  /// the states run out.
+  bool search(std::size_t stop, std::size_t max_expansions) {
     while (!open_.empty() && expansions_ < max_expansions && checks_ < stop) {
       const auto u = static_cast<std::size_t>(open_.top().second);
       open_.pop();
@@ -136,12 +184,16 @@ struct NavigatorCore::Narrow {
       const int h = static_cast<int>(u % nav::kLatticeHeadings);
       if (const std::int32_t gi = goal_of_[cell]; gi >= 0) {
         const double arrive = u == start_state_ ? start_theta_ : travel(h);
-        const Goal& goal = goals_[static_cast<std::size_t>(gi)];
-        if (turnFree(goal.spot, arrive, goal.facing)) {
-          finish(u, goal);
-          return true;
+        if (wider_) {
+          if (arriveTurned(u, static_cast<std::size_t>(gi), arrive)) return true;
+        } else {
+          const Goal& goal = goals_[static_cast<std::size_t>(gi)];
+          if (turnFree(goal.spot, arrive, goal.facing)) {
+            finish(u, goal);
+            return true;
+          }
+          goal_of_[cell] = -1;  // cannot turn to face the target there
         }
-        goal_of_[cell] = -1;  // cannot turn to face the target there
       }
       for (const int dh : {-1, 1}) {  // turn in place to the next heading
         const int h2 = (h + dh + nav::kLatticeHeadings) % nav::kLatticeHeadings;
@@ -152,28 +204,54 @@ struct NavigatorCore::Narrow {
                 static_cast<float>(per_rad_ * std::abs(turn)));
         }
       }
-      const int di = nav::kLatticeStep[h][0], dj = nav::kLatticeStep[h][1];  // a step forward
+      // A step forward, and in the second round to either side, the trunk kept at heading h.
       const int ui = static_cast<int>(cell % static_cast<std::size_t>(grid_.nx));
       const int uj = static_cast<int>(cell / static_cast<std::size_t>(grid_.nx));
-      const int vi = ui + di, vj = uj + dj;
-      if (vi < 0 || vj < 0 || vi >= grid_.nx || vj >= grid_.ny) continue;
-      const std::size_t v = grid_.index(vi, vj);
-      if (!freeAt(v, 2 * h)) continue;
-      if (std::abs(di) + std::abs(dj) == 3) {  // a knight's move: half way too
-        const Eigen::Vector2d half = 0.5 * (grid_.centre(ui, uj) + grid_.centre(vi, vj));
-        if (!pointFree(half, travel(h))) continue;
+      for (const int side : {0, nav::kSideStep, -nav::kSideStep}) {
+        if (side != 0 && !wider_) break;
+        const int* step =
+            nav::kLatticeStep[(h + side + nav::kLatticeHeadings) % nav::kLatticeHeadings];
+        const int di = step[0], dj = step[1];
+        const int vi = ui + di, vj = uj + dj;
+        if (vi < 0 || vj < 0 || vi >= grid_.nx || vj >= grid_.ny) continue;
+        const std::size_t v = grid_.index(vi, vj);
+        if (!freeAt(v, 2 * h)) continue;
+        if (std::abs(di) + std::abs(dj) == 3) {  // a knight's move: half way too
+          const Eigen::Vector2d half = 0.5 * (grid_.centre(ui, uj) + grid_.centre(vi, vj));
+          if (!pointFree(half, travel(h))) continue;
+        }
+        const float length = static_cast<float>(grid_.c * std::hypot(di, dj));
+        relax(u, v * nav::kLatticeHeadings + static_cast<std::size_t>(h),
+              side == 0 ? length : nav::kSideStepCost * length);
       }
-      relax(u, v * nav::kLatticeHeadings + static_cast<std::size_t>(h),
-            static_cast<float>(grid_.c * std::hypot(di, dj)));
     }
-    if (checks_ >= stop && !open_.empty() && expansions_ < max_expansions) return false;
-    out_.cells_checked += checks_;
-    return true;  // exhausted: not found
+    return false;
   }
-  [[nodiscard]] const Plan& plan() const { return out_; }
 
- private:
-  static constexpr int kBins = 2 * nav::kLatticeHeadings;  // body checks at and between headings
+  void beginSearch() {
+    std::fill(cost_.begin(), cost_.end(), std::numeric_limits<float>::infinity());
+    std::fill(parent_.begin(), parent_.end(), -1);
+    std::fill(closed_.begin(), closed_.end(), 0);
+    std::fill(h_cell_.begin(), h_cell_.end(), -1.0F);
+    open_ = {};
+    expansions_ = 0;
+    cost_[start_state_] = 0;
+    open_.emplace(nav::kHeuristicWeight * heuristic(start_state_ / nav::kLatticeHeadings),
+                  static_cast<std::int32_t>(start_state_));
+  }
+  /// The second round: its goals, then the same search with side steps and turned spots.
+  void beginWiderRound() {
+    wider_ = true;
+    goals_ = std::move(wider_goals_);
+    wider_goals_.clear();
+    std::fill(goal_of_.begin(), goal_of_.end(), -1);
+    for (std::size_t gi = 0; gi < goals_.size(); ++gi) {
+      const auto [i, j] = grid_.cellOf(goals_[gi].spot);
+      goal_of_[grid_.index(i, j)] = static_cast<std::int32_t>(gi);
+    }
+    turned_free_.assign(goals_.size() * turn_offsets_.size(), -1);
+    beginSearch();
+  }
 
   /// The trunk's heading walking at heading of travel h.
   [[nodiscard]] double travel(int h) const { return bin_heading_[static_cast<std::size_t>(h) * 2]; }
@@ -277,6 +355,79 @@ struct NavigatorCore::Narrow {
     out_.cells_checked += checks_;
   }
 
+  /// The second round at a goal's cell, arriving at trunk heading `arrive`: the first of its
+  /// postures (facing the target, then turned from it, the least turn first) whose view and body
+  /// are free and that the body can turn to where it stands ends the search.
+  bool arriveTurned(std::size_t reached, std::size_t gi, double arrive) {
+    const Goal goal = goals_[gi];
+    bool any = false;
+    for (std::size_t k = 0; k < turn_offsets_.size(); ++k) {
+      auto& known = turned_free_[gi * turn_offsets_.size() + k];
+      const double heading = goal.facing + turn_offsets_[k];
+      if (known < 0) known = seesTurned(goal.spot, heading) ? 1 : 0;
+      if (known == 0) continue;
+      any = true;
+      if (turnFree(goal.spot, arrive, heading) && finishTurned(reached, goal, heading)) return true;
+    }
+    if (!any) goal_of_[reached / nav::kLatticeHeadings] = -1;  // no posture there sees it
+    return false;
+  }
+  /// The solve predicate apart from stillness standing at `q`, trunk heading `theta`, the head
+  /// aimed at the target: joint limits, viewing distance, gaze and cone at the cone's narrowest,
+  /// and the body.
+  bool seesTurned(const Eigen::Vector2d& q, double theta) {
+    const auto& p = model_.params();
+    const bb::DynamicState at = task::aimedFrom(model_, probe_, q.x(), q.y(), theta);
+    if (!task::headWithinLimits(model_, at)) return false;
+    const double d_eye = (task::targetOf(at) - model_.eye(at)).norm();
+    if (d_eye < p.viewing_min || d_eye > p.viewing_max) return false;
+    ++checks_;
+    if (!(task::gazeError(model_, at) <= p.cone_min && model_.coneFree(at, p.cone_min)))
+      return false;
+    ++checks_;
+    return model_.collisionFree(at);
+  }
+  /// The second round's route: a corner where the step's direction or the trunk's heading
+  /// changes, each with the heading of the leg that ends there (the turns in place before a leg
+  /// are made at its start), no straight cuts (a side step cannot be cut across). The spot's cell
+  /// stays the last corner. False (and the search goes on) past the blackboard's intermediate
+  /// targets: a route cut short would strand the manikin.
+  bool finishTurned(std::size_t reached, const Goal& goal, double heading) {
+    std::vector<std::size_t> states;
+    for (auto v = static_cast<std::int32_t>(reached); v >= 0;
+         v = parent_[static_cast<std::size_t>(v)])
+      states.push_back(static_cast<std::size_t>(v));
+    std::reverse(states.begin(), states.end());
+    std::vector<Eigen::Vector2d> corners;
+    std::vector<double> headings;
+    std::size_t last_step = 0;  // the previous step's (from cell, state), 0 before the first
+    for (std::size_t k = 1; k < states.size(); ++k) {
+      const std::size_t from = states[k - 1] / nav::kLatticeHeadings;
+      const std::size_t to = states[k] / nav::kLatticeHeadings;
+      if (from == to) continue;  // a turn in place
+      const bool same_leg =
+          k >= 2 && last_step == k - 1 &&
+          states[k] % nav::kLatticeHeadings == states[k - 1] % nav::kLatticeHeadings &&
+          to - from == from - states[k - 2] / nav::kLatticeHeadings;
+      if (same_leg) {
+        corners.back() = grid_.centre(to);
+      } else {
+        corners.push_back(grid_.centre(to));
+        headings.push_back(travel(static_cast<int>(states[k] % nav::kLatticeHeadings)));
+      }
+      last_step = k;
+    }
+    if (corners.size() > bb::kMaxWaypoints) return false;
+    out_.found = true;
+    out_.spot = goal.spot;
+    out_.route = std::move(corners);
+    out_.route_headings = std::move(headings);
+    out_.spot_heading = heading;
+    out_.why.clear();
+    out_.cells_checked += checks_;
+    return true;
+  }
+
   const task::TaskModel& model_;
   const collision::PrismStack& envelope_;
   std::vector<std::int8_t>& envelope_free_;  // the memo's, shared with the envelope's grid
@@ -285,6 +436,10 @@ struct NavigatorCore::Narrow {
   std::size_t n_;
   std::vector<std::int32_t> goal_of_;  // cell -> goal standing there
   std::vector<Goal> goals_;
+  std::vector<Goal> wider_goals_;         // the second round's, until it begins
+  bool wider_ = false;                    // the second round is under way
+  std::vector<double> turn_offsets_;      // rad, the turned spots' headings from facing
+  std::vector<std::int8_t> turned_free_;  // (goal, offset) -> -1 unknown, 0 no, 1 yes
   Plan out_;
   Eigen::Vector2d start_;
   double start_theta_;

@@ -79,26 +79,37 @@ TEST(agents_Attraction, HeadsForTheActiveWaypoint) {
 }
 
 // A heading given with the intermediate target (a sideways step through a gap) or with the
-// standing spot is kept while walking there, instead of facing the point or the target.
+// standing spot is kept while walking there, instead of facing the point or the target; the trunk
+// reaches it where it stands before it walks (task::kAlignedTurn).
 TEST(agents_Attraction, KeepsTheTrunkHeadingGivenForTheWaypointOrTheSpot) {
   AttractionCore a(params());
   auto s = walkingToAWaypoint();
   s.waypoint_headings[0] = 0.0;  // facing +y while stepping toward -x
   s.waypoint_heading_mask = 1;
-  s.theta = 0.2;
+  s.theta = 0.1;
   auto c = a.contribution(s);
-  EXPECT_NEAR(c.v[bb::kTheta], -0.2, 1e-12);
+  EXPECT_NEAR(c.v[bb::kTheta], -0.1, 1e-12);
   EXPECT_NEAR(c.v[bb::kX], -2.0, 1e-12);  // the walk itself is unchanged
+  s.theta = 0.5;                          // far from the heading: it turns where it stands first
+  c = a.contribution(s);
+  EXPECT_NEAR(c.v[bb::kTheta], -0.5, 1e-12);
+  EXPECT_EQ(c.v[bb::kX], 0.0);
+  EXPECT_EQ(c.v[bb::kY], 0.0);
+  s.theta = 0.2;
   s.waypoint_active = 1;
   s.spot_set = 1;
   s.spot[0] = 1.0;
   s.spot[1] = 4.0;
   s.spot_heading_set = 1;
-  s.spot_heading = 0.6;  // turned from the target; the head makes up
+  s.spot_heading = 0.25;  // turned from the target; the head makes up
   c = a.contribution(s);
-  EXPECT_NEAR(c.v[bb::kTheta], 0.6 - 0.2, 1e-12);
+  EXPECT_NEAR(c.v[bb::kTheta], 0.25 - 0.2, 1e-12);
   EXPECT_NEAR(c.v[bb::kX], 1.0, 1e-12);
   EXPECT_NEAR(c.v[bb::kY], 4.0, 1e-12);
+  s.spot_heading = 0.6;  // turned first there too
+  c = a.contribution(s);
+  EXPECT_NEAR(c.v[bb::kTheta], 0.6 - 0.2, 1e-12);
+  EXPECT_EQ(c.v[bb::kX], 0.0);
   s.spot_heading_set = 0;  // no heading: it faces the target from the spot, as before
   c = a.contribution(s);
   EXPECT_GT(std::abs(c.v[bb::kTheta] - 0.4), 0.1);

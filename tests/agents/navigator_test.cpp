@@ -249,6 +249,8 @@ TEST(agents_Navigator, WalksOutOfAPlaceTooNarrowToTurnRoundIn) {
   EXPECT_GT(calls, 1);
   ASSERT_TRUE(p.found) << p.why;
   EXPECT_FALSE(p.route.empty());
+  EXPECT_TRUE(p.route_headings.empty()) << "walking forward sufficed: no heading to give";
+  EXPECT_FALSE(p.spot_heading);
   const auto at = task::facingTarget(*model, s, p.spot.x(), p.spot.y());
   EXPECT_TRUE(task::evaluate(*model, at, 0, false).solved)
       << task::evaluate(*model, at, 0, false).failed;
@@ -258,8 +260,45 @@ TEST(agents_Navigator, WalksOutOfAPlaceTooNarrowToTurnRoundIn) {
   EXPECT_TRUE(r.solved) << r.evaluation.failed << " after " << r.ticks << " ticks";
 }
 
+// Bench room clutter 20240544: walking forward only (the first narrow-place round) the manikin
+// reaches no seeing spot, and with side steps but facing the target, or turned spots but walking
+// forward, neither (measured). The second round gives a route with a side step and a spot turned
+// from the target, with the trunk heading of every leg, and the agents walk it.
+TEST(agents_Navigator, SideStepsAndStandsTurnedWhereNeitherAloneReachesAView) {
+  const scene::Scene sc =
+      scene::loadScene(testing::sourceDir() / "tests/agents/data/side_step.json");
+  const auto model = std::make_shared<const task::TaskModel>(task::TaskModel::fromScene(sc));
+  const auto s = master::initialState(sc);
+  const NavigatorCore nav(model);
+  auto p = nav.plan(s);
+  for (int calls = 1; p.pending && calls < 100000; ++calls) p = nav.plan(s);
+  ASSERT_TRUE(p.found) << p.why;
+  ASSERT_EQ(p.route_headings.size(), p.route.size());
+  ASSERT_FALSE(p.route.empty());
+  bool side_step = false;  // a leg walked with the trunk across its direction
+  Eigen::Vector2d from(s.x, s.y);
+  for (std::size_t i = 0; i < p.route.size(); ++i) {
+    const Eigen::Vector2d leg = p.route[i] - from;
+    const Eigen::Vector2d forward(-std::sin(p.route_headings[i]), std::cos(p.route_headings[i]));
+    if (leg.norm() > 0.3 && std::abs(forward.dot(leg.normalized())) < 0.5) side_step = true;
+    from = p.route[i];
+  }
+  EXPECT_TRUE(side_step);
+  ASSERT_TRUE(p.spot_heading);
+  const auto facing = task::facingTarget(*model, s, p.spot.x(), p.spot.y());
+  EXPECT_GT(std::abs(std::remainder(*p.spot_heading - facing.theta, 2 * M_PI)), 10 * M_PI / 180);
+  EXPECT_FALSE(task::evaluate(*model, facing, 0, false).solved) << "facing the target would do";
+  const auto turned = task::aimedFrom(*model, s, p.spot.x(), p.spot.y(), *p.spot_heading);
+  EXPECT_TRUE(task::evaluate(*model, turned, 0, false).solved)
+      << task::evaluate(*model, turned, 0, false).failed;
+  // The default agent set walks it: attraction and the navigator keep the headings given.
+  auto run = InProcessRun::defaultSet(sc, model);
+  const auto r = run.run(3000);
+  EXPECT_TRUE(r.solved) << r.evaluation.failed << " after " << r.ticks << " ticks";
+}
+
 TEST(agents_Navigator, BadOptionsAreNamed) {
-  auto error = [](std::vector<std::string> args) {
+  auto error = [](const std::vector<std::string>& args) {
     try {
       NavigatorCore::checkOptions(args);
     } catch (const std::invalid_argument& e) {

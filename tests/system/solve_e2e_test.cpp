@@ -19,9 +19,12 @@ struct Solve {
   nlohmann::json report;
 };
 
+/// `scene`: a shipped scene's name, or a path under the source tree.
 Solve solve(const TempDir& dir, const std::string& scene, std::vector<std::string> extra = {}) {
-  std::vector<std::string> argv = {(sourceDir() / "scripts" / "solve.sh").string(),
-                                   (sourceDir() / "scenes" / (scene + ".json")).string(),
+  const auto file = scene.find('/') == std::string::npos
+                        ? sourceDir() / "scenes" / (scene + ".json")
+                        : sourceDir() / scene;
+  std::vector<std::string> argv = {(sourceDir() / "scripts" / "solve.sh").string(), file.string(),
                                    "--report", (dir.path() / "report.json").string()};
   argv.insert(argv.end(), extra.begin(), extra.end());
   Solve s;
@@ -109,7 +112,7 @@ std::filesystem::path agentSetWithPaused(const TempDir& dir,
       if (a["name"] == n) a["paused"] = true;
     }
   }
-  const auto path = dir.path() / "agents_paused.json";
+  auto path = dir.path() / "agents_paused.json";
   std::ofstream(path) << set.dump(2);
   return path;
 }
@@ -162,6 +165,24 @@ TEST_P(system_SolveFamily, SolvedWithinTheViewingDistance) {
 INSTANTIATE_TEST_SUITE_P(Families, system_SolveFamily,
                          ::testing::Values("clutter", "wall_gap", "pocket", "overhead_hatch",
                                            "floor_panel"));
+
+// The trunk headings cross the processes: the navigator posts a route walked sideways and a spot
+// turned from the target, the server keeps them on the blackboard and in the trajectory, and
+// attraction walks it (tests/agents/data/side_step.json says why this room needs both).
+TEST(system_Solve, SideStepsAndStandsTurnedThroughClutter) {
+  TempDir dir;
+  const auto s = solve(dir, "tests/agents/data/side_step.json", {"--max-ticks", "6000"});
+  expectSolvedReport(s, dir);
+  const auto& state = s.report.at("state");
+  ASSERT_EQ(state.at("spot").size(), 3u) << state.dump();  // [x, y, heading]
+  const double heading = state.at("spot")[2].get<double>();
+  EXPECT_NEAR(std::remainder(state.at("trunk").at("theta").get<double>() - heading, 2 * M_PI), 0,
+              2 * M_PI / 180);
+  EXPECT_GT(std::abs(s.report.at("final").at("theta_b_deg").get<double>()), 10.0)
+      << "the head makes up for the turned trunk";
+  ASSERT_FALSE(state.at("waypoints").empty());
+  for (const auto& w : state.at("waypoints")) EXPECT_EQ(w.size(), 3u) << w.dump();
+}
 
 TEST(system_Solve, MissingSceneIsBadInput) {
   TempDir dir;

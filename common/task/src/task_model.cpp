@@ -575,13 +575,19 @@ Evaluation evaluate(const TaskModel& model, const bb::DynamicState& s,
 
 bb::DynamicState facingTarget(const TaskModel& model, const bb::DynamicState& s, double x,
                               double y) {
+  const Eigen::Vector3d G = targetOf(s);
+  const Eigen::Vector2d to(G.x() - x, G.y() - y);
+  return aimedFrom(model, s, x, y, to.norm() > 1e-9 ? headingToward(to.x(), to.y()) : s.theta);
+}
+
+bb::DynamicState aimedFrom(const TaskModel& model, const bb::DynamicState& s, double x, double y,
+                           double theta) {
   bb::DynamicState out = s;
   out.x = x;
   out.y = y;
-  const Eigen::Vector3d G = targetOf(s);
-  const Eigen::Vector2d to(G.x() - x, G.y() - y);
-  if (to.norm() > 1e-9) out.theta = headingToward(to.x(), to.y());
+  out.theta = theta;
   out.alpha = out.beta = out.theta_b = 0;
+  const Eigen::Vector3d G = targetOf(s);
   const auto& man = model.manikin();
   for (int pass = 0; pass < 2; ++pass) {
     const Eigen::Vector3d u_W = G - man.p_WE(trunkPose(out), headAngles(out));

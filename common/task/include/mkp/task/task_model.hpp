@@ -31,6 +31,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -82,6 +83,11 @@ struct TaskParams {  // defaults: the scene library's (a TaskParams{} is paramsO
 /// The trunk heading given for intermediate target i on the blackboard, if any (else the trunk
 /// faces the target it walks to).
 [[nodiscard]] std::optional<double> waypointHeading(const bb::DynamicState& s, std::uint32_t i);
+/// A given heading (an intermediate target's, the spot's) is reached in place before the walk to
+/// the point goes on: the route that gave it was checked with the body turning where it stands,
+/// then walking at that heading (a sideways step through a gap cannot be taken while turning).
+/// Within this error (rad) the walk goes on.
+inline constexpr double kAlignedTurn = 10.0 * M_PI / 180.0;
 
 /// The trunk heading at which the eye faces the target: the floor projection of the eye-target
 /// line along the trunk's forward axis, the trunk at the state's position and the head at its
@@ -262,6 +268,10 @@ struct Evaluation {
 /// test with evaluate(). The trunk keeps its heading when it stands on the target's floor point.
 [[nodiscard]] bb::DynamicState facingTarget(const TaskModel& model, const bb::DynamicState& s,
                                             double x, double y);
+/// The same with the trunk at heading `theta`, turned from the target: the head's axial rotation
+/// and flexion make up (manikin::headAnglesToward, beta = 0).
+[[nodiscard]] bb::DynamicState aimedFrom(const TaskModel& model, const bb::DynamicState& s,
+                                         double x, double y, double theta);
 /// The scene's head joint limits as the ranges of mkp::comfort's joint-range discomfort.
 [[nodiscard]] comfort::HeadRanges headRanges(const scene::HeadLimits& limits);
 /// Whether the head angles of `s` are within the model's joint limits (kLimitTolerance).
