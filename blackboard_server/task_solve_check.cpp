@@ -30,6 +30,11 @@ std::string joined(const std::vector<std::string>& names) {
 double testedEps(const task::TaskModel& m, const bb::DynamicState& s) {
   return std::max(s.eps, m.params().cone_min);
 }
+// The task's viewing distance is the navigator's and the comfort agent's aim, not part of the
+// solve predicate: a target the neck can only see from farther is still solved, and says so.
+bool withinViewingDistance(const task::TaskModel& m, const task::Evaluation& e) {
+  return e.eye_target_m >= m.params().viewing_min && e.eye_target_m <= m.params().viewing_max;
+}
 }  // namespace
 
 void TaskSolveCheck::prepare(const bb::SceneView& scene) {
@@ -78,6 +83,7 @@ nlohmann::json TaskSolveCheck::report(const bb::DynamicState& s) {
                 {"cone_deg", deg(s.eps)},
                 {"gaze_error_deg", deg(e.gaze_error_rad)},
                 {"eye_target_m", e.eye_target_m},
+                {"within_viewing_distance", withinViewingDistance(*model_, e)},
                 {"eye_xyz", {e.eye_W.x(), e.eye_W.y(), e.eye_W.z()}},
                 {"gaze_dir", {e.gaze_W.x(), e.gaze_W.y(), e.gaze_W.z()}}};
   j["comfort"] = {{"rula_neck", comfort.rula.score},
@@ -106,8 +112,12 @@ std::string TaskSolveCheck::summary(const bb::DynamicState& s) {
       "  final pose: x {:.3f} y {:.3f} theta {:.1f} deg | head alpha {:.1f} beta {:.1f} "
       "theta_b {:.1f} deg | cone {:.1f} deg\n",
       s.x, s.y, deg(s.theta), deg(s.alpha), deg(s.beta), deg(s.theta_b), deg(s.eps));
-  out += fmt::format("  eye-target {:.3f} m, gaze error {:.2f} deg\n", e.eye_target_m,
-                     deg(e.gaze_error_rad));
+  out += fmt::format("  eye-target {:.3f} m, gaze error {:.2f} deg{}\n", e.eye_target_m,
+                     deg(e.gaze_error_rad),
+                     withinViewingDistance(*model_, e)
+                         ? ""
+                         : fmt::format(" (outside the task's viewing distance, {:.2f}-{:.2f} m)",
+                                       model_->params().viewing_min, model_->params().viewing_max));
   if (!e.collision_free) {
     // One line per set of obstacles, with the members that meet it (a body inside a part would
     // otherwise give 16 lines naming the same part).

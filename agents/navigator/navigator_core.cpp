@@ -231,7 +231,11 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
   // then nearest to the manikin.
   const double eye_height = model.manikin().p_WE({0, 0, 0, s.z}, {}).z();
   const double h = G.z() - eye_height;
-  const double reach = std::sqrt(std::max(p.viewing_max * p.viewing_max - h * h, 0.0)) + 0.3;
+  double viewing_max = p.viewing_max;  // moved out below where the neck cannot aim within it
+  double reach = 0;
+  auto reachOf = [&](double d_max) {
+    return std::sqrt(std::max(d_max * d_max - h * h, 0.0)) + 0.3;
+  };
   const comfort::HeadRanges ranges = task::headRanges(p.head_limits);
   std::vector<Cand> cands;
   auto consider = [&](const Eigen::Vector2d& q, std::int64_t at_cell) {
@@ -243,7 +247,7 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
     const bb::DynamicState aimed = task::facingTarget(model, s, q.x(), q.y());
     if (!task::headWithinLimits(model, aimed)) return;
     const double d_eye = (G - model.eye(aimed)).norm();
-    if (d_eye < p.viewing_min || d_eye > p.viewing_max) return;
+    if (d_eye < p.viewing_min || d_eye > viewing_max) return;
     Cand k;
     k.p = q;
     k.cell = at_cell;
@@ -256,19 +260,18 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
     k.dist = (q - start).norm();
     cands.push_back(k);
   };
-  {
+  auto gather = [&]() {
+    reach = reachOf(viewing_max);
     const auto [gi, gj] = grid.cellOf(g);
     const int span = static_cast<int>(std::ceil(reach / c));
     for (int j = std::max(0, gj - span); j <= std::min(ny - 1, gj + span); ++j) {
       for (int i = std::max(0, gi - span); i <= std::min(nx - 1, gi + span); ++i)
         consider(grid.centre(i, j), static_cast<std::int64_t>(grid.index(i, j)));
     }
-  }
-  // Where the head's pitch limit sets the nearest view (a target above the eyes, seen through an
-  // overhead opening), the views can lie in a band narrower than a cell between that limit and an
-  // edge that hides the target further out; the grid would step over it. So, in every direction
-  // from the target, the spot just outside the pitch limit is a candidate too.
-  {
+    // Where the head's pitch limit sets the nearest view (a target above the eyes, seen through
+    // an overhead opening), the views can lie in a band narrower than a cell between that limit
+    // and an edge that hides the target further out; the grid would step over it. So, in every
+    // direction from the target, the spot just outside the pitch limit is a candidate too.
     auto aimable = [&](double r, const Eigen::Vector2d& dir) {
       const Eigen::Vector2d q = g + r * dir;
       return task::headWithinLimits(model, task::facingTarget(model, s, q.x(), q.y()));
@@ -283,6 +286,23 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
         (aimable(mid, dir) ? far : near) = mid;
       }
       consider(g + (far + kLimitResolution) * dir, -1);
+    }
+  };
+  gather();
+  // The neck's pitch limit can keep every aim farther than the task's viewing distance (a target
+  // high above the eyes: it needs |h| / sin(limit) of eye distance at least). Then the band is
+  // moved out to begin there, its width kept, rather than no spot at all: the comfort agent ranks
+  // a smaller excess first too, and the run report says that the distance was not met.
+  if (cands.empty()) {
+    const auto& l = p.head_limits;
+    const double limit = h > 0 ? -l.alpha_min : l.alpha_max;
+    if (limit > 1e-3 && limit < M_PI / 2 - 1e-3) {
+      const double moved = std::abs(h) / std::sin(limit) + (p.viewing_max - p.viewing_min);
+      if (moved > viewing_max) {
+        viewing_max = moved;
+        gather();
+        out.beyond_viewing_distance = !cands.empty();
+      }
     }
   }
   std::sort(cands.begin(), cands.end(), [](const Cand& a, const Cand& b) {

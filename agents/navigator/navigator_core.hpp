@@ -16,7 +16,10 @@
 //     between that limit and the edge that hides the target further out. Candidates are
 //     tried in order of their ISO 11226 class (mkp::comfort::rankPosture), then of their
 //     straight distance from the manikin: the nearest acceptable view first; the comfort agent
-//     refines the posture once there. Spots where the agents already stalled are skipped.
+//     refines the posture once there. Spots where the agents already stalled are skipped. Where
+//     the head's pitch limit keeps every aim beyond the task's viewing distance (a target high
+//     above the eyes, seen through an overhead opening), the distance band is moved out to begin
+//     where the neck can first aim (|h| / sin of the limit), its width kept.
 //  2. Route. A* over a floor grid (8-connected, `cell` metres) from the trunk to the spot. A cell
 //     is free when an envelope of the body is collision-free there: the solid of revolution
 //     swept by the manikin turning about its trunk axis (its radius at every height, 5 cm
@@ -123,6 +126,9 @@ class NavigatorCore final : public agent::Agent {
     /// faces the next point, and the target from the spot.
     std::vector<double> route_headings;
     std::optional<double> spot_heading;
+    /// No viewing spot lies within the task's viewing distance (the neck cannot aim from there):
+    /// the spots were sought beyond it (header, step 1).
+    bool beyond_viewing_distance = false;
     std::size_t spots_tested = 0;   // candidates checked geometrically
     std::size_t views_queried = 0;  // of their cone and body tests, those not memoised
     std::size_t cells_checked = 0;  // grid cells whose collision was evaluated

@@ -12,6 +12,33 @@ namespace {
 
 using fixtures::loadShipped;
 
+/// A bench room kept under tests/agents/data, with its task model and start state.
+struct DataRoom {
+  scene::Scene scene;
+  std::shared_ptr<const task::TaskModel> model;
+  bb::DynamicState start;
+  explicit DataRoom(const std::string& file)
+      : scene(scene::loadScene(testing::sourceDir() / "tests/agents/data" / file)),
+        model(std::make_shared<const task::TaskModel>(task::TaskModel::fromScene(scene))),
+        start(master::initialState(scene)) {}
+  /// The default agent set's run from the start.
+  [[nodiscard]] InProcessResult solve(std::uint64_t max_ticks) const {
+    auto run = InProcessRun::defaultSet(scene, model);
+    return run.run(max_ticks);
+  }
+};
+
+/// A plan from `s` to its end: the narrow-place search runs in parts, one per call (the agent's
+/// activations); `calls` counts them.
+NavigatorCore::Plan planToTheEnd(const NavigatorCore& nav, const bb::DynamicState& s,
+                                 int* calls = nullptr) {
+  auto p = nav.plan(s);
+  int n = 1;
+  for (; p.pending && n < 100000; ++n) p = nav.plan(s);
+  if (calls) *calls = n;
+  return p;
+}
+
 TEST(agents_Navigator, EnvelopeIsClosedAndHoldsTheBodyTurnedAnyWay) {
   const auto l = loadShipped("open_room");
   const NavigatorCore nav(l.model);
@@ -203,21 +230,19 @@ TEST(agents_Navigator, SaysWhyWhenNoSpotExistsAndDoesNotRetryEveryTick) {
 // (further, the ceiling hides the target): bench room mix 20240506. The grid alone found no spot
 // there and the manikin stood still with the target hidden until the tick limit.
 TEST(agents_Navigator, FindsAViewInABandNarrowerThanItsGrid) {
-  const scene::Scene sc =
-      scene::loadScene(testing::sourceDir() / "tests/agents/data/narrow_hatch.json");
-  const auto model = std::make_shared<const task::TaskModel>(task::TaskModel::fromScene(sc));
-  const auto s = master::initialState(sc);
+  const DataRoom room("narrow_hatch.json");
+  const auto& s = room.start;
   // The band, measured along the ray from the target's floor point through the spot found.
-  const NavigatorCore nav(model);
+  const NavigatorCore nav(room.model);
   const auto p = nav.plan(s);
   ASSERT_TRUE(p.found) << p.why;
-  const Eigen::Vector2d g(sc.target_W.x(), sc.target_W.y());
+  const Eigen::Vector2d g(room.scene.target_W.x(), room.scene.target_W.y());
   const Eigen::Vector2d dir = (p.spot - g).normalized();
   auto seen = [&](double r) {
     const Eigen::Vector2d q = g + r * dir;
-    auto at = task::facingTarget(*model, s, q.x(), q.y());
-    at.eps = sc.cone.min_rad;
-    return task::evaluate(*model, at, 0, false).solved;
+    auto at = task::facingTarget(*room.model, s, q.x(), q.y());
+    at.eps = room.scene.cone.min_rad;
+    return task::evaluate(*room.model, at, 0, false).solved;
   };
   const double r_spot = (p.spot - g).norm();
   ASSERT_TRUE(seen(r_spot));
@@ -225,8 +250,7 @@ TEST(agents_Navigator, FindsAViewInABandNarrowerThanItsGrid) {
   for (double r = r_spot - 0.2; r < r_spot + 0.2; r += 0.001) band += seen(r) ? 0.001 : 0.0;
   EXPECT_LT(band, 0.10) << "the view band is as wide as a grid cell: this scene tests nothing";
   // And the default agent set stands there and sees the target.
-  auto run = InProcessRun::defaultSet(sc, model);
-  const auto r = run.run(5000);
+  const auto r = room.solve(5000);
   EXPECT_TRUE(r.solved) << r.evaluation.failed << " after " << r.ticks << " ticks";
 }
 
@@ -235,28 +259,22 @@ TEST(agents_Navigator, FindsAViewInABandNarrowerThanItsGrid) {
 // The envelope's grid found no route ("no viewing spot reachable") and the manikin stood still,
 // the target hidden, until the tick limit (10,000 ticks).
 TEST(agents_Navigator, WalksOutOfAPlaceTooNarrowToTurnRoundIn) {
-  const scene::Scene sc =
-      scene::loadScene(testing::sourceDir() / "tests/agents/data/narrow_start.json");
-  const auto model = std::make_shared<const task::TaskModel>(task::TaskModel::fromScene(sc));
-  const auto s = master::initialState(sc);
-  const NavigatorCore nav(model);
+  const DataRoom room("narrow_start.json");
+  const NavigatorCore nav(room.model);
   // Only the narrow-place search runs in parts (a budget of body checks per call: the agent's
   // activations), for the same inputs; then the route.
-  auto p = nav.plan(s);
-  ASSERT_TRUE(p.pending) << "the envelope's grid found a route: this scene tests nothing";
-  int calls = 1;
-  for (; p.pending && calls < 100000; ++calls) p = nav.plan(s);
-  EXPECT_GT(calls, 1);
+  int calls = 0;
+  const auto p = planToTheEnd(nav, room.start, &calls);
+  EXPECT_GT(calls, 1) << "the envelope's grid found a route: this scene tests nothing";
   ASSERT_TRUE(p.found) << p.why;
   EXPECT_FALSE(p.route.empty());
   EXPECT_TRUE(p.route_headings.empty()) << "walking forward sufficed: no heading to give";
   EXPECT_FALSE(p.spot_heading);
-  const auto at = task::facingTarget(*model, s, p.spot.x(), p.spot.y());
-  EXPECT_TRUE(task::evaluate(*model, at, 0, false).solved)
-      << task::evaluate(*model, at, 0, false).failed;
+  const auto at = task::facingTarget(*room.model, room.start, p.spot.x(), p.spot.y());
+  EXPECT_TRUE(task::evaluate(*room.model, at, 0, false).solved)
+      << task::evaluate(*room.model, at, 0, false).failed;
   // The default agent set walks the route and sees the target.
-  auto run = InProcessRun::defaultSet(sc, model);
-  const auto r = run.run(3000);
+  const auto r = room.solve(3000);
   EXPECT_TRUE(r.solved) << r.evaluation.failed << " after " << r.ticks << " ticks";
 }
 
@@ -265,18 +283,15 @@ TEST(agents_Navigator, WalksOutOfAPlaceTooNarrowToTurnRoundIn) {
 // forward, neither (measured). The second round gives a route with a side step and a spot turned
 // from the target, with the trunk heading of every leg, and the agents walk it.
 TEST(agents_Navigator, SideStepsAndStandsTurnedWhereNeitherAloneReachesAView) {
-  const scene::Scene sc =
-      scene::loadScene(testing::sourceDir() / "tests/agents/data/side_step.json");
-  const auto model = std::make_shared<const task::TaskModel>(task::TaskModel::fromScene(sc));
-  const auto s = master::initialState(sc);
-  const NavigatorCore nav(model);
-  auto p = nav.plan(s);
-  for (int calls = 1; p.pending && calls < 100000; ++calls) p = nav.plan(s);
+  const DataRoom room("side_step.json");
+  const auto& model = *room.model;
+  const NavigatorCore nav(room.model);
+  const auto p = planToTheEnd(nav, room.start);
   ASSERT_TRUE(p.found) << p.why;
   ASSERT_EQ(p.route_headings.size(), p.route.size());
   ASSERT_FALSE(p.route.empty());
   bool side_step = false;  // a leg walked with the trunk across its direction
-  Eigen::Vector2d from(s.x, s.y);
+  Eigen::Vector2d from(room.start.x, room.start.y);
   for (std::size_t i = 0; i < p.route.size(); ++i) {
     const Eigen::Vector2d leg = p.route[i] - from;
     const Eigen::Vector2d forward(-std::sin(p.route_headings[i]), std::cos(p.route_headings[i]));
@@ -285,16 +300,47 @@ TEST(agents_Navigator, SideStepsAndStandsTurnedWhereNeitherAloneReachesAView) {
   }
   EXPECT_TRUE(side_step);
   ASSERT_TRUE(p.spot_heading);
-  const auto facing = task::facingTarget(*model, s, p.spot.x(), p.spot.y());
+  const auto facing = task::facingTarget(model, room.start, p.spot.x(), p.spot.y());
   EXPECT_GT(std::abs(std::remainder(*p.spot_heading - facing.theta, 2 * M_PI)), 10 * M_PI / 180);
-  EXPECT_FALSE(task::evaluate(*model, facing, 0, false).solved) << "facing the target would do";
-  const auto turned = task::aimedFrom(*model, s, p.spot.x(), p.spot.y(), *p.spot_heading);
-  EXPECT_TRUE(task::evaluate(*model, turned, 0, false).solved)
-      << task::evaluate(*model, turned, 0, false).failed;
+  EXPECT_FALSE(task::evaluate(model, facing, 0, false).solved) << "facing the target would do";
+  const auto turned = task::aimedFrom(model, room.start, p.spot.x(), p.spot.y(), *p.spot_heading);
+  EXPECT_TRUE(task::evaluate(model, turned, 0, false).solved)
+      << task::evaluate(model, turned, 0, false).failed;
   // The default agent set walks it: attraction and the navigator keep the headings given.
-  auto run = InProcessRun::defaultSet(sc, model);
-  const auto r = run.run(3000);
+  const auto r = room.solve(3000);
   EXPECT_TRUE(r.solved) << r.evaluation.failed << " after " << r.ticks << " ticks";
+}
+
+// Bench room clutter 20250011: once its route is walked, the navigator plans again with no
+// intermediate target and the comfort agent moves the spot. The default set comes to rest.
+TEST(agents_Navigator, LeavesTheComfortSpotAloneOnceItsRouteIsWalked) {
+  const DataRoom room("route_then_comfort.json");
+  const NavigatorCore nav(room.model);
+  ASSERT_FALSE(nav.plan(room.start).route.empty()) << "this scene tests nothing";
+  const auto r = room.solve(3000);
+  EXPECT_TRUE(r.solved) << r.evaluation.failed << " after " << r.ticks << " ticks";
+}
+
+// Bench room overhead_hatch 20250049: the neck's pitch limit keeps every aim beyond the task's
+// viewing distance; the navigator seeks its spots from where the neck can first aim.
+TEST(agents_Navigator, SeeksSpotsBeyondTheViewingDistanceWhereTheNeckCannotAimWithinIt) {
+  const DataRoom room("high_hatch.json");
+  const auto& model = *room.model;
+  const NavigatorCore nav(room.model);
+  const auto p = planToTheEnd(nav, room.start);
+  ASSERT_TRUE(p.found) << p.why;
+  EXPECT_TRUE(p.beyond_viewing_distance);
+  const auto at = task::facingTarget(model, room.start, p.spot.x(), p.spot.y());
+  EXPECT_GT((task::targetOf(at) - model.eye(at)).norm(), model.params().viewing_max);
+  EXPECT_TRUE(task::evaluate(model, at, 0, false).solved)
+      << task::evaluate(model, at, 0, false).failed;
+  const auto r = room.solve(3000);
+  EXPECT_TRUE(r.solved) << r.evaluation.failed << " after " << r.ticks << " ticks";
+  // Where a spot lies within the distance, it is not sought beyond (the shipped hatch).
+  const scene::Scene hatch = loadShipped("overhead_hatch").scene;
+  const NavigatorCore within(
+      std::make_shared<const task::TaskModel>(task::TaskModel::fromScene(hatch)));
+  EXPECT_FALSE(within.plan(master::initialState(hatch)).beyond_viewing_distance);
 }
 
 TEST(agents_Navigator, BadOptionsAreNamed) {

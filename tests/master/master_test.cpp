@@ -399,6 +399,27 @@ TEST(master_Proposals, ReplacingWithTheRemainingRouteChangesNothing) {
   EXPECT_EQ(s.still_ticks, 6u);
 }
 
+// An empty route posted once every point is passed clears the passed points (the agent that
+// posted it reads the list as its own); posted again, it changes nothing.
+TEST(master_Proposals, AnEmptyRouteClearsARoutePassedToItsEnd) {
+  auto s = startState();
+  s.waypoint_count = 2;
+  s.waypoint_active = 2;
+  s.waypoints[0][0] = 1;
+  s.waypoints[1][0] = 2;
+  Tick t;
+  t.posts = {postOf(7, {0, 0, 0, 0, 0, 0, 0, 0})};
+  t.posts[0].post.proposals.waypoint_op = static_cast<std::uint32_t>(bb::WaypointOp::kReplace);
+  t.run(s, wideLimits());
+  EXPECT_TRUE(t.verdicts[0].proposals_applied);
+  EXPECT_EQ(s.waypoint_count, 0u);
+  EXPECT_EQ(s.waypoint_active, 0u);
+  Tick again;
+  again.posts = t.posts;
+  again.run(s, wideLimits());
+  EXPECT_FALSE(again.verdicts[0].proposals_applied);
+}
+
 TEST(master_Proposals, StandingSpotIsSetClearedValidatedAndRecorded) {
   auto s = startState();
   Tick t;

@@ -184,6 +184,21 @@ TEST(system_Solve, SideStepsAndStandsTurnedThroughClutter) {
   for (const auto& w : state.at("waypoints")) EXPECT_EQ(w.size(), 3u) << w.dump();
 }
 
+// The viewing distance is the agents' aim, not part of the solve predicate: a target the neck can
+// only aim at from farther is solved there, and the report says that the distance is not met.
+TEST(system_Solve, AHighTargetIsSolvedBeyondTheViewingDistanceAndTheReportSaysSo) {
+  TempDir dir;
+  const auto s = solve(dir, "tests/agents/data/high_hatch.json", {"--max-ticks", "6000"});
+  expectSolvedReport(s, dir);
+  EXPECT_GT(s.report["final"]["eye_target_m"].get<double>(), 2.0);
+  EXPECT_FALSE(s.report["final"]["within_viewing_distance"].get<bool>());
+  EXPECT_NE(s.run.out.find("outside the task's viewing distance, 0.40-2.00 m"), std::string::npos)
+      << s.run.out;
+  TempDir other;
+  const auto open_room = solve(other, "open_room");
+  EXPECT_TRUE(open_room.report["final"]["within_viewing_distance"].get<bool>());
+}
+
 TEST(system_Solve, MissingSceneIsBadInput) {
   TempDir dir;
   const auto r = run(

@@ -113,7 +113,11 @@ bool applyProposals(bb::DynamicState& s, const bb::Proposals& p, AgentBook& book
   }
   switch (op) {
     case bb::WaypointOp::kReplace:
-      if (sameRoute(s, p)) break;  // a re-posted route must not send the manikin back
+      // A re-posted route must not send the manikin back. An empty route over one whose points
+      // are all passed clears them, though: left there, they read as someone else's route to the
+      // agent that posted the empty one (the navigator re-posted its spot every 20 ticks over
+      // the comfort agent's, for ever, in bench room clutter 20250011).
+      if (sameRoute(s, p) && (p.waypoint_count > 0 || s.waypoint_count == 0)) break;
       for (std::uint32_t i = 0; i < p.waypoint_count; ++i) {
         s.waypoints[i][0] = p.waypoints[i][0];
         s.waypoints[i][1] = p.waypoints[i][1];
