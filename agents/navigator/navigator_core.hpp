@@ -104,7 +104,7 @@ class NavigatorCore final : public agent::Agent {
     double cell = 0.10;                   // m, grid and ring spacing
     std::uint64_t stall_ticks = 200;      // ticks without progress before a replan
     double off_route = 0.75;              // m
-    std::size_t max_expansions = 200000;  // A* budget per plan
+    std::size_t max_expansions = 200000;  // A* budget per search (each narrow-place round too)
   };
   /// Shares a model already built; throws std::invalid_argument on a null model or bad options.
   NavigatorCore(std::shared_ptr<const task::TaskModel> model, const Options& options);

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <queue>
 #include <vector>
 
@@ -185,7 +186,13 @@ struct NavigatorCore::Narrow {
       if (const std::int32_t gi = goal_of_[cell]; gi >= 0) {
         const double arrive = u == start_state_ ? start_theta_ : travel(h);
         if (wider_) {
-          if (arriveTurned(u, static_cast<std::size_t>(gi), arrive)) return true;
+          // A state reached by turning in place here was tested before its turn, at the heading
+          // the last step arrived at: the route does not keep the turns in place, so the agents
+          // turn from that heading (arriveTurned tested this posture from there already).
+          const std::int32_t before = parent_[u];
+          const bool turned_here =
+              before >= 0 && static_cast<std::size_t>(before) / nav::kLatticeHeadings == cell;
+          if (!turned_here && arriveTurned(u, static_cast<std::size_t>(gi), arrive)) return true;
         } else {
           const Goal& goal = goals_[static_cast<std::size_t>(gi)];
           if (turnFree(goal.spot, arrive, goal.facing)) {
@@ -357,9 +364,11 @@ struct NavigatorCore::Narrow {
 
   /// The second round at a goal's cell, arriving at trunk heading `arrive`: the first of its
   /// postures (facing the target, then turned from it, the least turn first) whose view and body
-  /// are free and that the body can turn to where it stands ends the search.
+  /// are free, that the body can turn to where it stands, and whose route the agents can walk as
+  /// they walk it (walkable) ends the search.
   bool arriveTurned(std::size_t reached, std::size_t gi, double arrive) {
     const Goal goal = goals_[gi];
+    std::optional<Route> route;  // the same for every posture: built once, when one needs it
     bool any = false;
     for (std::size_t k = 0; k < turn_offsets_.size(); ++k) {
       auto& known = turned_free_[gi * turn_offsets_.size() + k];
@@ -367,7 +376,21 @@ struct NavigatorCore::Narrow {
       if (known < 0) known = seesTurned(goal.spot, heading) ? 1 : 0;
       if (known == 0) continue;
       any = true;
-      if (turnFree(goal.spot, arrive, heading) && finishTurned(reached, goal, heading)) return true;
+      if (!turnFree(goal.spot, arrive, heading)) continue;
+      if (!route) {
+        route = routeTo(reached);
+        // Refused rather than cut short, which would strand the manikin; the search goes on.
+        if (route->corners.size() > bb::kMaxWaypoints) return false;
+      }
+      if (!walkable(*route, goal.spot, heading)) continue;
+      out_.found = true;
+      out_.spot = goal.spot;
+      out_.route = std::move(route->corners);
+      out_.route_headings = std::move(route->headings);
+      out_.spot_heading = heading;
+      out_.why.clear();
+      out_.cells_checked += checks_;
+      return true;
     }
     if (!any) goal_of_[reached / nav::kLatticeHeadings] = -1;  // no posture there sees it
     return false;
@@ -387,44 +410,62 @@ struct NavigatorCore::Narrow {
     ++checks_;
     return model_.collisionFree(at);
   }
-  /// The second round's route: a corner where the step's direction or the trunk's heading
-  /// changes, each with the heading of the leg that ends there (the turns in place before a leg
-  /// are made at its start), no straight cuts (a side step cannot be cut across). The spot's cell
-  /// stays the last corner. False (and the search goes on) past the blackboard's intermediate
-  /// targets: a route cut short would strand the manikin.
-  bool finishTurned(std::size_t reached, const Goal& goal, double heading) {
+  /// The second round's route to state `reached`: a corner where the step's direction or the
+  /// trunk's heading changes, each with the heading of the leg that ends there (the turns in
+  /// place before a leg are made at its start), no straight cuts (a side step cannot be cut
+  /// across). The spot's cell stays the last corner.
+  struct Route {
+    std::vector<Eigen::Vector2d> corners;
+    std::vector<double> headings;
+  };
+  [[nodiscard]] Route routeTo(std::size_t reached) const {
     std::vector<std::size_t> states;
     for (auto v = static_cast<std::int32_t>(reached); v >= 0;
          v = parent_[static_cast<std::size_t>(v)])
       states.push_back(static_cast<std::size_t>(v));
     std::reverse(states.begin(), states.end());
-    std::vector<Eigen::Vector2d> corners;
-    std::vector<double> headings;
-    std::size_t last_step = 0;  // the previous step's (from cell, state), 0 before the first
+    Route route;
+    std::size_t last_step = 0;  // the previous step's index in `states`, 0 before the first
     for (std::size_t k = 1; k < states.size(); ++k) {
       const std::size_t from = states[k - 1] / nav::kLatticeHeadings;
       const std::size_t to = states[k] / nav::kLatticeHeadings;
       if (from == to) continue;  // a turn in place
+      // The same leg: the previous move was a step (no turn since) by the same cell offset.
       const bool same_leg =
-          k >= 2 && last_step == k - 1 &&
-          states[k] % nav::kLatticeHeadings == states[k - 1] % nav::kLatticeHeadings &&
-          to - from == from - states[k - 2] / nav::kLatticeHeadings;
+          k >= 2 && last_step == k - 1 && to - from == from - states[k - 2] / nav::kLatticeHeadings;
       if (same_leg) {
-        corners.back() = grid_.centre(to);
+        route.corners.back() = grid_.centre(to);
       } else {
-        corners.push_back(grid_.centre(to));
-        headings.push_back(travel(static_cast<int>(states[k] % nav::kLatticeHeadings)));
+        route.corners.push_back(grid_.centre(to));
+        route.headings.push_back(travel(static_cast<int>(states[k] % nav::kLatticeHeadings)));
       }
       last_step = k;
     }
-    if (corners.size() > bb::kMaxWaypoints) return false;
-    out_.found = true;
-    out_.spot = goal.spot;
-    out_.route = std::move(corners);
-    out_.route_headings = std::move(headings);
-    out_.spot_heading = heading;
-    out_.why.clear();
-    out_.cells_checked += checks_;
+    return route;
+  }
+  /// The route as attraction and the navigator's walk take it: the trunk turns to a leg's
+  /// heading by the shorter way (the search may have turned the longer), where it stands: at the
+  /// start, then both at a corner and where the master passes it (bb::waypointPassRadius before
+  /// it); then walks the leg at that heading from there, checked every half cell; the last leg
+  /// ends on the spot, at the spot's heading.
+  bool walkable(const Route& route, const Eigen::Vector2d& spot, double spot_heading) {
+    const double pass = bb::waypointPassRadius(probe_.delta_pos, 1.0);
+    Eigen::Vector2d at = start_;
+    double heading = start_theta_;
+    for (std::size_t i = 0; i <= route.corners.size(); ++i) {
+      const bool last = i == route.corners.size();
+      const Eigen::Vector2d to = last ? spot : route.corners[i];
+      const double leg_heading = last ? spot_heading : route.headings[i];
+      if (i > 0 && !turnFree(route.corners[i - 1], heading, leg_heading)) return false;
+      if (!turnFree(at, heading, leg_heading)) return false;
+      const Eigen::Vector2d leg = to - at;
+      const int steps = 1 + static_cast<int>(leg.norm() / (0.5 * grid_.c));
+      for (int k = 1; k <= steps; ++k) {
+        if (!pointFree(at + leg * (static_cast<double>(k) / steps), leg_heading)) return false;
+      }
+      heading = leg_heading;
+      if (!last && leg.norm() > pass) at = to - pass * leg.normalized();
+    }
     return true;
   }
 

@@ -284,7 +284,7 @@ void applyStep(bb::DynamicState& s, const bb::Contribution& sum, const Limits& l
   if (s.waypoint_active < s.waypoint_count) {
     const double dx = s.x - s.waypoints[s.waypoint_active][0];
     const double dy = s.y - s.waypoints[s.waypoint_active][1];
-    if (std::hypot(dx, dy) <= std::max(2 * pos_scale * s.delta_pos, 0.05)) {
+    if (std::hypot(dx, dy) <= bb::waypointPassRadius(s.delta_pos, pos_scale)) {
       s.waypoint_active += 1;
       s.still_ticks = 0;
     }

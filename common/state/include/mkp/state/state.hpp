@@ -4,6 +4,7 @@
 // that know nothing of shared memory: the geometry, task and agent layers use them as values;
 // mkp/blackboard/layout.hpp places them in the segments (and pins their sizes there).
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 
@@ -86,6 +87,14 @@ constexpr bool headingBit(std::uint32_t mask, std::uint32_t i) {
   return i < kMaxWaypoints && ((mask >> i) & 1U) != 0;
 }
 static_assert(kMaxWaypoints <= 32, "the waypoint heading masks are 32 bits");
+
+/// The master passes the active intermediate target when the trunk is within this distance (m)
+/// of it, Δ_pos scaled by the master's automatic Δ (1 where the manikin is close to things).
+/// Agents that plan turns at the corners of a route check them here too: the turn onto the next
+/// leg begins where the point is passed.
+inline double waypointPassRadius(double delta_pos, double pos_scale) {
+  return std::max(2 * pos_scale * delta_pos, 0.05);
+}
 
 enum class WaypointOp : std::uint32_t { kNone = 0, kReplace, kAdd, kClear };
 enum class SpotOp : std::uint32_t { kNone = 0, kSet, kClear };
