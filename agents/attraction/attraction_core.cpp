@@ -76,7 +76,7 @@ bb::Contribution AttractionCore::contribution(const bb::DynamicState& s) const {
   c.v[bb::kTheta] = std::remainder(heading - s.theta, 2 * M_PI);
   const Eigen::Vector2d to = goal - p;
   const double d = to.norm();
-  if (d > d_stop && d > 1e-12 && !(given && std::abs(c.v[bb::kTheta]) > task::kAlignedTurn)) {
+  if (d > d_stop && d > 1e-12 && !(given && std::abs(c.v[bb::kTheta]) > bb::kAlignedTurn)) {
     const Eigen::Vector2d step = (d - d_stop) * to / d;
     c.v[bb::kX] = step.x();
     c.v[bb::kY] = step.y();

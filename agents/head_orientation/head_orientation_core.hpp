@@ -17,6 +17,10 @@
 //    back to the limit: d_back = |h| / tan(limit) - d_eye (h: target height above the eyes,
 //    d_eye: current horizontal eye-target distance).
 // The attraction agent stops 1 deg short of the same pitch limit, so the two do not fight.
+// No spill-over while the trunk walks to a point, or stands on the spot, at a heading given with
+// it (a side step, a stance turned from the target: the navigator's narrow-place route): the
+// heading and the place are the route's, checked for the body, and a spill pulling the trunk off
+// them held it short of its heading, which the walk and the master wait for (bb::kAlignedTurn).
 // The server normalizes the rotation (θ, α, β, θ_b) jointly to Δ_or and the step back to Δ_pos.
 #include <memory>
 

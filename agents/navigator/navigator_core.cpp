@@ -596,7 +596,7 @@ void walkAlong(const bb::DynamicState& s, const NavMemory& m, bool ours,
   if (!m.have_plan || !m.seen || !ours) return;
   Eigen::Vector2d goal;
   std::optional<double> heading;  // facing the target at the spot, else along the way
-  bool given = false;  // the heading came with the point: turn first (task::kAlignedTurn)
+  bool given = false;  // the heading came with the point: turn first (bb::kAlignedTurn)
   if (s.waypoint_active < s.waypoint_count && s.waypoint_active < bb::kMaxWaypoints) {
     goal = {s.waypoints[s.waypoint_active][0], s.waypoints[s.waypoint_active][1]};
     heading = task::waypointHeading(s, s.waypoint_active);  // given, else along the way
@@ -616,7 +616,7 @@ void walkAlong(const bb::DynamicState& s, const NavMemory& m, bool ours,
   if (!heading && way.norm() > 1e-9) heading = task::headingToward(way.x(), way.y());
   const double turn = heading ? std::remainder(*heading - s.theta, 2 * M_PI) : 0.0;
   c.v[bb::kTheta] = 0.5 * turn;
-  if (given && std::abs(turn) > task::kAlignedTurn) return;  // as attraction: turn, then walk
+  if (given && std::abs(turn) > bb::kAlignedTurn) return;  // as attraction: turn, then walk
   c.v[bb::kX] = 0.5 * way.x();
   c.v[bb::kY] = 0.5 * way.y();
 }

@@ -411,9 +411,11 @@ struct NavigatorCore::Narrow {
     return model_.collisionFree(at);
   }
   /// The second round's route to state `reached`: a corner where the step's direction or the
-  /// trunk's heading changes, each with the heading of the leg that ends there (the turns in
-  /// place before a leg are made at its start), no straight cuts (a side step cannot be cut
-  /// across). The spot's cell stays the last corner.
+  /// trunk's heading changes, each with the heading of the leg that ends there, no straight cuts
+  /// (a side step cannot be cut across). A turn in place of more than a quarter turn also leaves
+  /// corners where it stands, a quarter turn apart, so that the agents, who turn the shorter way
+  /// to each given heading, turn the way the search did (the master passes each one only once the
+  /// trunk is at its heading). The spot's cell stays the last corner.
   struct Route {
     std::vector<Eigen::Vector2d> corners;
     std::vector<double> headings;
@@ -425,11 +427,27 @@ struct NavigatorCore::Narrow {
       states.push_back(static_cast<std::size_t>(v));
     std::reverse(states.begin(), states.end());
     Route route;
+    auto headingOf = [&](std::size_t state) {
+      return static_cast<int>(state % nav::kLatticeHeadings);
+    };
     std::size_t last_step = 0;  // the previous step's index in `states`, 0 before the first
+    int chain = 0;              // lattice headings turned in place since the last step, signed
     for (std::size_t k = 1; k < states.size(); ++k) {
       const std::size_t from = states[k - 1] / nav::kLatticeHeadings;
       const std::size_t to = states[k] / nav::kLatticeHeadings;
-      if (from == to) continue;  // a turn in place
+      if (from == to) {  // a turn in place, by one lattice heading
+        const int dh = (headingOf(states[k]) - headingOf(states[k - 1]) + nav::kLatticeHeadings) %
+                       nav::kLatticeHeadings;
+        chain += dh == 1 ? 1 : -1;
+        if (std::abs(chain) > nav::kSideStep) {  // a quarter turn done: stand here at it
+          const int h = (headingOf(states[k]) - (chain > 0 ? 1 : -1) + nav::kLatticeHeadings) %
+                        nav::kLatticeHeadings;
+          route.corners.push_back(last_step == 0 ? start_ : grid_.centre(from));
+          route.headings.push_back(travel(h));
+          chain = chain > 0 ? 1 : -1;
+        }
+        continue;
+      }
       // The same leg: the previous move was a step (no turn since) by the same cell offset.
       const bool same_leg =
           k >= 2 && last_step == k - 1 && to - from == from - states[k - 2] / nav::kLatticeHeadings;
@@ -437,19 +455,22 @@ struct NavigatorCore::Narrow {
         route.corners.back() = grid_.centre(to);
       } else {
         route.corners.push_back(grid_.centre(to));
-        route.headings.push_back(travel(static_cast<int>(states[k] % nav::kLatticeHeadings)));
+        route.headings.push_back(travel(headingOf(states[k])));
       }
       last_step = k;
+      chain = 0;
     }
     return route;
   }
-  /// The route as attraction and the navigator's walk take it: the trunk turns to a leg's
-  /// heading by the shorter way (the search may have turned the longer), where it stands: at the
-  /// start, then both at a corner and where the master passes it (bb::waypointPassRadius before
-  /// it); then walks the leg at that heading from there, checked every half cell; the last leg
-  /// ends on the spot, at the spot's heading.
+  /// The route as attraction and the navigator's walk take it, where that leaves the lattice's
+  /// own checks: the trunk turns to each leg's heading by the shorter way where it stands (at the
+  /// start, and both at a corner and where the master passes it: bb::waypointPassRadius before
+  /// it); the walk from there back onto the lattice's line (the first lattice step of the leg,
+  /// checked every half cell at the leg's heading: the start and the pass points are off the
+  /// lattice); the whole last leg, onto the spot at its heading (an off-grid spot is off it too).
   bool walkable(const Route& route, const Eigen::Vector2d& spot, double spot_heading) {
     const double pass = bb::waypointPassRadius(probe_.delta_pos, 1.0);
+    const double lattice_step = std::sqrt(5.0) * grid_.c;  // the longest, a knight's move
     Eigen::Vector2d at = start_;
     double heading = start_theta_;
     for (std::size_t i = 0; i <= route.corners.size(); ++i) {
@@ -459,9 +480,11 @@ struct NavigatorCore::Narrow {
       if (i > 0 && !turnFree(route.corners[i - 1], heading, leg_heading)) return false;
       if (!turnFree(at, heading, leg_heading)) return false;
       const Eigen::Vector2d leg = to - at;
-      const int steps = 1 + static_cast<int>(leg.norm() / (0.5 * grid_.c));
-      for (int k = 1; k <= steps; ++k) {
-        if (!pointFree(at + leg * (static_cast<double>(k) / steps), leg_heading)) return false;
+      const double checked = last ? leg.norm() : std::min(leg.norm(), lattice_step);
+      const int steps = 1 + static_cast<int>(checked / (0.5 * grid_.c));
+      for (int k = 1; k <= steps && leg.norm() > 1e-9; ++k) {
+        const double along = checked * k / steps;
+        if (!pointFree(at + leg * (along / leg.norm()), leg_heading)) return false;
       }
       heading = leg_heading;
       if (!last && leg.norm() > pass) at = to - pass * leg.normalized();

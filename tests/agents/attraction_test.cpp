@@ -80,7 +80,7 @@ TEST(agents_Attraction, HeadsForTheActiveWaypoint) {
 
 // A heading given with the intermediate target (a sideways step through a gap) or with the
 // standing spot is kept while walking there, instead of facing the point or the target; the trunk
-// reaches it where it stands before it walks (task::kAlignedTurn).
+// reaches it where it stands before it walks (bb::kAlignedTurn).
 TEST(agents_Attraction, KeepsTheTrunkHeadingGivenForTheWaypointOrTheSpot) {
   AttractionCore a(params());
   auto s = walkingToAWaypoint();

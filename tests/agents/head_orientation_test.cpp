@@ -54,6 +54,32 @@ TEST(agents_HeadOrientation, YawBeyondTheLimitTurnsTheTrunk) {
   EXPECT_GT(c.v[bb::kTheta], 30 * kDeg);  // the rest, to the left
 }
 
+// While the trunk walks at a heading given with its intermediate target, or stands on the spot at
+// the spot's heading, the head aims within its limits and spills nothing over into the trunk.
+TEST(agents_HeadOrientation, NoSpillOverWhileTheTrunkKeepsAGivenHeading) {
+  HeadOrientationCore h(params());
+  auto s = state(-2.0, -0.5, 1.6);  // beyond the yaw limit
+  s.theta_b = 60 * kDeg;
+  s.waypoint_count = 1;
+  s.waypoints[0][0] = 1.0;
+  s.waypoint_heading_mask = 1;  // heading 0
+  EXPECT_EQ(h.contribution(s).v[bb::kTheta], 0.0);
+  s.waypoint_heading_mask = 0;  // the point alone: the trunk turns, as before
+  EXPECT_GT(h.contribution(s).v[bb::kTheta], 30 * kDeg);
+  s.waypoint_active = 1;  // passed; on the spot at its heading
+  s.spot_set = 1;
+  s.spot_heading_set = 1;
+  EXPECT_EQ(h.contribution(s).v[bb::kTheta], 0.0);
+  auto high = state(0.0, 0.4, 2.6);  // and no step back
+  high.alpha = -45 * kDeg;
+  high.spot_set = 1;
+  high.spot_heading_set = 1;
+  const auto c = h.contribution(high);
+  EXPECT_EQ(c.v[bb::kX], 0.0);
+  EXPECT_EQ(c.v[bb::kY], 0.0);
+  EXPECT_NEAR(c.v[bb::kAlpha], 0.0, 1e-12);  // the head still aims, within its limits
+}
+
 TEST(agents_HeadOrientation, PitchBeyondTheLimitStepsBackFromAHighTarget) {
   HeadOrientationCore h(params());
   auto s = state(0.0, 0.4, 2.6);  // ~1 m above the eyes, 0.3 m ahead: 73 deg up

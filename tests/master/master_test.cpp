@@ -420,6 +420,29 @@ TEST(master_Proposals, AnEmptyRouteClearsARoutePassedToItsEnd) {
   EXPECT_FALSE(again.verdicts[0].proposals_applied);
 }
 
+// An intermediate target given with a trunk heading is passed once the trunk is at its heading
+// too (bb::kAlignedTurn): points at one place a quarter turn apart then make the trunk turn there
+// the way they go round.
+TEST(master_Tick, AWaypointWithAHeadingIsPassedOnceTheTrunkIsAtIt) {
+  auto s = startState();
+  s.waypoint_count = 2;
+  s.waypoints[0][0] = 0.01;  // within the pass radius
+  s.waypoints[1][0] = 1.0;
+  s.waypoint_headings[0] = 0.5;
+  s.waypoint_heading_mask = 1;
+  Tick t;
+  t.posts = {postOf(7, {0, 0, 0, 0, 0, 0, 0, 0})};
+  t.run(s, wideLimits());
+  EXPECT_EQ(s.waypoint_active, 0u) << "the trunk is at 0, the point's heading 0.5 rad";
+  s.theta = 0.5 - 0.9 * bb::kAlignedTurn;
+  t.run(s, wideLimits());
+  EXPECT_EQ(s.waypoint_active, 1u);
+  s.theta = 0.0;  // a point without a heading is passed at any heading
+  s.x = 0.99;
+  t.run(s, wideLimits());
+  EXPECT_EQ(s.waypoint_active, 2u);
+}
+
 TEST(master_Proposals, StandingSpotIsSetClearedValidatedAndRecorded) {
   auto s = startState();
   Tick t;

@@ -281,10 +281,14 @@ void applyStep(bb::DynamicState& s, const bb::Contribution& sum, const Limits& l
     if (step > 0.05 * deltaOf(static_cast<bb::Dof>(i), s.delta_pos, s.delta_or)) still = false;
   }
   s.still_ticks = still ? s.still_ticks + 1 : 0;
-  if (s.waypoint_active < s.waypoint_count) {
-    const double dx = s.x - s.waypoints[s.waypoint_active][0];
-    const double dy = s.y - s.waypoints[s.waypoint_active][1];
-    if (std::hypot(dx, dy) <= bb::waypointPassRadius(s.delta_pos, pos_scale)) {
+  if (const std::uint32_t k = s.waypoint_active; k < s.waypoint_count) {
+    const double dx = s.x - s.waypoints[k][0];
+    const double dy = s.y - s.waypoints[k][1];
+    // A point given with a trunk heading is passed once the trunk is at it too (bb::kAlignedTurn).
+    const bool aligned =
+        !bb::headingBit(s.waypoint_heading_mask, k) ||
+        std::abs(std::remainder(s.theta - s.waypoint_headings[k], 2 * M_PI)) <= bb::kAlignedTurn;
+    if (aligned && std::hypot(dx, dy) <= bb::waypointPassRadius(s.delta_pos, pos_scale)) {
       s.waypoint_active += 1;
       s.still_ticks = 0;
     }

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <numbers>
 
 namespace mkp::bb {
 
@@ -95,6 +96,13 @@ static_assert(kMaxWaypoints <= 32, "the waypoint heading masks are 32 bits");
 inline double waypointPassRadius(double delta_pos, double pos_scale) {
   return std::max(2 * pos_scale * delta_pos, 0.05);
 }
+/// A given heading (an intermediate target's, the spot's) is reached in place before the walk to
+/// the point goes on (attraction and the navigator's walk), and an intermediate target that
+/// carries one is passed only once the trunk is within this error (rad) of it (the master). A
+/// route that checked the body turning where it stands, then walking at that heading (a sideways
+/// step through a gap cannot be taken while turning), is walked so; and several points at one
+/// place with headings a quarter turn apart make the trunk turn there the way they go round.
+inline constexpr double kAlignedTurn = std::numbers::pi / 18;  // 10 degrees
 
 enum class WaypointOp : std::uint32_t { kNone = 0, kReplace, kAdd, kClear };
 enum class SpotOp : std::uint32_t { kNone = 0, kSet, kClear };

@@ -83,11 +83,6 @@ struct TaskParams {  // defaults: the scene library's (a TaskParams{} is paramsO
 /// The trunk heading given for intermediate target i on the blackboard, if any (else the trunk
 /// faces the target it walks to).
 [[nodiscard]] std::optional<double> waypointHeading(const bb::DynamicState& s, std::uint32_t i);
-/// A given heading (an intermediate target's, the spot's) is reached in place before the walk to
-/// the point goes on: the route that gave it was checked with the body turning where it stands,
-/// then walking at that heading (a sideways step through a gap cannot be taken while turning).
-/// Within this error (rad) the walk goes on.
-inline constexpr double kAlignedTurn = 10.0 * M_PI / 180.0;
 
 /// The trunk heading at which the eye faces the target: the floor projection of the eye-target
 /// line along the trunk's forward axis, the trunk at the state's position and the head at its
