@@ -45,20 +45,18 @@ bb::Contribution AttractionCore::contribution(const bb::DynamicState& s) const {
   Eigen::Vector2d goal;
   double d_stop = 0.0;
   double heading = s.theta;
-  bool given = false;  // the heading was given with the point
+  const std::optional<double> given = task::givenHeading(s);  // walked, or stood, at it
   if (s.waypoint_active < s.waypoint_count && s.waypoint_active < bb::kMaxWaypoints) {
     goal = Eigen::Vector2d(s.waypoints[s.waypoint_active][0], s.waypoints[s.waypoint_active][1]);
     const Eigen::Vector2d to = goal - p;
-    if (const auto given_heading = task::waypointHeading(s, s.waypoint_active)) {
-      heading = *given_heading;  // walked at a given heading
-      given = true;
+    if (given) {
+      heading = *given;
     } else if (to.norm() > 1e-9) {
       heading = task::headingToward(to.x(), to.y());
     }
-  } else if (s.spot_set && s.spot_heading_set) {
+  } else if (given) {
     goal = Eigen::Vector2d(s.spot[0], s.spot[1]);  // stand on the spot at its heading
-    heading = s.spot_heading;
-    given = true;
+    heading = *given;
   } else {
     if (s.spot_set) {
       goal = Eigen::Vector2d(s.spot[0], s.spot[1]);  // stand on the spot, face the target

@@ -33,10 +33,7 @@ bb::Contribution HeadOrientationCore::contribution(const bb::DynamicState& s) co
   c.v[bb::kAlpha] = alpha_c - s.alpha;
   c.v[bb::kBeta] = std::clamp(0.0, lim.beta_min, lim.beta_max) - s.beta;
   c.v[bb::kThetaB] = theta_c - s.theta_b;
-  const bool heading_given = s.waypoint_active < s.waypoint_count
-                                 ? task::waypointHeading(s, s.waypoint_active).has_value()
-                                 : s.spot_set && s.spot_heading_set;
-  if (heading_given) return c;  // the route's heading and place hold the trunk (header)
+  if (task::givenHeading(s)) return c;  // the route's heading and place hold the trunk (header)
   // Yaw beyond the neck's range: the trunk turns.
   c.v[bb::kTheta] = want.theta_b - theta_c;
   // Pitch beyond the neck's range: step back so the target's elevation comes within it. Not for

@@ -231,7 +231,7 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
   // then nearest to the manikin.
   const double eye_height = model.manikin().p_WE({0, 0, 0, s.z}, {}).z();
   const double h = G.z() - eye_height;
-  double viewing_max = p.viewing_max;  // moved out below where the neck cannot aim within it
+  nav::ViewingBand band{p.viewing_min, p.viewing_max};  // moved out below where need be
   double reach = 0;
   auto reachOf = [&](double d_max) {
     return std::sqrt(std::max(d_max * d_max - h * h, 0.0)) + 0.3;
@@ -247,7 +247,7 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
     const bb::DynamicState aimed = task::facingTarget(model, s, q.x(), q.y());
     if (!task::headWithinLimits(model, aimed)) return;
     const double d_eye = (G - model.eye(aimed)).norm();
-    if (d_eye < p.viewing_min || d_eye > viewing_max) return;
+    if (!band.holds(d_eye)) return;
     Cand k;
     k.p = q;
     k.cell = at_cell;
@@ -261,7 +261,7 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
     cands.push_back(k);
   };
   auto gather = [&]() {
-    reach = reachOf(viewing_max);
+    reach = reachOf(band.max);
     const auto [gi, gj] = grid.cellOf(g);
     const int span = static_cast<int>(std::ceil(reach / c));
     for (int j = std::max(0, gj - span); j <= std::min(ny - 1, gj + span); ++j) {
@@ -298,8 +298,8 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
     const double limit = h > 0 ? -l.alpha_min : l.alpha_max;
     if (limit > 1e-3 && limit < M_PI / 2 - 1e-3) {
       const double moved = std::abs(h) / std::sin(limit) + (p.viewing_max - p.viewing_min);
-      if (moved > viewing_max) {
-        viewing_max = moved;
+      if (moved > band.max) {
+        band.max = moved;
         gather();
         out.beyond_viewing_distance = !cands.empty();
       }
@@ -350,7 +350,7 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
       const double eps = widest ? p.cone_max : p.cone_min;
       const bb::DynamicState at = cands[ci].aimed(s, eps);
       const double tested = std::max(eps, p.cone_min);
-      view = task::gazeError(model, at) <= tested && model.coneFree(at, tested) ? 1 : 0;
+      view = nav::viewFree(model, at, tested) ? 1 : 0;
       out.views_queried += 1;
     }
     return view == 1;
@@ -541,7 +541,7 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
     }
     if (!goals.empty() || !wider_goals.empty()) {
       memo_->narrow = std::make_unique<Narrow>(model, *envelope_, memo_->envelope_free, s, grid,
-                                               std::move(goal_of), std::move(goals),
+                                               band, std::move(goal_of), std::move(goals),
                                                std::move(wider_goals), out);
       memo_->narrow_key = std::move(key);
       return resumeNarrow();
@@ -595,17 +595,15 @@ void walkAlong(const bb::DynamicState& s, const NavMemory& m, bool ours,
                const manikin::Manikin& manikin, bb::Contribution& c) {
   if (!m.have_plan || !m.seen || !ours) return;
   Eigen::Vector2d goal;
-  std::optional<double> heading;  // facing the target at the spot, else along the way
-  bool given = false;  // the heading came with the point: turn first (bb::kAlignedTurn)
+  // Given with the point: turn to it first (bb::kAlignedTurn); else along the way, or facing the
+  // target at the spot.
+  const std::optional<double> given = task::givenHeading(s);
+  std::optional<double> heading = given;
   if (s.waypoint_active < s.waypoint_count && s.waypoint_active < bb::kMaxWaypoints) {
     goal = {s.waypoints[s.waypoint_active][0], s.waypoints[s.waypoint_active][1]};
-    heading = task::waypointHeading(s, s.waypoint_active);  // given, else along the way
-    given = heading.has_value();
   } else if (s.spot_set && s.spot[0] == m.spot[0] && s.spot[1] == m.spot[1]) {
     goal = {m.spot[0], m.spot[1]};
-    given = s.spot_heading_set != 0;
-    heading = given ? std::optional<double>(s.spot_heading)
-                    : task::eyeFacingHeading(manikin, s, kMinFacingDistance);
+    if (!given) heading = task::eyeFacingHeading(manikin, s, kMinFacingDistance);
   } else {
     return;  // someone else (the comfort agent) moved the spot: attraction walks there
   }

@@ -64,6 +64,19 @@ struct FloorGrid {
   }
 };
 
+/// The eye-target distances viewing spots are sought within: the task's, or moved out beyond it
+/// where the neck cannot aim from within (navigator_core.hpp, step 1).
+struct ViewingBand {
+  double min, max;
+  [[nodiscard]] bool holds(double d_eye) const { return d_eye >= min && d_eye <= max; }
+};
+
+/// The gaze and the cone of `at` (the head aimed) within half-angle `eps`: the solve predicate's
+/// view, without the body.
+inline bool viewFree(const task::TaskModel& model, const bb::DynamicState& at, double eps) {
+  return task::gazeError(model, at) <= eps && model.coneFree(at, eps);
+}
+
 /// Is the body's rotation envelope free standing in cell (i, j) at height z? Evaluated once per
 /// cell into `known` (-1 unknown, 0 blocked, 1 free); `checks` counts the evaluations.
 inline bool envelopeFreeAt(const FloorGrid& grid,
@@ -102,13 +115,15 @@ struct NavigatorCore::Narrow {
   /// second round's.
   Narrow(const task::TaskModel& model, const collision::PrismStack& envelope,
          std::vector<std::int8_t>& envelope_free, const bb::DynamicState& s,
-         const nav::FloorGrid& grid, std::vector<std::int32_t> goal_of, std::vector<Goal> goals,
-         std::vector<Goal> wider_goals, Plan so_far)
+         const nav::FloorGrid& grid, const nav::ViewingBand& band,
+         std::vector<std::int32_t> goal_of, std::vector<Goal> goals, std::vector<Goal> wider_goals,
+         Plan so_far)
       : model_(model),
         envelope_(envelope),
         envelope_free_(envelope_free),
         probe_(s),
         grid_(grid),
+        band_(band),
         n_(envelope_free.size()),
         goal_of_(std::move(goal_of)),
         goals_(std::move(goals)),
@@ -396,17 +411,14 @@ struct NavigatorCore::Narrow {
     return false;
   }
   /// The solve predicate apart from stillness standing at `q`, trunk heading `theta`, the head
-  /// aimed at the target: joint limits, viewing distance, gaze and cone at the cone's narrowest,
-  /// and the body.
+  /// aimed at the target: joint limits, the viewing band the candidates were sought in, gaze and
+  /// cone at the cone's narrowest, and the body.
   bool seesTurned(const Eigen::Vector2d& q, double theta) {
-    const auto& p = model_.params();
     const bb::DynamicState at = task::aimedFrom(model_, probe_, q.x(), q.y(), theta);
     if (!task::headWithinLimits(model_, at)) return false;
-    const double d_eye = (task::targetOf(at) - model_.eye(at)).norm();
-    if (d_eye < p.viewing_min || d_eye > p.viewing_max) return false;
+    if (!band_.holds((task::targetOf(at) - model_.eye(at)).norm())) return false;
     ++checks_;
-    if (!(task::gazeError(model_, at) <= p.cone_min && model_.coneFree(at, p.cone_min)))
-      return false;
+    if (!nav::viewFree(model_, at, model_.params().cone_min)) return false;
     ++checks_;
     return model_.collisionFree(at);
   }
@@ -497,6 +509,7 @@ struct NavigatorCore::Narrow {
   std::vector<std::int8_t>& envelope_free_;  // the memo's, shared with the envelope's grid
   bb::DynamicState probe_;
   nav::FloorGrid grid_;
+  nav::ViewingBand band_;
   std::size_t n_;
   std::vector<std::int32_t> goal_of_;  // cell -> goal standing there
   std::vector<Goal> goals_;

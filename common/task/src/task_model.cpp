@@ -28,6 +28,12 @@ std::optional<double> waypointHeading(const bb::DynamicState& s, std::uint32_t i
   return s.waypoint_headings[i];
 }
 
+std::optional<double> givenHeading(const bb::DynamicState& s) {
+  if (s.waypoint_active < s.waypoint_count) return waypointHeading(s, s.waypoint_active);
+  if (s.spot_set && s.spot_heading_set) return s.spot_heading;
+  return std::nullopt;
+}
+
 std::optional<double> eyeFacingHeading(const manikin::Manikin& manikin, const bb::DynamicState& s,
                                        double min_distance) {
   const Eigen::Vector3d G = targetOf(s);

@@ -83,6 +83,9 @@ struct TaskParams {  // defaults: the scene library's (a TaskParams{} is paramsO
 /// The trunk heading given for intermediate target i on the blackboard, if any (else the trunk
 /// faces the target it walks to).
 [[nodiscard]] std::optional<double> waypointHeading(const bb::DynamicState& s, std::uint32_t i);
+/// The trunk heading given with what attraction walks to now: the active intermediate target's,
+/// or once they are passed the standing spot's (std::nullopt: none given, the trunk faces its way).
+[[nodiscard]] std::optional<double> givenHeading(const bb::DynamicState& s);
 
 /// The trunk heading at which the eye faces the target: the floor projection of the eye-target
 /// line along the trunk's forward axis, the trunk at the state's position and the head at its
