@@ -67,6 +67,33 @@ void TrajectoryWriter::flush() {
   flushed_ns_ = bb::monotonicNs();
 }
 
+namespace {
+// What containment saw of the obstacles (scenes/README.md, "Solids, surfaces and hollows"):
+// the names of those taken as surfaces, hollows or a mix, so that a user can check the rule
+// against their mock-up (and override it with "solid").
+nlohmann::json geometryOf(const scene::Scene& scene) {
+  nlohmann::json surfaces = nlohmann::json::array(), hollows = nlohmann::json::array(),
+                 mixed = nlohmann::json::array();
+  std::size_t solids = 0;
+  for (const auto& o : scene.obstacles) {
+    if (!o.shell_kind) {
+      mixed.push_back(o.name);
+    } else if (*o.shell_kind == mesh::ShellKind::kSurface) {
+      surfaces.push_back(o.name);
+    } else if (*o.shell_kind == mesh::ShellKind::kHollow) {
+      hollows.push_back(o.name);
+    } else {
+      ++solids;
+    }
+  }
+  return {{"obstacles", scene.obstacles.size()},
+          {"solids", solids},
+          {"surfaces", surfaces},
+          {"hollows", hollows},
+          {"mixed", mixed}};
+}
+}  // namespace
+
 void writeReport(const RunSummary& run, const std::filesystem::path& path, bool quiet,
                  const Log& log) {
   const auto& state = run.state;
@@ -85,7 +112,8 @@ void writeReport(const RunSummary& run, const std::filesystem::path& path, bool 
                            {"reason", run.reason},
                            {"status", bb::toString(run.status)},
                            {"agents", state_json::agents(reg)},
-                           {"state", state_json::state(state)}};
+                           {"state", state_json::state(state)},
+                           {"geometry", geometryOf(run.scene)}};
   if (run.realtime) report["hz"] = run.hz;
   report.update(run.check.report(state));
   if (!path.empty()) {

@@ -27,9 +27,11 @@ scene::Scene hall(double L) {
   scene::Scene sc;
   sc.name = fmt::format("hall_{:.0f}m", L);
   auto add = [&sc](std::string name, const Eigen::Vector3d& size, const Eigen::Vector3d& at) {
-    sc.obstacles.push_back(
-        {std::move(name), "box",
-         mesh::transformed(mesh::makeBox(size), Eigen::Isometry3d(Eigen::Translation3d(at)))});
+    scene::Obstacle o;
+    o.name = std::move(name);
+    o.kind = "box";
+    o.mesh_W = mesh::transformed(mesh::makeBox(size), Eigen::Isometry3d(Eigen::Translation3d(at)));
+    sc.obstacles.push_back(std::move(o));
   };
   const double h = 2.5, t = 0.1;
   add("wall_s", {L + 2 * t, t, h}, {L / 2, -t / 2, h / 2});

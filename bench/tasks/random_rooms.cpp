@@ -434,8 +434,11 @@ RandomRoom build(RoomFamily asked, RoomFamily family, std::uint64_t seed, std::u
                                asked == family ? "" : fmt::format(" (as {})", toString(family)),
                                b.what, floor_text, b.stature);
   for (const auto& p : b.prims) {
-    sc.obstacles.push_back(
-        scene::Obstacle{p.name, p.shape == Primitive::Shape::kBox ? "box" : "cylinder", meshOf(p)});
+    scene::Obstacle o;
+    o.name = p.name;
+    o.kind = p.shape == Primitive::Shape::kBox ? "box" : "cylinder";
+    o.mesh_W = meshOf(p);
+    sc.obstacles.push_back(std::move(o));
   }
   sc.target_W = b.target_W;
   sc.manikin.stature = b.stature;

@@ -3,6 +3,7 @@ add_library(mkp_mesh
   src/primitives.cpp
   src/operations.cpp
   src/mesh_file.cpp
+  src/shells.cpp
 )
 add_library(mkp::mesh ALIAS mkp_mesh)
 target_include_directories(mkp_mesh PUBLIC

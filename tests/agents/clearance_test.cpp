@@ -25,9 +25,12 @@ scene::Scene emptyRoom() {
 
 void addBox(scene::Scene& sc, const std::string& name, const Eigen::Vector3d& size,
             const Eigen::Vector3d& centre) {
-  sc.obstacles.push_back(
-      {name, "box",
-       mesh::transformed(mesh::makeBox(size), Eigen::Isometry3d(Eigen::Translation3d(centre)))});
+  scene::Obstacle o;
+  o.name = name;
+  o.kind = "box";
+  o.mesh_W =
+      mesh::transformed(mesh::makeBox(size), Eigen::Isometry3d(Eigen::Translation3d(centre)));
+  sc.obstacles.push_back(std::move(o));
 }
 
 double clearanceIn(const scene::Scene& sc) {

@@ -204,9 +204,12 @@ TEST(agents_Navigator, SaysWhyWhenNoSpotExistsAndDoesNotRetryEveryTick) {
   // The target sealed inside a closed box: no view anywhere.
   scene::Scene sc = loadShipped("open_room").scene;
   const Eigen::Vector3d g = sc.target_W;
-  sc.obstacles.push_back({"vault", "box",
-                          mesh::transformed(mesh::makeBox({0.6, 0.6, 0.6}),
-                                            Eigen::Isometry3d(Eigen::Translation3d(g)))});
+  scene::Obstacle vault;
+  vault.name = "vault";
+  vault.kind = "box";
+  vault.mesh_W =
+      mesh::transformed(mesh::makeBox({0.6, 0.6, 0.6}), Eigen::Isometry3d(Eigen::Translation3d(g)));
+  sc.obstacles.push_back(std::move(vault));
   const auto model = std::make_shared<const task::TaskModel>(task::TaskModel::fromScene(sc));
   const NavigatorCore nav(model);
   auto s = master::initialState(sc);

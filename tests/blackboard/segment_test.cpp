@@ -4,9 +4,10 @@
 #include <sys/stat.h>
 
 #include "mkp/blackboard/blackboard.hpp"
-#include "mkp/board_scene/board_scene.hpp"
 #include "mkp/blackboard/sync.hpp"
+#include "mkp/board_scene/board_scene.hpp"
 #include "process.hpp"
+#include "shell_meshes.hpp"
 #include "tiny_scene.hpp"
 
 namespace mkp::bb {
@@ -55,6 +56,48 @@ TEST(blackboard_Session, SceneIsCopiedIntoSharedMemory) {
   EXPECT_EQ(env.triangles.size(), 12u);
   EXPECT_EQ(owner, std::vector<std::uint32_t>(12, 0));
   EXPECT_DOUBLE_EQ(view.params().cone_max, 0.1);
+}
+
+// What containment sees of each obstacle reaches the agents as the server found it: per triangle
+// whether it bounds a solid, the obstacle's kind and the scene's override.
+TEST(blackboard_Session, TheSolidSurfaceHollowClassificationIsCopiedIntoSharedMemory) {
+  scene::Scene sc = tinyScene();
+  scene::Obstacle skin;
+  skin.name = "skin";
+  skin.kind = "mesh";
+  skin.mesh_W = test::openTube(1.0, 2.0, 12, 2);
+  scene::classify(skin);
+  scene::Obstacle forced;
+  forced.name = "forced";
+  forced.kind = "box";
+  forced.mesh_W = mesh::makeBox(Eigen::Vector3d(1, 1, 1));
+  forced.solid = false;
+  scene::classify(forced);
+  scene::Obstacle in_code;  // not classified: the image classifies it
+  in_code.name = "lining";
+  in_code.kind = "mesh";
+  in_code.mesh_W = test::flipped(mesh::makeBox(Eigen::Vector3d(3, 3, 3)));
+  sc.obstacles.push_back(skin);
+  sc.obstacles.push_back(forced);
+  sc.obstacles.push_back(in_code);
+  scene::classify(sc.obstacles[0]);
+
+  const std::string session = testing::uniqueSession("shells");
+  auto server = ServerBlackboard::create(session, sceneImage(sc));
+  atomicRef(server.state().ready).store(1);
+  const auto client = ClientBlackboard::open(session);
+  const scene::Scene back = sceneOf(client.sceneView());
+  ASSERT_EQ(back.obstacles.size(), 4u);
+  EXPECT_EQ(back.obstacles[0].shell_kind, mesh::ShellKind::kSolid);
+  EXPECT_EQ(back.obstacles[0].bounds_solid, std::vector<std::uint8_t>(12, 1));
+  EXPECT_EQ(back.obstacles[1].shell_kind, mesh::ShellKind::kSurface);
+  EXPECT_EQ(back.obstacles[1].bounds_solid, skin.bounds_solid);
+  EXPECT_FALSE(back.obstacles[1].solid.has_value());
+  EXPECT_EQ(back.obstacles[2].shell_kind, mesh::ShellKind::kSurface);
+  EXPECT_EQ(back.obstacles[2].solid, false);
+  EXPECT_EQ(back.obstacles[2].bounds_solid, std::vector<std::uint8_t>(12, 0));
+  EXPECT_EQ(back.obstacles[3].shell_kind, mesh::ShellKind::kHollow);
+  EXPECT_EQ(back.obstacles[3].bounds_solid, std::vector<std::uint8_t>(12, 0));
 }
 
 TEST(blackboard_Session, ClientWithoutServerGetsAClearError) {

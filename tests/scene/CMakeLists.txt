@@ -15,3 +15,8 @@ target_compile_definitions(shipped_scenes_test PRIVATE
 mkp_gtest(scene_step_test
   SOURCES scene_step_test.cpp
   LIBS mkp::scene mkp_step_fixtures)
+
+# Solids, surfaces and hollows at scene load (meshes written by the tests).
+mkp_gtest(scene_shells_test
+  SOURCES scene_shells_test.cpp
+  LIBS mkp::scene mkp_test_support)

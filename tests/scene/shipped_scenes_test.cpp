@@ -44,6 +44,11 @@ TEST(scene_Shipped, EveryOneLoads) {
     for (const auto& ob : s.obstacles) {
       EXPECT_TRUE(mesh::isClosedAndOriented(ob.mesh_W)) << ob.name;
       EXPECT_GT(mesh::signedVolume(ob.mesh_W), 0.0) << ob.name;
+      // So every one is a solid, and the agents see them as before the classification existed.
+      EXPECT_EQ(ob.shell_kind, mesh::ShellKind::kSolid) << ob.name << ": " << ob.shells;
+      EXPECT_EQ(std::count(ob.bounds_solid.begin(), ob.bounds_solid.end(), 1),
+                static_cast<std::ptrdiff_t>(ob.mesh_W.triangles.size()))
+          << ob.name;
       const auto [lo, hi] = mesh::bounds(ob.mesh_W);
       EXPECT_GE(lo.z(), -1e-9) << ob.name << " goes below the floor";
     }

@@ -7,7 +7,9 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "mkp/mesh/tri_mesh.hpp"
 #include "process.hpp"
+#include "shell_meshes.hpp"
 
 namespace mkp::testing {
 namespace {
@@ -197,6 +199,40 @@ TEST(system_Solve, AHighTargetIsSolvedBeyondTheViewingDistanceAndTheReportSaysSo
   TempDir other;
   const auto open_room = solve(other, "open_room");
   EXPECT_TRUE(open_room.report["final"]["within_viewing_distance"].get<bool>());
+}
+
+// A fuselage section as CAD exports it: the skin an open cylindrical surface round the manikin,
+// the floor a single face. Both are surfaces (only a crossing collides); before they were, every
+// member "collided with skin" from tick 1 (ray parity inside a tube) and the manikin walked out
+// through the open end. The report names them.
+TEST(system_Solve, InsideAnOpenFuselageSkinTheTargetOnARackIsSeen) {
+  TempDir dir;
+  test::writeObj(dir.path() / "skin.obj",
+                 mesh::transformed(test::openTube(2.2, 8.0, 96, 16),
+                                   Eigen::Isometry3d(Eigen::Translation3d(0, 0, 0.9))));
+  mesh::TriMesh floor;
+  floor.vertices = {{0, -1.9, 0}, {8, -1.9, 0}, {8, 1.9, 0}, {0, 1.9, 0}};
+  floor.triangles = {{0, 1, 2}, {0, 2, 3}};
+  test::writeObj(dir.path() / "floor.obj", floor);
+  const auto scene = dir.path() / "fuselage.json";
+  std::ofstream(scene) << R"({
+    "name": "open_skin_section",
+    "obstacles": [
+      {"name": "skin", "mesh": "skin.obj"},
+      {"name": "floor", "mesh": "floor.obj"},
+      {"name": "rack", "box": [0.6, 0.5, 1.6], "pose": {"xyz": [5.0, 1.2, 0.8]}},
+      {"name": "seat_row", "box": [0.5, 1.2, 0.5], "pose": {"xyz": [2.5, -1.0, 0.25]}}
+    ],
+    "target": {"xyz": [5.0, 0.92, 1.3]},
+    "manikin": {"stature": 1.75, "start": {"x": 1.0, "y": 0.0, "theta_deg": -90}}
+  })";
+  const auto s = solve(dir, scene.string(), {"--max-ticks", "6000"});
+  expectSolvedReport(s, dir);
+  const auto& g = s.report.at("geometry");
+  EXPECT_EQ(g.at("surfaces"), nlohmann::json::array({"skin", "floor"})) << g.dump();
+  EXPECT_EQ(g.at("solids").get<int>(), 2);
+  const std::string log = readFile(dir.path() / "server.log");
+  EXPECT_NE(log.find("obstacle 'skin': surface"), std::string::npos) << log;
 }
 
 TEST(system_Solve, MissingSceneIsBadInput) {

@@ -3,11 +3,16 @@
 #include <fmt/format.h>
 
 #include <cstring>
+#include <optional>
 #include <string>
 
 #include "mkp/blackboard/sync.hpp"
 
 namespace mkp::bb {
+
+namespace {
+constexpr std::uint8_t kMixedShells = 255;  // ObstacleRecord::shell_kind of mixed components
+}  // namespace
 
 // The scene library keeps obstacle names short enough for the record (with its terminator).
 static_assert(sizeof(ObstacleRecord::name) > scene::kMaxObstacleNameBytes);
@@ -50,13 +55,27 @@ SceneImage sceneImage(const scene::Scene& s) {
     r.triangle_count = o.mesh_W.triangles.size();
     r.first_vertex = image.vertices.size();
     r.vertex_count = o.mesh_W.vertices.size();
+    // A scene built in code may not be classified yet: the segment always carries the result.
+    std::vector<std::uint8_t> computed;
+    const std::vector<std::uint8_t>* bounds_solid = &o.bounds_solid;
+    std::optional<mesh::ShellKind> shell_kind = o.shell_kind;
+    if (o.bounds_solid.size() != o.mesh_W.triangles.size()) {
+      auto shells = scene::shellsOf(o);
+      shell_kind = shells.overall();
+      computed = std::move(shells.bounds_solid);
+      bounds_solid = &computed;
+    }
+    r.shell_kind = shell_kind ? static_cast<std::uint8_t>(*shell_kind) : kMixedShells;
+    r.solid_override = !o.solid ? 0 : (*o.solid ? 1 : 2);
     const auto base_vertex = static_cast<std::uint32_t>(image.vertices.size());
     for (const auto& p : o.mesh_W.vertices)
       image.vertices.push_back(SceneVertex{{p.x(), p.y(), p.z()}});
-    for (const auto& t : o.mesh_W.triangles) {
+    for (std::size_t k = 0; k < o.mesh_W.triangles.size(); ++k) {
+      const auto& t = o.mesh_W.triangles[k];
       image.triangles.push_back(
           SceneTriangle{{t[0] + base_vertex, t[1] + base_vertex, t[2] + base_vertex},
-                        static_cast<std::uint32_t>(i)});
+                        static_cast<std::uint32_t>(i),
+                        (*bounds_solid)[k] ? kTriangleBoundsSolid : 0u});
     }
   }
   return image;
@@ -108,7 +127,12 @@ scene::Scene sceneOf(const SceneView& view) {
             fmt::format("obstacle '{}' has a triangle outside its vertices", fixedString(r.name)));
       }
       o.mesh_W.triangles.push_back({v[0] - base, v[1] - base, v[2] - base});
+      o.bounds_solid.push_back(
+          (triangles[r.first_triangle + t].flags & kTriangleBoundsSolid) != 0 ? 1 : 0);
     }
+    if (r.shell_kind <= static_cast<std::uint8_t>(mesh::ShellKind::kHollow))
+      o.shell_kind = static_cast<mesh::ShellKind>(r.shell_kind);
+    if (r.solid_override != 0) o.solid = r.solid_override == 1;
     s.obstacles.push_back(std::move(o));
   }
   return s;

@@ -212,6 +212,7 @@ std::vector<std::uint32_t> EnvironmentImpl::oddObstacles(const Eigen::Vector3d& 
     if (!rayHitsObb(node.bv.obb, o, d)) continue;
     if (node.isLeaf()) {
       const int tri = node.primitiveId();
+      if (!bounds_solid[static_cast<std::size_t>(tri)]) continue;
       const Triangle3 T = triangle(static_cast<std::size_t>(tri));
       if (rayHitsTriangle(o, d, T[0], T[1], T[2])) hits.push_back(obstacle_of_triangle[tri]);
     } else {
@@ -276,12 +277,19 @@ std::vector<std::uint32_t> EnvironmentImpl::holding(const std::vector<std::uint3
 }  // namespace detail
 
 CollisionEnvironment::CollisionEnvironment(const mesh::TriMesh& mesh_W,
-                                           std::vector<std::uint32_t> obstacle_of_triangle)
+                                           std::vector<std::uint32_t> obstacle_of_triangle,
+                                           std::vector<std::uint8_t> bounds_solid)
     : impl_(std::make_unique<detail::EnvironmentImpl>()) {
   detail::validateMesh(mesh_W, "CollisionEnvironment");
   if (obstacle_of_triangle.size() != mesh_W.triangles.size()) {
     throw std::invalid_argument("CollisionEnvironment: obstacle_of_triangle has " +
                                 std::to_string(obstacle_of_triangle.size()) + " entries for " +
+                                std::to_string(mesh_W.triangles.size()) + " triangles");
+  }
+  if (bounds_solid.empty()) bounds_solid.assign(mesh_W.triangles.size(), 1);
+  if (bounds_solid.size() != mesh_W.triangles.size()) {
+    throw std::invalid_argument("CollisionEnvironment: bounds_solid has " +
+                                std::to_string(bounds_solid.size()) + " entries for " +
                                 std::to_string(mesh_W.triangles.size()) + " triangles");
   }
   const std::uint32_t max_obstacle =
@@ -292,24 +300,32 @@ CollisionEnvironment::CollisionEnvironment(const mesh::TriMesh& mesh_W,
   impl_->obstacle_count = max_obstacle + 1;
   impl_->obstacle_box.assign(impl_->obstacle_count, Eigen::AlignedBox3d());
   impl_->obstacle_probe.assign(impl_->obstacle_count, Eigen::Vector3d::Zero());
+  impl_->solid_box.assign(impl_->obstacle_count, Eigen::AlignedBox3d());
   for (std::size_t i = 0; i < mesh_W.triangles.size(); ++i) {
     const std::uint32_t k = obstacle_of_triangle[i];
     if (impl_->obstacle_box[k].isEmpty()) {
       impl_->obstacle_probe[k] = mesh_W.vertices[mesh_W.triangles[i][0]];
     }
-    for (std::uint32_t v : mesh_W.triangles[i]) impl_->obstacle_box[k].extend(mesh_W.vertices[v]);
+    for (std::uint32_t v : mesh_W.triangles[i]) {
+      impl_->obstacle_box[k].extend(mesh_W.vertices[v]);
+      if (bounds_solid[i]) impl_->solid_box[k].extend(mesh_W.vertices[v]);
+    }
   }
   impl_->obstacle_first.assign(impl_->obstacle_count + 1, 0);
-  for (const std::uint32_t k : obstacle_of_triangle) ++impl_->obstacle_first[k + 1];
+  for (std::size_t i = 0; i < obstacle_of_triangle.size(); ++i)
+    if (bounds_solid[i]) ++impl_->obstacle_first[obstacle_of_triangle[i] + 1];
   for (std::uint32_t k = 0; k < impl_->obstacle_count; ++k)
     impl_->obstacle_first[k + 1] += impl_->obstacle_first[k];
-  impl_->obstacle_triangles.resize(obstacle_of_triangle.size());
+  impl_->obstacle_triangles.resize(impl_->obstacle_first.back());
   {
     std::vector<std::uint32_t> next(impl_->obstacle_first.begin(), impl_->obstacle_first.end() - 1);
-    for (std::size_t i = 0; i < obstacle_of_triangle.size(); ++i)
-      impl_->obstacle_triangles[next[obstacle_of_triangle[i]]++] = static_cast<std::uint32_t>(i);
+    for (std::size_t i = 0; i < obstacle_of_triangle.size(); ++i) {
+      if (bounds_solid[i])
+        impl_->obstacle_triangles[next[obstacle_of_triangle[i]]++] = static_cast<std::uint32_t>(i);
+    }
   }
   impl_->obstacle_of_triangle = std::move(obstacle_of_triangle);
+  impl_->bounds_solid = std::move(bounds_solid);
   impl_->bvh = detail::buildBvh(mesh_W);
 }
 
@@ -345,6 +361,15 @@ std::uint32_t CollisionEnvironment::obstacleOfTriangle(std::size_t triangle) con
                             std::to_string(impl_->obstacle_of_triangle.size()) + " triangles)");
   }
   return impl_->obstacle_of_triangle[triangle];
+}
+
+bool CollisionEnvironment::boundsSolid(std::size_t triangle) const {
+  if (triangle >= impl_->bounds_solid.size()) {
+    throw std::out_of_range("CollisionEnvironment::boundsSolid: triangle " +
+                            std::to_string(triangle) + " out of range (" +
+                            std::to_string(impl_->bounds_solid.size()) + " triangles)");
+  }
+  return impl_->bounds_solid[triangle] != 0;
 }
 
 std::vector<std::uint32_t> CollisionEnvironment::obstaclesContaining(

@@ -39,7 +39,12 @@ struct EnvironmentImpl {
   std::uint32_t obstacle_count = 0;
   std::vector<Eigen::AlignedBox3d> obstacle_box;  // per obstacle, empty box when no triangle
   std::vector<Eigen::Vector3d> obstacle_probe;    // one vertex of each obstacle
-  // Obstacle k's triangles: obstacle_triangles[obstacle_first[k] .. obstacle_first[k + 1]).
+  // Per triangle, 1 when it bounds a solid (see CollisionEnvironment); per obstacle, the box of
+  // those triangles (empty: the obstacle can hold nothing).
+  std::vector<std::uint8_t> bounds_solid;
+  std::vector<Eigen::AlignedBox3d> solid_box;
+  // Obstacle k's triangles that bound a solid:
+  // obstacle_triangles[obstacle_first[k] .. obstacle_first[k + 1]).
   std::vector<std::uint32_t> obstacle_first;
   std::vector<std::uint32_t> obstacle_triangles;
 
@@ -47,10 +52,12 @@ struct EnvironmentImpl {
     const fcl::Triangle& t = bvh->tri_indices[i];
     return {bvh->vertices[t[0]], bvh->vertices[t[1]], bvh->vertices[t[2]]};
   }
-  /// Obstacles crossed an odd number of times by the ray from o along d, ascending.
+  /// Obstacles whose solid triangles the ray from o along d crosses an odd number of times,
+  /// ascending.
   [[nodiscard]] std::vector<std::uint32_t> oddObstacles(const Eigen::Vector3d& o,
                                                         const Eigen::Vector3d& d) const;
-  /// How many of obstacle k's triangles the ray from o along d crosses (as oddObstacles counts).
+  /// How many of obstacle k's solid triangles the ray from o along d crosses (as oddObstacles
+  /// counts).
   [[nodiscard]] std::size_t rayHits(std::uint32_t k, const Eigen::Vector3d& o,
                                     const Eigen::Vector3d& d) const;
   /// The obstacles among `candidates` that hold point o (two of the three parity rays odd), in

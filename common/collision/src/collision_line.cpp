@@ -27,12 +27,14 @@ Eigen::AlignedBox3d outerBox(const Eigen::AlignedBox3d& box_M, const Eigen::Isom
   return {c_W - h_W, c_W + h_W};
 }
 
-// Whether obstacle box `box` and the body can hold one another at all (the cheap necessary
-// conditions of containment): a box holds the body's box only if it holds the body's first vertex
-// `first_W`, and the body's box holds `box` only if `outer_W`, a box round the body, does.
-bool containmentPossibleFor(const Eigen::AlignedBox3d& box, const Eigen::Vector3d& first_W,
-                            const Eigen::AlignedBox3d& outer_W) {
-  return box.contains(first_W) || outer_W.contains(box);
+// Whether an obstacle and the body can hold one another at all (the cheap necessary conditions of
+// containment): the obstacle's solid (its box `solid`, empty when it bounds none) holds the body
+// only if it holds the body's first vertex `first_W`, and the body holds the obstacle (its box
+// `box`) only if `outer_W`, a box round the body, does.
+bool containmentPossibleFor(const Eigen::AlignedBox3d& solid, const Eigen::AlignedBox3d& box,
+                            const Eigen::Vector3d& first_W, const Eigen::AlignedBox3d& outer_W) {
+  if (box.isEmpty()) return false;
+  return (!solid.isEmpty() && solid.contains(first_W)) || outer_W.contains(box);
 }
 
 // The body at its pose: BVH in frame M (none for the small bodies tested without one), pose, and
@@ -158,13 +160,16 @@ void containment(const EnvironmentImpl& env, const PosedBody& body, CollisionLin
   // test needed.
   const Eigen::Vector3d& first_W = body.vertex(0);
   const Eigen::AlignedBox3d outer_W = body.outerBox_W();
+  // The body can lie inside an obstacle's solid only (solid_box: empty for a skin or a lining);
+  // an obstacle of any kind can lie inside the body.
   for (std::uint32_t k = 0; k < env.obstacle_count; ++k) {
     const Eigen::AlignedBox3d& box = env.obstacle_box[k];
     if (box.isEmpty() || out.length_per_obstacle[k] > 0.0) continue;
-    if (!containmentPossibleFor(box, first_W, outer_W)) continue;
-    if (box.contains(body.box_W())) {
+    const Eigen::AlignedBox3d& solid = env.solid_box[k];
+    if (!solid.isEmpty() && solid.contains(first_W) && solid.contains(body.box_W())) {
       body_inside_candidates.push_back(k);
-    } else if (body.box_W().contains(box) && bodyContainsPoint(body, env.obstacle_probe[k])) {
+    } else if (outer_W.contains(box) && body.box_W().contains(box) &&
+               bodyContainsPoint(body, env.obstacle_probe[k])) {
       out.inside_obstacles.push_back(k);  // obstacle k inside the body
     }
   }
@@ -192,9 +197,11 @@ bool containmentPossible(const EnvironmentImpl& env, const detail::BodyImpl& b,
   if (b.mesh_M.vertices.empty()) return false;
   const Eigen::Vector3d first_W = X_WM * b.mesh_M.vertices.front();
   const Eigen::AlignedBox3d outer_W = outerBox(b.box_M, X_WM);
-  return std::ranges::any_of(env.obstacle_box, [&](const Eigen::AlignedBox3d& box) {
-    return !box.isEmpty() && containmentPossibleFor(box, first_W, outer_W);
-  });
+  for (std::uint32_t k = 0; k < env.obstacle_count; ++k) {
+    if (containmentPossibleFor(env.solid_box[k], env.obstacle_box[k], first_W, outer_W))
+      return true;
+  }
+  return false;
 }
 
 // A body of at most this many triangles, given in world frame and asked only whether it crosses

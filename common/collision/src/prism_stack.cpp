@@ -148,13 +148,13 @@ bool collides(const CollisionEnvironment& env, const PrismStack& stack, const Ei
       });
   if (met) return true;
   if (!detect_containment) return false;
-  // Met by no triangle: the stack is wholly inside or wholly outside every closed obstacle, so
-  // any of its points tells. The parity rays start from its first section vertex at the bottom,
-  // where collides() on its boundary mesh starts them (that mesh's first vertex): the answers then
-  // agree for open obstacles too (a single sheet), where "inside" is whatever parity says.
+  // Met by no triangle: the stack is wholly inside or wholly outside every solid, so any of its
+  // points tells. The parity rays start from its first section vertex at the bottom, where
+  // collides() on its boundary mesh starts them (that mesh's first vertex), and count the same
+  // triangles (those bounding a solid), so the two answers agree.
   std::vector<std::uint32_t> candidates;
   for (std::uint32_t k = 0; k < e.obstacle_count; ++k) {
-    if (!e.obstacle_box[k].isEmpty() && e.obstacle_box[k].contains(box)) candidates.push_back(k);
+    if (!e.solid_box[k].isEmpty() && e.solid_box[k].contains(box)) candidates.push_back(k);
   }
   if (candidates.empty()) return false;
   const auto& first = layers.front();

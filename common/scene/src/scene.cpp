@@ -116,7 +116,7 @@ class Loader : public json_reader::Reader {
     requireObject(v, path);
     allowKeys(v, path,
               {"name", "mesh", "box", "cylinder", "sphere", "scale", "pose", "linear_deflection",
-               "angular_deflection_deg", "parts", "reader_time_limit_s"});
+               "angular_deflection_deg", "parts", "reader_time_limit_s", "solid"});
     Obstacle ob;
     const bool named = optional(v, "name") != nullptr;
     ob.name = named ? string(v["name"], child(path, "name")) : fmt::format("obstacle_{}", index);
@@ -293,6 +293,22 @@ class Loader : public json_reader::Reader {
     return out;
   }
 
+  /// One log line per obstacle taken as a surface or a hollow (or classified by the scene's
+  /// override); past kListedParts of one scene entry, one line for the rest.
+  void noteShells(const std::vector<const Obstacle*>& obstacles, const std::string& path) {
+    for (std::size_t k = 0; k < obstacles.size() && k < kListedParts; ++k) {
+      const Obstacle& ob = *obstacles[k];
+      notes_.push_back(fmt::format("obstacle '{}': {}{}", ob.name, ob.shells,
+                                   ob.shell_kind == mesh::ShellKind::kSolid
+                                       ? ""
+                                       : " (only a crossing collides, nothing lies inside it)"));
+    }
+    if (obstacles.size() > kListedParts) {
+      notes_.push_back(fmt::format("{}: {} more obstacles taken as surfaces or hollows", path,
+                                   obstacles.size() - kListedParts));
+    }
+  }
+
   ConeParams cone(const json* v, const std::string& path) const {
     double min_deg = kDefaultConeMinDeg, max_deg = kDefaultConeMaxDeg;
     ConeParams c;
@@ -360,14 +376,22 @@ class Loader : public json_reader::Reader {
     std::map<std::string, std::size_t> seen;
     for (std::size_t i = 0; i < obstacles.size(); ++i) {
       const std::string p = element("obstacles", i);
-      for (Obstacle& ob : obstaclesOf(obstacles[i], p, i)) {
+      std::vector<Obstacle> parts = obstaclesOf(obstacles[i], p, i);
+      std::vector<const Obstacle*> not_solid;
+      std::optional<bool> solid;
+      if (const json* x = optional(obstacles[i], "solid")) solid = boolean(*x, child(p, "solid"));
+      for (Obstacle& ob : parts) {
         const auto [it, inserted] = seen.emplace(ob.name, i);
         if (!inserted) {
           fail(child(p, "name"), fmt::format("duplicate obstacle name '{}' (also obstacles[{}])",
                                              ob.name, it->second));
         }
-        scene.obstacles.push_back(std::move(ob));
+        ob.solid = solid;
+        classify(ob);
+        if (ob.shell_kind != mesh::ShellKind::kSolid || ob.solid) not_solid.push_back(&ob);
       }
+      noteShells(not_solid, p);
+      for (Obstacle& ob : parts) scene.obstacles.push_back(std::move(ob));
     }
 
     const json& target = required(root, "target", "");
@@ -455,5 +479,17 @@ ManikinParams readManikin(const json_reader::Reader& rd, const json_reader::json
 }
 
 Scene loadScene(const std::filesystem::path& path) { return Loader(path).load(); }
+
+mesh::ShellClassification shellsOf(const Obstacle& obstacle) {
+  return obstacle.solid ? mesh::classifyShellsAs(obstacle.mesh_W, *obstacle.solid)
+                        : mesh::classifyShells(obstacle.mesh_W);
+}
+
+void classify(Obstacle& obstacle) {
+  mesh::ShellClassification c = shellsOf(obstacle);
+  obstacle.shell_kind = c.overall();
+  obstacle.shells = c.summary();
+  obstacle.bounds_solid = std::move(c.bounds_solid);
+}
 
 }  // namespace mkp::scene

@@ -92,6 +92,7 @@ struct Clearance::Impl {
     const auto& env = model->environmentMesh();
     mesh::TriMesh kept;
     std::vector<std::uint32_t> obstacle_of;
+    std::vector<std::uint8_t> bounds_solid;
     for (std::size_t o = 0; o < top_z.size(); ++o) {
       if (support[o]) continue;
       for (const std::uint32_t t : model->obstacleTriangles(o)) {
@@ -99,9 +100,11 @@ struct Clearance::Impl {
         for (const std::uint32_t v : env.triangles[t]) kept.vertices.push_back(env.vertices[v]);
         kept.triangles.push_back({first, first + 1, first + 2});
         obstacle_of.push_back(static_cast<std::uint32_t>(o));
+        bounds_solid.push_back(model->environment().boundsSolid(t) ? 1 : 0);
       }
     }
-    if (!kept.triangles.empty()) without_supports.emplace(kept, std::move(obstacle_of));
+    if (!kept.triangles.empty())
+      without_supports.emplace(kept, std::move(obstacle_of), std::move(bounds_solid));
   }
 
   static double sidewaysFrom(const std::array<double, 3>& a, const bb::DynamicState& s) {

@@ -186,8 +186,12 @@ mesh::TriMesh supportedMesh(const manikin::Member& m) {
 
 struct TaskModel::Impl {
   Impl(const mesh::TriMesh& env_W, std::vector<std::uint32_t> ids, const TaskParams& p,
-       std::vector<std::string> names)
-      : params(p), env_mesh(env_W), env(env_W, ids), man(p.stature), names(std::move(names)) {
+       std::vector<std::string> names, std::vector<std::uint8_t> bounds_solid)
+      : params(p),
+        env_mesh(env_W),
+        env(env_W, ids, std::move(bounds_solid)),
+        man(p.stature),
+        names(std::move(names)) {
     for (std::size_t t = 0; t < ids.size(); ++t) {
       if (ids[t] >= per_obstacle.size()) per_obstacle.resize(ids[t] + 1);
       per_obstacle[ids[t]].push_back(static_cast<std::uint32_t>(t));
@@ -208,14 +212,15 @@ struct TaskModel::Impl {
 };
 
 TaskModel::TaskModel(const mesh::TriMesh& env_W, std::vector<std::uint32_t> obstacle_of_triangle,
-                     const TaskParams& params, std::vector<std::string> obstacle_names) {
+                     const TaskParams& params, std::vector<std::string> obstacle_names,
+                     std::vector<std::uint8_t> bounds_solid) {
   if (env_W.empty()) throw std::invalid_argument("task model: the environment has no triangles");
   if (!(params.cone_facets >= 3)) {
     throw std::invalid_argument("task model: cone facets must be >= 3, got " +
                                 std::to_string(params.cone_facets));
   }
   impl_ = std::make_unique<Impl>(env_W, std::move(obstacle_of_triangle), params,
-                                 std::move(obstacle_names));
+                                 std::move(obstacle_names), std::move(bounds_solid));
 }
 
 TaskParams TaskModel::paramsOf(const scene::Scene& scene) {
@@ -235,12 +240,21 @@ TaskModel TaskModel::fromScene(const scene::Scene& scene) {
   mesh::TriMesh env;
   std::vector<std::uint32_t> ids;
   std::vector<std::string> names;
+  std::vector<std::uint8_t> bounds_solid;
   for (std::size_t i = 0; i < scene.obstacles.size(); ++i) {
-    mesh::append(env, scene.obstacles[i].mesh_W);
+    const scene::Obstacle& o = scene.obstacles[i];
+    mesh::append(env, o.mesh_W);
     ids.resize(env.triangles.size(), static_cast<std::uint32_t>(i));
-    names.push_back(scene.obstacles[i].name);
+    names.push_back(o.name);
+    if (o.bounds_solid.size() == o.mesh_W.triangles.size()) {
+      bounds_solid.insert(bounds_solid.end(), o.bounds_solid.begin(), o.bounds_solid.end());
+    } else {
+      const auto shells = scene::shellsOf(o);
+      bounds_solid.insert(bounds_solid.end(), shells.bounds_solid.begin(),
+                          shells.bounds_solid.end());
+    }
   }
-  return TaskModel(env, std::move(ids), paramsOf(scene), std::move(names));
+  return TaskModel(env, std::move(ids), paramsOf(scene), std::move(names), std::move(bounds_solid));
 }
 
 TaskModel::TaskModel(TaskModel&&) noexcept = default;

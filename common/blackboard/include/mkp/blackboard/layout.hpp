@@ -25,7 +25,8 @@ inline constexpr std::uint64_t kMboxMagic = 0x4d4b504d424f5845ULL;   // "MKPMBOX
 // 2: agents' proposals in the mailbox post; obstacle names of 128 bytes and vertex ranges.
 // 3: the standing spot (state and proposals); the task's viewing distance in the static scene.
 // 4: trunk headings for the intermediate targets and the spot (state and proposals).
-inline constexpr std::uint32_t kLayoutVersion = 4;
+// 5: solids, surfaces and hollows: per triangle whether it bounds a solid, per obstacle its kind.
+inline constexpr std::uint32_t kLayoutVersion = 5;
 
 inline constexpr std::size_t kMaxAgents = 16;    // logical agents (registry entries)
 inline constexpr std::size_t kMaxChannels = 32;  // attached processes (a swap briefly needs two)
@@ -106,6 +107,11 @@ struct ObstacleRecord {
   std::uint64_t triangle_count;
   std::uint64_t first_vertex;  // the obstacle's vertices are contiguous, so its mesh comes back
   std::uint64_t vertex_count;  // exactly as it was written (see bb::sceneOf)
+  // What containment sees of it (mkp::mesh::ShellKind: 0 solid, 1 surface, 2 hollow; 255 its
+  // components differ), and the scene's override (0 none, 1 "solid": true, 2 false).
+  std::uint8_t shell_kind;
+  std::uint8_t solid_override;
+  std::uint8_t pad[6];
 };
 
 struct SceneVertex {
@@ -114,7 +120,9 @@ struct SceneVertex {
 struct SceneTriangle {
   std::uint32_t v[3];
   std::uint32_t obstacle;
+  std::uint32_t flags;  // kTriangleBoundsSolid: the triangle takes part in containment
 };
+inline constexpr std::uint32_t kTriangleBoundsSolid = 1;
 
 /// The static scene, written once before the segment is published.
 struct StaticScene {
@@ -269,7 +277,7 @@ static_assert(sizeof(MailboxPost) % 8 == 0 && alignof(MailboxPost) >= 8);
 // kLayoutVersion (the pins below name the version they were measured at, so the compiler stops
 // whoever changes a type without deciding about the version).
 #define MKP_SHM_PIN(T, size, align)                                                  \
-  static_assert(kLayoutVersion == 4 && sizeof(T) == (size) && alignof(T) == (align), \
+  static_assert(kLayoutVersion == 5 && sizeof(T) == (size) && alignof(T) == (align), \
                 #T ": size or alignment changed; bump kLayoutVersion and update this pin")
 MKP_SHM_PIN(Contribution, 64, 8);
 MKP_SHM_PIN(DynamicState, 944, 8);
@@ -278,9 +286,9 @@ MKP_SHM_PIN(Registry, 6408, 8);
 MKP_SHM_PIN(ChannelWake, 64, 64);
 MKP_SHM_PIN(ChannelAnswer, 256, 64);
 MKP_SHM_PIN(CommandResult, 256, 64);
-MKP_SHM_PIN(ObstacleRecord, 176, 8);
+MKP_SHM_PIN(ObstacleRecord, 184, 8);
 MKP_SHM_PIN(SceneVertex, 24, 8);
-MKP_SHM_PIN(SceneTriangle, 16, 4);
+MKP_SHM_PIN(SceneTriangle, 20, 4);
 MKP_SHM_PIN(StaticScene, 496, 8);
 MKP_SHM_PIN(DoubleBuffered<DynamicState>, 1912, 8);
 MKP_SHM_PIN(DoubleBuffered<Registry>, 12840, 8);

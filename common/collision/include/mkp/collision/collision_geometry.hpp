@@ -23,19 +23,26 @@ struct BodyImpl;
 }  // namespace detail
 
 /// The fixed cluttered environment, in world frame W. Every triangle carries the index of the
-/// obstacle it belongs to, so results can be reported per obstacle. Obstacles are expected to
-/// be closed surfaces (outward normals) for the containment test to make sense.
+/// obstacle it belongs to, so results can be reported per obstacle.
+///
+/// Containment (a body inside an obstacle, found by ray parity) is the one predicate every
+/// consumer asks (the collision line, the boolean queries, the prism stack, obstaclesContaining):
+/// only the triangles that bound a solid take part in it (mesh::classifyShells: an open skin, a
+/// duct or a hollow lining would otherwise contain everything inside it). Every triangle takes
+/// part in the crossing tests, so a member crossing a skin still collides, and an obstacle of any
+/// kind lying wholly inside a member is still found.
 class CollisionEnvironment {
  public:
   /// Builds the BVH (OBBRSS). `obstacle_of_triangle[i]` is the obstacle of triangle i; obstacle
-  /// indices are 0..max (gaps allowed: they give obstacles without triangles).
+  /// indices are 0..max (gaps allowed: they give obstacles without triangles). `bounds_solid[i]`
+  /// (0 or 1) says whether triangle i bounds a solid; empty: every triangle does.
   /// Throws std::invalid_argument for an empty mesh, a size mismatch, a vertex index out of
   /// range or a non-finite vertex. Cost: O(n log n); about 0.3 s per 100k triangles, 4-6 s
   /// per million, and about 600 MB resident per million triangles (FCL's 2n OBBRSS nodes of
   /// 256 bytes dominate).
-  CollisionEnvironment(const mesh::TriMesh& mesh_W,
-                       std::vector<std::uint32_t> obstacle_of_triangle);
-  /// Convenience: obstacle i is obstacles_W[i].
+  CollisionEnvironment(const mesh::TriMesh& mesh_W, std::vector<std::uint32_t> obstacle_of_triangle,
+                       std::vector<std::uint8_t> bounds_solid = {});
+  /// Convenience: obstacle i is obstacles_W[i], every triangle bounding a solid.
   static CollisionEnvironment fromObstacles(const std::vector<mesh::TriMesh>& obstacles_W);
 
   CollisionEnvironment(CollisionEnvironment&&) noexcept;
@@ -47,8 +54,10 @@ class CollisionEnvironment {
   [[nodiscard]] std::size_t triangleCount() const;
   [[nodiscard]] std::size_t obstacleCount() const;
   [[nodiscard]] std::uint32_t obstacleOfTriangle(std::size_t triangle) const;
-  /// Indices of the obstacles whose closed surface encloses p_WQ (ray parity, majority of three
-  /// rays, BVH-accelerated: O(log n + hits)).
+  /// Whether triangle i bounds a solid (takes part in containment).
+  [[nodiscard]] bool boundsSolid(std::size_t triangle) const;
+  /// Indices of the obstacles whose solid encloses p_WQ (ray parity over the triangles that bound
+  /// a solid, majority of three rays, BVH-accelerated: O(log n + hits)).
   [[nodiscard]] std::vector<std::uint32_t> obstaclesContaining(const Eigen::Vector3d& p_WQ) const;
 
   /// Implementation access for the queries in this library; not for users.

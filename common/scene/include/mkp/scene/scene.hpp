@@ -5,10 +5,12 @@
 #include <Eigen/Core>
 #include <filesystem>
 #include <numbers>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "mkp/json_reader/json_reader.hpp"
+#include "mkp/mesh/shells.hpp"
 #include "mkp/mesh/tri_mesh.hpp"
 
 namespace mkp::scene {
@@ -49,7 +51,24 @@ struct Obstacle {
   std::string name;
   std::string kind;      // "mesh", "box", "cylinder", "sphere", "step" (one part of a STEP file)
   mesh::TriMesh mesh_W;  // tessellated, scaled and posed: world coordinates
+  /// The scene's "solid": true | false, when given: overrides the classification of every
+  /// component (mesh/shells.hpp).
+  std::optional<bool> solid;
+  /// Per triangle of mesh_W, 1 when it bounds a solid (containment counts), else 0: the
+  /// classification (loadScene and bb::sceneOf fill it; empty in a scene built in code until
+  /// classify() runs: TaskModel::fromScene classifies such obstacles itself).
+  std::vector<std::uint8_t> bounds_solid;
+  /// What containment sees of the whole obstacle: solid, surface, hollow; std::nullopt when its
+  /// components differ or it is not classified yet.
+  std::optional<mesh::ShellKind> shell_kind;
+  /// One phrase for logs and reports (mesh::ShellClassification::summary); empty until classified.
+  std::string shells;
 };
+
+/// The classification of an obstacle's mesh, or the one its `solid` override forces.
+[[nodiscard]] mesh::ShellClassification shellsOf(const Obstacle& obstacle);
+/// Fills bounds_solid, shell_kind and shells from shellsOf(obstacle).
+void classify(Obstacle& obstacle);
 
 struct HeadLimits {  // radians; alpha = flexion(+)/extension(-), beta = lateral bend, theta = axial
   double alpha_min, alpha_max, beta_min, beta_max, theta_min, theta_max;

@@ -166,9 +166,13 @@ class TaskModel {
  public:
   /// Builds the environment BVH and the manikin's members. Throws std::invalid_argument for an
   /// empty environment or a bad stature (message names the value). `obstacle_names[i]` names
-  /// obstacle i in reports; missing ones are "obstacle_<i>".
+  /// obstacle i in reports; missing ones are "obstacle_<i>". `bounds_solid[t]`: whether triangle
+  /// t bounds a solid (collision::CollisionEnvironment; empty: all do).
   TaskModel(const mesh::TriMesh& env_W, std::vector<std::uint32_t> obstacle_of_triangle,
-            const TaskParams& params, std::vector<std::string> obstacle_names = {});
+            const TaskParams& params, std::vector<std::string> obstacle_names = {},
+            std::vector<std::uint8_t> bounds_solid = {});
+  /// The scene's obstacles with their classification (scene::Obstacle::bounds_solid; an obstacle
+  /// not classified yet, as in a scene built in code, is classified here by the same rule).
   [[nodiscard]] static TaskModel fromScene(const scene::Scene& scene);
   /// Parameters of a scene file, without the environment (for tests and tools).
   [[nodiscard]] static TaskParams paramsOf(const scene::Scene& scene);
