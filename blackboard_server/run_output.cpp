@@ -92,6 +92,15 @@ nlohmann::json geometryOf(const scene::Scene& scene) {
           {"hollows", hollows},
           {"mixed", mixed}};
 }
+// The part the scene's target lies on, while the target is still the scene's (a control command
+// that moved it left the part); null otherwise.
+nlohmann::json targetPartOf(const scene::Scene& scene, const bb::DynamicState& state) {
+  const bool scene_target = state.target[0] == scene.target_W.x() &&
+                            state.target[1] == scene.target_W.y() &&
+                            state.target[2] == scene.target_W.z();
+  if (scene.target_part.empty() || !scene_target) return nullptr;
+  return scene.target_part;
+}
 }  // namespace
 
 void writeReport(const RunSummary& run, const std::filesystem::path& path, bool quiet,
@@ -113,7 +122,8 @@ void writeReport(const RunSummary& run, const std::filesystem::path& path, bool 
                            {"status", bb::toString(run.status)},
                            {"agents", state_json::agents(reg)},
                            {"state", state_json::state(state)},
-                           {"geometry", geometryOf(run.scene)}};
+                           {"geometry", geometryOf(run.scene)},
+                           {"target_part", targetPartOf(run.scene, state)}};
   if (run.realtime) report["hz"] = run.hz;
   report.update(run.check.report(state));
   if (!path.empty()) {
@@ -124,6 +134,8 @@ void writeReport(const RunSummary& run, const std::filesystem::path& path, bool 
   if (quiet) return;
   fmt::print("session {}: {} after {} ticks in {:.3f} s ({:.0f} ticks/s)\n", run.session,
              run.reason, state.tick, run.wall_s, ticks_per_s);
+  if (const auto part = targetPartOf(run.scene, state); !part.is_null())
+    fmt::print("  target on part '{}'\n", part.get<std::string>());
   const std::string extra = run.check.summary(state);
   if (!extra.empty()) fmt::print("{}", extra);
   for (std::uint32_t a = 0; a < reg.count; ++a) {

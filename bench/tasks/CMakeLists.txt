@@ -32,4 +32,9 @@ mkp_executable(bench_tasks)
 if(MKP_BUILD_TESTS)
   add_test(NAME bench_tasks_smoke COMMAND bench_tasks --smoke)
   set_tests_properties(bench_tasks_smoke PROPERTIES TIMEOUT 300)
+  # A user's scene instead of the shipped ones (here a shipped one, given by path).
+  add_test(NAME bench_tasks_user_scene_smoke
+           COMMAND bench_tasks --smoke --scene ${PROJECT_SOURCE_DIR}/scenes/open_room.json)
+  set_tests_properties(bench_tasks_user_scene_smoke PROPERTIES TIMEOUT 300
+                       PASS_REGULAR_EXPRESSION "open_room +agents +1/1")
 endif()

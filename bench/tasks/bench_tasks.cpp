@@ -27,6 +27,10 @@
 // "tasks_targets", writes it back.
 // --write-scene FAMILY SEED FILE: writes that room as a scene file and exits (the shipped
 // family scenes are made so).
+// --scene FILE...: a user's own scenes instead of the shipped ones, measured the same way (kind
+// "user" in the JSON, with the file), and no room family unless --family is given: a user who
+// doubts the agents on their mock-up compares them with the planners on it. A bad scene file is
+// one line naming the file and field, exit 2.
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
@@ -426,6 +430,7 @@ int main(int argc, char** argv) {
   std::string family = "all";
   std::vector<std::string> write_scene;
   bool no_shipped = false;
+  std::vector<std::string> user_scenes;
   app.option_defaults()->always_capture_default();
   app.add_flag(
       "--smoke", o.smoke,
@@ -447,6 +452,11 @@ int main(int argc, char** argv) {
   app.add_option("--star-budget", o.star_budget_s, "RRT* full budget (s) (0.5 with --smoke)")
       ->check(CLI::Range(0.01, 3600.0));
   app.add_flag("--no-shipped", no_shipped, "Skip the shipped scenes (rooms only)");
+  app.add_option("--scene", user_scenes,
+                 "Scene files of your own, run instead of the shipped scenes like them (agents, "
+                 "RRT-Connect, RRT* with --queries queries each); no room families unless "
+                 "--family is given")
+      ->check(CLI::ExistingFile);
   app.add_option("--json", o.json_file,
                  "Merge the figures into this JSON file (keys tasks, tasks_targets)");
   app.add_option("--write-scene", write_scene,
@@ -462,7 +472,9 @@ int main(int argc, char** argv) {
   }
   const bool rooms_given = app.count("--rooms") > 0;
   if (!write_scene.empty()) return writeScene(write_scene);
-  if (family == "all") {
+  if (!user_scenes.empty() && app.count("--family") == 0) {
+    o.families.clear();
+  } else if (family == "all") {
     o.families.assign(bench::kAllFamilies.begin(), bench::kAllFamilies.end());
   } else if (const auto f = bench::familyFromString(family)) {
     o.families = {*f};
@@ -501,17 +513,26 @@ int main(int argc, char** argv) {
                         {"agents_time", "wall time of the in-process run, walk included"},
                         {"planner_time", "planning time only"},
                         {"smoke", o.smoke}};
-    if (o.shipped) {
+    if (o.shipped || !user_scenes.empty()) {
       printHeader("scene");
-      std::vector<std::filesystem::path> files;
-      for (const auto& e :
-           std::filesystem::directory_iterator(std::filesystem::path(MKP_SOURCE_DIR) / "scenes")) {
-        if (e.path().extension() == ".json") files.push_back(e.path());
+      std::vector<std::filesystem::path> files(user_scenes.begin(), user_scenes.end());
+      if (files.empty()) {
+        for (const auto& e : std::filesystem::directory_iterator(
+                 std::filesystem::path(MKP_SOURCE_DIR) / "scenes")) {
+          if (e.path().extension() == ".json") files.push_back(e.path());
+        }
+        std::sort(files.begin(), files.end());
       }
-      std::sort(files.begin(), files.end());
+      const char* kind = user_scenes.empty() ? "shipped" : "user";
       for (const auto& f : files) {
-        fmt::print(stderr, "[shipped] {}\n", f.filename().string());
-        const auto sc = scene::loadScene(f);
+        fmt::print(stderr, "[{}] {}\n", kind, f.filename().string());
+        scene::Scene sc;
+        try {
+          sc = scene::loadScene(f);
+        } catch (const scene::SceneError& e) {
+          fmt::print(stderr, "bench_tasks: {}\n", e.what());
+          return 2;
+        }
         auto model = std::make_shared<const task::TaskModel>(task::TaskModel::fromScene(sc));
         Attempts a;
         a[kAgents].push_back(runAgents(sc, model, o, o.agent_repeats));
@@ -527,7 +548,8 @@ int main(int argc, char** argv) {
         }
         json j = methodsJson(s);
         j["scene"] = sc.name;
-        j["kind"] = "shipped";
+        j["kind"] = kind;
+        j["file"] = f.string();
         j["waypoints"] = sc.waypoints.size();
         j["setup"] = setup;
         tasks.push_back(j);

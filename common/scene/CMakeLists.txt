@@ -1,6 +1,7 @@
 # Scene files: JSON -> obstacles in world coordinates, target, manikin and agent parameters.
 add_library(mkp_scene
   src/scene.cpp
+  src/part_target.cpp
 )
 add_library(mkp::scene ALIAS mkp_scene)
 target_include_directories(mkp_scene PUBLIC

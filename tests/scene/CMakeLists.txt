@@ -20,3 +20,8 @@ mkp_gtest(scene_step_test
 mkp_gtest(scene_shells_test
   SOURCES scene_shells_test.cpp
   LIBS mkp::scene mkp_test_support)
+
+# Targets on parts (target.part): the point, the radius, the notes and the errors.
+mkp_gtest(scene_target_part_test
+  SOURCES scene_target_part_test.cpp
+  LIBS mkp::scene)

@@ -15,6 +15,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <numeric>
 #include <set>
 #include <sstream>
 #include <string>
@@ -293,6 +294,32 @@ class Loader : public json_reader::Reader {
     return out;
   }
 
+  /// The obstacle `name` names: its exact name, else the one obstacle a glob (as parts patterns)
+  /// matches. None, or several for a glob, is an error listing the candidates.
+  std::size_t targetPart(const std::string& name, const std::vector<Obstacle>& obstacles) const {
+    if (name.empty()) fail("target.part", "part name is empty");
+    for (std::size_t i = 0; i < obstacles.size(); ++i)
+      if (obstacles[i].name == name) return i;
+    std::vector<std::size_t> matched;
+    for (std::size_t i = 0; i < obstacles.size(); ++i)
+      if (fnmatch(name.c_str(), obstacles[i].name.c_str(), 0) == 0) matched.push_back(i);
+    auto list = [&](const std::vector<std::size_t>& which) {
+      std::string names;
+      for (std::size_t k = 0; k < which.size() && k < kListedParts; ++k)
+        names += (k ? ", " : "") + obstacles[which[k]].name;
+      if (which.size() > kListedParts) names += fmt::format(", ... ({} in all)", which.size());
+      return names;
+    };
+    if (matched.size() == 1) return matched[0];
+    if (matched.empty()) {
+      std::vector<std::size_t> all(obstacles.size());
+      std::iota(all.begin(), all.end(), std::size_t{0});
+      fail("target.part", fmt::format("'{}' names no obstacle (obstacles: {})", name, list(all)));
+    }
+    fail("target.part", fmt::format("'{}' matches {} obstacles ({}): name one", name,
+                                    matched.size(), list(matched)));
+  }
+
   /// One log line per obstacle taken as a surface or a hollow (or classified by the scene's
   /// override); past kListedParts of one scene entry, one line for the rest.
   void noteShells(const std::vector<const Obstacle*>& obstacles, const std::string& path) {
@@ -396,10 +423,36 @@ class Loader : public json_reader::Reader {
 
     const json& target = required(root, "target", "");
     requireObject(target, "target");
-    allowKeys(target, "target", {"xyz", "radius"});
-    scene.target_W = vec<3>(required(target, "xyz", "target"), "target.xyz");
-    if (const json* r = optional(target, "radius"))
+    allowKeys(target, "target", {"xyz", "radius", "part"});
+    const json* part = optional(target, "part");
+    std::optional<std::size_t> part_index;
+    if (part) {
+      part_index = targetPart(string(*part, "target.part"), scene.obstacles);
+      scene.target_part = scene.obstacles[*part_index].name;
+    }
+    if (!part || optional(target, "xyz")) {
+      scene.target_W = vec<3>(required(target, "xyz", "target"), "target.xyz");
+    } else {
+      const PartTarget t = targetOnPart(scene.obstacles, *part_index);
+      if (!t.found) {
+        fail("target.part", fmt::format("no face of part '{}' is seen from open space: give "
+                                        "target.xyz",
+                                        scene.target_part));
+      }
+      scene.target_W = t.p_W;
+    }
+    if (const json* r = optional(target, "radius")) {
       scene.target_radius = positive(*r, "target.radius");
+    } else if (part_index) {
+      scene.target_radius = partTargetRadius(scene.obstacles[*part_index]);
+    }
+    if (part_index) {
+      notes_.push_back(fmt::format(
+          "target on part '{}' at ({:.4f}, {:.4f}, {:.4f}) m{}, radius {:.4f} m{}",
+          scene.target_part, scene.target_W.x(), scene.target_W.y(), scene.target_W.z(),
+          optional(target, "xyz") ? "" : " (the centre of its largest face seen from open space)",
+          scene.target_radius, optional(target, "radius") ? "" : " (from the part's size)"));
+    }
 
     if (const json* m = optional(root, "manikin"))
       scene.manikin = readManikin(*this, *m, "manikin");

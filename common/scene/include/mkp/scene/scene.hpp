@@ -118,6 +118,9 @@ struct Scene {
   std::vector<Obstacle> obstacles;
   Eigen::Vector3d target_W = Eigen::Vector3d::Zero();
   double target_radius = kDefaultTargetRadius;
+  /// The obstacle the target lies on ("target": {"part": ...}), its full name; empty when the
+  /// scene names none. Reports name it.
+  std::string target_part;
   ManikinParams manikin;
   ConeParams cone;
   Deltas deltas;
@@ -129,6 +132,20 @@ struct Scene {
   /// One line per STEP file: parts kept, triangles, cache use and time (for logs).
   std::vector<std::string> notes;
 };
+
+/// A target point on a part when the scene gives the part and no point: the centre of the part's
+/// largest planar face that open space sees (its outward side free of every obstacle for 5 cm).
+struct PartTarget {
+  Eigen::Vector3d p_W = Eigen::Vector3d::Zero();
+  Eigen::Vector3d normal_W = Eigen::Vector3d::UnitZ();  // the face's outward normal
+  double face_area = 0.0;                               // m^2
+  bool found = false;  // false: no face of the part is seen from open space
+};
+[[nodiscard]] PartTarget targetOnPart(const std::vector<Obstacle>& obstacles, std::size_t part);
+/// The target radius a part gives when the scene gives none: a quarter of the part's middle
+/// extent (a 20 mm nut gives 5 mm), within [kMinPartTargetRadius, kDefaultTargetRadius].
+inline constexpr double kMinPartTargetRadius = 0.002;  // m
+[[nodiscard]] double partTargetRadius(const Obstacle& part);
 
 /// Reads and validates a scene file. Throws SceneError (one line naming file and field).
 Scene loadScene(const std::filesystem::path& path);
