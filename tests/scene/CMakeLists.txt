@@ -20,3 +20,8 @@ mkp_gtest(scene_step_test
 mkp_gtest(scene_shells_test
   SOURCES scene_shells_test.cpp
   LIBS mkp::scene mkp_test_support)
+
+# Mesh files with several bodies (OBJ and glTF written by tests/mesh/mesh_fixtures.cpp).
+mkp_gtest(scene_mesh_parts_test
+  SOURCES scene_mesh_parts_test.cpp
+  LIBS mkp::scene mkp_mesh_fixtures)

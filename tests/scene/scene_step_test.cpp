@@ -135,7 +135,7 @@ TEST_F(scene_Step, FieldErrors) {
   errorOf(R"({"mesh": "cad/bay.step", "angular_deflection_deg": 120})",
           "obstacles[0].angular_deflection_deg", "must be in [0.5, 90] deg");
   errorOf(R"({"box": [1, 1, 1], "parts": {"keep": ["a"]}})", "obstacles[0].parts",
-          "applies to STEP meshes");
+          "'parts' applies to mesh obstacles only");
   errorOf(R"({"mesh": "cad/bay.step", "reader_time_limit_s": -1})",
           "obstacles[0].reader_time_limit_s", "must be in [0, 1000000] s");
   errorOf(R"({"box": [1, 1, 1], "reader_time_limit_s": 5})", "obstacles[0].reader_time_limit_s",

@@ -71,6 +71,25 @@ TEST(scene_Shipped, AircraftTrapUsesAMesh) {
   EXPECT_TRUE(has_mesh);
 }
 
+TEST(scene_Shipped, TheBellySkinIsItsFilesWholeMesh) {
+  // A mesh file of one body gives the one obstacle it gave before files were split into bodies
+  // (the benchmarks' scenes must not change): the obstacle's name, the file's mesh as
+  // loadMeshFile merges it, vertex for vertex, posed at z = 1.96.
+  const Scene s = loadScene(scenesDir() / "aircraft_trap.json");
+  std::size_t meshes = 0;
+  for (const auto& ob : s.obstacles) meshes += ob.kind == "mesh" ? 1 : 0;
+  EXPECT_EQ(meshes, 1u);
+  EXPECT_TRUE(s.notes.empty());
+  ASSERT_EQ(s.obstacles.at(0).name, "belly_skin");
+  Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();
+  X_WO.translation() = Eigen::Vector3d(0.0, 0.0, 1.96);
+  const mesh::TriMesh expected =
+      mesh::transformed(mesh::loadMeshFile(scenesDir() / "meshes" / "belly_skin.obj"), X_WO);
+  EXPECT_EQ(s.obstacles[0].mesh_W.triangles.size(), 32u);
+  EXPECT_EQ(s.obstacles[0].mesh_W.vertices, expected.vertices);
+  EXPECT_EQ(s.obstacles[0].mesh_W.triangles, expected.triangles);
+}
+
 TEST(scene_Shipped, ShelfBlocksStepHasTheBoxesOfShelfBlocks) {
   const Scene cad = loadScene(scenesDir() / "shelf_blocks_step.json");
   const Scene prim = loadScene(scenesDir() / "shelf_blocks.json");

@@ -41,8 +41,9 @@ constexpr double kMinAngularDeflectionDeg = 0.5;
 constexpr double kMaxAngularDeflectionDeg = 90.0;
 constexpr std::size_t kListedParts = 8;  // part names quoted in an error
 
-/// Keeps a CAD part name within kMaxObstacleNameBytes: its head and tail around a hash of the
-/// whole, so two long names stay apart and the end of the path (the part itself) stays readable.
+/// Keeps a part name (STEP or mesh file) within kMaxObstacleNameBytes: its head and tail around a
+/// hash of the whole, so two long names stay apart and the end of the path (the part itself) stays
+/// readable.
 std::string fitName(const std::string& name) {
   if (name.size() <= kMaxObstacleNameBytes) return name;
   std::uint64_t h = 1469598103934665603ULL;
@@ -111,7 +112,7 @@ class Loader : public json_reader::Reader {
     return X_WO;
   }
 
-  /// One obstacle, or one per part for a STEP mesh.
+  /// One obstacle, or one per part for a STEP file or a mesh file with several bodies.
   std::vector<Obstacle> obstaclesOf(const json& v, const std::string& path, std::size_t index) {
     requireObject(v, path);
     allowKeys(v, path,
@@ -156,23 +157,20 @@ class Loader : public json_reader::Reader {
       if (mesh_path.is_relative()) mesh_path = file_.parent_path() / mesh_path;
     }
     const bool step = ob.kind == "mesh" && cad::isStepPath(mesh_path);
-    for (const char* k :
-         {"linear_deflection", "angular_deflection_deg", "parts", "reader_time_limit_s"}) {
+    for (const char* k : {"linear_deflection", "angular_deflection_deg", "reader_time_limit_s"}) {
       if (v.contains(k) && !step) {
         fail(child(path, k), fmt::format("'{}' applies to STEP meshes (.step, .stp) only", k));
       }
     }
-    if (step) return stepParts(v, path, gpath, mesh_path, named ? ob.name + "/" : "", X_WO);
+    if (v.contains("parts") && ob.kind != "mesh") {
+      fail(child(path, "parts"), "'parts' applies to mesh obstacles only");
+    }
+    const std::string prefix = named ? ob.name + "/" : "";
+    if (step) return stepParts(v, path, gpath, mesh_path, prefix, X_WO);
+    if (ob.kind == "mesh") return meshParts(v, path, gpath, mesh_path, ob.name, prefix, X_WO);
 
     mesh::TriMesh mesh_O;
-    if (ob.kind == "mesh") {
-      const double scale = v.contains("scale") ? positive(v["scale"], child(path, "scale")) : 1.0;
-      try {
-        mesh_O = mesh::loadMeshFile(mesh_path, scale);
-      } catch (const mesh::MeshError& e) {
-        fail(gpath, e.what());
-      }
-    } else if (ob.kind == "box") {
+    if (ob.kind == "box") {
       const Eigen::Vector3d size = vec<3>(g, gpath);
       for (int i = 0; i < 3; ++i) {
         if (!(size[i] > 0.0)) fail(element(gpath, i), fmt::format("must be > 0, got {}", size[i]));
@@ -196,7 +194,7 @@ class Loader : public json_reader::Reader {
 
   /// Patterns of parts.keep or parts.drop; each must match some part (a typo must not pass).
   std::vector<std::string> patterns(const json& parts, const char* key, const std::string& ppath,
-                                    const std::vector<cad::StepPart>& all) const {
+                                    const std::vector<mesh::MeshPart>& all) const {
     std::vector<std::string> out;
     const json* list = optional(parts, key);
     if (!list) return out;
@@ -222,7 +220,7 @@ class Loader : public json_reader::Reader {
   }
 
   /// A glob (fnmatch: *, ?, [..]; '*' also crosses '/') against the part's name or its full path.
-  static bool partMatches(const std::string& pattern, const cad::StepPart& p) {
+  static bool partMatches(const std::string& pattern, const mesh::MeshPart& p) {
     return fnmatch(pattern.c_str(), p.name.c_str(), 0) == 0 ||
            fnmatch(pattern.c_str(), p.path.c_str(), 0) == 0;
   }
@@ -260,17 +258,63 @@ class Loader : public json_reader::Reader {
       fail(gpath, e.what());
     }
 
+    std::vector<mesh::MeshPart> parts;
+    parts.reserve(model.parts.size());
+    for (auto& part : model.parts) {
+      for (auto& p : part.mesh_F.vertices) p *= scale;
+      parts.push_back({std::move(part.name), std::move(part.path), std::move(part.mesh_F)});
+    }
+    std::size_t triangles = 0;
+    std::vector<Obstacle> out = partObstacles(v, path, parts, "step", prefix, X_WO, triangles);
+    notes_.push_back(fmt::format(
+        "{}: {} of {} parts, {} triangles, {} in {:.3f} s{}", file.string(), out.size(),
+        parts.size(), triangles, model.info.cache_hit ? "from the cache" : "read and tessellated",
+        model.info.seconds,
+        model.info.cache_note.empty() ? "" : " (" + model.info.cache_note + ")"));
+    return out;
+  }
+
+  /// The bodies of a mesh file (mesh::loadMeshParts). A file of one body gives the one obstacle
+  /// it gave before bodies were told apart (the obstacle's own name); several are named as STEP
+  /// parts are.
+  std::vector<Obstacle> meshParts(const json& v, const std::string& path, const std::string& gpath,
+                                  const fs::path& file, const std::string& name,
+                                  const std::string& prefix, const Eigen::Isometry3d& X_WO) {
+    const double scale = v.contains("scale") ? positive(v["scale"], child(path, "scale")) : 1.0;
+    std::vector<mesh::MeshPart> parts;
+    try {
+      parts = mesh::loadMeshParts(file, scale);
+    } catch (const mesh::MeshError& e) {
+      fail(gpath, e.what());
+    }
+    std::size_t triangles = 0;
+    std::vector<Obstacle> out = partObstacles(v, path, parts, "mesh", prefix, X_WO, triangles);
+    if (parts.size() == 1) {
+      out[0].name = name;
+    } else {
+      notes_.push_back(fmt::format("{}: {} of {} parts, {} triangles", file.string(), out.size(),
+                                   parts.size(), triangles));
+    }
+    return out;
+  }
+
+  /// One obstacle per part of a STEP or mesh file that the obstacle's `parts` filter keeps (every
+  /// part without one), named "<prefix><part name>", posed by X_WO; adds their triangles to
+  /// `triangles`. A filter that leaves nothing is an error.
+  std::vector<Obstacle> partObstacles(const json& v, const std::string& path,
+                                      const std::vector<mesh::MeshPart>& parts, const char* kind,
+                                      const std::string& prefix, const Eigen::Isometry3d& X_WO,
+                                      std::size_t& triangles) const {
     std::vector<std::string> keep, drop;
-    if (const json* parts = optional(v, "parts")) {
+    if (const json* filter = optional(v, "parts")) {
       const std::string ppath = child(path, "parts");
-      requireObject(*parts, ppath);
-      allowKeys(*parts, ppath, {"keep", "drop"});
-      keep = patterns(*parts, "keep", ppath, model.parts);
-      drop = patterns(*parts, "drop", ppath, model.parts);
+      requireObject(*filter, ppath);
+      allowKeys(*filter, ppath, {"keep", "drop"});
+      keep = patterns(*filter, "keep", ppath, parts);
+      drop = patterns(*filter, "drop", ppath, parts);
     }
     std::vector<Obstacle> out;
-    std::size_t triangles = 0;
-    for (auto& part : model.parts) {
+    for (const auto& part : parts) {
       auto any = [&](const std::vector<std::string>& pats) {
         return std::any_of(pats.begin(), pats.end(),
                            [&](const std::string& p) { return partMatches(p, part); });
@@ -278,18 +322,12 @@ class Loader : public json_reader::Reader {
       if ((!keep.empty() && !any(keep)) || any(drop)) continue;
       Obstacle ob;
       ob.name = fitName(prefix + part.name);
-      ob.kind = "step";
-      for (auto& p : part.mesh_F.vertices) p *= scale;
-      ob.mesh_W = mesh::transformed(part.mesh_F, X_WO);
+      ob.kind = kind;
+      ob.mesh_W = mesh::transformed(part.mesh, X_WO);
       triangles += ob.mesh_W.triangles.size();
       out.push_back(std::move(ob));
     }
     if (out.empty()) fail(child(path, "parts"), "every part is left out");
-    notes_.push_back(fmt::format(
-        "{}: {} of {} parts, {} triangles, {} in {:.3f} s{}", file.string(), out.size(),
-        model.parts.size(), triangles,
-        model.info.cache_hit ? "from the cache" : "read and tessellated", model.info.seconds,
-        model.info.cache_note.empty() ? "" : " (" + model.info.cache_note + ")"));
     return out;
   }
 

@@ -49,7 +49,8 @@ inline constexpr std::size_t kMaxObstacleNameBytes = 127;
 
 struct Obstacle {
   std::string name;
-  std::string kind;      // "mesh", "box", "cylinder", "sphere", "step" (one part of a STEP file)
+  std::string kind;      // "mesh" (a mesh file or one of its bodies), "box", "cylinder",
+                         // "sphere", "step" (one part of a STEP file)
   mesh::TriMesh mesh_W;  // tessellated, scaled and posed: world coordinates
   /// The scene's "solid": true | false, when given: overrides the classification of every
   /// component (mesh/shells.hpp).
@@ -126,7 +127,8 @@ struct Scene {
   /// The task's viewing distance, eye to target (m): the comfort agent and the navigator's
   /// viewing spots keep within it.
   double viewing_min = kDefaultViewingMin, viewing_max = kDefaultViewingMax;
-  /// One line per STEP file: parts kept, triangles, cache use and time (for logs).
+  /// One line per STEP file (parts kept, triangles, cache use and time) and per mesh file with
+  /// several bodies (parts kept, triangles), for logs.
   std::vector<std::string> notes;
 };
 
