@@ -25,3 +25,8 @@ mkp_gtest(scene_shells_test
 mkp_gtest(scene_target_part_test
   SOURCES scene_target_part_test.cpp
   LIBS mkp::scene)
+
+# Mesh files with several bodies (OBJ and glTF written by tests/mesh/mesh_fixtures.cpp).
+mkp_gtest(scene_mesh_parts_test
+  SOURCES scene_mesh_parts_test.cpp
+  LIBS mkp::scene mkp_mesh_fixtures)
