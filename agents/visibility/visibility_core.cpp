@@ -71,8 +71,10 @@ bb::Contribution VisibilityCore::contribution(const bb::DynamicState& s, Analysi
     Eigen::Vector3d Ep = E, Em = E;
     Ep[a] += kEyeStep;
     Em[a] -= kEyeStep;
-    const auto vp = task::coneVertices(Ep, G, s.target_radius, eps, p.cone_facets, helper);
-    const auto vm = task::coneVertices(Em, G, s.target_radius, eps, p.cone_facets, helper);
+    // The cone's own half-angle (ε, scaled for a small target); its scale is held fixed here.
+    const double half = cone.half_angle;
+    const auto vp = task::coneVertices(Ep, G, s.target_radius, half, p.cone_facets, helper);
+    const auto vm = task::coneVertices(Em, G, s.target_radius, half, p.cone_facets, helper);
     for (std::size_t j = 0; j < nv; ++j) dV[j].col(a) = (vp[j] - vm[j]) / (2 * kEyeStep);
   }
   std::vector<Eigen::Matrix<double, 3, Eigen::Dynamic>> J(nv);
@@ -85,11 +87,13 @@ bb::Contribution VisibilityCore::contribution(const bb::DynamicState& s, Analysi
   seen.inside = line.inside;
   const double dpos = s.delta_pos, dor = s.delta_or;
 
-  if (line.collides()) {
+  // A small target's line of sight counts as part of the cone (task_model.hpp).
+  const bool sight_blocked = model_->sightBlocked(cone);
+  if (line.collides() || sight_blocked) {
     c.v[bb::kEps] = -dor;
     // Is the axis E -> G itself blocked? A needle cone answers through the same BVH query.
-    const bool axis_blocked =
-        model_->coneBlocked(task::makeVisionCone(E, G, s.target_radius, kNeedle, p.cone_facets));
+    const bool axis_blocked = sight_blocked || model_->coneBlocked(task::makeVisionCone(
+                                                   E, G, s.target_radius, kNeedle, p.cone_facets));
     seen.axis_blocked = axis_blocked;
     // A cone wider than its least that only its flanks block is narrowed, the body left where it
     // stands: moving it as well, against the agents that hold it there, and widening again once

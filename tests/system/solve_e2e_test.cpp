@@ -235,6 +235,34 @@ TEST(system_Solve, InsideAnOpenFuselageSkinTheTargetOnARackIsSeen) {
   EXPECT_NE(log.find("obstacle 'skin': surface"), std::string::npos) << log;
 }
 
+// A small target named by its part (a 20 mm nut on a bracket: the target is its open face's
+// centre, 5 mm from the nut's size), a guard hiding it from in front: the agents see it obliquely
+// from about 2 m, where a cone wider than the target would meet the bracket (task_SmallTarget).
+TEST(system_Solve, ASmallTargetOnANutIsSeenObliquelyPastAGuard) {
+  TempDir dir;
+  const auto scene = dir.path() / "nut.json";
+  std::ofstream(scene) << R"({
+    "name": "nut_on_bracket",
+    "obstacles": [
+      {"name": "bench", "box": [1.2, 0.6, 0.8], "pose": {"xyz": [0, 1.3, 0.4]}},
+      {"name": "bracket", "box": [0.3, 0.01, 0.3], "pose": {"xyz": [0, 1.0, 1.4]}},
+      {"name": "bay/nut", "box": [0.02, 0.008, 0.02], "pose": {"xyz": [0, 0.991, 1.4]}},
+      {"name": "guard", "box": [0.6, 0.05, 1.8], "pose": {"xyz": [-0.1, 0.3, 0.9]}}
+    ],
+    "target": {"part": "*nut"},
+    "manikin": {"start": {"x": 1.5, "y": -1.0}}
+  })";
+  const auto s = solve(dir, scene.string());
+  expectSolvedReport(s, dir);
+  EXPECT_EQ(s.report.at("target_part"), "bay/nut");
+  EXPECT_NEAR(s.report.at("state").at("target_radius").get<double>(), 0.005, 1e-9);
+  EXPECT_NE(s.run.out.find("target on part 'bay/nut'"), std::string::npos) << s.run.out;
+  // Oblique: the eye well off the nut face's normal (-y through x = 0).
+  const auto& eye = s.report.at("final").at("eye_xyz");
+  const double off = std::atan2(eye[0].get<double>(), 0.987 - eye[1].get<double>());
+  EXPECT_GT(std::abs(off), 20 * M_PI / 180) << s.report.at("final").dump();
+}
+
 TEST(system_Solve, MissingSceneIsBadInput) {
   TempDir dir;
   const auto r = run(

@@ -20,6 +20,13 @@ Eigen::Vector3d targetOf(const bb::DynamicState& s) {
   return {s.target[0], s.target[1], s.target[2]};
 }
 double coneShortening(double target_radius) { return std::max(target_radius, kMinConeShortening); }
+bool smallTarget(double target_radius) { return target_radius < kMinConeShortening; }
+double coneAngleScale(double eye_target, double target_radius, double cone_min) {
+  if (!smallTarget(target_radius)) return 1.0;
+  const double h = eye_target - coneShortening(target_radius);
+  if (!(h > 0.0) || !(cone_min > 0.0) || !std::isfinite(h)) return 1.0;
+  return std::min(1.0, std::atan(target_radius / h) / cone_min);
+}
 // y_T = (-sin theta, cos theta): theta = atan2(-dx, dy).
 double headingToward(double dx, double dy) { return std::atan2(-dx, dy); }
 
@@ -91,8 +98,8 @@ VisionCone makeVisionCone(const Eigen::Vector3d& p_WE, const Eigen::Vector3d& p_
   c.u_W = d / c.eye_target;
   c.height = c.eye_target - s;
   c.p_WB = p_WE + c.height * c.u_W;
-  c.mesh_W =
-      mesh::makeFacetedCone(p_WE, c.p_WB, std::clamp(eps, kMinHalfAngle, kMaxHalfAngle), facets);
+  c.half_angle = std::clamp(eps, kMinHalfAngle, kMaxHalfAngle);
+  c.mesh_W = mesh::makeFacetedCone(p_WE, c.p_WB, c.half_angle, facets);
   c.valid = true;
   return c;
 }
@@ -290,7 +297,17 @@ Eigen::Vector3d TaskModel::gaze(const bb::DynamicState& s) const {
 }
 
 VisionCone TaskModel::cone(const bb::DynamicState& s, double eps) const {
-  return makeVisionCone(eye(s), targetOf(s), s.target_radius, eps, impl_->params.cone_facets);
+  const Eigen::Vector3d E = eye(s), G = targetOf(s);
+  const double r = s.target_radius;
+  const double k = coneAngleScale((G - E).norm(), r, impl_->params.cone_min);
+  VisionCone c = makeVisionCone(E, G, r, k == 1.0 ? eps : eps * k, impl_->params.cone_facets);
+  if (c.valid && smallTarget(r)) {
+    // A needle: thin enough to stand for the segment, a triangle in section.
+    constexpr double kSightHalfAngle = 1e-4;  // rad
+    c.has_sight = true;
+    c.sight_W = mesh::makeFacetedCone(E, G - r * c.u_W, kSightHalfAngle, 3);
+  }
+  return c;
 }
 
 ManikinContact TaskModel::contact(const bb::DynamicState& s) const {
@@ -407,7 +424,14 @@ std::vector<MemberCollision> TaskModel::memberCollisions(const bb::DynamicState&
 }
 
 std::vector<std::uint32_t> TaskModel::coneObstacles(const VisionCone& c) const {
-  return obstaclesIn(coneCollision(c));
+  std::vector<std::uint32_t> out = obstaclesIn(coneCollision(c));
+  if (c.valid && c.has_sight) {
+    for (const auto o : obstaclesIn(collision::collisionLineGeneral(impl_->env, c.sight_W, {})))
+      out.push_back(o);
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+  }
+  return out;
 }
 
 std::string TaskModel::obstacleName(std::size_t obstacle) const {
@@ -423,7 +447,11 @@ collision::CollisionLine TaskModel::coneCollision(const VisionCone& c) const {
 }
 
 bool TaskModel::coneBlocked(const VisionCone& c) const {
-  return c.valid && collision::lineCollides(impl_->env, c.mesh_W);
+  return c.valid && (collision::lineCollides(impl_->env, c.mesh_W) || sightBlocked(c));
+}
+
+bool TaskModel::sightBlocked(const VisionCone& c) const {
+  return c.valid && c.has_sight && collision::lineCollides(impl_->env, c.sight_W);
 }
 
 bool TaskModel::coneFree(const bb::DynamicState& s, double eps) const {

@@ -14,6 +14,15 @@
 // surface the base disc would touch or cross. 2 cm is a floor for targets given with a tiny
 // radius; a target is thus declared visible when the cone reaches the front of its sphere.
 //
+// A small target (radius below that 2 cm floor: a connector pin, a nut face) is seen when:
+//   * the line of sight reaches it: the segment from the eye to r short of G meets nothing (the
+//     cone, which ends 2 cm short, does not cover its last part); and
+//   * the cone is free, its half-angles scaled by k = min(1, atan(r / h) / cone_min) (h the cone's
+//     height): at ε = cone_min the cone's end is no wider than the target. Seen obliquely, the
+//     face the target lies on would otherwise always cross the end of a cone wider than the
+//     target (a 1 cm target at 1.5 m: a 1° cone ends 2.6 cm wide, 2 cm in front of the face).
+// The gaze tolerance stays ε (gaze_in_cone). Targets of 2 cm and more are seen as before.
+//
 // Solve conditions (evaluate()), in the order they are tested:
 //   still            the blackboard's still counter >= K (K = kDefaultStillTicks = 30 unless
 //                    configured): every applied step has stayed below 5% of its Δ for K ticks,
@@ -78,6 +87,11 @@ struct TaskParams {  // defaults: the scene library's (a TaskParams{} is paramsO
 [[nodiscard]] Eigen::Vector3d targetOf(const bb::DynamicState& s);
 /// s = max(target_radius, kMinConeShortening).
 [[nodiscard]] double coneShortening(double target_radius);
+/// A target smaller than kMinConeShortening (see the file comment).
+[[nodiscard]] bool smallTarget(double target_radius);
+/// The factor the cone's half-angles are scaled by (see the file comment): 1 unless the target is
+/// small, else min(1, atan(r / h) / cone_min) for the eye-target distance `eye_target`.
+[[nodiscard]] double coneAngleScale(double eye_target, double target_radius, double cone_min);
 /// Heading angle theta that makes y_T point along the horizontal direction (dx, dy).
 [[nodiscard]] double headingToward(double dx, double dy);
 /// The trunk heading given for intermediate target i on the blackboard, if any (else the trunk
@@ -108,7 +122,11 @@ struct VisionCone {
   Eigen::Vector3d u_W = Eigen::Vector3d::UnitY();  // unit axis, eye -> target
   double height = 0.0;                             // |B - E|, m
   double eye_target = 0.0;                         // |G - E|, m
+  double half_angle = 0.0;                         // of mesh_W, rad (ε, scaled for a small target)
   mesh::TriMesh mesh_W;                            // mesh::makeFacetedCone layout
+  /// A small target's line of sight: a needle from the eye to r short of the target.
+  bool has_sight = false;
+  mesh::TriMesh sight_W;
 };
 
 /// Builds C for an eye point, a target and a half-angle (clamped into (0, 89.9 deg)).
@@ -198,7 +216,7 @@ class TaskModel {
 
   [[nodiscard]] Eigen::Vector3d eye(const bb::DynamicState& s) const;
   [[nodiscard]] Eigen::Vector3d gaze(const bb::DynamicState& s) const;
-  /// C for this state at half-angle eps.
+  /// C for this state at half-angle eps (scaled for a small target, with its line of sight).
   [[nodiscard]] VisionCone cone(const bb::DynamicState& s, double eps) const;
 
   /// Every member's collision line and the summed trunk gradient about the trunk axis.
@@ -211,14 +229,18 @@ class TaskModel {
   /// in (or that lie in it), else, for a touch that gives no crossing length (coplanar faces),
   /// the nearest obstacle. Reports only: one full query per colliding member.
   [[nodiscard]] std::vector<MemberCollision> memberCollisions(const bb::DynamicState& s) const;
-  /// The obstacles that block C (crossing it or inside it), ascending; empty when C is free.
+  /// The obstacles that block C or its line of sight (crossing or inside), ascending; empty when
+  /// C is free.
   [[nodiscard]] std::vector<std::uint32_t> coneObstacles(const VisionCone& c) const;
   /// The name of obstacle i (from the scene), "obstacle_<i>" when the scene gave none.
   [[nodiscard]] std::string obstacleName(std::size_t obstacle) const;
   /// Collision line of C (no gradient); an invalid cone has length 0.
   [[nodiscard]] collision::CollisionLine coneCollision(const VisionCone& c) const;
-  /// Whether C is blocked (coneCollision(c).collides()), stopping at the first crossing.
+  /// Whether C is blocked (coneCollision(c).collides()) or, for a small target, its line of
+  /// sight; stops at the first crossing.
   [[nodiscard]] bool coneBlocked(const VisionCone& c) const;
+  /// Whether a small target's line of sight is blocked (false when C has none).
+  [[nodiscard]] bool sightBlocked(const VisionCone& c) const;
   [[nodiscard]] bool coneFree(const bb::DynamicState& s, double eps) const;
 
  private:
