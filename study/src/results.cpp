@@ -151,16 +151,18 @@ std::string csvText(const Study& study, const std::map<std::size_t, json>& entri
   for (const auto& [index, entry] : entries) {
     (void)index;
     const json rec = record(entry);
-    out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+    std::string part;  // the study's target names it, whether the job ran or not
+    for (const auto& t : study.targets)
+      if (t.name == text(rec["target"])) part = t.part;
+    out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
                        csvField(text(rec["target"])), csvField(text(rec["manikin"])),
                        num(rec["stature_m"], 3), rec["solved"].get<bool>() ? "true" : "false",
                        csvField(text(rec["reason"])), integer(rec["ticks"]), num(rec["wall_s"], 3),
                        num(rec["x"], 4), num(rec["y"], 4), num(rec["theta_deg"], 3),
                        num(rec["alpha_deg"], 3), num(rec["beta_deg"], 3),
                        num(rec["theta_b_deg"], 3), num(rec["eye_target_m"], 4),
-                       integer(rec["rula_neck"]), csvField(text(rec["iso11226"])));
+                       integer(rec["rula_neck"]), csvField(text(rec["iso11226"])), csvField(part));
   }
-  (void)study;
   return out;
 }
 
@@ -251,7 +253,11 @@ Summary writeResults(const Study& study, const fs::path& dir,
               {"jobs_total", sum.jobs},        {"jobs_done", sum.done},
               {"summary", sum.lines},          {"targets", json::array()},
               {"manikins", json::array()},     {"jobs", jobs}};
-  for (const auto& t : study.targets) doc["targets"].push_back({{"name", t.name}, {"xyz", t.xyz}});
+  for (const auto& t : study.targets) {
+    doc["targets"].push_back({{"name", t.name},
+                              {"xyz", t.xyz},
+                              {"part", t.part.empty() ? json(nullptr) : json(t.part)}});
+  }
   for (const auto& m : study.manikins)
     doc["manikins"].push_back({{"name", m.name}, {"stature_m", m.stature}});
   writeFile(dir / "results.json", doc.dump(1) + "\n");
@@ -290,7 +296,9 @@ Summary writeResults(const Study& study, const fs::path& dir,
     const auto& tg = study.targets[t];
     h << "<tr data-target=\"" << html(tg.name) << "\"><th>" << html(tg.name)
       << "<br><span class=\"small\">"
-      << fmt::format("({:.3f}, {:.3f}, {:.3f})", tg.xyz[0], tg.xyz[1], tg.xyz[2]) << "</span></th>";
+      << fmt::format("({:.3f}, {:.3f}, {:.3f})", tg.xyz[0], tg.xyz[1], tg.xyz[2])
+      << (tg.part.empty() ? std::string() : "<br>on part <code>" + html(tg.part) + "</code>")
+      << "</span></th>";
     for (std::size_t m = 0; m < nm; ++m) {
       const json& rec = recs[t * nm + m];
       const Verdict v = rec.is_null() ? Verdict::kMissing : verdictOf(rec);

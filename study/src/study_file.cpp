@@ -12,6 +12,7 @@
 #include <fstream>
 #include <initializer_list>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -57,16 +58,51 @@ class Reader : public json_reader::Reader {
     return p;
   }
 
-  Target target(const json& v, const std::string& path) const {
-    object(v, path, {"name", "xyz", "radius", "standing_distance"});
+  /// A study target; `part` names an obstacle of `sc` as the scene's target.part does (one
+  /// rule: scene::partsNamed, targetOnPart, partTargetRadius), resolved here so that every job
+  /// gets the same point and radius.
+  Target target(const json& v, const std::string& path, const scene::Scene& sc) const {
+    object(v, path, {"name", "xyz", "radius", "standing_distance", "part"});
     Target t;
     t.name = name(required(v, "name", path), child(path, "name"));
-    const std::string xp = child(path, "xyz");
-    const json& xyz = numbers(required(v, "xyz", path), xp, 3);
-    for (std::size_t i = 0; i < 3; ++i) t.xyz[i] = xyz[i].get<double>();
+    std::optional<std::size_t> part;
+    if (const json* p = optional(v, "part")) {
+      const std::string pp = child(path, "part");
+      const std::string want = string(*p, pp);
+      if (want.empty()) fail(pp, "part name is empty");
+      const auto matched = scene::partsNamed(sc.obstacles, want);
+      if (matched.empty()) fail(pp, fmt::format("'{}' names no obstacle of the scene", want));
+      if (matched.size() > 1) {
+        fail(pp, fmt::format("'{}' matches {} obstacles (first '{}' and '{}'): name one", want,
+                             matched.size(), sc.obstacles[matched[0]].name,
+                             sc.obstacles[matched[1]].name));
+      }
+      part = matched[0];
+      t.part = sc.obstacles[*part].name;
+    }
+    if (!part || optional(v, "xyz")) {
+      const std::string xp = child(path, "xyz");
+      const json& xyz = numbers(required(v, "xyz", path), xp, 3);
+      for (std::size_t i = 0; i < 3; ++i) t.xyz[i] = xyz[i].get<double>();
+    } else {
+      const scene::PartTarget at = scene::targetOnPart(sc.obstacles, *part);
+      if (!at.found) {
+        fail(child(path, "part"),
+             fmt::format("no face of part '{}' is seen from open space: give xyz", t.part));
+      }
+      for (int i = 0; i < 3; ++i) t.xyz[i] = at.p_W[i];
+    }
     t.overrides["target"]["xyz"] = {t.xyz[0], t.xyz[1], t.xyz[2]};
+    // The job's scene names the same part, or none (a part the scene's target names is dropped).
+    if (part) {
+      t.overrides["target"]["part"] = t.part;
+    } else if (!sc.target_part.empty()) {
+      t.overrides["target"]["part"] = nullptr;
+    }
     if (const json* r = optional(v, "radius")) {
       t.overrides["target"]["radius"] = positive(*r, child(path, "radius"));
+    } else if (part) {
+      t.overrides["target"]["radius"] = scene::partTargetRadius(sc.obstacles[*part]);
     }
     if (const json* s = optional(v, "standing_distance")) {
       const double d = number(*s, child(path, "standing_distance"));
@@ -132,7 +168,7 @@ class Reader : public json_reader::Reader {
     std::map<std::string, std::size_t> seen;
     for (std::size_t i = 0; i < targets.size(); ++i) {
       const std::string p = element("targets", i);
-      Target t = target(targets[i], p);
+      Target t = target(targets[i], p, scene);
       const auto [it, fresh] = seen.emplace(t.name, i);
       if (!fresh) {
         fail(child(p, "name"),

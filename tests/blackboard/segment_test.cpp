@@ -81,6 +81,7 @@ TEST(blackboard_Session, TheSolidSurfaceHollowClassificationIsCopiedIntoSharedMe
   sc.obstacles.push_back(forced);
   sc.obstacles.push_back(in_code);
   scene::classify(sc.obstacles[0]);
+  sc.target_part = "skin";
 
   const std::string session = testing::uniqueSession("shells");
   auto server = ServerBlackboard::create(session, sceneImage(sc));
@@ -88,6 +89,7 @@ TEST(blackboard_Session, TheSolidSurfaceHollowClassificationIsCopiedIntoSharedMe
   const auto client = ClientBlackboard::open(session);
   const scene::Scene back = sceneOf(client.sceneView());
   ASSERT_EQ(back.obstacles.size(), 4u);
+  EXPECT_EQ(back.target_part, "skin");
   EXPECT_EQ(back.obstacles[0].shell_kind, mesh::ShellKind::kSolid);
   EXPECT_EQ(back.obstacles[0].bounds_solid, std::vector<std::uint8_t>(12, 1));
   EXPECT_EQ(back.obstacles[1].shell_kind, mesh::ShellKind::kSurface);

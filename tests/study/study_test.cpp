@@ -14,6 +14,7 @@
 #include <set>
 #include <sstream>
 
+#include "mkp/scene/scene.hpp"
 #include "mkp/study/study_file.hpp"
 #include "process.hpp"
 
@@ -112,7 +113,7 @@ void expectCompleteResults(const fs::path& out, std::size_t jobs) {
   ASSERT_EQ(csv.size(), jobs + 1) << readFile(out / "results.csv");
   EXPECT_EQ(csv[0],
             "target,manikin,stature_m,solved,reason,ticks,wall_s,x,y,theta_deg,alpha_deg,beta_deg,"
-            "theta_b_deg,eye_target_m,rula_neck,iso11226");
+            "theta_b_deg,eye_target_m,rula_neck,iso11226,target_part");
   const json results = json::parse(readFile(out / "results.json"));
   ASSERT_EQ(results.at("jobs").size(), jobs);
   for (const auto& j : results["jobs"]) {
@@ -315,6 +316,35 @@ TEST(StudyFile, ManikinFieldsMergeIntoTheScenes) {
   EXPECT_EQ(scene["task"]["standing_distance"], 0.7);
 }
 
+// A study target may name the part it lies on, as a scene's target does: the point and radius
+// are resolved once by the scene's rule, the job's scene names the part, and the results do.
+TEST(StudyFile, ATargetOnAPartGetsThePointAndRadiusOfTheScenesRule) {
+  TempDir dir;
+  const fs::path p = dir.path() / "s.json";
+  std::ofstream(p) << json{{"scene", (sourceDir() / "scenes/aircraft_trap.json").string()},
+                           {"targets",
+                            {{{"name", "pipe"}, {"part", "hydraulic_p*"}},
+                             {{"name", "at"}, {"part", "avionics_unit"}, {"xyz", {0, 0, 2.15}}},
+                             {{"name", "plain"}, {"xyz", {0, 0, 2.1}}}}}}
+                          .dump();
+  const auto st = mkp::study::loadStudy(p);
+  ASSERT_EQ(st.targets.size(), 3u);
+  EXPECT_EQ(st.targets[0].part, "hydraulic_pipe");
+  const json pipe = mkp::study::jobScene(st, 0, 0);
+  EXPECT_EQ(pipe["target"]["part"], "hydraulic_pipe");
+  EXPECT_NEAR(pipe["target"]["radius"].get<double>(), 0.01, 1e-12);  // a quarter of its 40 mm
+  const auto sc = mkp::scene::loadScene(st.scene);
+  std::size_t k = 0;
+  while (sc.obstacles[k].name != "hydraulic_pipe") ++k;
+  const auto at = mkp::scene::targetOnPart(sc.obstacles, k);
+  ASSERT_TRUE(at.found);
+  EXPECT_EQ(pipe["target"]["xyz"], json({at.p_W.x(), at.p_W.y(), at.p_W.z()}));
+  const json given = mkp::study::jobScene(st, 1, 0);
+  EXPECT_EQ(given["target"]["xyz"], json({0, 0, 2.15}));
+  EXPECT_EQ(given["target"]["part"], "avionics_unit");
+  EXPECT_FALSE(mkp::study::jobScene(st, 2, 0)["target"].contains("part"));
+}
+
 struct BadCase {
   std::string text;    // the study file
   std::string needle;  // in the one error line, after the file name
@@ -340,6 +370,8 @@ TEST_F(Study, BadStudyFilesGetOneLineAndExitTwo) {
        "targets[0].xyz[2]: expected a number, got string"},
       {"{\"scene\": \"" + sc + "\", \"targets\": [{\"name\": \"a/b\", \"xyz\": [0, 2, 1]}]}",
        "targets[0].name: name 'a/b' is invalid"},
+      {"{\"scene\": \"" + sc + "\", \"targets\": [{\"name\": \"a\", \"part\": \"washer\"}]}",
+       "targets[0].part: 'washer' names no obstacle of the scene"},
       {"{\"scene\": \"" + sc +
            "\", \"targets\": [{\"name\": \"a\", \"xyz\": [0, 2, 1]}, {\"name\": \"a\", \"xyz\": "
            "[0, 1, 1]}]}",

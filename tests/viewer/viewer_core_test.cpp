@@ -126,6 +126,7 @@ TEST_F(viewer_Scene, BinarySceneRoundTripsWithAlignedBlocks) {
   }
   const auto header = json::parse(d.json);
   EXPECT_EQ(header["scene"], "aircraft_trap");
+  EXPECT_EQ(header["target_part"], "");  // its target names no part
   EXPECT_EQ(header["generation"], 3);
   EXPECT_EQ(header["members"].size(), 16U);
   // Compact: the header, then exactly 12 bytes per vertex (3 x f32) and per triangle (3 x u32).

@@ -104,6 +104,7 @@ std::string encodeScene(const bb::SceneView& scene, const manikin::Manikin& mani
       {"generation", generation},
       {"scene", std::string(bb::fixedString(p.name))},
       {"source", std::string(bb::fixedString(p.source))},
+      {"target_part", std::string(bb::fixedString(p.target_part))},
       {"stature", p.stature},
       {"start", {p.start[0], p.start[1], p.start[2], p.start[3]}},
       {"head_limits_deg",

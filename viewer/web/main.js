@@ -254,7 +254,8 @@ function buildScene(buf) {
     mkp.sceneGeneration = info.generation;
     if (mkp.cameraPlacedFor !== info.scene) { placeCamera(info); mkp.cameraPlacedFor = info.scene; }
   }
-  $('scene-name').textContent = `session ${info.session} · ${info.scene}`;
+  $('scene-name').textContent = `session ${info.session} · ${info.scene}` +
+      (info.target_part ? ` · target on ${info.target_part}` : '');
   buildGauges(info.head_limits_deg);
   buildObstacleList(info.obstacles);
 }

@@ -22,6 +22,7 @@ SceneImage sceneImage(const scene::Scene& s) {
   StaticScene& out = image.params;
   copyName(out.name, s.name.c_str());
   copyName(out.source, s.source.string().c_str());
+  copyName(out.target_part, s.target_part.c_str());
   out.stature = s.manikin.stature;
   out.start[0] = s.manikin.start_x;
   out.start[1] = s.manikin.start_y;
@@ -86,6 +87,7 @@ scene::Scene sceneOf(const SceneView& view) {
   scene::Scene s;
   s.name = std::string(fixedString(p.name));
   s.source = std::string(fixedString(p.source));
+  s.target_part = std::string(fixedString(p.target_part));
   s.manikin.stature = p.stature;
   s.manikin.start_x = p.start[0];
   s.manikin.start_y = p.start[1];

@@ -336,11 +336,7 @@ class Loader : public json_reader::Reader {
   /// matches. None, or several for a glob, is an error listing the candidates.
   std::size_t targetPart(const std::string& name, const std::vector<Obstacle>& obstacles) const {
     if (name.empty()) fail("target.part", "part name is empty");
-    for (std::size_t i = 0; i < obstacles.size(); ++i)
-      if (obstacles[i].name == name) return i;
-    std::vector<std::size_t> matched;
-    for (std::size_t i = 0; i < obstacles.size(); ++i)
-      if (fnmatch(name.c_str(), obstacles[i].name.c_str(), 0) == 0) matched.push_back(i);
+    const std::vector<std::size_t> matched = partsNamed(obstacles, name);
     auto list = [&](const std::vector<std::size_t>& which) {
       std::string names;
       for (std::size_t k = 0; k < which.size() && k < kListedParts; ++k)
@@ -570,6 +566,16 @@ ManikinParams readManikin(const json_reader::Reader& rd, const json_reader::json
 }
 
 Scene loadScene(const std::filesystem::path& path) { return Loader(path).load(); }
+
+std::vector<std::size_t> partsNamed(const std::vector<Obstacle>& obstacles,
+                                    const std::string& name) {
+  for (std::size_t i = 0; i < obstacles.size(); ++i)
+    if (obstacles[i].name == name) return {i};
+  std::vector<std::size_t> matched;
+  for (std::size_t i = 0; i < obstacles.size(); ++i)
+    if (fnmatch(name.c_str(), obstacles[i].name.c_str(), 0) == 0) matched.push_back(i);
+  return matched;
+}
 
 mesh::ShellClassification shellsOf(const Obstacle& obstacle) {
   return obstacle.solid ? mesh::classifyShellsAs(obstacle.mesh_W, *obstacle.solid)

@@ -17,7 +17,7 @@ namespace mkp::study {
 /// The results.csv header, as the issue states it.
 inline constexpr const char* kCsvHeader =
     "target,manikin,stature_m,solved,reason,ticks,wall_s,x,y,theta_deg,alpha_deg,beta_deg,"
-    "theta_b_deg,eye_target_m,rula_neck,iso11226";
+    "theta_b_deg,eye_target_m,rula_neck,iso11226,target_part";
 
 enum class Verdict { kAcceptable, kUncomfortable, kNotSolved, kNotRun, kMissing };
 const char* toString(Verdict v);

@@ -25,7 +25,9 @@ class StudyError : public json_reader::Error {
 // NOLINTNEXTLINE(bugprone-exception-escape)
 struct Target {
   std::string name;           // [A-Za-z0-9_.-]{1,64}: it names a directory
-  double xyz[3] = {0, 0, 0};  // m, world frame
+  double xyz[3] = {0, 0, 0};  // m, world frame (for a part given without a point: the point the
+                              // scene's rule chose, scene::targetOnPart)
+  std::string part;           // the obstacle the target lies on (its full name), empty: none
   nlohmann::json overrides;   // the scene keys it replaces: {"target": {...}, "task": {...}}
 };
 

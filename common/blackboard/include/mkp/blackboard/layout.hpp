@@ -25,7 +25,8 @@ inline constexpr std::uint64_t kMboxMagic = 0x4d4b504d424f5845ULL;   // "MKPMBOX
 // 2: agents' proposals in the mailbox post; obstacle names of 128 bytes and vertex ranges.
 // 3: the standing spot (state and proposals); the task's viewing distance in the static scene.
 // 4: trunk headings for the intermediate targets and the spot (state and proposals).
-// 5: solids, surfaces and hollows: per triangle whether it bounds a solid, per obstacle its kind.
+// 5: solids, surfaces and hollows: per triangle whether it bounds a solid, per obstacle its kind;
+//    the part the scene's target lies on.
 inline constexpr std::uint32_t kLayoutVersion = 5;
 
 inline constexpr std::size_t kMaxAgents = 16;    // logical agents (registry entries)
@@ -128,6 +129,7 @@ inline constexpr std::uint32_t kTriangleBoundsSolid = 1;
 struct StaticScene {
   char name[64];
   char source[kPathLen];
+  char target_part[kObstacleNameLen];  // the obstacle the scene's target lies on ("": none)
   double stature;
   double start[4];        // x, y, θ, z
   double head_limits[6];  // α min/max, β min/max, θ_b min/max (rad)
@@ -289,10 +291,10 @@ MKP_SHM_PIN(CommandResult, 256, 64);
 MKP_SHM_PIN(ObstacleRecord, 184, 8);
 MKP_SHM_PIN(SceneVertex, 24, 8);
 MKP_SHM_PIN(SceneTriangle, 20, 4);
-MKP_SHM_PIN(StaticScene, 496, 8);
+MKP_SHM_PIN(StaticScene, 624, 8);
 MKP_SHM_PIN(DoubleBuffered<DynamicState>, 1912, 8);
 MKP_SHM_PIN(DoubleBuffered<Registry>, 12840, 8);
-MKP_SHM_PIN(StateHeader, 33984, 64);
+MKP_SHM_PIN(StateHeader, 34112, 64);
 MKP_SHM_PIN(AttachRequest, 344, 8);
 MKP_SHM_PIN(Proposals, 824, 8);
 MKP_SHM_PIN(MailboxPost, 912, 8);

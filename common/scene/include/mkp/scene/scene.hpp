@@ -135,6 +135,11 @@ struct Scene {
   std::vector<std::string> notes;
 };
 
+/// The obstacles a target's `part` names: the one with that exact name, else every one whose name
+/// the glob matches (fnmatch, as the parts filter), in scene order.
+[[nodiscard]] std::vector<std::size_t> partsNamed(const std::vector<Obstacle>& obstacles,
+                                                  const std::string& name);
+
 /// A target point on a part when the scene gives the part and no point: the centre of the part's
 /// largest planar face that open space sees (its outward side free of every obstacle for 5 cm).
 struct PartTarget {
