@@ -38,6 +38,13 @@ constexpr std::size_t kMemoPlans = 4;
 constexpr double kMinFacingDistance = 0.10;  // m, as attraction: nearer, u's floor part is noise
 constexpr int kLimitDirections = 72;         // rays for the candidates at the head's pitch limit
 constexpr double kLimitResolution = 0.002;   // m, bisection of the pitch limit along a ray
+// A spot past a head limit is a last-resort candidate when the head held at the limit leaves the
+// gaze within this fraction of cone_min of the target: head orientation steps back only beyond
+// half the cone's half-angle, so the manikin stays there.
+constexpr double kAtLimitGaze = 0.5;
+// The last resort's rays: its band is narrow across too (between the hatch's edges).
+constexpr int kAtLimitDirections = 720;
+constexpr std::array<double, 5> kAtLimitSteps = {0.0, 0.005, 0.01, 0.015, 0.02};  // m
 
 /// What the navigator keeps between its ticks (agent::Memory, 256 bytes).
 struct NavMemory {
@@ -125,6 +132,15 @@ struct Cand {
     return at;
   }
 };
+
+/// `s` with its head angles brought within the model's joint limits.
+bb::DynamicState heldAtLimits(const task::TaskModel& model, bb::DynamicState s) {
+  const auto& l = model.params().head_limits;
+  s.alpha = std::clamp(s.alpha, l.alpha_min, l.alpha_max);
+  s.beta = std::clamp(s.beta, l.beta_min, l.beta_max);
+  s.theta_b = std::clamp(s.theta_b, l.theta_min, l.theta_max);
+  return s;
+}
 
 }  // namespace
 
@@ -238,14 +254,21 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
   };
   const comfort::HeadRanges ranges = task::headRanges(p.head_limits);
   std::vector<Cand> cands;
+  // Set for the last resort (2b below): spots the head cannot aim at within its limits, taken
+  // with the head held at them when the gaze is then within half the narrowest cone.
+  bool at_limit = false;
   auto consider = [&](const Eigen::Vector2d& q, std::int64_t at_cell) {
     if ((q - g).norm() > reach) return;
     if (q.x() < lo.x() || q.y() < lo.y() || q.x() > hi.x() || q.y() > hi.y()) return;
     for (const auto& b : banned) {
       if ((q - b).norm() < kBanRadius) return;
     }
-    const bb::DynamicState aimed = task::facingTarget(model, s, q.x(), q.y());
-    if (!task::headWithinLimits(model, aimed)) return;
+    bb::DynamicState aimed = task::facingTarget(model, s, q.x(), q.y());
+    if (!task::headWithinLimits(model, aimed)) {
+      if (!at_limit) return;
+      aimed = heldAtLimits(model, aimed);
+      if (!(task::gazeError(model, aimed) <= kAtLimitGaze * p.cone_min)) return;
+    }
     const double d_eye = (G - model.eye(aimed)).norm();
     if (!band.holds(d_eye)) return;
     Cand k;
@@ -276,8 +299,9 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
       const Eigen::Vector2d q = g + r * dir;
       return task::headWithinLimits(model, task::facingTarget(model, s, q.x(), q.y()));
     };
-    for (int k = 0; k < kLimitDirections; ++k) {
-      const double phi = 2 * M_PI * k / kLimitDirections;
+    const int rays = at_limit ? kAtLimitDirections : kLimitDirections;
+    for (int k = 0; k < rays; ++k) {
+      const double phi = 2 * M_PI * k / rays;
       const Eigen::Vector2d dir(std::cos(phi), std::sin(phi));
       double near = 0.05, far = reach;
       if (aimable(near, dir) || !aimable(far, dir)) continue;  // no limit crossed on this ray
@@ -286,6 +310,11 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
         (aimable(mid, dir) ? far : near) = mid;
       }
       consider(g + (far + kLimitResolution) * dir, -1);
+      // The last resort's spots just inside the limit: the views there are a band a few
+      // centimetres wide (half a degree of pitch), which the grid steps over too.
+      if (at_limit) {
+        for (const double in : kAtLimitSteps) consider(g + (near - in) * dir, -1);
+      }
     }
   };
   gather();
@@ -305,11 +334,14 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
       }
     }
   }
-  std::sort(cands.begin(), cands.end(), [](const Cand& a, const Cand& b) {
-    if (a.iso != b.iso) return a.iso < b.iso;
-    if (a.dist != b.dist) return a.dist < b.dist;
-    return a.p.x() != b.p.x() ? a.p.x() < b.p.x() : a.p.y() < b.p.y();
-  });
+  auto sortCandidates = [&]() {
+    std::sort(cands.begin(), cands.end(), [](const Cand& a, const Cand& b) {
+      if (a.iso != b.iso) return a.iso < b.iso;
+      if (a.dist != b.dist) return a.dist < b.dist;
+      return a.p.x() != b.p.x() ? a.p.x() < b.p.x() : a.p.y() < b.p.y();
+    });
+  };
+  sortCandidates();
 
   // 2. Route to the first valid, reachable candidate.
   // Plain ints, not a structured binding: the A* lambda below captures them (clang 14, which
@@ -344,6 +376,7 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
     return k.cell >= 0 ? memo_->seen_at_cell[static_cast<std::size_t>(k.cell)]
                        : memo_->seen_off_grid[{k.p.x(), k.p.y()}];
   };
+  bool any_view = false;  // some candidate's gaze and cone are free (one cone or the other)
   auto viewFrom = [&](std::size_t ci, bool widest) {  // gaze and cone, facing the target
     std::int8_t& view = widest ? seenAt(ci).wide : seenAt(ci).narrow;
     if (view < 0) {
@@ -353,6 +386,7 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
       view = nav::viewFree(model, at, tested) ? 1 : 0;
       out.views_queried += 1;
     }
+    any_view = any_view || view == 1;
     return view == 1;
   };
   auto seesFrom = [&](std::size_t ci, bool widest) {
@@ -366,154 +400,174 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
     body_free[ci] = known.body;
     return body_free[ci] == 1;
   };
-  for (int pass = 0; pass < 2 && !out.found; ++pass) {
-    searches = 0;
-    for (std::size_t ci = 0; ci < cands.size(); ++ci) {
-      const Cand& k = cands[ci];
-      if (searches >= kMaxRouteSearches) {
-        out.why = "no route to the first viewing spots found";
-        break;
-      }
-      if (pass == 1 && (wide_ok[ci] || body_free[ci] == 0)) continue;  // tried already
-      out.spots_tested += 1;
-      if (!seesFrom(ci, pass == 0)) continue;
-      if (pass == 0) wide_ok[ci] = 1;
-      const std::pair<int, int> spot_cell = grid.cellOf(k.p);
-      const int ti = spot_cell.first, tj = spot_cell.second;
-      if (any_failed) {  // a failed search has explored the whole start component
-        bool near = false;
-        const int r = static_cast<int>(std::ceil(kNearRadius / c));
-        for (int dj = -r; dj <= r && !near; ++dj)
-          for (int di = -r; di <= r && !near; ++di) {
-            const int i = ti + di, j = tj + dj;
-            near = i >= 0 && j >= 0 && i < nx && j < ny && closed_any[grid.index(i, j)];
-          }
-        if (!near) continue;
-      }
-      searches += 1;
-      // A* with lazily evaluated cells.
-      auto traversable = [&](int i, int j) {
-        if ((i == si && j == sj) || (i == ti && j == tj)) return true;
-        if (envelopeFree(i, j)) return true;
-        const Eigen::Vector2d q = grid.centre(i, j);
-        const bool by_start = (q - start).norm() <= kNearRadius;
-        const bool by_spot = (q - k.p).norm() <= kNearRadius;
-        if (!by_start && !by_spot) return false;
-        const Eigen::Vector2d to = g - q;
-        const bool facing = by_spot && to.norm() > 1e-9;
-        auto& f = (facing ? real_free_facing : real_free_as_start)[grid.index(i, j)];
-        if (f < 0) {
-          f = realFree(q, facing ? task::headingToward(to.x(), to.y()) : s.theta) ? 1 : 0;
-          out.cells_checked += 1;
-        }
-        return f == 1;
-      };
-      std::vector<float> cost(n, std::numeric_limits<float>::infinity());
-      std::vector<std::int32_t> parent(n, -1);
-      std::vector<std::int8_t> closed(n, 0);
-      using Item = std::pair<float, std::int32_t>;
-      std::priority_queue<Item, std::vector<Item>, std::greater<>> open;
-      const Eigen::Vector2d goal = grid.centre(ti, tj);
-      auto heuristic = [&](int i, int j) {
-        return static_cast<float>((grid.centre(i, j) - goal).norm());
-      };
-      cost[grid.index(si, sj)] = 0;
-      open.emplace(heuristic(si, sj), static_cast<std::int32_t>(grid.index(si, sj)));
-      bool reached = false;
-      std::size_t expansions = 0;
-      while (!open.empty() && expansions < options_.max_expansions) {
-        const auto [f, id] = open.top();
-        open.pop();
-        const auto u = static_cast<std::size_t>(id);
-        if (closed[u]) continue;
-        closed[u] = 1;
-        closed_any[u] = 1;
-        ++expansions;
-        const int ui = static_cast<int>(u % static_cast<std::size_t>(nx));
-        const int uj = static_cast<int>(u / static_cast<std::size_t>(nx));
-        if (ui == ti && uj == tj) {
-          reached = true;
+  auto routeToCandidates = [&]() {
+    for (int pass = 0; pass < 2 && !out.found; ++pass) {
+      searches = 0;
+      for (std::size_t ci = 0; ci < cands.size(); ++ci) {
+        const Cand& k = cands[ci];
+        if (searches >= kMaxRouteSearches) {
+          out.why = "no route to the first viewing spots found";
           break;
         }
-        for (int dj = -1; dj <= 1; ++dj) {
-          for (int di = -1; di <= 1; ++di) {
-            if (!di && !dj) continue;
-            const int vi = ui + di, vj = uj + dj;
-            if (vi < 0 || vj < 0 || vi >= nx || vj >= ny) continue;
-            const std::size_t v = grid.index(vi, vj);
-            if (closed[v] || !traversable(vi, vj)) continue;
-            // A diagonal step needs both side cells too (no corner cutting).
-            if (di && dj && (!traversable(ui + di, uj) || !traversable(ui, uj + dj))) continue;
-            const float step = static_cast<float>(c * ((di && dj) ? M_SQRT2 : 1.0));
-            if (cost[u] + step < cost[v]) {
-              cost[v] = cost[u] + step;
-              parent[v] = static_cast<std::int32_t>(u);
-              open.emplace(cost[v] + kHeuristicWeight * heuristic(vi, vj),
-                           static_cast<std::int32_t>(v));
+        if (pass == 1 && (wide_ok[ci] || body_free[ci] == 0)) continue;  // tried already
+        out.spots_tested += 1;
+        if (!seesFrom(ci, pass == 0)) continue;
+        if (pass == 0) wide_ok[ci] = 1;
+        const std::pair<int, int> spot_cell = grid.cellOf(k.p);
+        const int ti = spot_cell.first, tj = spot_cell.second;
+        if (any_failed) {  // a failed search has explored the whole start component
+          bool near = false;
+          const int r = static_cast<int>(std::ceil(kNearRadius / c));
+          for (int dj = -r; dj <= r && !near; ++dj)
+            for (int di = -r; di <= r && !near; ++di) {
+              const int i = ti + di, j = tj + dj;
+              near = i >= 0 && j >= 0 && i < nx && j < ny && closed_any[grid.index(i, j)];
+            }
+          if (!near) continue;
+        }
+        searches += 1;
+        // A* with lazily evaluated cells.
+        auto traversable = [&](int i, int j) {
+          if ((i == si && j == sj) || (i == ti && j == tj)) return true;
+          if (envelopeFree(i, j)) return true;
+          const Eigen::Vector2d q = grid.centre(i, j);
+          const bool by_start = (q - start).norm() <= kNearRadius;
+          const bool by_spot = (q - k.p).norm() <= kNearRadius;
+          if (!by_start && !by_spot) return false;
+          const Eigen::Vector2d to = g - q;
+          const bool facing = by_spot && to.norm() > 1e-9;
+          auto& f = (facing ? real_free_facing : real_free_as_start)[grid.index(i, j)];
+          if (f < 0) {
+            f = realFree(q, facing ? task::headingToward(to.x(), to.y()) : s.theta) ? 1 : 0;
+            out.cells_checked += 1;
+          }
+          return f == 1;
+        };
+        std::vector<float> cost(n, std::numeric_limits<float>::infinity());
+        std::vector<std::int32_t> parent(n, -1);
+        std::vector<std::int8_t> closed(n, 0);
+        using Item = std::pair<float, std::int32_t>;
+        std::priority_queue<Item, std::vector<Item>, std::greater<>> open;
+        const Eigen::Vector2d goal = grid.centre(ti, tj);
+        auto heuristic = [&](int i, int j) {
+          return static_cast<float>((grid.centre(i, j) - goal).norm());
+        };
+        cost[grid.index(si, sj)] = 0;
+        open.emplace(heuristic(si, sj), static_cast<std::int32_t>(grid.index(si, sj)));
+        bool reached = false;
+        std::size_t expansions = 0;
+        while (!open.empty() && expansions < options_.max_expansions) {
+          const auto [f, id] = open.top();
+          open.pop();
+          const auto u = static_cast<std::size_t>(id);
+          if (closed[u]) continue;
+          closed[u] = 1;
+          closed_any[u] = 1;
+          ++expansions;
+          const int ui = static_cast<int>(u % static_cast<std::size_t>(nx));
+          const int uj = static_cast<int>(u / static_cast<std::size_t>(nx));
+          if (ui == ti && uj == tj) {
+            reached = true;
+            break;
+          }
+          for (int dj = -1; dj <= 1; ++dj) {
+            for (int di = -1; di <= 1; ++di) {
+              if (!di && !dj) continue;
+              const int vi = ui + di, vj = uj + dj;
+              if (vi < 0 || vj < 0 || vi >= nx || vj >= ny) continue;
+              const std::size_t v = grid.index(vi, vj);
+              if (closed[v] || !traversable(vi, vj)) continue;
+              // A diagonal step needs both side cells too (no corner cutting).
+              if (di && dj && (!traversable(ui + di, uj) || !traversable(ui, uj + dj))) continue;
+              const float step = static_cast<float>(c * ((di && dj) ? M_SQRT2 : 1.0));
+              if (cost[u] + step < cost[v]) {
+                cost[v] = cost[u] + step;
+                parent[v] = static_cast<std::int32_t>(u);
+                open.emplace(cost[v] + kHeuristicWeight * heuristic(vi, vj),
+                             static_cast<std::int32_t>(v));
+              }
             }
           }
         }
-      }
-      if (!reached) {
-        any_failed = true;
-        continue;
-      }
-      // The cell path, then straight cuts through traversable cells.
-      std::vector<std::pair<int, int>> path;
-      for (auto v = static_cast<std::int32_t>(grid.index(ti, tj)); v >= 0;
-           v = parent[static_cast<std::size_t>(v)]) {
-        path.emplace_back(
-            static_cast<int>(static_cast<std::size_t>(v) % static_cast<std::size_t>(nx)),
-            static_cast<int>(static_cast<std::size_t>(v) / static_cast<std::size_t>(nx)));
-      }
-      std::reverse(path.begin(), path.end());
-      auto clearLine = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-        const int steps = 1 + static_cast<int>((b - a).norm() / (0.5 * c));
-        for (int k2 = 1; k2 < steps; ++k2) {
-          const auto [i, j] = grid.cellOf(a + (b - a) * (static_cast<double>(k2) / steps));
-          if (!traversable(i, j)) return false;
+        if (!reached) {
+          any_failed = true;
+          continue;
         }
-        return true;
-      };
-      std::vector<Eigen::Vector2d> corners;
-      Eigen::Vector2d from = start;
-      std::size_t at = 0;
-      while (at + 1 < path.size()) {
-        std::size_t best = at + 1;
-        for (std::size_t j = path.size() - 1; j > at + 1; --j) {
-          if (clearLine(from, grid.centre(path[j].first, path[j].second))) {
-            best = j;
-            break;
+        // The cell path, then straight cuts through traversable cells.
+        std::vector<std::pair<int, int>> path;
+        for (auto v = static_cast<std::int32_t>(grid.index(ti, tj)); v >= 0;
+             v = parent[static_cast<std::size_t>(v)]) {
+          path.emplace_back(
+              static_cast<int>(static_cast<std::size_t>(v) % static_cast<std::size_t>(nx)),
+              static_cast<int>(static_cast<std::size_t>(v) / static_cast<std::size_t>(nx)));
+        }
+        std::reverse(path.begin(), path.end());
+        auto clearLine = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+          const int steps = 1 + static_cast<int>((b - a).norm() / (0.5 * c));
+          for (int k2 = 1; k2 < steps; ++k2) {
+            const auto [i, j] = grid.cellOf(a + (b - a) * (static_cast<double>(k2) / steps));
+            if (!traversable(i, j)) return false;
           }
+          return true;
+        };
+        std::vector<Eigen::Vector2d> corners;
+        Eigen::Vector2d from = start;
+        std::size_t at = 0;
+        while (at + 1 < path.size()) {
+          std::size_t best = at + 1;
+          for (std::size_t j = path.size() - 1; j > at + 1; --j) {
+            if (clearLine(from, grid.centre(path[j].first, path[j].second))) {
+              best = j;
+              break;
+            }
+          }
+          at = best;
+          from = grid.centre(path[at].first, path[at].second);
+          corners.push_back(from);
         }
-        at = best;
-        from = grid.centre(path[at].first, path[at].second);
-        corners.push_back(from);
-      }
-      if (!corners.empty()) corners.pop_back();  // the last corner is the spot's cell
-      if (corners.size() > bb::kMaxWaypoints) corners.resize(bb::kMaxWaypoints);
-      // The manikin arrives heading along the last leg and must then turn to face the target:
-      // the real body must be free all along that turn (else repulsion undoes the turn in
-      // contact, every tick, and the posture is never reached).
-      {
-        const Eigen::Vector2d last = corners.empty() ? start : corners.back();
-        const Eigen::Vector2d leg = k.p - last;
-        const double arrive = leg.norm() > 1e-6 ? task::headingToward(leg.x(), leg.y()) : s.theta;
-        const double turn = std::remainder(k.theta - arrive, 2 * M_PI);
-        const int steps = 1 + static_cast<int>(std::abs(turn) / kTurnCheck);
-        bool free_turn = true;
-        for (int q = 0; q < steps && free_turn; ++q) {
-          free_turn = realFree(k.p, arrive + turn * q / steps);
-          out.cells_checked += 1;
+        if (!corners.empty()) corners.pop_back();  // the last corner is the spot's cell
+        if (corners.size() > bb::kMaxWaypoints) corners.resize(bb::kMaxWaypoints);
+        // The manikin arrives heading along the last leg and must then turn to face the target:
+        // the real body must be free all along that turn (else repulsion undoes the turn in
+        // contact, every tick, and the posture is never reached).
+        {
+          const Eigen::Vector2d last = corners.empty() ? start : corners.back();
+          const Eigen::Vector2d leg = k.p - last;
+          const double arrive = leg.norm() > 1e-6 ? task::headingToward(leg.x(), leg.y()) : s.theta;
+          const double turn = std::remainder(k.theta - arrive, 2 * M_PI);
+          const int steps = 1 + static_cast<int>(std::abs(turn) / kTurnCheck);
+          bool free_turn = true;
+          for (int q = 0; q < steps && free_turn; ++q) {
+            free_turn = realFree(k.p, arrive + turn * q / steps);
+            out.cells_checked += 1;
+          }
+          if (!free_turn) continue;
         }
-        if (!free_turn) continue;
+        out.found = true;
+        out.spot = k.p;
+        out.route = std::move(corners);
+        out.why.clear();
+        break;
       }
-      out.found = true;
-      out.spot = k.p;
-      out.route = std::move(corners);
-      out.why.clear();
-      break;
     }
+  };
+  routeToCandidates();
+  // 2b. The last resort where no candidate sees the target: the view may exist only past a head
+  // limit by less than the cone (a target high above an overhead opening, visible only from
+  // nearer than the pitch limit allows: the head held at its limit, the gaze a fraction of a
+  // degree off the target, which the solve predicate accepts within ε). Only then, so that every
+  // room a candidate aimed within the limits solves is planned as before.
+  if (!out.found && !any_view && out.why.empty()) {
+    at_limit = true;
+    cands.clear();
+    gather();
+    sortCandidates();
+    wide_ok.assign(cands.size(), 0);
+    body_free.assign(cands.size(), -1);
+    any_failed = false;
+    std::fill(closed_any.begin(), closed_any.end(), std::int8_t{0});
+    out.at_limit = !cands.empty();
+    routeToCandidates();
   }
   // 3. Where no route exists for the rotation envelope: the narrow-place search, toward every
   // seeing spot at once (the nearest by the walk is taken), resumed call after call. Its second

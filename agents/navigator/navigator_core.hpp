@@ -129,6 +129,9 @@ class NavigatorCore final : public agent::Agent {
     /// No viewing spot lies within the task's viewing distance (the neck cannot aim from there):
     /// the spots were sought beyond it (header, step 1).
     bool beyond_viewing_distance = false;
+    /// The spots were found with the head held at a joint limit, the gaze within half the
+    /// narrowest cone of the target (no spot the head can aim at within its limits sees it).
+    bool at_limit = false;
     std::size_t spots_tested = 0;   // candidates checked geometrically
     std::size_t views_queried = 0;  // of their cone and body tests, those not memoised
     std::size_t cells_checked = 0;  // grid cells whose collision was evaluated

@@ -346,6 +346,26 @@ TEST(agents_Navigator, SeeksSpotsBeyondTheViewingDistanceWhereTheNeckCannotAimWi
   EXPECT_FALSE(within.plan(master::initialState(hatch)).beyond_viewing_distance);
 }
 
+// Bench room overhead_hatch 20261227 (seed 20261223): the target, 1.4 m above the eyes, shows
+// through the hatch only from nearer than the neck's 45-degree extension can aim at it; there the
+// head held at its limit leaves the gaze a fraction of a degree off the target, within the cone.
+// No spot the head aims at within its limits sees it, so the navigator takes those (its last
+// resort); RRT-Connect found them by sampling.
+TEST(agents_Navigator, SeesPastThePitchLimitWhereNothingWithinItDoes) {
+  const DataRoom room("limit_hatch.json");
+  const auto& model = *room.model;
+  const NavigatorCore nav(room.model);
+  const auto p = planToTheEnd(nav, room.start);
+  // The view the bench's discard check found needs 45.5 degrees of extension: past the limit.
+  EXPECT_FALSE(task::headWithinLimits(model, task::facingTarget(model, room.start, 1.028, 4.049)));
+  ASSERT_TRUE(p.found) << p.why << " (" << p.spots_tested << " spots)";
+  EXPECT_TRUE(p.at_limit);
+  const bb::DynamicState at = task::facingTarget(model, room.start, p.spot.x(), p.spot.y());
+  EXPECT_FALSE(task::headWithinLimits(model, at)) << "a spot the head can aim at: not the resort";
+  const auto r = room.solve(4000);
+  EXPECT_TRUE(r.solved) << r.evaluation.failed << " after " << r.ticks << " ticks";
+}
+
 TEST(agents_Navigator, BadOptionsAreNamed) {
   auto error = [](const std::vector<std::string>& args) {
     try {
