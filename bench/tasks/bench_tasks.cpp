@@ -26,7 +26,8 @@
 // per shipped scene, one per family with its instances and discards, one "overall") and
 // "tasks_targets", writes it back.
 // --write-scene FAMILY SEED FILE: writes that room as a scene file and exits (the shipped
-// family scenes are made so).
+// family scenes are made so); a room with mesh obstacles (fuselage) also writes them as one OBJ
+// file beside it, <stem of FILE>.obj, which the scene file names.
 // --scene FILE...: a user's own scenes instead of the shipped ones, measured the same way (kind
 // "user" in the JSON, with the file), and no room family unless --family is given: a user who
 // doubts the agents on their mock-up compares them with the planners on it. A bad scene file is
@@ -349,7 +350,7 @@ int writeScene(const std::vector<std::string>& args) {
   const auto fam = bench::familyFromString(args.at(0));
   if (!fam) {
     fmt::print(stderr, "bench_tasks: --write-scene: unknown family '{}' (families: {})\n", args[0],
-               "clutter, wall_gap, pocket, overhead_hatch, floor_panel, mix");
+               "clutter, wall_gap, pocket, overhead_hatch, floor_panel, mix, fuselage");
     return 2;
   }
   std::uint64_t seed = 0;
@@ -364,14 +365,29 @@ int writeScene(const std::vector<std::string>& args) {
   }
   const std::filesystem::path file = args.at(2);
   const auto room = bench::generateRoom(*fam, seed);
+  const std::string stem = file.stem().string();
+  // The mesh obstacles (the fuselage's skin, floor panels and frames) go to an OBJ file beside
+  // the scene file, which refers to it by that relative name.
+  std::string also;
+  if (const auto obj = bench::sceneMeshFile(room, stem); !obj.empty()) {
+    const auto obj_file = file.parent_path() / obj;
+    std::ofstream mesh_out(obj_file);
+    mesh_out << bench::sceneObj(room);
+    mesh_out.close();
+    if (!mesh_out) {
+      fmt::print(stderr, "bench_tasks: --write-scene: cannot write '{}'\n", obj_file.string());
+      return 2;
+    }
+    also = fmt::format(" and {}", obj_file.string());
+  }
   std::ofstream out(file);
-  out << bench::sceneJson(room, file.stem().string());
+  out << bench::sceneJson(room, stem);
   out.close();
   if (!out) {
     fmt::print(stderr, "bench_tasks: --write-scene: cannot write '{}'\n", file.string());
     return 2;
   }
-  fmt::print("wrote {} ({} {}, {} obstacles): {}{}\n", file.string(), args[0], seed,
+  fmt::print("wrote {}{} ({} {}, {} obstacles): {}{}\n", file.string(), also, args[0], seed,
              room.scene.obstacles.size(), bench::toString(room.discard),
              room.solvable_without_floor ? " (solvable without the floor panels)" : "");
   if (room.viewing_pose) {
@@ -436,7 +452,8 @@ int main(int argc, char** argv) {
       "--smoke", o.smoke,
       "Small and quick (not figures): 1 room per family, 1 query, 1500 ticks, 0.5 s planners");
   app.add_option("--family", family,
-                 "Room family: clutter, wall_gap, pocket, overhead_hatch, floor_panel, mix or all");
+                 "Room family: clutter, wall_gap, pocket, overhead_hatch, floor_panel, mix, "
+                 "fuselage or all");
   app.add_option("--rooms", o.rooms, "Kept rooms per family (default 50; 1 with --smoke)")
       ->check(CLI::Range(0, 100000));
   app.add_option("--queries", o.queries,
@@ -460,7 +477,8 @@ int main(int argc, char** argv) {
   app.add_option("--json", o.json_file,
                  "Merge the figures into this JSON file (keys tasks, tasks_targets)");
   app.add_option("--write-scene", write_scene,
-                 "FAMILY SEED FILE: write that room as a scene file and exit")
+                 "FAMILY SEED FILE: write that room as a scene file (and its meshes as FILE's stem "
+                 "+ .obj beside it) and exit")
       ->expected(3);
   try {
     app.parse(argc, argv);
@@ -481,7 +499,7 @@ int main(int argc, char** argv) {
   } else {
     fmt::print(stderr,
                "bench_tasks: --family: unknown family '{}' (clutter, wall_gap, pocket, "
-               "overhead_hatch, floor_panel, mix, all)\n",
+               "overhead_hatch, floor_panel, mix, fuselage, all)\n",
                family);
     return 2;
   }
@@ -634,6 +652,25 @@ int main(int argc, char** argv) {
       target(targets, "median head deviation agents <= RRT* full",
              sa.dev_deg && sf.dev_deg && *sa.dev_deg <= *sf.dev_deg,
              fmt::format("{} vs {} deg", cell(sa.dev_deg, "{:.1f}"), cell(sf.dev_deg, "{:.1f}")));
+      // Issue 23's targets for the fuselage family of its own (the overall ones above hold for
+      // it too): success >= 98 % and half RRT-Connect's median time, on its rooms alone.
+      for (const auto& fr : results) {
+        if (fr.family != bench::RoomFamily::kFuselage) continue;
+        const std::string f = bench::toString(fr.family);
+        const auto a = summarize(fr.attempts[kAgents]);
+        const double r = a.runs ? static_cast<double>(a.successes) / a.runs : 0.0;
+        target(targets, fmt::format("success[{}] >= 98 %", f), a.runs > 0 && r >= 0.98,
+               fmt::format("{}/{} = {:.1f} %", a.successes, a.runs, 100 * r));
+        const auto pf = paired(fr.attempts);
+        target(targets,
+               fmt::format("median time[{}] agents <= 0.5 x RRT-Connect (rooms both solved)", f),
+               pf.agents_s && *pf.agents_s <= 0.5 * *pf.rrtc_s,
+               pf.agents_s ? fmt::format("{:.3f} s vs {:.3f} s on {} rooms (ratio {:.2f}; agents "
+                                         "faster on {})",
+                                         *pf.agents_s, *pf.rrtc_s, pf.both,
+                                         *pf.agents_s / *pf.rrtc_s, pf.agents_faster)
+                           : std::string("no room solved by both"));
+      }
     }
 
     if (!o.json_file.empty()) {

@@ -5,7 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -57,6 +59,8 @@ std::uint64_t saltOf(RoomFamily f) {
       return 4017;
     case RoomFamily::kMix:
       return 5017;
+    case RoomFamily::kFuselage:
+      return 6017;
   }
   return 0;
 }
@@ -76,10 +80,34 @@ Eigen::Isometry3d pose(double x, double y, double z, double yaw) {
 }
 
 mesh::TriMesh meshOf(const Primitive& p) {
+  if (p.shape == Primitive::Shape::kMesh) return p.mesh_W;
   const auto X = pose(p.p_WO.x(), p.p_WO.y(), p.p_WO.z(), p.yaw);
   return p.shape == Primitive::Shape::kBox
              ? mesh::transformed(mesh::makeBox(p.size), X)
              : mesh::transformed(mesh::makeCylinder(p.size.x(), p.size.z()), X);
+}
+
+/// `m` with its vertices renumbered in the order of their first use by its triangles (unused
+/// ones dropped): the order in which the OBJ reader gives them back (assimp joins identical
+/// vertices in the order it meets them, mesh::loadMeshParts welds in triangle order).
+mesh::TriMesh inFirstUseOrder(const mesh::TriMesh& m) {
+  constexpr auto kUnset = std::numeric_limits<std::uint32_t>::max();
+  std::vector<std::uint32_t> to(m.vertices.size(), kUnset);
+  mesh::TriMesh out;
+  out.triangles.reserve(m.triangles.size());
+  for (const auto& t : m.triangles) {
+    std::array<std::uint32_t, 3> u{};
+    for (std::size_t k = 0; k < 3; ++k) {
+      std::uint32_t& slot = to.at(t[k]);
+      if (slot == kUnset) {
+        slot = static_cast<std::uint32_t>(out.vertices.size());
+        out.vertices.push_back(m.vertices[t[k]]);
+      }
+      u[k] = slot;
+    }
+    out.triangles.push_back(u);
+  }
+  return out;
 }
 
 /// What a family body builds: obstacles, footprints, target, start.
@@ -90,16 +118,26 @@ struct Body {
   bool placed = false;
   double start_x = 0, start_y = 0, start_theta = 0;
   double stature = 1.75;
-  std::string what;  // one sentence for the scene's description
+  bool floor_panels = false;  // the body laid its own floor panels ("floor_*")
+  std::string what;           // one sentence for the scene's description
 
   void box(std::string name, const Eigen::Vector3d& size, double x, double y, double z, double yaw,
            bool foot = true) {
-    prims.push_back({std::move(name), Primitive::Shape::kBox, size, {x, y, z}, yaw});
+    prims.push_back({std::move(name), Primitive::Shape::kBox, size, {x, y, z}, yaw, {}});
     if (foot) feet.push_back({{x, y}, 0.5 * std::hypot(size.x(), size.y())});
   }
   void cylinder(std::string name, double r, double len, double x, double y, double z, double yaw) {
-    prims.push_back({std::move(name), Primitive::Shape::kCylinder, {r, r, len}, {x, y, z}, yaw});
+    prims.push_back(
+        {std::move(name), Primitive::Shape::kCylinder, {r, r, len}, {x, y, z}, yaw, {}});
     feet.push_back({{x, y}, r});
+  }
+  /// A triangle mesh in W (no footprint: the fuselage's meshes are its shell, not items).
+  void surface(std::string name, const mesh::TriMesh& m_W) {
+    Primitive p;
+    p.name = std::move(name);
+    p.shape = Primitive::Shape::kMesh;
+    p.mesh_W = inFirstUseOrder(m_W);
+    prims.push_back(std::move(p));
   }
   [[nodiscard]] bool clearOfFeet(const Eigen::Vector2d& p, double margin) const {
     return std::all_of(feet.begin(), feet.end(),
@@ -341,6 +379,156 @@ Body hatchBody(Rng& rng, double z_f, double target_radius) {
   return b;
 }
 
+/// The fuselage family (the header's description): x along the axis from 0 to L, y across (0 on
+/// the axis), the cabin floor at z = 0 (the family has no platform). Primitives in the order
+/// skin, floor panels, frames (the meshes, one after the other as sceneJson wants them), then
+/// the carrier and the other items.
+Body fuselageBody(Rng& rng, double target_radius) {
+  Body b;
+  b.stature = rng.uniform(kStatureMin, kStatureMax);
+  const double R = rng.uniform(1.9, 2.3), L = rng.uniform(5.0, 8.0), h = rng.uniform(0.6, 1.0);
+  static constexpr std::array<int, 3> kAround{64, 96, 128};
+  const int around = kAround.at(static_cast<std::size_t>(rng.integer(0, 2)));
+  const int along = rng.integer(8, 16);
+  const double r_in = R * std::cos(M_PI / around);  // the faceted skin's inner radius
+  // x of station i of n along the section: exactly 0 and L at the ends (the skin's open rims
+  // and the floor's ends coincide).
+  auto station = [L](int i, int n) { return i == n ? L : L * i / n; };
+  {
+    // The skin: `along` + 1 rings of `around` vertices, two triangles per quad, normals outward
+    // ((a, b, c) counter-clockwise seen from outside), open at x = 0 and x = L.
+    mesh::TriMesh m;
+    for (int i = 0; i <= along; ++i) {
+      for (int j = 0; j < around; ++j) {
+        const double a = 2 * M_PI * j / around;
+        m.vertices.emplace_back(station(i, along), R * std::cos(a), h + R * std::sin(a));
+      }
+    }
+    auto at = [&](int i, int j) { return static_cast<std::uint32_t>(i * around + j % around); };
+    for (int i = 0; i < along; ++i) {
+      for (int j = 0; j < around; ++j) {
+        m.triangles.push_back({at(i, j), at(i, j + 1), at(i + 1, j + 1)});
+        m.triangles.push_back({at(i, j), at(i + 1, j + 1), at(i + 1, j)});
+      }
+    }
+    b.surface("skin", m);
+  }
+  // The floor: nx x ny single faces at z = 0 over [0, L] x [-w, w], w 2 cm inside the faceted
+  // skin's section; neighbours share their edges' coordinates exactly.
+  const double w = std::sqrt(r_in * r_in - h * h) - 0.02;
+  const int nx = rng.integer(3, 5), ny = rng.integer(2, 3);
+  for (int i = 0; i < nx; ++i) {
+    for (int j = 0; j < ny; ++j) {
+      const double x0 = station(i, nx), x1 = station(i + 1, nx);
+      const double y0 = j == 0 ? -w : -w + 2 * w * j / ny,
+                   y1 = j + 1 == ny ? w : -w + 2 * w * (j + 1) / ny;
+      mesh::TriMesh m;
+      m.vertices = {{x0, y0, 0.0}, {x1, y0, 0.0}, {x1, y1, 0.0}, {x0, y1, 0.0}};
+      m.triangles = {{0, 1, 2}, {0, 2, 3}};  // normal up
+      b.surface(fmt::format("floor_{}_{}", i, j), m);
+    }
+  }
+  b.floor_panels = true;
+  // Frames: open annular strips in planes x = const, 1 cm inside the skin, their lowest point
+  // (the outer edge's) 5 cm above the floor, over the top.
+  const int frames = rng.integer(0, 4);
+  const double depth = rng.uniform(0.08, 0.12);
+  for (int k = 0; k < frames; ++k) {
+    const double x = L * (k + 1) / (frames + 1) + rng.uniform(-0.2, 0.2);
+    const double r_o = r_in - 0.01, r_i = r_o - depth;
+    const double lo = std::asin((0.05 - h) / r_o), hi = M_PI - lo;
+    const int n = static_cast<int>(std::ceil(around * (hi - lo) / (2 * M_PI)));
+    mesh::TriMesh m;
+    for (int s = 0; s <= n; ++s) {
+      const double a = lo + (hi - lo) * s / n;
+      m.vertices.emplace_back(x, r_i * std::cos(a), h + r_i * std::sin(a));
+      m.vertices.emplace_back(x, r_o * std::cos(a), h + r_o * std::sin(a));
+    }
+    for (int s = 0; s < n; ++s) {
+      const auto in0 = static_cast<std::uint32_t>(2 * s), in1 = in0 + 2;
+      m.triangles.push_back({in0, in0 + 1, in1 + 1});  // normal along +x
+      m.triangles.push_back({in0, in1 + 1, in1});
+    }
+    b.surface(fmt::format("frame_{}", k), m);
+  }
+
+  // Racks and seat rows: axis-aligned boxes on the floor against the skin (side +1: y > 0),
+  // every corner within r_in - 0.15 of the axis (clear of the frames), their aisle face at
+  // least `aisle` from the axis. `outer(sz)`: the largest |y| of a box sz high.
+  const double r_box = r_in - 0.15, aisle = rng.uniform(0.4, 0.5);
+  auto outer = [&](double sz) {
+    return std::sqrt(r_box * r_box - std::max(h * h, (sz - h) * (sz - h)));
+  };
+  struct Slot {  // an x interval on one side, taken by an item or kept free
+    double x0, x1;
+    int side;
+  };
+  std::vector<Slot> taken;
+  auto free = [&](double x0, double x1, int side) {
+    return std::none_of(taken.begin(), taken.end(), [&](const Slot& t) {
+      return t.side == side && x0 < t.x1 + 0.1 && t.x0 - 0.1 < x1;
+    });
+  };
+  // The carrier; the target on its aisle face, or on a face along x with 1 m free before it.
+  const int side_t = rng.integer(0, 1) == 0 ? 1 : -1;
+  const double z_t = rng.uniform(1.0, 1.9);
+  const double sz_t = rng.uniform(z_t + 0.1, 2.0);
+  const double sx_t = rng.uniform(0.4, 0.8);
+  const double y_out_t = outer(sz_t) - rng.uniform(0.0, 0.1);
+  const double sy_t = std::min(rng.uniform(0.4, 0.8), y_out_t - aisle);
+  const int pick = rng.integer(0, 2);  // 0: +x face, 1: -x face, 2: the aisle face
+  const double room_before = pick < 2 ? 1.0 : 0.0;
+  const double x_t = rng.uniform(0.3 + sx_t / 2 + (pick == 1 ? room_before : 0.0),
+                                 L - 0.3 - sx_t / 2 - (pick == 0 ? room_before : 0.0));
+  const double y_t = side_t * (y_out_t - sy_t / 2);
+  const int face = pick < 2 ? pick : (side_t > 0 ? 3 : 2);
+  const double lateral = rng.uniform(-0.35, 0.35);
+  b.target_W =
+      carrierTarget(b, {sx_t, sy_t, sz_t}, x_t, y_t, 0.0, 0.0, face, z_t, lateral, target_radius);
+  taken.push_back({x_t - sx_t / 2 - (pick == 1 ? room_before : 0.0),
+                   x_t + sx_t / 2 + (pick == 0 ? room_before : 0.0), side_t});
+  const int items = rng.integer(2, 6);  // the carrier among them
+  int placed_items = 1;
+  for (int i = 1; i < items; ++i) {
+    for (int k = 0; k < 30; ++k) {
+      const bool rack = rng.integer(0, 1) == 0;
+      const int side = rng.integer(0, 1) == 0 ? 1 : -1;
+      const double sx = rack ? rng.uniform(0.4, 0.9) : rng.uniform(0.5, 0.8);
+      const double sy0 = rack ? rng.uniform(0.4, 0.8) : rng.uniform(1.0, 1.5);
+      const double sz = rack ? rng.uniform(1.2, 2.0) : rng.uniform(0.9, 1.2);
+      const double y_out = outer(sz) - rng.uniform(0.0, 0.1);
+      const double sy = std::min(sy0, y_out - aisle);
+      const double x = rng.uniform(0.3 + sx / 2, L - 0.3 - sx / 2);
+      if (sy < 0.3 || !free(x - sx / 2, x + sx / 2, side)) continue;
+      b.box(fmt::format("{}_{}", rack ? "rack" : "seat_row", i), {sx, sy, sz}, x,
+            side * (y_out - sy / 2), sz / 2, 0.0);
+      taken.push_back({x - sx / 2, x + sx / 2, side});
+      ++placed_items;
+      break;
+    }
+  }
+  // The start in the cabin: its head clear of the skin, at least 1.5 m from the target.
+  const double top = b.stature - h;
+  const double y_s = std::min(w, std::sqrt(r_in * r_in - top * top)) - 0.35;
+  const Eigen::Vector2d g(b.target_W.x(), b.target_W.y());
+  placeStart(
+      rng, b,
+      [&](Rng& r) {
+        const double px = r.uniform(0.5, L - 0.5);
+        return Eigen::Vector2d(px, r.uniform(-y_s, y_s));
+      },
+      [&](const Eigen::Vector2d& q) { return (q - g).norm() >= 1.5; });
+  static constexpr std::array<const char*, 4> kFace{"+x face", "-x face", "aisle face",
+                                                    "aisle face"};
+  b.what = fmt::format(
+      "{:.2f} m fuselage section, an open skin of radius {:.2f} m ({} x {} quads), its axis "
+      "{:.2f} m above the floor; {} floor panels as single faces, {} frames, {} racks and seat "
+      "rows; the target ({:.0f} mm) on a rack's {} at {:.2f} m",
+      L, R, around, along, h, nx * ny, frames, placed_items, 1000 * target_radius,
+      kFace.at(static_cast<std::size_t>(face)), z_t);
+  return b;
+}
+
 /// Coplanar floor tiles under everything: thin panels with their top at exactly 0 (centre at
 /// -t/2, half-height t/2: the sum is exact) or a platform from 0 to h (top h/2 + h/2 = h, exact).
 /// Axis-aligned (yaw 0: an identity rotation, exactly), covering [lo, hi].
@@ -356,7 +544,8 @@ void addFloor(Rng& rng, std::vector<Primitive>& prims, FloorMode mode, double h,
                        Primitive::Shape::kBox,
                        {dx, dy, t},
                        {lo.x() + (i + 0.5) * dx, lo.y() + (j + 0.5) * dy, zc},
-                       0.0});
+                       0.0,
+                       {}});
     }
   }
 }
@@ -388,6 +577,10 @@ RandomRoom build(RoomFamily asked, RoomFamily family, std::uint64_t seed, std::u
       break;
     case RoomFamily::kOverheadHatch:
       b = hatchBody(rng, z_f, sc.target_radius);
+      break;
+    case RoomFamily::kFuselage:
+      sc.target_radius = rng.uniform(0.010, 0.030);  // a small target, drawn per room
+      b = fuselageBody(rng, sc.target_radius);
       break;
     case RoomFamily::kMix:
       break;  // resolved by the caller
@@ -423,7 +616,7 @@ RandomRoom build(RoomFamily asked, RoomFamily family, std::uint64_t seed, std::u
   room.built = family;
   room.seed = seed;
   room.floor_z = z_f;
-  room.has_floor = floor != FloorMode::kNone;
+  room.has_floor = floor != FloorMode::kNone || b.floor_panels;
   sc.name = fmt::format("{}_{}", toString(asked), seed);
   std::string floor_text;
   if (floor == FloorMode::kPanel) floor_text = "; floor: thin panels, top at z = 0";
@@ -436,8 +629,11 @@ RandomRoom build(RoomFamily asked, RoomFamily family, std::uint64_t seed, std::u
   for (const auto& p : b.prims) {
     scene::Obstacle o;
     o.name = p.name;
-    o.kind = p.shape == Primitive::Shape::kBox ? "box" : "cylinder";
+    o.kind = p.shape == Primitive::Shape::kBox        ? "box"
+             : p.shape == Primitive::Shape::kCylinder ? "cylinder"
+                                                      : "mesh";
     o.mesh_W = meshOf(p);
+    scene::classify(o);  // as loadScene does: solids, surfaces and hollows
     sc.obstacles.push_back(std::move(o));
   }
   sc.target_W = b.target_W;
@@ -494,6 +690,8 @@ const char* toString(RoomFamily f) {
       return "floor_panel";
     case RoomFamily::kMix:
       return "mix";
+    case RoomFamily::kFuselage:
+      return "fuselage";
   }
   return "?";
 }
@@ -556,9 +754,24 @@ std::string sceneJson(const RandomRoom& room, const std::string& name) {
                           "(bench/tasks/random_rooms.cpp).",
                           sc.description, toString(room.family), room.seed, name));
   out += "  \"obstacles\": [\n";
-  for (std::size_t i = 0; i < room.primitives.size(); ++i) {
-    const auto& p = room.primitives[i];
+  const auto is_mesh = [](const Primitive& p) { return p.shape == Primitive::Shape::kMesh; };
+  const auto& prims = room.primitives;
+  const auto first_mesh = std::find_if(prims.begin(), prims.end(), is_mesh);
+  const auto end_mesh = std::find_if_not(first_mesh, prims.end(), is_mesh);
+  if (std::any_of(end_mesh, prims.end(), is_mesh)) {
+    throw std::logic_error("sceneJson: the mesh primitives must come one after the other");
+  }
+  std::vector<std::string> entries;
+  for (auto it = prims.begin(); it != prims.end(); ++it) {
+    const auto& p = *it;
     ordered_json o;
+    if (is_mesh(p)) {
+      if (it != first_mesh) continue;  // one entry gives every body of the OBJ file
+      if (end_mesh - first_mesh == 1) o["name"] = p.name;
+      o["mesh"] = sceneMeshFile(room, name);
+      entries.push_back(o.dump());
+      continue;
+    }
     o["name"] = p.name;
     if (p.shape == Primitive::Shape::kBox) {
       o["box"] = {p.size.x(), p.size.y(), p.size.z()};
@@ -567,7 +780,10 @@ std::string sceneJson(const RandomRoom& room, const std::string& name) {
     }
     o["pose"]["xyz"] = {p.p_WO.x(), p.p_WO.y(), p.p_WO.z()};
     if (p.yaw != 0.0) o["pose"]["rpy_deg"] = {0.0, 0.0, p.yaw * deg};
-    out += fmt::format("    {}{}\n", o.dump(), i + 1 < room.primitives.size() ? "," : "");
+    entries.push_back(o.dump());
+  }
+  for (std::size_t i = 0; i < entries.size(); ++i) {
+    out += fmt::format("    {}{}\n", entries[i], i + 1 < entries.size() ? "," : "");
   }
   out += "  ],\n";
   field("target", {{"xyz", {sc.target_W.x(), sc.target_W.y(), sc.target_W.z()}},
@@ -586,6 +802,34 @@ std::string sceneJson(const RandomRoom& room, const std::string& name) {
   field("task", {{"standing_distance", sc.standing_distance}});
   field("waypoints", ordered_json::array(), true);
   out += "}\n";
+  return out;
+}
+
+std::string sceneMeshFile(const RandomRoom& room, const std::string& name) {
+  const bool any =
+      std::any_of(room.primitives.begin(), room.primitives.end(),
+                  [](const Primitive& p) { return p.shape == Primitive::Shape::kMesh; });
+  if (!any) return "";
+  return (name.empty() ? room.scene.name : name) + ".obj";
+}
+
+std::string sceneObj(const RandomRoom& room) {
+  std::string out;
+  std::size_t base = 1;  // OBJ indices are 1-based and count every vertex before them
+  for (const auto& p : room.primitives) {
+    if (p.shape != Primitive::Shape::kMesh) continue;
+    if (out.empty()) {
+      out =
+          fmt::format("# {}: its mesh obstacles, one object each (bench/tasks/random_rooms.cpp)\n",
+                      room.scene.name);
+    }
+    out += fmt::format("o {}\n", p.name);
+    for (const auto& v : p.mesh_W.vertices) out += fmt::format("v {} {} {}\n", v.x(), v.y(), v.z());
+    for (const auto& t : p.mesh_W.triangles) {
+      out += fmt::format("f {} {} {}\n", base + t[0], base + t[1], base + t[2]);
+    }
+    base += p.mesh_W.vertices.size();
+  }
   return out;
 }
 

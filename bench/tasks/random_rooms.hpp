@@ -1,13 +1,16 @@
 #pragma once
 // Seeded generators of random rooms for the task benchmark, in families (issue 11, item 6). A room
 // is a function of (family, seed): the same pair gives the same room on every platform (splitmix64
-// and its own uniform mapping, not std::uniform_real_distribution; only +, -, *, / and the cos/sin
-// of Eigen's AngleAxis enter the vertices).
+// and its own uniform mapping, not std::uniform_real_distribution; only +, -, *, /, sqrt and the
+// cos/sin of Eigen's AngleAxis enter the vertices, and the fuselage's skin and frames take cos,
+// sin and asin of their angles from the same libm).
 //
-// Every room is made of boxes and cylinders standing on the floor (RandomRoom::primitives), so it
-// can be written as a scene file (sceneJson) that loadScene reads back to the same geometry (to
-// rounding of the yaw in degrees). Walls are separate slabs, never one closed box (a closed box
-// "contains" everything inside it).
+// Every room is made of boxes and cylinders standing on the floor (RandomRoom::primitives), and,
+// in the fuselage family, of triangle meshes as CAD exports them (Primitive::Shape::kMesh), so it
+// can be written as a scene file (sceneJson, the meshes as one OBJ file beside it: sceneObj) that
+// loadScene reads back to the same geometry (to rounding of the yaw in degrees, and of the mesh
+// vertices to the OBJ reader's single precision: below 1e-6 m). Walls are separate slabs, never
+// one closed box (a closed box "contains" everything inside it).
 //
 // Families:
 //  * clutter: a W x D room (4-7 m), four wall slabs (0.1 m thick, 2.5 m high), 4-10 items of
@@ -37,6 +40,21 @@
 //    otherwise); a few platforms pass it, their soles landing a rounding error above the top.
 //  * mix: each seed picks one of the five above (a derived seed), and a third of the time adds a
 //    floor (thin panels or a platform) to a family that has none.
+//  * fuselage: an open-skin fuselage section as a DMU gives it (issue 23): the skin an open
+//    cylindrical surface (a tube open at both ends, normals outward) along x, radius 1.9-2.3 m,
+//    length 5-8 m, 64, 96 or 128 segments round and 8-16 rings along (1,000-4,100 triangles),
+//    its axis 0.6-1.0 m above the cabin floor (z = 0), which cuts it; the floor 3-5 x 2-3 panels,
+//    each a single face (two triangles, normal up) at exactly z = 0, tiling the floor's width
+//    inside the skin's section less 2 cm; 0-4 frames, open annular strips 0.08-0.12 m deep
+//    inside the skin, above z = 0.05 (they never cross the floor); 2-6 racks and seat rows
+//    (axis-aligned boxes against the skin, their corners 0.15 m inside it, an aisle of 0.4-0.5 m
+//    either side of the axis kept free; fewer when one finds no free place in 30 tries), one
+//    rack carrying the target on its aisle face or on one of its faces along x (1 m kept free in
+//    front of it) at 1.0-1.9 m, with a target radius of 10-30 mm drawn per room; the start in
+//    the cabin, at least 1.5 m from the target. The skin, the panels and the frames are meshes
+//    (Shape::kMesh), classified as surfaces (mesh/shells.hpp): only a crossing collides, nothing
+//    is inside them. It is the benchmark of that classification: before it, the manikin was
+//    "contained" in the skin everywhere. Not in mix (mix's rooms stay as they were).
 // Apart from clutter, statures are 1.55-1.95 m and wall_gap, pocket and overhead_hatch rooms are
 // turned by a random yaw (the floor panels stay axis-aligned, covering the turned room, so their
 // top face stays exactly at its height).
@@ -53,16 +71,19 @@
 #include <string_view>
 #include <vector>
 
+#include "mkp/mesh/tri_mesh.hpp"
 #include "mkp/scene/scene.hpp"
 #include "mkp/task/task_model.hpp"
 
 namespace mkp::bench {
 
-enum class RoomFamily { kClutter, kWallGap, kPocket, kOverheadHatch, kFloorPanel, kMix };
-inline constexpr std::array<RoomFamily, 6> kAllFamilies{
-    RoomFamily::kClutter,       RoomFamily::kWallGap,    RoomFamily::kPocket,
-    RoomFamily::kOverheadHatch, RoomFamily::kFloorPanel, RoomFamily::kMix};
-/// "clutter", "wall_gap", "pocket", "overhead_hatch", "floor_panel", "mix".
+enum class RoomFamily { kClutter, kWallGap, kPocket, kOverheadHatch, kFloorPanel, kMix, kFuselage };
+/// Every family, in the benchmark's order (each family draws from its own stream: adding one
+/// changes no other's rooms).
+inline constexpr std::array<RoomFamily, 7> kAllFamilies{
+    RoomFamily::kClutter,    RoomFamily::kWallGap, RoomFamily::kPocket,  RoomFamily::kOverheadHatch,
+    RoomFamily::kFloorPanel, RoomFamily::kMix,     RoomFamily::kFuselage};
+/// "clutter", "wall_gap", "pocket", "overhead_hatch", "floor_panel", "mix", "fuselage".
 [[nodiscard]] const char* toString(RoomFamily f);
 [[nodiscard]] std::optional<RoomFamily> familyFromString(std::string_view name);
 
@@ -71,22 +92,26 @@ enum class Discard { kKept, kNoStart, kStartCollides, kNoViewingPose };
 /// "kept", "no_start" (no free start spot found), "start_collides", "no_viewing_pose".
 [[nodiscard]] const char* toString(Discard d);
 
-/// One obstacle as the scene file gives it: a box or a cylinder, yawed about world z.
+/// One obstacle as the scene file gives it: a box or a cylinder, yawed about world z, or a
+/// triangle mesh in world coordinates (a body of the room's OBJ file).
 struct Primitive {
-  enum class Shape { kBox, kCylinder };
+  enum class Shape { kBox, kCylinder, kMesh };
   std::string name;
   Shape shape = Shape::kBox;
   Eigen::Vector3d size = Eigen::Vector3d::Ones();  // box: full edges; cylinder: (r, r, length)
-  Eigen::Vector3d p_WO = Eigen::Vector3d::Zero();  // centre in W
-  double yaw = 0.0;                                // rad about world z
+  Eigen::Vector3d p_WO = Eigen::Vector3d::Zero();  // centre in W (kMesh: unused)
+  double yaw = 0.0;                                // rad about world z (kMesh: unused)
+  /// kMesh only: the triangles in W, vertices in the order of their first use by the triangles
+  /// (the order in which the OBJ reader gives them back).
+  mesh::TriMesh mesh_W;
 };
 
 struct RandomRoom {
   RoomFamily family = RoomFamily::kClutter;  // as asked
   RoomFamily built = RoomFamily::kClutter;   // as generated (mix: the family it picked)
   std::uint64_t seed = 0;
-  double floor_z = 0.0;  // the top of the floor under the soles (= start z)
-  bool has_floor = false;
+  double floor_z = 0.0;    // the top of the floor under the soles (= start z)
+  bool has_floor = false;  // floor panels ("floor_*" obstacles) under the soles
   scene::Scene scene;
   std::vector<Primitive> primitives;             // scene.obstacles[i] is primitives[i]
   std::shared_ptr<const task::TaskModel> model;  // built from `scene`
@@ -107,7 +132,19 @@ struct RandomRoom {
 
 /// The room as a scene file (scenes/README.md), deterministic to the byte. A non-empty `name`
 /// replaces the scene's name and the description then says how to write the file again
-/// (scenes/<name>.json).
+/// (scenes/<name>.json). The mesh primitives (which come one after the other) are one obstacle
+/// entry `{"mesh": sceneMeshFile(room, name)}` at the place of the first: loadScene makes one
+/// obstacle of each body of that OBJ file, named after it, in file order (an only mesh body also
+/// gets its "name").
 [[nodiscard]] std::string sceneJson(const RandomRoom& room, const std::string& name = "");
+
+/// The OBJ file the scene file refers to, relative to the scene file's folder: "<name>.obj" (the
+/// scene's name when `name` is empty); empty when the room has no mesh primitive.
+[[nodiscard]] std::string sceneMeshFile(const RandomRoom& room, const std::string& name = "");
+
+/// The mesh primitives as that OBJ file: one object (`o`) per primitive, in order, vertices
+/// written to round-trip (shortest exact decimal), faces with the primitives' winding;
+/// deterministic to the byte. Empty when the room has no mesh primitive.
+[[nodiscard]] std::string sceneObj(const RandomRoom& room);
 
 }  // namespace mkp::bench

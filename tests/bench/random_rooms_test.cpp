@@ -1,12 +1,18 @@
 // The random-room generators: deterministic for (family, seed), start collision-free, a viewing
 // pose that the goal predicate accepts, the family's geometry as documented, and the shipped
-// family scenes are what the generator writes for their seed.
+// family scenes are what the generator writes for their seed. The fuselage family: open meshes
+// classified as surfaces, and its scene file (JSON and OBJ, by --write-scene) loads back to the
+// generator's room.
 #include "random_rooms.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
+#include <string>
 
 #include "mkp/master/master.hpp"
 #include "ompl_baseline.hpp"
@@ -120,6 +126,9 @@ TEST(bench_RandomRooms, FamilyGeometry) {
         const auto [lo, hi] = mesh::bounds(r.scene.obstacles[i].mesh_W);
         if (r.primitives[i].name.starts_with("floor_")) {
           EXPECT_EQ(hi.z(), r.floor_z) << r.primitives[i].name << ": top not exactly under soles";
+        } else if (r.built == RoomFamily::kFuselage && r.primitives[i].name == "skin") {
+          EXPECT_LT(lo.z(), r.floor_z);  // the floor cuts the skin
+          EXPECT_GT(hi.z(), r.floor_z + 2.0);
         } else {
           EXPECT_GE(lo.z(), r.floor_z - 1e-12) << r.primitives[i].name;
         }
@@ -171,6 +180,160 @@ TEST(bench_RandomRooms, ShippedFamilyScenesAreTheGeneratorsOutput) {
       for (std::size_t k = 0; k < a.size(); ++k) EXPECT_LE((a[k] - b[k]).norm(), 1e-9);
     }
   }
+}
+
+// ---- The fuselage family ----
+
+const scene::Obstacle& obstacleNamed(const scene::Scene& sc, const std::string& name) {
+  const auto it = std::find_if(sc.obstacles.begin(), sc.obstacles.end(),
+                               [&](const scene::Obstacle& o) { return o.name == name; });
+  if (it == sc.obstacles.end()) throw std::runtime_error("no obstacle " + name);
+  return *it;
+}
+
+// An open skin (a surface: nothing is inside it), single-face floor panels at z = 0 inside its
+// section, frames above the floor, solid boxes, a small target on a rack at 1.0-1.9 m, a free
+// start at least 1.5 m from it; the same room and files for the same seed. And the start is free
+// because the skin is a surface: the same room with the skin taken as a solid contains the
+// manikin (what every fuselage did before the classification).
+TEST(bench_RandomRooms, FuselageRoomsAreOpenSkinsAroundAFreeStart) {
+  int kept = 0;
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    SCOPED_TRACE("fuselage seed " + std::to_string(seed));
+    const auto r = generateRoom(RoomFamily::kFuselage, seed);
+    const auto again = generateRoom(RoomFamily::kFuselage, seed);
+    EXPECT_EQ(sceneJson(r), sceneJson(again));
+    EXPECT_EQ(sceneObj(r), sceneObj(again));
+    EXPECT_FALSE(sceneObj(r).empty());
+    EXPECT_EQ(sceneMeshFile(r), r.scene.name + ".obj");
+    EXPECT_EQ(r.built, RoomFamily::kFuselage);
+    EXPECT_TRUE(r.has_floor);
+    EXPECT_EQ(r.floor_z, 0.0);
+    const auto& sc = r.scene;
+    ASSERT_EQ(sc.obstacles.size(), r.primitives.size());
+
+    const auto& skin = obstacleNamed(sc, "skin");
+    EXPECT_EQ(skin.kind, "mesh");
+    ASSERT_TRUE(skin.shell_kind.has_value());
+    EXPECT_EQ(*skin.shell_kind, mesh::ShellKind::kSurface) << skin.shells;
+    EXPECT_EQ(mesh::classifyShells(skin.mesh_W).component_kind.size(), 1u);
+    EXPECT_GE(skin.mesh_W.triangles.size(), 2u * 64 * 8);
+    EXPECT_LE(skin.mesh_W.triangles.size(), 2u * 128 * 16);
+    const auto [lo, hi] = mesh::bounds(skin.mesh_W);
+    const double radius = hi.y(), axis_z = 0.5 * (lo.z() + hi.z()), length = hi.x();
+    EXPECT_NEAR(-lo.y(), radius, 1e-9);
+    EXPECT_GE(radius, 1.9);
+    EXPECT_LE(radius, 2.3);
+    EXPECT_GE(axis_z, 0.6);
+    EXPECT_LE(axis_z, 1.0);
+    EXPECT_EQ(lo.x(), 0.0);
+    EXPECT_GE(length, 5.0);
+    EXPECT_LE(length, 8.0);
+    const double half_width = std::sqrt(radius * radius - axis_z * axis_z);  // at z = 0
+
+    int panels = 0;
+    for (const auto& o : sc.obstacles) {
+      SCOPED_TRACE(o.name);
+      ASSERT_TRUE(o.shell_kind.has_value());
+      if (o.name.starts_with("floor_")) {
+        ++panels;
+        EXPECT_EQ(o.kind, "mesh");
+        EXPECT_EQ(*o.shell_kind, mesh::ShellKind::kSurface);
+        EXPECT_EQ(o.mesh_W.triangles.size(), 2u);
+        for (const auto& v : o.mesh_W.vertices) {
+          EXPECT_EQ(v.z(), 0.0);
+          EXPECT_LT(std::abs(v.y()), half_width - 0.01);
+          EXPECT_GE(v.x(), 0.0);
+          EXPECT_LE(v.x(), length);
+        }
+      } else if (o.name.starts_with("frame_")) {
+        EXPECT_EQ(*o.shell_kind, mesh::ShellKind::kSurface);
+        EXPECT_GE(mesh::bounds(o.mesh_W).first.z(), 0.05 - 1e-9);
+      } else if (o.name != "skin") {
+        EXPECT_EQ(o.kind, "box");
+        EXPECT_EQ(*o.shell_kind, mesh::ShellKind::kSolid);
+        for (const auto& v : o.mesh_W.vertices) {  // inside the skin
+          EXPECT_LT(std::hypot(v.y(), v.z() - axis_z), radius - 0.1);
+        }
+      }
+    }
+    EXPECT_GE(panels, 6);
+    EXPECT_LE(panels, 15);
+    const std::size_t boxes = static_cast<std::size_t>(std::count_if(
+        sc.obstacles.begin(), sc.obstacles.end(), [](const auto& o) { return o.kind == "box"; }));
+    EXPECT_GE(boxes, 1u);  // the carrier, and up to five more
+    EXPECT_LE(boxes, 6u);
+
+    EXPECT_GE(sc.target_radius, 0.010);
+    EXPECT_LE(sc.target_radius, 0.030);
+    EXPECT_GE(sc.target_W.z(), 1.0);
+    EXPECT_LE(sc.target_W.z(), 1.9);
+    EXPECT_GE(sc.manikin.stature, 1.55);
+    EXPECT_LE(sc.manikin.stature, 1.95);
+    if (r.discard == Discard::kNoStart) continue;
+    const Eigen::Vector2d start(sc.manikin.start_x, sc.manikin.start_y);
+    EXPECT_GE((start - sc.target_W.head<2>()).norm(), 1.5);
+    if (r.discard != Discard::kKept) continue;
+    ++kept;
+    const auto s0 = master::initialState(sc);
+    EXPECT_TRUE(r.model->collisionFree(s0));
+
+    scene::Scene solid_skin = sc;
+    for (auto& o : solid_skin.obstacles) {
+      if (o.name == "skin") {
+        o.solid = true;
+        scene::classify(o);
+      }
+    }
+    EXPECT_FALSE(task::TaskModel::fromScene(solid_skin).collisionFree(s0))
+        << "a skin taken as a solid should contain the manikin";
+  }
+  EXPECT_GE(kept, 2);
+}
+
+// `bench_tasks --write-scene fuselage SEED FILE` writes FILE and FILE's stem + .obj, byte for
+// byte the generator's, and loadScene reads them back to the generator's obstacles (the OBJ
+// reader keeps single precision: 1e-6 m), classified alike, with the same target and start.
+TEST(bench_RandomRooms, FuselageSceneFileLoadsBackToTheSameRoom) {
+  const std::uint64_t seed = 1;
+  const testing::TempDir dir;
+  const auto file = dir.path() / "cabin.json";
+  const auto r = testing::run({(testing::binDir() / "bench_tasks").string(), "--write-scene",
+                               "fuselage", std::to_string(seed), file.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("cabin.obj"), std::string::npos) << r.out;
+  const auto room = generateRoom(RoomFamily::kFuselage, seed);
+  ASSERT_EQ(room.discard, Discard::kKept);
+  EXPECT_EQ(sceneMeshFile(room, "cabin"), "cabin.obj");
+  EXPECT_EQ(testing::readFile(file), sceneJson(room, "cabin"));
+  EXPECT_EQ(testing::readFile(dir.path() / "cabin.obj"), sceneObj(room));
+
+  const auto sc = scene::loadScene(file);
+  EXPECT_EQ(sc.name, "cabin");
+  ASSERT_EQ(sc.obstacles.size(), room.scene.obstacles.size());
+  for (std::size_t i = 0; i < sc.obstacles.size(); ++i) {
+    const auto& a = sc.obstacles[i];
+    const auto& b = room.scene.obstacles[i];
+    SCOPED_TRACE(b.name);
+    EXPECT_EQ(a.name, b.name);
+    EXPECT_EQ(a.kind, b.kind);
+    EXPECT_EQ(a.shell_kind, b.shell_kind) << a.shells << " vs " << b.shells;
+    EXPECT_EQ(a.mesh_W.triangles, b.mesh_W.triangles);
+    ASSERT_EQ(a.mesh_W.vertices.size(), b.mesh_W.vertices.size());
+    double worst = 0;
+    for (std::size_t k = 0; k < a.mesh_W.vertices.size(); ++k) {
+      worst = std::max(worst, (a.mesh_W.vertices[k] - b.mesh_W.vertices[k]).norm());
+    }
+    EXPECT_LE(worst, b.kind == "mesh" ? 1e-6 : 1e-9);
+  }
+  EXPECT_EQ(*obstacleNamed(sc, "skin").shell_kind, mesh::ShellKind::kSurface);
+  EXPECT_LE((sc.target_W - room.scene.target_W).norm(), 1e-12);
+  EXPECT_EQ(sc.target_radius, room.scene.target_radius);
+  EXPECT_EQ(sc.manikin.stature, room.scene.manikin.stature);
+  EXPECT_EQ(sc.manikin.start_x, room.scene.manikin.start_x);
+  EXPECT_EQ(sc.manikin.start_y, room.scene.manikin.start_y);
+  EXPECT_NEAR(sc.manikin.start_theta, room.scene.manikin.start_theta, 1e-12);
+  EXPECT_TRUE(task::TaskModel::fromScene(sc).collisionFree(master::initialState(sc)));
 }
 
 }  // namespace
