@@ -105,6 +105,46 @@ TEST(collision_PrismStack, AnswersAsItsMeshDoes) {
   EXPECT_FALSE(collides(env, round_box_mesh, Isometry3d(Translation3d(around)), false));
 }
 
+// Ignoring obstacles (the clearance's supports) answers as an environment built without them,
+// containment included (the block, obstacle 2, holds some stacks; obstacle 3 sits inside some).
+TEST(collision_PrismStack, IgnoredObstaclesAnswerAsAnEnvironmentWithoutThem) {
+  std::vector<mesh::TriMesh> parts = {
+      boxAt(Vector3d(0.2, 1.2, 1.0), Vector3d(-0.5, 0, 0.5)),
+      boxAt(Vector3d(1.0, 0.2, 1.0), Vector3d(0, 0.7, 0.5)),
+      mesh::refined(boxAt(Vector3d(1.2, 1.2, 1.2), Vector3d(2.0, 0, 0.6)), 3),
+      boxAt(Vector3d(0.05, 0.05, 0.05), Vector3d(0.9, 1.2, 0.3)),
+      boxAt(Vector3d(1.0, 1.0, 0.02), Vector3d(0.8, -0.3, 0.01))};
+  const auto all = CollisionEnvironment::fromObstacles(parts);
+  for (const std::vector<std::uint8_t>& ignored :
+       {std::vector<std::uint8_t>{0, 0, 0, 0, 1}, {1, 0, 1, 0, 0}, {0, 1, 0, 1, 1}}) {
+    // The same obstacle indices, the ignored ones without triangles.
+    mesh::TriMesh kept;
+    std::vector<std::uint32_t> owner;
+    for (std::uint32_t k = 0; k < parts.size(); ++k) {
+      if (ignored[k]) continue;
+      mesh::append(kept, parts[k]);
+      owner.resize(kept.triangles.size(), k);
+    }
+    const CollisionEnvironment without(kept, owner);
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> x(-1.2, 3.0), y(-1.6, 1.6), z(-0.3, 1.4), r(0.03, 0.45),
+        h(0.02, 0.6), phi(0, 1);
+    int yes = 0;
+    for (int trial = 0; trial < 600; ++trial) {
+      PrismStack::Layer l{0.0, h(rng), polygon(5, r(rng), phi(rng))};
+      const PrismStack stack({l});
+      const Vector3d at(x(rng), y(rng), z(rng));
+      const bool expected = collides(without, stack, at, true);
+      EXPECT_EQ(collides(all, stack, at, true, ignored), expected) << "trial " << trial;
+      yes += expected;
+    }
+    EXPECT_GT(yes, 20);  // enough meetings for the equality to mean something
+  }
+  EXPECT_THROW((void)collides(all, PrismStack({{0.0, 1.0, polygon(4, 0.1, 0.0)}}), Vector3d::Zero(),
+                              true, std::vector<std::uint8_t>(2, 0)),
+               std::invalid_argument);
+}
+
 TEST(collision_PrismStack, StackedLayersAnswerAsTheirMeshes) {
   // Layers of different sections one above the other: the stack meets what one of them meets.
   const auto env = clutter();

@@ -123,8 +123,19 @@ PrismStack::PrismStack(std::vector<Layer> layers) : layers_(std::move(layers)) {
 
 bool collides(const CollisionEnvironment& env, const PrismStack& stack, const Eigen::Vector3d& at,
               bool detect_containment) {
+  return collides(env, stack, at, detect_containment, {});
+}
+
+bool collides(const CollisionEnvironment& env, const PrismStack& stack, const Eigen::Vector3d& at,
+              bool detect_containment, const std::vector<std::uint8_t>& ignored) {
   if (!at.allFinite()) throw std::invalid_argument("collides: the stack's position is not finite");
   const detail::EnvironmentImpl& e = env.impl();
+  if (!ignored.empty() && ignored.size() != e.obstacle_count) {
+    throw std::invalid_argument("collides: " + std::to_string(ignored.size()) +
+                                " ignored flags for " + std::to_string(e.obstacle_count) +
+                                " obstacles");
+  }
+  auto kept = [&](std::uint32_t k) { return ignored.empty() || ignored[k] == 0; };
   const Eigen::AlignedBox3d box(stack.box().min() + at, stack.box().max() + at);
   // A margin for the roundings of the box test: it must hold every point the exact test accepts.
   const double pad =
@@ -133,6 +144,7 @@ bool collides(const CollisionEnvironment& env, const PrismStack& stack, const Ei
   const auto& layers = stack.layers();
   const bool met = detail::forEachLeafInBox(
       *e.bvh, Eigen::Matrix3d::Identity(), box.center(), half, [&](int leaf) {
+        if (!kept(e.obstacle_of_triangle[static_cast<std::size_t>(leaf)])) return false;
         const Triangle3 W = e.triangle(static_cast<std::size_t>(leaf));
         const std::array<Eigen::Vector3d, 3> T{W[0] - at, W[1] - at, W[2] - at};
         const double z_lo = std::min({T[0].z(), T[1].z(), T[2].z()});
@@ -154,7 +166,8 @@ bool collides(const CollisionEnvironment& env, const PrismStack& stack, const Ei
   // triangles (those bounding a solid), so the two answers agree.
   std::vector<std::uint32_t> candidates;
   for (std::uint32_t k = 0; k < e.obstacle_count; ++k) {
-    if (!e.solid_box[k].isEmpty() && e.solid_box[k].contains(box)) candidates.push_back(k);
+    if (kept(k) && !e.solid_box[k].isEmpty() && e.solid_box[k].contains(box))
+      candidates.push_back(k);
   }
   if (candidates.empty()) return false;
   const auto& first = layers.front();

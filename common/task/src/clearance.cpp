@@ -29,11 +29,13 @@ struct Clearance::Impl {
   // one with inradius r + |t|), so level i free there proves level j free here.
   std::vector<std::vector<double>> slack;
   std::vector<double> top_z;  // per obstacle, its highest vertex
-  // The environment without the supports at `built_for_z` (see the header); unset when there is
-  // no support there (the model's own environment serves) or nothing but supports.
+  // The supports at `built_for_z` (see the header), left out of the queries: one flag per
+  // obstacle (the tests skip them rather than a copy of the environment built without them,
+  // which cost a tree build per run: a quarter of a fuselage room's run).
   double built_for_z = std::numeric_limits<double>::quiet_NaN();
   bool has_supports = false;
-  std::optional<collision::CollisionEnvironment> without_supports;
+  bool only_supports = false;
+  std::vector<std::uint8_t> supports;
   // The last answer and the trunk position it was for: the bound depends on the position alone,
   // and the trunk stands still on many ticks (the head turning, the still ticks at the end).
   std::array<double, 3> last_at{std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0};
@@ -81,30 +83,14 @@ struct Clearance::Impl {
     if (z == built_for_z) return;
     built_for_z = z;
     const double bottom = z + kSupportTolerance;
-    std::vector<bool> support(top_z.size());
+    supports.assign(top_z.size(), 0);
     has_supports = false;
+    only_supports = true;
     for (std::size_t o = 0; o < top_z.size(); ++o) {
-      support[o] = top_z[o] <= bottom;
-      has_supports = has_supports || support[o];
+      supports[o] = top_z[o] <= bottom ? 1 : 0;
+      has_supports = has_supports || supports[o];
+      only_supports = only_supports && supports[o];
     }
-    without_supports.reset();
-    if (!has_supports) return;
-    const auto& env = model->environmentMesh();
-    mesh::TriMesh kept;
-    std::vector<std::uint32_t> obstacle_of;
-    std::vector<std::uint8_t> bounds_solid;
-    for (std::size_t o = 0; o < top_z.size(); ++o) {
-      if (support[o]) continue;
-      for (const std::uint32_t t : model->obstacleTriangles(o)) {
-        const auto first = static_cast<std::uint32_t>(kept.vertices.size());
-        for (const std::uint32_t v : env.triangles[t]) kept.vertices.push_back(env.vertices[v]);
-        kept.triangles.push_back({first, first + 1, first + 2});
-        obstacle_of.push_back(static_cast<std::uint32_t>(o));
-        bounds_solid.push_back(model->environment().boundsSolid(t) ? 1 : 0);
-      }
-    }
-    if (!kept.triangles.empty())
-      without_supports.emplace(kept, std::move(obstacle_of), std::move(bounds_solid));
   }
 
   static double sidewaysFrom(const std::array<double, 3>& a, const bb::DynamicState& s) {
@@ -129,12 +115,13 @@ struct Clearance::Impl {
   int widestFreeLevel(const bb::DynamicState& s, std::size_t top) {
     const int proven = provenFree(s);
     if (proven >= static_cast<int>(top)) return static_cast<int>(top);
-    const collision::CollisionEnvironment* env = &model->environment();
-    if (has_supports) env = &*without_supports;
+    const collision::CollisionEnvironment& env = model->environment();
+    static const std::vector<std::uint8_t> kNone;
+    const std::vector<std::uint8_t>& ignored = has_supports ? supports : kNone;
     const Eigen::Vector3d trunk(s.x, s.y, s.z);
     auto free = [&](int i) {
       return i <= proven ||
-             !collision::collides(*env, levels[static_cast<std::size_t>(i)], trunk, true);
+             !collision::collides(env, levels[static_cast<std::size_t>(i)], trunk, true, ignored);
     };
     // Free at a level means free at every narrower one, so the widest free level is one answer
     // however it is searched: from the last answer's level outward (the trunk moves a few
@@ -176,7 +163,7 @@ double Clearance::at(const bb::DynamicState& s, double enough) {
   constexpr double kBeyond = std::numeric_limits<double>::infinity();
   if (im.top_z.empty()) return kBeyond;
   im.prepare(s.z);
-  if (im.has_supports && !im.without_supports) return kBeyond;  // nothing but supports
+  if (im.only_supports) return kBeyond;  // nothing but supports
   // The last answer serves at the same position when it was exact (below the level its search
   // stopped at) or is enough now.
   if (im.last_at == std::array<double, 3>{s.x, s.y, s.z} &&

@@ -14,6 +14,7 @@
 // Translation only: the stack keeps its axes along the world's (the envelope is the same at every
 // heading).
 #include <Eigen/Core>
+#include <cstdint>
 #include <vector>
 
 #include "mkp/collision/collision_geometry.hpp"
@@ -52,5 +53,12 @@ class PrismStack {
 /// with detect_containment, lies wholly inside one.
 [[nodiscard]] bool collides(const CollisionEnvironment& env, const PrismStack& stack,
                             const Eigen::Vector3d& at, bool detect_containment);
+/// The same as if the obstacles with a non-zero entry in `ignored` (one per obstacle of `env`)
+/// were not in the environment: the same answer as collides() on an environment built without
+/// them, without building it (the clearance leaves out the surfaces under the feet this way).
+/// Throws std::invalid_argument when `ignored` has not one entry per obstacle.
+[[nodiscard]] bool collides(const CollisionEnvironment& env, const PrismStack& stack,
+                            const Eigen::Vector3d& at, bool detect_containment,
+                            const std::vector<std::uint8_t>& ignored);
 
 }  // namespace mkp::collision

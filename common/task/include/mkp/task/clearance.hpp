@@ -24,8 +24,9 @@
 // computed at (the trunk stands still on many ticks); where the last search ran and the widest
 // level free there, since a level moved sideways by less than its slack to a wider one lies inside
 // that one (the sections are the same polygon, widened), so a few millimetres' walk is answered
-// without a test; and the environment without the supports, rebuilt when the trunk's height
-// changes. Not thread-safe (one per tick loop).
+// without a test; and which obstacles are supports, found again when the trunk's height changes
+// (the queries skip them: no copy of the environment is built). Not thread-safe (one per tick
+// loop).
 #include <array>
 #include <limits>
 #include <memory>
