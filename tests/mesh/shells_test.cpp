@@ -129,6 +129,15 @@ TEST(mesh_Shells, TheOverrideForcesEveryComponent) {
   EXPECT_EQ(solidTriangles(box), 0u);
 }
 
+TEST(mesh_Shells, HugeCoordinatesAreClassifiedWithoutOverflow) {
+  // Far beyond the weld grid's integer range (a fuzzed scene's 1e300 m box).
+  const TriMesh far = transformed(makeBox(Vector3d(1, 1, 1)),
+                                  Eigen::Isometry3d(Eigen::Translation3d(1e300, -1e300, 0)));
+  EXPECT_EQ(classifyShells(far).bounds_solid.size(), 12u);
+  const TriMesh huge = makeBox(Vector3d(1e300, 1e300, 1e300));
+  EXPECT_EQ(classifyShells(huge).overall(), ShellKind::kSolid);
+}
+
 TEST(mesh_Shells, DegenerateTrianglesBoundNothing) {
   TriMesh box = makeBox(Vector3d(1, 1, 1));
   box.triangles.push_back({0, 0, 1});

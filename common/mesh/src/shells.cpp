@@ -32,9 +32,12 @@ std::vector<Index> weldVertices(const std::vector<Eigen::Vector3d>& vertices, do
   const double tol2 = tol * tol;
   for (std::size_t i = 0; i < vertices.size(); ++i) {
     const Eigen::Vector3d& p = vertices[i];
-    const std::array<std::int64_t, 3> cell{static_cast<std::int64_t>(std::floor(p.x() * inv)),
-                                           static_cast<std::int64_t>(std::floor(p.y() * inv)),
-                                           static_cast<std::int64_t>(std::floor(p.z() * inv))};
+    // Clamped before the cast: a coordinate far beyond the grid's range (1e300 m in a fuzzed
+    // file) must not overflow it; such vertices share the outermost cells, still compared exactly.
+    auto at = [inv](double v) {
+      return static_cast<std::int64_t>(std::clamp(std::floor(v * inv), -4e18, 4e18));
+    };
+    const std::array<std::int64_t, 3> cell{at(p.x()), at(p.y()), at(p.z())};
     bool found = false;
     for (std::int64_t dx = -1; dx <= 1 && !found; ++dx) {
       for (std::int64_t dy = -1; dy <= 1 && !found; ++dy) {
