@@ -1,12 +1,16 @@
 #!/usr/bin/env bash
 # One-shot entry point: the agents solve a scene's access-and-visibility task.
 #   scripts/solve.sh SCENE [--agents FILE] [--report FILE] [--max-ticks N] [--waypoint X,Y]...
+#                    [--startup-timeout S]
 #
 # Build: the binaries are taken from $MKP_BIN_DIR (set by ctest), else $MKP_BUILD_DIR/bin, else
 # build/release/bin under the repository root. Missing binaries: one line, exit 2.
 # Run: blackboard_server in lockstep with a unique session, the agent set (default: the build's
 # default_set.json, generated from the agents' registrations), the task solve predicate (--solve auto), at most --max-ticks ticks
 # (default 20000). The server's summary goes to stdout, its log to server.log beside the report.
+# --startup-timeout S: seconds the server waits for the agents to attach (default: the server's,
+# 15 s; at most 600). Each agent builds its own collision model of the scene, about 5 s per million
+# triangles, so a large mock-up needs more (scenes/lower_fuselage.json: 120).
 # Outputs: the report (default runs/<scene name>/report.json), trajectory.jsonl and topview.svg in
 # the report's directory.
 # Waypoints: --waypoint X,Y (repeatable) appends intermediate floor targets. They are written into
@@ -18,9 +22,9 @@
 set -uo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-usage() { echo "usage: solve.sh SCENE [--agents FILE] [--report FILE] [--max-ticks N] [--waypoint X,Y]..." >&2; }
+usage() { echo "usage: solve.sh SCENE [--agents FILE] [--report FILE] [--max-ticks N] [--waypoint X,Y]... [--startup-timeout S]" >&2; }
 
-scene="" agents="" report="" max_ticks=20000
+scene="" agents="" report="" max_ticks=20000 startup_timeout="" startup_given=0
 waypoints=()
 while (($#)); do
   case "$1" in
@@ -28,6 +32,7 @@ while (($#)); do
     --report) report="${2:-}"; shift 2 || { usage; exit 2; } ;;
     --max-ticks) max_ticks="${2:-}"; shift 2 || { usage; exit 2; } ;;
     --waypoint) waypoints+=("${2:-}"); shift 2 || { usage; exit 2; } ;;
+    --startup-timeout) startup_timeout="${2:-}" startup_given=1; shift 2 || { usage; exit 2; } ;;
     -h|--help) usage; exit 0 ;;
     -*) echo "solve.sh: unknown option '$1'" >&2; usage; exit 2 ;;
     *) if [[ -n "$scene" ]]; then echo "solve.sh: more than one scene given" >&2; usage; exit 2; fi
@@ -37,6 +42,12 @@ done
 [[ -n "$scene" ]] || { usage; exit 2; }
 [[ -f "$scene" ]] || { echo "solve.sh: scene file '$scene' not found" >&2; exit 2; }
 [[ "$max_ticks" =~ ^[0-9]+$ ]] || { echo "solve.sh: --max-ticks needs a non-negative integer, got '$max_ticks'" >&2; exit 2; }
+if ((startup_given)); then
+  # The server takes [0.1, 600] s; anything else is refused here, in one line.
+  [[ "$startup_timeout" =~ ^[0-9]+(\.[0-9]*)?$|^\.[0-9]+$ ]] &&
+    awk -v s="$startup_timeout" 'BEGIN { exit !(s >= 0.1 && s <= 600) }' ||
+    { echo "solve.sh: --startup-timeout needs a number of seconds in [0.1, 600], got '$startup_timeout'" >&2; exit 2; }
+fi
 for w in "${waypoints[@]}"; do
   [[ "$w" =~ ^-?[0-9]+(\.[0-9]*)?,-?[0-9]+(\.[0-9]*)?$ ]] || { echo "solve.sh: --waypoint needs X,Y in metres, got '$w'" >&2; exit 2; }
 done
@@ -100,8 +111,10 @@ with open(dst, "w") as f:
 EOF
 fi
 
+extra=()
+((startup_given)) && extra+=(--startup-timeout "$startup_timeout")
 "$bin/blackboard_server" --scene "$run_scene" --session "$session" --agents "$agents" --mode lockstep \
-  --max-ticks "$max_ticks" --report "$report" --trajectory "$trajectory" --solve auto 2>"$log" &
+  --max-ticks "$max_ticks" --report "$report" --trajectory "$trajectory" --solve auto "${extra[@]}" 2>"$log" &
 server_pid=$!
 wait "$server_pid"
 rc=$?

@@ -151,6 +151,7 @@ int run(int argc, char** argv) {
     }
     ctx.cfg.agents = ctx.study.agents;
     ctx.cfg.max_ticks = ctx.study.max_ticks;
+    ctx.cfg.startup_timeout_s = ctx.study.startup_timeout_s;
     ctx.cfg.timeout_s = job_timeout;
     ctx.out = fs::absolute(out_dir.empty() ? fs::path("runs") / fs::path(study_file).stem()
                                            : fs::path(out_dir))

@@ -25,6 +25,7 @@ using json = nlohmann::json;
 
 constexpr std::uint64_t kDefaultMaxTicks = 20000;  // as scripts/solve.sh
 constexpr std::uint64_t kMaxMaxTicks = 100000000;
+constexpr double kMinStartupTimeout = 0.1, kMaxStartupTimeout = 600;  // the server's range
 constexpr std::size_t kMaxNameLength = 64;
 
 using json_reader::child;
@@ -95,7 +96,8 @@ class Reader : public json_reader::Reader {
   Study load() const {
     const json root = parseFile(file_, "study");
     object(root, "",
-           {"name", "description", "scene", "targets", "manikins", "agents", "max_ticks"});
+           {"name", "description", "scene", "targets", "manikins", "agents", "max_ticks",
+            "startup_timeout_s"});
     Study st;
     st.source = file_;
     st.name = optional(root, "name") ? string(root["name"], "name") : file_.stem().string();
@@ -107,6 +109,14 @@ class Reader : public json_reader::Reader {
       st.max_ticks = static_cast<std::uint64_t>(integer(*m, "max_ticks", 1, kMaxMaxTicks));
     } else {
       st.max_ticks = kDefaultMaxTicks;
+    }
+    if (const json* t = optional(root, "startup_timeout_s")) {
+      st.startup_timeout_s = number(*t, "startup_timeout_s");
+      if (!(st.startup_timeout_s >= kMinStartupTimeout &&
+            st.startup_timeout_s <= kMaxStartupTimeout)) {
+        fail("startup_timeout_s", fmt::format("must be in [{}, {}] s, got {}", kMinStartupTimeout,
+                                              kMaxStartupTimeout, st.startup_timeout_s));
+      }
     }
 
     // The scene must be good on its own; its error line (file, path, problem) is passed on.
@@ -205,6 +215,9 @@ Study loadStudy(const std::filesystem::path& path) {
 
 json jobScene(const Study& study, std::size_t t, std::size_t m) {
   json scene = study.scene_json;
+  // A study target is a point: the part the scene's target lies on is not where it lies, and
+  // the job's report must not name it.
+  if (scene.contains("target") && scene["target"].is_object()) scene["target"].erase("part");
   scene.merge_patch(study.targets.at(t).overrides);
   // Per manikin key: a study's "start" or "head_limits_deg" replaces the keys it gives and keeps
   // the scene's others (JSON merge patch), so a family can share the scene's start pose.

@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <csignal>
@@ -22,6 +23,7 @@
 #include <random>
 #include <thread>
 
+#include "mkp/mesh/shells.hpp"
 #include "process.hpp"
 #include "step_fixtures.hpp"
 
@@ -527,6 +529,116 @@ TEST_F(cad_Step, BadOptionsAreErrors) {
   expectError(dir_ / "bay.step", "time limit must be in [0, 1000000] s (0: none), got -1");
   options_.time_limit_s = 3e6;  // 35 days: past what poll's milliseconds and the clock hold
   expectError(dir_ / "bay.step", "time limit must be in [0, 1000000] s (0: none), got 3000000");
+}
+
+// The shipped lower fuselage (scenes/cad/lower_fuselage.step) as the loader gives it, at a coarse
+// deflection (10 mm, 45 deg: the same parts and names, a few times fewer triangles): DMU names
+// from the assembly tree, the skin and the floor panels open surfaces, every other part a solid,
+// the trap opening in the skin and the door swung down below it.
+TEST_F(cad_Step, LowerFuselagePartsNamesAndKinds) {
+  const fs::path f = dir_ / "lower_fuselage.step";
+  testing::writeLowerFuselage(f);
+  options_.linear_deflection = 0.01;
+  options_.angular_deflection = 45 * std::numbers::pi / 180;
+  const StepModel m = loadStep(f, options_);
+  std::map<std::string, int> count;  // by the leaf's product, e.g. "connector_J12" or "clamp_P"
+  std::size_t triangles = 0;
+  for (const auto& p : m.parts) {
+    std::string leaf = p.path.substr(p.path.rfind('/') + 1);  // "clamp_P_3": instance 3
+    const auto us = leaf.rfind('_');
+    if (us != std::string::npos && us + 1 < leaf.size() &&
+        leaf.find_first_not_of("0123456789", us + 1) == std::string::npos)
+      leaf.resize(us);
+    if (leaf.rfind("lru_", 0) == 0) leaf = "lru";
+    if (leaf.rfind("connector_", 0) == 0) leaf = "connector";
+    ++count[leaf];
+    triangles += p.mesh_F.triangles.size();
+    const auto shells = mesh::classifyShells(p.mesh_F);
+    const bool open = p.name == "skin" || p.path.find("/floor_panel") != std::string::npos;
+    EXPECT_EQ(p.kind, open ? "shell" : "solid") << p.name;
+    EXPECT_EQ(shells.overall(), open ? mesh::ShellKind::kSurface : mesh::ShellKind::kSolid)
+        << p.name << ": " << shells.summary();
+    EXPECT_EQ(shells.component_kind.size(), 1u) << p.name << ": " << shells.summary();
+  }
+  EXPECT_EQ(m.parts.size(), 317u);
+  EXPECT_GT(triangles, 40000u);
+  EXPECT_LT(triangles, 100000u);
+  EXPECT_EQ(count["frame"], 12);
+  EXPECT_EQ(count["stringer"], 24);
+  EXPECT_EQ(count["stringer_cut"], 4);
+  EXPECT_EQ(count["floor_beam"], 12);
+  EXPECT_EQ(count["floor_panel"], 18);
+  EXPECT_EQ(count["lru"], 4 * 8);
+  EXPECT_EQ(count["connector"], 4 * 16);
+  EXPECT_EQ(count["clamp_P"], 4 * 12 + 5 + 2 * 24);
+  auto parts = byName(m);
+  for (const char* name :
+       {"skin", "door", "hinge_pin", "hyd_pipe", "lower_fuselage/structure/frame_7",
+        "lower_fuselage/structure/stringer_cut_2", "lower_fuselage/floor/floor_panel_11",
+        "lower_fuselage/bay/rack_1/connector_J12", "lower_fuselage/bay/rack_2/lru_DMC",
+        "lower_fuselage/bay/rack_4/shelf_3", "lower_fuselage/bay/hyd_line/clamp_P_3",
+        "lower_fuselage/bay/hyd_line/elbow_2", "lower_fuselage/bay/harness_W1/clamp_P_13",
+        "lower_fuselage/bay/harness_W2/bundle"}) {
+    EXPECT_TRUE(parts.count(name)) << name;
+  }
+  ASSERT_TRUE(parts.count("skin") && parts.count("door"));
+  EXPECT_EQ(parts["skin"]->path, "lower_fuselage/structure/skin");
+  // The skin: radius 2 m about z = 3.95, its underside at 1.95, nothing of it in the opening.
+  const auto& skin = parts["skin"]->mesh_F;
+  auto [lo, hi] = mesh::bounds(skin);
+  EXPECT_NEAR(lo.z(), 1.95, 1e-6);
+  EXPECT_NEAR(lo.x(), -3.0, 1e-6);
+  EXPECT_NEAR(hi.x(), 3.0, 1e-6);
+  for (const auto& v : skin.vertices) {
+    EXPECT_NEAR(std::hypot(v.y(), v.z() - 3.95), 2.0, 1e-6);
+  }
+  for (const auto& t : skin.triangles) {
+    const Eigen::Vector3d c =
+        (skin.vertices[t[0]] + skin.vertices[t[1]] + skin.vertices[t[2]]) / 3.0;
+    EXPECT_FALSE(std::abs(c.x()) < 0.3 && std::abs(c.y()) < 0.25) << "skin over the opening";
+  }
+  // The door hangs from the hinge (the opening's +y edge) down to z = 1.53 on the +y side.
+  std::tie(lo, hi) = mesh::bounds(parts["door"]->mesh_F);
+  EXPECT_NEAR(lo.z(), 1.534, 0.005);
+  EXPECT_NEAR(hi.y(), 0.498, 0.005);
+  EXPECT_GT(lo.y(), 0.24);
+  // Connector J12 of rack 1 faces the aisle over the trap: its free end at y = 0.285.
+  std::tie(lo, hi) = mesh::bounds(parts["lower_fuselage/bay/rack_1/connector_J12"]->mesh_F);
+  expectNear(lo, {-0.157, 0.285, 2.362}, 0.001, "J12 min");
+  expectNear(hi, {-0.133, 0.310, 2.386}, 0.001, "J12 max");
+}
+
+// scenes/cad/lower_fuselage.step is `write_step_fixture lower_fuselage`'s output: the same text
+// but for the header's time stamp, the line breaks and the assembly usages' ids (OCCT numbers
+// them with a counter of the process: a second file written by one process gets others).
+TEST_F(cad_Step, ShippedLowerFuselageIsTheFixturesOutput) {
+  const fs::path f = dir_ / "lower_fuselage.step";
+  testing::writeLowerFuselage(f);
+  auto normalised = [](const std::string& text) {
+    std::string out;
+    out.reserve(text.size());
+    const std::string stamp = "FILE_NAME(", nauo = "NEXT_ASSEMBLY_USAGE_OCCURRENCE('";
+    for (std::size_t i = 0; i < text.size();) {
+      if (text.compare(i, stamp.size(), stamp) == 0) {
+        i = text.find(';', i);  // the header line with the time stamp
+        if (i == std::string::npos) break;
+      } else if (text.compare(i, nauo.size(), nauo) == 0) {
+        out += nauo;
+        i += nauo.size();
+        while (i < text.size() && std::isdigit(static_cast<unsigned char>(text[i]))) ++i;
+      } else {
+        if (!std::isspace(static_cast<unsigned char>(text[i]))) out += text[i];
+        ++i;
+      }
+    }
+    return out;
+  };
+  const std::string shipped =
+      testing::readFile(testing::sourceDir() / "scenes" / "cad" / "lower_fuselage.step");
+  ASSERT_GT(shipped.size(), 100000u);
+  EXPECT_TRUE(normalised(testing::readFile(f)) == normalised(shipped))
+      << "regenerate it: build/release/bin/write_step_fixture lower_fuselage "
+         "scenes/cad/lower_fuselage.step";
 }
 
 TEST(cad_StepPath, Extensions) {

@@ -41,6 +41,7 @@ class StepBuilder {
   void write(const std::filesystem::path& file, const std::string& unit = "MM");
 
  private:
+  friend void writeLowerFuselage(const std::filesystem::path& file);
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
@@ -58,6 +59,28 @@ void writeBay(const std::filesystem::path& file);
 /// own length), drum (its own radius 250..340 mm), bolt x 4 (r 6 mm, shared) } }, in mm: 8 parts
 /// per rack, named hangar/rack_<k>/<part> (bolts: bolt_<j>).
 void writeHangar(const std::filesystem::path& file, int racks);
+
+/// The paper's reference case (Bidault et al., fig. 10) as DMU data, in mm: a 6 m section of an
+/// aircraft's lower fuselage (axis along x at z = 3950, skin radius 2000, its underside at z = 1950
+/// over the hangar floor z = 0) with a 600 x 500 trap door in the belly, centred on x = y = 0:
+///   lower_fuselage {
+///     structure { skin (one open face, pierced by the trap opening), frame x 12 (Z profiles
+///                 revolved +-66 deg, at x = +-400, +-900 ... +-2900), stringer x 24 and
+///                 stringer_cut x 4 (L profiles; the two at y = +-91 stop at x = +-330) }
+///     trap { door (a curved 12 mm panel, hinged on the opening's +y edge and swung 120 deg down
+///            to +y: its free edge at y = 500, z = 1533), hinge_pin }
+///     floor { floor_beam x 12 (I profiles at the frames, top at z = 3200), floor_panel x 18
+///             (single faces, open shells, at z = 3200) }
+///     bay { rack x 4 (one product: rack_1 at y = 300 and rack_2 at y = -300 over the trap, fronts
+///           facing it, rack_3 aft, rack_4 forward; bottom at z = 2270) { post x 4, shelf x 3,
+///           8 LRUs (lru_ADIRU ...), connector_J11 .. J34 (cylinders r 12, 25 long, two on each
+///           LRU's front), rack_harness x 3 with clamp_P x 12 (300 deg tori, 30 mm) at the back },
+///           hyd_line (along y at x = 200, z = 2150, over the trap's +x half: pipe, 2 elbows,
+///           2 risers, clamp_P x 5), harness_W1 / harness_W2 (bundles along x at y = -+1200,
+///           z = 2600, clamp_P every 250 mm) } }
+/// Part names follow the loader's rule (products used once keep their name: "skin", "door";
+/// the others get their path: "lower_fuselage/bay/rack_1/connector_J12").
+void writeLowerFuselage(const std::filesystem::path& file);
 
 /// Bad files for the error tests, each with the words its one-line error must contain.
 enum class BadStep { kNotStep, kTruncated, kNoSolid, kTessellationFails };

@@ -32,6 +32,12 @@ std::vector<fs::path> sceneFiles() {
   return files;
 }
 
+/// The open shells of the shipped CAD data: lower_fuselage's skin and floor panels (single faces).
+bool openShell(const std::string& scene, const std::string& obstacle) {
+  return scene == "lower_fuselage" &&
+         (obstacle == "skin" || obstacle.rfind("lower_fuselage/floor/floor_panel_", 0) == 0);
+}
+
 TEST(scene_Shipped, EveryOneLoads) {
   const auto files = sceneFiles();
   ASSERT_GE(files.size(), 4u) << scenesDir();
@@ -42,6 +48,12 @@ TEST(scene_Shipped, EveryOneLoads) {
     EXPECT_FALSE(s.name.empty());
     EXPECT_FALSE(s.obstacles.empty());
     for (const auto& ob : s.obstacles) {
+      if (openShell(s.name, ob.name)) {
+        EXPECT_FALSE(mesh::isClosedAndOriented(ob.mesh_W)) << ob.name;
+        EXPECT_EQ(ob.shell_kind, mesh::ShellKind::kSurface) << ob.name << ": " << ob.shells;
+        EXPECT_EQ(std::count(ob.bounds_solid.begin(), ob.bounds_solid.end(), 1), 0) << ob.name;
+        continue;
+      }
       EXPECT_TRUE(mesh::isClosedAndOriented(ob.mesh_W)) << ob.name;
       EXPECT_GT(mesh::signedVolume(ob.mesh_W), 0.0) << ob.name;
       // So every one is a solid, and the agents see them as before the classification existed.
@@ -117,6 +129,28 @@ TEST(scene_Shipped, ShelfBlocksStepHasTheBoxesOfShelfBlocks) {
     EXPECT_LE((ahi - bhi).cwiseAbs().maxCoeff(), 1e-9) << c;
   }
   EXPECT_EQ(cad.target_W, prim.target_W);
+}
+
+// The paper's reference case as DMU data (cad/lower_fuselage.step, tests/cad/step_fixtures.cpp):
+// over a million triangles at the scene's deflection, the parts named from the assembly tree,
+// the skin and floor panels surfaces, the target on connector J12 of rack 1.
+TEST(scene_Shipped, LowerFuselageIsAMillionTrianglesOfNamedParts) {
+  const Scene s = loadScene(scenesDir() / "lower_fuselage.json");
+  std::size_t triangles = 0, step_parts = 0, surfaces = 0;
+  for (const auto& ob : s.obstacles) {
+    triangles += ob.mesh_W.triangles.size();
+    step_parts += ob.kind == "step" ? 1 : 0;
+    surfaces += ob.shell_kind == mesh::ShellKind::kSurface ? 1 : 0;
+  }
+  EXPECT_GE(triangles, 1000000u);
+  EXPECT_EQ(step_parts, 317u);
+  EXPECT_EQ(surfaces, 1u + 18u);  // the skin, the floor panels
+  EXPECT_EQ(s.target_part, "lower_fuselage/bay/rack_1/connector_J12");
+  EXPECT_LE((s.target_W - Eigen::Vector3d(-0.145, 0.285, 2.374)).norm(), 1e-3)
+      << s.target_W.transpose();
+  EXPECT_TRUE(std::any_of(s.notes.begin(), s.notes.end(), [](const std::string& n) {
+    return n.find("lower_fuselage.step: 317 of 317 parts") != std::string::npos;
+  }));
 }
 
 TEST(scene_Shipped, UTrapHasNoWaypoints) {

@@ -290,6 +290,24 @@ TEST(StudyFile, ShippedStudiesLoadAndDefaultFamily) {
   EXPECT_TRUE(fs::path(scene["obstacles"][0]["mesh"].get<std::string>()).is_absolute());
 }
 
+// A scene whose target names the part it lies on: each study target is a point of its own, so
+// the jobs' scenes drop the part (their reports name none); the study's startup timeout.
+TEST(StudyFile, LowerFuselageTargetsArePointsAndWaitLongerForTheAgents) {
+  const auto st = mkp::study::loadStudy(sourceDir() / "studies/lower_fuselage.json");
+  EXPECT_EQ(st.scene_json["target"]["part"], "lower_fuselage/bay/rack_1/connector_J12");
+  EXPECT_DOUBLE_EQ(st.startup_timeout_s, 300);
+  ASSERT_GE(st.targets.size(), 3u);
+  for (std::size_t t = 0; t < st.targets.size(); ++t) {
+    const json scene = mkp::study::jobScene(st, t, 0);
+    EXPECT_FALSE(scene["target"].contains("part")) << scene["target"].dump();
+    EXPECT_EQ(scene["target"]["xyz"],
+              json({st.targets[t].xyz[0], st.targets[t].xyz[1], st.targets[t].xyz[2]}));
+  }
+  EXPECT_DOUBLE_EQ(
+      mkp::study::loadStudy(sourceDir() / "studies/aircraft_trap.json").startup_timeout_s,
+      120);  // the default
+}
+
 TEST(StudyFile, ManikinFieldsMergeIntoTheScenes) {
   TempDir dir;
   const fs::path p = dir.path() / "s.json";
@@ -362,6 +380,10 @@ TEST_F(Study, BadStudyFilesGetOneLineAndExitTwo) {
        "max_ticks: expected an integer from 1"},
       {"{\"scene\": \"" + sc + "\", " + ok_targets + ", \"agents\": \"none.json\"}",
        "agents: agent-set file 'none.json' not found"},
+      {"{\"scene\": \"" + sc + "\", " + ok_targets + ", \"startup_timeout_s\": 0}",
+       "startup_timeout_s: must be in [0.1, 600] s, got 0"},
+      {"{\"scene\": \"" + sc + "\", " + ok_targets + ", \"startup_timeout_s\": \"1\"}",
+       "startup_timeout_s: expected a number, got string"},
       {"[1, 2]", "(top level): expected an object, got array"},
   };
   for (std::size_t i = 0; i < cases.size(); ++i) {

@@ -1,6 +1,7 @@
 // STEP mock-ups end to end through scripts/solve.sh (real server and agent processes): the STEP
 // version of shelf_blocks solves like the primitive scene, the parts filter reaches the solve,
-// report lines name the part involved, and every bad STEP file is one line and exit 2.
+// report lines name the part involved, every bad STEP file is one line and exit 2, and the
+// lower fuselage (the paper's fig. 10 as DMU data) is solved through its trap door.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -145,6 +146,50 @@ TEST(system_Step, BadStepFilesAreOneLineAndExit2) {
     EXPECT_EQ(lines, 1) << s.run.err;
     EXPECT_FALSE(s.report.is_object()) << "no report for bad input";
   }
+}
+
+// scenes/lower_fuselage.json on the same assembly, written here by the fixture and tessellated at
+// 10 mm and 45 deg (about 59k triangles instead of the shipped scene's 1.14 million, so that the
+// six agents build their models in seconds under ASan): the manikin walks under the belly and
+// looks up through the trap at connector J12 of rack 1; the skin and the floor panels are
+// surfaces, every other part a solid.
+TEST(system_Step, LowerFuselageIsSolvedThroughTheTrapDoor) {
+  TempDir dir;
+  writeLowerFuselage(dir.path() / "lower_fuselage.step");
+  std::ifstream in(sourceDir() / "scenes" / "lower_fuselage.json");
+  nlohmann::json scene = nlohmann::json::parse(in);
+  ASSERT_EQ(scene["obstacles"][0]["mesh"], "cad/lower_fuselage.step");
+  scene["obstacles"][0]["mesh"] = "lower_fuselage.step";
+  scene["obstacles"][0]["linear_deflection"] = 0.01;
+  scene["obstacles"][0]["angular_deflection_deg"] = 45;
+  const fs::path file = dir.path() / "lower_fuselage.json";
+  std::ofstream(file) << scene.dump(1);
+  const auto s = solve(dir, file, "lf", {"--max-ticks", "2000", "--startup-timeout", "120"});
+  ASSERT_EQ(s.run.code, 0) << s.run.out << s.run.err;
+  EXPECT_TRUE(s.report.at("solved").get<bool>());
+  EXPECT_EQ(s.report.at("target_part"), "lower_fuselage/bay/rack_1/connector_J12");
+  // Under the belly beside the trap (the opening spans x, y in +-0.3 x +-0.25), on the -y side
+  // (the door hangs on the +y side), looking up.
+  EXPECT_NEAR(num(s.report, "x"), -0.3, 0.25);
+  EXPECT_NEAR(num(s.report, "y"), -0.6, 0.25);
+  EXPECT_LT(num(s.report, "alpha_deg"), -20.0);
+  EXPECT_LE(num(s.report, "eye_target_m"), 2.0 + 1e-6);
+  const auto& g = s.report.at("geometry");
+  EXPECT_EQ(g.at("obstacles"), 318);  // 317 parts and the tool cart
+  EXPECT_EQ(g.at("solids"), 318 - 19);
+  ASSERT_EQ(g.at("surfaces").size(), 19u) << g.dump();
+  EXPECT_EQ(g.at("surfaces")[0], "skin");
+  for (int i = 1; i <= 18; ++i) {
+    EXPECT_EQ(g.at("surfaces")[static_cast<std::size_t>(i)],
+              "lower_fuselage/floor/floor_panel_" + std::to_string(i));
+  }
+  const std::string log = readFile(dir.path() / "lf" / "server.log");
+  const auto at = log.find("lower_fuselage.step: 317 of 317 parts, ");
+  ASSERT_NE(at, std::string::npos) << log;
+  const long triangles =
+      std::stol(log.substr(at + std::string("lower_fuselage.step: 317 of 317 parts, ").size()));
+  EXPECT_GT(triangles, 40000);
+  EXPECT_LT(triangles, 100000);
 }
 
 }  // namespace

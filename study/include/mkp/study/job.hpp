@@ -23,7 +23,7 @@ struct RunConfig {
   // (two cores shared by many sessions under a sanitizer, say). A study promises the same result
   // whatever runs beside it.
   double deadline_ms = 60000;
-  double startup_timeout_s = 120;
+  double startup_timeout_s = 120;  // the study file's startup_timeout_s
 };
 
 // nlohmann::json's noexcept move runs its invariant assertion, which clang-tidy 14

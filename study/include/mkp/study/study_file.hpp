@@ -48,6 +48,9 @@ struct Study {
   std::filesystem::path scene;   // absolute
   std::filesystem::path agents;  // absolute; empty: the caller's default agent set
   std::uint64_t max_ticks = 20000;
+  /// Seconds each job's server waits for its agents to attach (each builds its own collision
+  /// model of the scene: about 4 s of CPU per million triangles).
+  double startup_timeout_s = 120;
   std::vector<Target> targets;
   std::vector<Manikin> manikins;
   nlohmann::json scene_json;  // the scene file as read, mesh paths made absolute
@@ -61,7 +64,8 @@ std::vector<Manikin> defaultFamily();
 Study loadStudy(const std::filesystem::path& path);
 
 /// The scene JSON of job (target t, manikin m): the study's scene with the target, the standing
-/// distance and the manikin fields replaced.
+/// distance and the manikin fields replaced. The scene's target.part is dropped (a study target
+/// is a point; the job's report names no part), its radius kept unless the study gives one.
 nlohmann::json jobScene(const Study& study, std::size_t t, std::size_t m);
 
 /// A fingerprint of everything that decides the jobs' results (resume refuses another study).
