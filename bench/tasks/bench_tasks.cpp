@@ -437,6 +437,9 @@ void target(json& out, const std::string& name, bool pass, const std::string& de
 
 }  // namespace
 
+// Shipped scenes larger than this are skipped by --smoke (see where it is used).
+constexpr std::size_t kSmokeMaxTriangles = 250000;
+
 int main(int argc, char** argv) {
   Options o;
   CLI::App app{
@@ -550,6 +553,16 @@ int main(int argc, char** argv) {
         } catch (const scene::SceneError& e) {
           fmt::print(stderr, "bench_tasks: {}\n", e.what());
           return 2;
+        }
+        // The smoke run keeps the program working, it gives no figures: a shipped mock-up of a
+        // million triangles (every in-process agent builds its own model of it, several GB under
+        // the sanitizers) is left to the real runs.
+        std::size_t triangles = 0;
+        for (const auto& ob : sc.obstacles) triangles += ob.mesh_W.triangles.size();
+        if (o.smoke && user_scenes.empty() && triangles > kSmokeMaxTriangles) {
+          fmt::print("{:<18}skipped in --smoke: {} triangles (more than {})\n", sc.name, triangles,
+                     kSmokeMaxTriangles);
+          continue;
         }
         auto model = std::make_shared<const task::TaskModel>(task::TaskModel::fromScene(sc));
         Attempts a;
