@@ -24,7 +24,7 @@ mkp_gtest(scene_shells_test
 # Targets on parts (target.part): the point, the radius, the notes and the errors.
 mkp_gtest(scene_target_part_test
   SOURCES scene_target_part_test.cpp
-  LIBS mkp::scene)
+  LIBS mkp::scene mkp_test_support)
 
 # Mesh files with several bodies (OBJ and glTF written by tests/mesh/mesh_fixtures.cpp).
 mkp_gtest(scene_mesh_parts_test

@@ -6,9 +6,9 @@
 #include <filesystem>
 #include <fstream>
 #include <numeric>
-#include <random>
 
 #include "mkp/scene/scene.hpp"
+#include "process.hpp"
 #include "shell_meshes.hpp"
 
 namespace mkp::scene {
@@ -22,18 +22,9 @@ using ::testing::Not;
 class scene_Shells : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("mkp_scene_shells_" +
-            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
-            std::to_string(std::random_device{}()));
-    fs::create_directories(dir_);
     test::writeObj(dir_ / "tube.obj", test::openTube(2.0, 6.0, 32, 4));
     test::writeObj(dir_ / "lining.obj", test::flipped(mesh::makeBox(Eigen::Vector3d(6, 4, 3))));
     test::writeObj(dir_ / "tank.obj", mesh::makeBox(Eigen::Vector3d(1, 1, 1)));
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
   }
   Scene load(const std::string& obstacles) const {
     const fs::path p = dir_ / "scene.json";
@@ -43,7 +34,8 @@ class scene_Shells : public ::testing::Test {
   static std::size_t solidTriangles(const Obstacle& o) {
     return std::accumulate(o.bounds_solid.begin(), o.bounds_solid.end(), std::size_t{0});
   }
-  fs::path dir_;
+  mkp::testing::TempDir tmp_;
+  const fs::path& dir_ = tmp_.path();
 };
 
 TEST_F(scene_Shells, EachObstacleIsClassifiedAndTheNotesNameTheNonSolids) {

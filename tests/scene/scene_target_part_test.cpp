@@ -6,9 +6,9 @@
 
 #include <filesystem>
 #include <fstream>
-#include <random>
 
 #include "mkp/scene/scene.hpp"
+#include "process.hpp"
 
 namespace mkp::scene {
 namespace {
@@ -29,17 +29,6 @@ constexpr const char* kObstacles = R"(
 
 class scene_TargetPart : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("mkp_target_part_" +
-            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
-            std::to_string(std::random_device{}()));
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
   fs::path write(const std::string& target) const {
     const fs::path p = dir_ / "scene.json";
     std::ofstream(p) << R"({"obstacles": [)" << kObstacles << R"(], "target": )" << target << "}";
@@ -58,7 +47,8 @@ class scene_TargetPart : public ::testing::Test {
     ADD_FAILURE() << "accepted " << target;
     return {};
   }
-  fs::path dir_;
+  mkp::testing::TempDir tmp_;
+  const fs::path& dir_ = tmp_.path();
 };
 
 TEST_F(scene_TargetPart, WithoutAPointTheTargetIsTheCentreOfTheFaceOpenSpaceSees) {
