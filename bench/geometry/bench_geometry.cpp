@@ -6,9 +6,18 @@
 // Environments: one closed obstacle, either an icosphere "shell" of radius 2 m or a 4 m "box"
 // refined with mesh::refined; the member is a capsule (r = 0.15 m, 0.5 m between centres)
 // standing next to the surface (clear, 5 cm gap) or half through it (contact).
+// Side by side in one run: our queries over the environment's flat model (Build, LineLength,
+// Collides, Distance, ...) and the same questions asked of FCL's OBBRSS tree of the environment,
+// which every agent built before the model was shared (FclBuild; FclLineLength: a descent of the
+// two OBBRSS trees with the same triangle intersection; FclCollides: fcl::collide; FclDistance:
+// fcl::distance).
 // No timing is asserted anywhere.
 
 #include <benchmark/benchmark.h>
+#include <fcl/geometry/bvh/BVH_model.h>
+#include <fcl/math/bv/OBBRSS.h>
+#include <fcl/narrowphase/collision.h>
+#include <fcl/narrowphase/distance.h>
 #include <malloc.h>
 #include <unistd.h>
 
@@ -21,6 +30,7 @@
 #include <vector>
 
 #include "mkp/collision/collision_line.hpp"
+#include "mkp/collision/triangle_intersection.hpp"
 #include "mkp/mesh/tri_mesh.hpp"
 
 namespace {
@@ -124,6 +134,145 @@ void BM_Build(benchmark::State& state, int kind, int level) {
   state.SetLabel(kindName(kind));
 }
 
+// ---------------------------------------------------------------- FCL's tree, for comparison
+using FclTree = fcl::BVHModel<fcl::OBBRSSd>;
+
+std::shared_ptr<FclTree> fclTree(const mkp::mesh::TriMesh& m) {
+  auto tree = std::make_shared<FclTree>();
+  std::vector<fcl::Triangle> tris;
+  for (const auto& t : m.triangles) tris.emplace_back(t[0], t[1], t[2]);
+  tree->beginModel(static_cast<int>(tris.size()), static_cast<int>(m.vertices.size()));
+  tree->addSubModel(m.vertices, tris);
+  tree->endModel();
+  return tree;
+}
+
+const FclTree& fclEnvironment(int kind, int level) {
+  static std::map<std::pair<int, int>, std::shared_ptr<FclTree>> cache;
+  auto& t = cache[{kind, level}];
+  if (!t) t = fclTree(makeEnvMesh(kind, level));
+  return *t;
+}
+
+// The collision line's length over two OBBRSS trees: the descent the agents ran before (split
+// the larger box; at a leaf pair, our triangle intersection).
+double fclLineLength(const FclTree& env, const FclTree& body, const Isometry3d& X) {
+  double length = 0.0;
+  std::vector<std::pair<int, int>> stack{{0, 0}};
+  const Eigen::Matrix3d R = X.linear();
+  while (!stack.empty()) {
+    const auto [ie, ib] = stack.back();
+    stack.pop_back();
+    const auto& ne = env.getBV(ie);
+    const auto& nb = body.getBV(ib);
+    const Eigen::Matrix3d B = ne.bv.obb.axis.transpose() * (R * nb.bv.obb.axis);
+    const Vector3d T = ne.bv.obb.axis.transpose() * (X * nb.bv.obb.To - ne.bv.obb.To);
+    if (fcl::obbDisjoint(B, T, ne.bv.obb.extent, nb.bv.obb.extent)) continue;
+    if (ne.isLeaf() && nb.isLeaf()) {
+      const auto& te = env.tri_indices[ne.primitiveId()];
+      const auto& tb = body.tri_indices[nb.primitiveId()];
+      const mkp::collision::Triangle3 E{env.vertices[te[0]], env.vertices[te[1]],
+                                        env.vertices[te[2]]};
+      const mkp::collision::Triangle3 P{X * body.vertices[tb[0]], X * body.vertices[tb[1]],
+                                        X * body.vertices[tb[2]]};
+      if (const auto seg = mkp::collision::intersectTriangles(P, E)) length += seg->length();
+      continue;
+    }
+    if (nb.isLeaf() || (!ne.isLeaf() && ne.bv.size() > nb.bv.size())) {
+      stack.emplace_back(ne.rightChild(), ib);
+      stack.emplace_back(ne.leftChild(), ib);
+    } else {
+      stack.emplace_back(ie, nb.rightChild());
+      stack.emplace_back(ie, nb.leftChild());
+    }
+  }
+  return length;
+}
+
+void BM_FclBuild(benchmark::State& state, int kind, int level) {
+  const auto mesh = makeEnvMesh(kind, level);
+  double bytes = 0.0;
+  {
+    malloc_trim(0);
+    const double before = residentBytes();
+    const auto tree = fclTree(mesh);
+    bytes = residentBytes() - before;
+    benchmark::DoNotOptimize(tree->getNumBVs());
+  }
+  for (auto _ : state) benchmark::DoNotOptimize(fclTree(mesh)->getNumBVs());
+  const double n = static_cast<double>(mesh.triangles.size());
+  state.counters["env_tris"] = n;
+  state.counters["rss_MB"] = bytes / 1e6;
+  state.counters["MB_per_Mtri"] = bytes / 1e6 / (n / 1e6);
+  state.SetLabel(kindName(kind));
+}
+
+void BM_LineLength(benchmark::State& state, int kind, int level, int mode) {
+  const CachedEnv& c = environment(kind, level);
+  const CollisionBody body(capsuleMesh());
+  const Isometry3d X_WM = capsulePose(mode);
+  mkp::collision::QueryOptions no_containment;
+  no_containment.detect_containment = false;
+  double length = 0.0;
+  for (auto _ : state) {
+    length = mkp::collision::collisionLine(*c.env, body, X_WM, no_containment).length;
+    keep(length);
+  }
+  state.counters["env_tris"] = static_cast<double>(c.triangles);
+  state.counters["length_m"] = length;
+  state.SetLabel(std::string(kindName(kind)) + " " + modeName(mode));
+}
+
+void BM_FclLineLength(benchmark::State& state, int kind, int level, int mode) {
+  const FclTree& env = fclEnvironment(kind, level);
+  const auto body = fclTree(capsuleMesh());
+  const Isometry3d X_WM = capsulePose(mode);
+  double length = 0.0;
+  for (auto _ : state) {
+    length = fclLineLength(env, *body, X_WM);
+    keep(length);
+  }
+  state.counters["env_tris"] = static_cast<double>(env.num_tris);
+  state.counters["length_m"] = length;
+  state.SetLabel(std::string(kindName(kind)) + " " + modeName(mode));
+}
+
+void BM_FclCollides(benchmark::State& state, int kind, int level, int mode) {
+  const FclTree& env = fclEnvironment(kind, level);
+  const auto body = fclTree(capsuleMesh());
+  fcl::Transform3d X;
+  X.matrix() = capsulePose(mode).matrix();
+  bool hit = false;
+  for (auto _ : state) {
+    fcl::CollisionRequestd request(1, false);
+    fcl::CollisionResultd result;
+    fcl::collide(body.get(), X, &env, fcl::Transform3d::Identity(), request, result);
+    hit = result.isCollision();
+    keep(hit);
+  }
+  state.counters["env_tris"] = static_cast<double>(env.num_tris);
+  state.counters["collides"] = hit ? 1.0 : 0.0;
+  state.SetLabel(std::string(kindName(kind)) + " " + modeName(mode));
+}
+
+void BM_FclDistance(benchmark::State& state, int kind, int level) {
+  const FclTree& env = fclEnvironment(kind, level);
+  const auto body = fclTree(capsuleMesh());
+  fcl::Transform3d X;
+  X.matrix() = capsulePose(kClear).matrix();
+  double d = 0.0;
+  for (auto _ : state) {
+    fcl::DistanceRequestd request(true);
+    fcl::DistanceResultd result;
+    fcl::distance(body.get(), X, &env, fcl::Transform3d::Identity(), request, result);
+    d = result.min_distance;
+    keep(d);
+  }
+  state.counters["env_tris"] = static_cast<double>(env.num_tris);
+  state.counters["distance_m"] = d;
+  state.SetLabel(kindName(kind));
+}
+
 void BM_LineGradient(benchmark::State& state, int kind, int level, int mode) {
   const CachedEnv& c = environment(kind, level);
   const CollisionBody body(capsuleMesh());
@@ -215,6 +364,9 @@ void registerAll(bool smoke) {
     all.push_back(
         benchmark::RegisterBenchmark(name("Build", kind, level).c_str(), BM_Build, kind, level)
             ->Unit(benchmark::kMillisecond));
+    all.push_back(benchmark::RegisterBenchmark(name("FclBuild", kind, level).c_str(), BM_FclBuild,
+                                               kind, level)
+                      ->Unit(benchmark::kMillisecond));
   }
   for (const auto& [kind, level] : sizes) {
     for (int mode : {kClear, kContact, kInside}) {
@@ -232,9 +384,24 @@ void registerAll(bool smoke) {
       all.push_back(benchmark::RegisterBenchmark(name("Collides", kind, level, tag.c_str()).c_str(),
                                                  BM_Collides, kind, level, mode)
                         ->Unit(benchmark::kMicrosecond));
+      all.push_back(
+          benchmark::RegisterBenchmark(name("FclCollides", kind, level, tag.c_str()).c_str(),
+                                       BM_FclCollides, kind, level, mode)
+              ->Unit(benchmark::kMicrosecond));
+      all.push_back(
+          benchmark::RegisterBenchmark(name("LineLength", kind, level, tag.c_str()).c_str(),
+                                       BM_LineLength, kind, level, mode)
+              ->Unit(benchmark::kMicrosecond));
+      all.push_back(
+          benchmark::RegisterBenchmark(name("FclLineLength", kind, level, tag.c_str()).c_str(),
+                                       BM_FclLineLength, kind, level, mode)
+              ->Unit(benchmark::kMicrosecond));
     }
     all.push_back(benchmark::RegisterBenchmark(name("Distance", kind, level, "/clear").c_str(),
                                                BM_Distance, kind, level)
+                      ->Unit(benchmark::kMicrosecond));
+    all.push_back(benchmark::RegisterBenchmark(name("FclDistance", kind, level, "/clear").c_str(),
+                                               BM_FclDistance, kind, level)
                       ->Unit(benchmark::kMicrosecond));
   }
   for (auto* b : all) {

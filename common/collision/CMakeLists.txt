@@ -1,6 +1,8 @@
-# The paper's collision criterion: collision-line length and its gradient (FCL behind a pimpl).
+# The paper's collision criterion: collision-line length and its gradient, over the environment's
+# flat model (shareable between processes) and FCL trees of the members.
 add_library(mkp_collision
   src/triangle_intersection.cpp
+  src/environment_model.cpp
   src/collision_geometry.cpp
   src/collision_line.cpp
   src/prism_stack.cpp
@@ -10,4 +12,4 @@ target_include_directories(mkp_collision PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/incl
                                          PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(mkp_collision
   PUBLIC mkp::mesh Eigen3::Eigen
-  PRIVATE fcl ccd mkp::options)
+  PRIVATE fcl ccd Threads::Threads mkp::options)

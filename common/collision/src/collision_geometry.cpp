@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -176,21 +177,20 @@ const std::array<Eigen::Vector3d, 3>& parityDirections() {
 
 namespace {
 
-// Ray against an oriented box (FCL OBB: columns of `axis` are the box axes, To the centre,
-// extent the half sizes), slightly inflated so flat boxes around coplanar triangles still hit.
-bool rayHitsObb(const fcl::OBBd& obb, const Eigen::Vector3d& o, const Eigen::Vector3d& d) {
-  const Eigen::Vector3d o_B = obb.axis.transpose() * (o - obb.To);
-  const Eigen::Vector3d d_B = obb.axis.transpose() * d;
+// Ray against a node's box (slab test), slightly inflated so flat boxes around coplanar
+// triangles still hit.
+bool rayHitsNode(const ModelNode& n, const Eigen::Vector3d& o, const Eigen::Vector3d& d) {
   double t_min = 0.0;
   double t_max = std::numeric_limits<double>::infinity();
   for (int i = 0; i < 3; ++i) {
-    const double e = obb.extent[i] * (1.0 + 1e-9) + 1e-12;
-    if (std::abs(d_B[i]) < 1e-300) {
-      if (std::abs(o_B[i]) > e) return false;
+    const double pad = 1e-9 * (std::abs(static_cast<double>(n.hi[i])) + std::abs(static_cast<double>(n.lo[i]))) + 1e-12;
+    const double lo = n.lo[i] - pad, hi = n.hi[i] + pad;
+    if (std::abs(d[i]) < 1e-300) {
+      if (o[i] < lo || o[i] > hi) return false;
       continue;
     }
-    double t1 = (-e - o_B[i]) / d_B[i];
-    double t2 = (e - o_B[i]) / d_B[i];
+    double t1 = (lo - o[i]) / d[i];
+    double t2 = (hi - o[i]) / d[i];
     if (t1 > t2) std::swap(t1, t2);
     t_min = std::max(t_min, t1);
     t_max = std::min(t_max, t2);
@@ -204,20 +204,22 @@ bool rayHitsObb(const fcl::OBBd& obb, const Eigen::Vector3d& o, const Eigen::Vec
 std::vector<std::uint32_t> EnvironmentImpl::oddObstacles(const Eigen::Vector3d& o,
                                                          const Eigen::Vector3d& d) const {
   std::vector<std::uint32_t> hits;
-  std::vector<int> stack{0};
+  std::vector<std::uint32_t> stack{0};
   while (!stack.empty()) {
-    const int id = stack.back();
+    const std::uint32_t id = stack.back();
     stack.pop_back();
-    const fcl::BVNode<fcl::OBBRSSd>& node = bvh->getBV(id);
-    if (!rayHitsObb(node.bv.obb, o, d)) continue;
-    if (node.isLeaf()) {
-      const int tri = node.primitiveId();
-      if (!bounds_solid[static_cast<std::size_t>(tri)]) continue;
-      const Triangle3 T = triangle(static_cast<std::size_t>(tri));
+    const ModelNode& node = nodes[id];
+    if (!rayHitsNode(node, o, d)) continue;
+    if (node.count == 0) {
+      stack.push_back(node.first);
+      stack.push_back(node.first + 1);
+      continue;
+    }
+    for (std::uint32_t k = node.first; k < node.first + node.count; ++k) {
+      const std::uint32_t tri = leaf_triangles[k];
+      if (!bounds_solid[tri]) continue;
+      const Triangle3 T = triangle(tri);
       if (rayHitsTriangle(o, d, T[0], T[1], T[2])) hits.push_back(obstacle_of_triangle[tri]);
-    } else {
-      stack.push_back(node.leftChild());
-      stack.push_back(node.rightChild());
     }
   }
   std::sort(hits.begin(), hits.end());
@@ -276,58 +278,71 @@ std::vector<std::uint32_t> EnvironmentImpl::holding(const std::vector<std::uint3
 
 }  // namespace detail
 
+namespace detail {
+
+namespace {
+template <class T>
+std::span<const T> sectionOf(std::span<const std::byte> bytes, const ModelSection& s) {
+  return {reinterpret_cast<const T*>(bytes.data() + s.offset), s.bytes / sizeof(T)};
+}
+Eigen::AlignedBox3d boxOf(const double* lo, const double* hi) {
+  Eigen::AlignedBox3d b;
+  b.min() = Eigen::Vector3d(lo[0], lo[1], lo[2]);
+  b.max() = Eigen::Vector3d(hi[0], hi[1], hi[2]);
+  return b;
+}
+}  // namespace
+
+EnvironmentImpl::EnvironmentImpl(std::span<const std::byte> b, std::shared_ptr<const void> o)
+    : owner(std::move(o)), bytes(b) {
+  std::memcpy(&header, bytes.data(), sizeof(header));
+  vertices = sectionOf<ModelVertex>(bytes, header.vertices);
+  triangles = sectionOf<ModelTriangle>(bytes, header.triangles);
+  obstacle_of_triangle = sectionOf<std::uint32_t>(bytes, header.obstacle_of_triangle);
+  bounds_solid = sectionOf<std::uint8_t>(bytes, header.bounds_solid);
+  nodes = sectionOf<ModelNode>(bytes, header.nodes);
+  leaf_triangles = sectionOf<std::uint32_t>(bytes, header.leaf_triangles);
+  obstacle_first = sectionOf<std::uint32_t>(bytes, header.obstacle_first);
+  obstacle_triangles = sectionOf<std::uint32_t>(bytes, header.obstacle_triangles);
+  obstacle_count = static_cast<std::uint32_t>(header.obstacle_count);
+  const auto obstacles = sectionOf<ModelObstacle>(bytes, header.obstacles);
+  obstacle_box.reserve(obstacle_count);
+  solid_box.reserve(obstacle_count);
+  obstacle_probe.reserve(obstacle_count);
+  for (const ModelObstacle& k : obstacles) {
+    obstacle_box.push_back(boxOf(k.box_lo, k.box_hi));
+    solid_box.push_back(boxOf(k.solid_lo, k.solid_hi));
+    obstacle_probe.emplace_back(k.probe[0], k.probe[1], k.probe[2]);
+  }
+}
+
+}  // namespace detail
+
+CollisionEnvironment::CollisionEnvironment(std::unique_ptr<detail::EnvironmentImpl> impl)
+    : impl_(std::move(impl)) {}
+
 CollisionEnvironment::CollisionEnvironment(const mesh::TriMesh& mesh_W,
                                            std::vector<std::uint32_t> obstacle_of_triangle,
-                                           std::vector<std::uint8_t> bounds_solid)
-    : impl_(std::make_unique<detail::EnvironmentImpl>()) {
-  detail::validateMesh(mesh_W, "CollisionEnvironment");
-  if (obstacle_of_triangle.size() != mesh_W.triangles.size()) {
-    throw std::invalid_argument("CollisionEnvironment: obstacle_of_triangle has " +
-                                std::to_string(obstacle_of_triangle.size()) + " entries for " +
-                                std::to_string(mesh_W.triangles.size()) + " triangles");
-  }
-  if (bounds_solid.empty()) bounds_solid.assign(mesh_W.triangles.size(), 1);
-  if (bounds_solid.size() != mesh_W.triangles.size()) {
-    throw std::invalid_argument("CollisionEnvironment: bounds_solid has " +
-                                std::to_string(bounds_solid.size()) + " entries for " +
-                                std::to_string(mesh_W.triangles.size()) + " triangles");
-  }
-  const std::uint32_t max_obstacle =
-      *std::max_element(obstacle_of_triangle.begin(), obstacle_of_triangle.end());
-  if (max_obstacle == std::numeric_limits<std::uint32_t>::max()) {
-    throw std::invalid_argument("CollisionEnvironment: obstacle index 4294967295 is reserved");
-  }
-  impl_->obstacle_count = max_obstacle + 1;
-  impl_->obstacle_box.assign(impl_->obstacle_count, Eigen::AlignedBox3d());
-  impl_->obstacle_probe.assign(impl_->obstacle_count, Eigen::Vector3d::Zero());
-  impl_->solid_box.assign(impl_->obstacle_count, Eigen::AlignedBox3d());
-  for (std::size_t i = 0; i < mesh_W.triangles.size(); ++i) {
-    const std::uint32_t k = obstacle_of_triangle[i];
-    if (impl_->obstacle_box[k].isEmpty()) {
-      impl_->obstacle_probe[k] = mesh_W.vertices[mesh_W.triangles[i][0]];
-    }
-    for (std::uint32_t v : mesh_W.triangles[i]) {
-      impl_->obstacle_box[k].extend(mesh_W.vertices[v]);
-      if (bounds_solid[i]) impl_->solid_box[k].extend(mesh_W.vertices[v]);
-    }
-  }
-  impl_->obstacle_first.assign(impl_->obstacle_count + 1, 0);
-  for (std::size_t i = 0; i < obstacle_of_triangle.size(); ++i)
-    if (bounds_solid[i]) ++impl_->obstacle_first[obstacle_of_triangle[i] + 1];
-  for (std::uint32_t k = 0; k < impl_->obstacle_count; ++k)
-    impl_->obstacle_first[k + 1] += impl_->obstacle_first[k];
-  impl_->obstacle_triangles.resize(impl_->obstacle_first.back());
-  {
-    std::vector<std::uint32_t> next(impl_->obstacle_first.begin(), impl_->obstacle_first.end() - 1);
-    for (std::size_t i = 0; i < obstacle_of_triangle.size(); ++i) {
-      if (bounds_solid[i])
-        impl_->obstacle_triangles[next[obstacle_of_triangle[i]]++] = static_cast<std::uint32_t>(i);
-    }
-  }
-  impl_->obstacle_of_triangle = std::move(obstacle_of_triangle);
-  impl_->bounds_solid = std::move(bounds_solid);
-  impl_->bvh = detail::buildBvh(mesh_W);
+                                           std::vector<std::uint8_t> bounds_solid) {
+  const ModelBuild build(mesh_W, obstacle_of_triangle, bounds_solid);
+  // Owned storage of 8-byte words: the model's sections are 8-byte aligned.
+  auto words = std::shared_ptr<std::uint64_t[]>(new std::uint64_t[(build.bytes() + 7) / 8]);
+  const std::span<std::byte> bytes(reinterpret_cast<std::byte*>(words.get()), build.bytes());
+  build.write(bytes);
+  impl_ = std::make_unique<detail::EnvironmentImpl>(bytes, std::move(words));
 }
+
+CollisionEnvironment CollisionEnvironment::view(std::span<const std::byte> model,
+                                                std::shared_ptr<const void> owner,
+                                                ModelCheck check) {
+  if (const std::string bad = checkModel(model, check); !bad.empty()) {
+    throw std::invalid_argument("CollisionEnvironment: " + bad);
+  }
+  return CollisionEnvironment(std::make_unique<detail::EnvironmentImpl>(model, std::move(owner)));
+}
+
+std::span<const std::byte> CollisionEnvironment::model() const { return impl_->bytes; }
+std::uint64_t CollisionEnvironment::geometryHash() const { return impl_->header.geometry_hash; }
 
 CollisionEnvironment CollisionEnvironment::fromObstacles(
     const std::vector<mesh::TriMesh>& obstacles_W) {
@@ -349,9 +364,7 @@ CollisionEnvironment::CollisionEnvironment(CollisionEnvironment&&) noexcept = de
 CollisionEnvironment& CollisionEnvironment::operator=(CollisionEnvironment&&) noexcept = default;
 CollisionEnvironment::~CollisionEnvironment() = default;
 
-std::size_t CollisionEnvironment::triangleCount() const {
-  return impl_->obstacle_of_triangle.size();
-}
+std::size_t CollisionEnvironment::triangleCount() const { return impl_->triangles.size(); }
 std::size_t CollisionEnvironment::obstacleCount() const { return impl_->obstacle_count; }
 
 std::uint32_t CollisionEnvironment::obstacleOfTriangle(std::size_t triangle) const {

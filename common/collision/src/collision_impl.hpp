@@ -1,6 +1,6 @@
 #pragma once
-// Private: the FCL-backed state behind CollisionEnvironment and CollisionBody. Not installed,
-// not included by any public header.
+// Private: the state behind CollisionEnvironment (our flat model) and CollisionBody (an FCL
+// OBBRSS tree). Not installed, not included by any public header.
 
 #include <fcl/geometry/bvh/BVH_model.h>
 #include <fcl/math/bv/OBBRSS.h>
@@ -8,10 +8,13 @@
 #include <Eigen/Geometry>
 #include <array>
 #include <cstdint>
+#include <cmath>
 #include <memory>
+#include <span>
 #include <vector>
 
 #include "mkp/collision/collision_geometry.hpp"
+#include "mkp/collision/environment_model.hpp"
 #include "mkp/collision/triangle_intersection.hpp"
 #include "mkp/mesh/tri_mesh.hpp"
 
@@ -33,24 +36,39 @@ bool rayHitsTriangle(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const E
 /// Three generic (non axis-aligned) ray directions used for the majority vote.
 const std::array<Eigen::Vector3d, 3>& parityDirections();
 
+/// The environment: a view of a flat model (environment_model.hpp), owned or mapped. The per
+/// obstacle boxes are unpacked into Eigen types at view time (O(obstacles)); everything per
+/// triangle is read in place.
 struct EnvironmentImpl {
-  std::unique_ptr<Bvh> bvh;  // holds the vertices and triangles (FCL keeps the input order)
-  std::vector<std::uint32_t> obstacle_of_triangle;
+  std::shared_ptr<const void> owner;  // keeps `bytes` alive: a buffer or a mapping
+  std::span<const std::byte> bytes;
+  ModelHeader header{};
+  std::span<const ModelVertex> vertices;
+  std::span<const ModelTriangle> triangles;
+  std::span<const std::uint32_t> obstacle_of_triangle;
+  std::span<const std::uint8_t> bounds_solid;  // 1 when the triangle bounds a solid
+  std::span<const ModelNode> nodes;
+  std::span<const std::uint32_t> leaf_triangles;
   std::uint32_t obstacle_count = 0;
   std::vector<Eigen::AlignedBox3d> obstacle_box;  // per obstacle, empty box when no triangle
   std::vector<Eigen::Vector3d> obstacle_probe;    // one vertex of each obstacle
-  // Per triangle, 1 when it bounds a solid (see CollisionEnvironment); per obstacle, the box of
-  // those triangles (empty: the obstacle can hold nothing).
-  std::vector<std::uint8_t> bounds_solid;
+  // Per obstacle, the box of its triangles that bound a solid (empty: it can hold nothing).
   std::vector<Eigen::AlignedBox3d> solid_box;
   // Obstacle k's triangles that bound a solid:
   // obstacle_triangles[obstacle_first[k] .. obstacle_first[k + 1]).
-  std::vector<std::uint32_t> obstacle_first;
-  std::vector<std::uint32_t> obstacle_triangles;
+  std::span<const std::uint32_t> obstacle_first;
+  std::span<const std::uint32_t> obstacle_triangles;
 
+  /// A view of `bytes` (already checked by checkModel).
+  EnvironmentImpl(std::span<const std::byte> bytes, std::shared_ptr<const void> owner);
+
+  [[nodiscard]] Eigen::Vector3d vertex(std::uint32_t v) const {
+    const double* p = vertices[v].p;
+    return {p[0], p[1], p[2]};
+  }
   [[nodiscard]] Triangle3 triangle(std::size_t i) const {
-    const fcl::Triangle& t = bvh->tri_indices[i];
-    return {bvh->vertices[t[0]], bvh->vertices[t[1]], bvh->vertices[t[2]]};
+    const auto& t = triangles[i].v;
+    return {vertex(t[0]), vertex(t[1]), vertex(t[2])};
   }
   /// Obstacles whose solid triangles the ray from o along d crosses an odd number of times,
   /// ascending.
@@ -65,6 +83,16 @@ struct EnvironmentImpl {
   [[nodiscard]] std::vector<std::uint32_t> holding(const std::vector<std::uint32_t>& candidates,
                                                    const Eigen::Vector3d& o) const;
 };
+
+/// A node's box as centre and half extents in double, padded by a nanometre-scale margin so
+/// that the roundings of this conversion never let a box miss a triangle it holds.
+inline void nodeBox(const ModelNode& n, Eigen::Vector3d& centre, Eigen::Vector3d& half) {
+  for (int k = 0; k < 3; ++k) {
+    const double lo = n.lo[k], hi = n.hi[k];
+    centre[k] = 0.5 * (lo + hi);
+    half[k] = 0.5 * (hi - lo) + 1e-12 * (1.0 + std::abs(centre[k]));
+  }
+}
 
 struct BodyImpl {
   std::unique_ptr<Bvh> bvh;

@@ -1,10 +1,13 @@
 #include "mkp/collision/collision_line.hpp"
 
-#include <fcl/narrowphase/collision.h>
-#include <fcl/narrowphase/distance.h>
+#include <fcl/narrowphase/detail/primitive_shape_algorithm/triangle_distance.h>
+#include <fcl/narrowphase/detail/traversal/collision/intersect.h>
 
 #include <algorithm>
 #include <array>
+#include <functional>
+#include <limits>
+#include <queue>
 #include <stdexcept>
 #include <string>
 
@@ -104,7 +107,7 @@ void crossingLine(const EnvironmentImpl& env, const PosedBody& body, const Query
   out.length_per_obstacle.assign(env.obstacle_count, 0.0);
   const std::size_t max_pairs = std::max<std::size_t>(options.max_pairs, 1);
   out.truncated = detail::forEachOverlappingLeafPair(
-      *env.bvh, *body.bvh, body.X_WM, [&](int env_id, int body_id) {
+      env, *body.bvh, body.X_WM, [&](int env_id, int body_id) {
         const auto body_tri = static_cast<std::size_t>(body_id);
         const auto env_tri = static_cast<std::size_t>(env_id);
         const auto seg = intersectTriangles(body.triangle(body_tri), env.triangle(env_tri));
@@ -132,7 +135,7 @@ void crossingLine(const EnvironmentImpl& env, const PosedBody& body, const Query
 // the first such pair ends the descent.
 bool anyCrossing(const EnvironmentImpl& env, const PosedBody& body) {
   return detail::forEachOverlappingLeafPair(
-      *env.bvh, *body.bvh, body.X_WM, [&](int env_id, int body_id) {
+      env, *body.bvh, body.X_WM, [&](int env_id, int body_id) {
         const auto seg = intersectTriangles(body.triangle(static_cast<std::size_t>(body_id)),
                                             env.triangle(static_cast<std::size_t>(env_id)));
         return seg && seg->length() > 0.0;
@@ -217,7 +220,7 @@ constexpr std::size_t kSmallBody = 64;
 // answer.
 bool anyCrossingSmall(const EnvironmentImpl& env, const mesh::TriMesh& body_W) {
   const std::size_t nb = body_W.triangles.size();
-  if (nb == 0 || body_W.vertices.empty() || env.bvh->getNumBVs() <= 0) return false;
+  if (nb == 0 || body_W.vertices.empty() || env.nodes.empty()) return false;
   std::array<Triangle3, kSmallBody> tri;
   std::array<Eigen::AlignedBox3d, kSmallBody> box;
   for (std::size_t i = 0; i < nb; ++i) {
@@ -248,7 +251,7 @@ bool anyCrossingSmall(const EnvironmentImpl& env, const mesh::TriMesh& body_W) {
       1e-9 * (1.0 + local.max().cwiseAbs().maxCoeff() + local.min().cwiseAbs().maxCoeff());
   const Eigen::Vector3d half = 0.5 * local.sizes() + Eigen::Vector3d::Constant(pad);
   const Eigen::Vector3d centre = R * local.center();
-  return detail::forEachLeafInBox(*env.bvh, R, centre, half, [&](int leaf) {
+  return detail::forEachLeafInBox(env, R, centre, half, [&](int leaf) {
     const Triangle3 E = env.triangle(static_cast<std::size_t>(leaf));
     Eigen::AlignedBox3d leaf_box(E[0]);
     leaf_box.extend(E[1]).extend(E[2]);
@@ -286,27 +289,106 @@ Eigen::Vector3d unitNormal(const Triangle3& T) {
   return len > 0.0 ? Eigen::Vector3d(n / len) : Eigen::Vector3d::UnitZ();
 }
 
+struct NearestPair {
+  double distance = std::numeric_limits<double>::infinity();
+  Eigen::Vector3d p_WB = Eigen::Vector3d::Zero(), p_WE = Eigen::Vector3d::Zero();
+  std::size_t body_triangle = 0, env_triangle = 0;
+  bool found = false;
+};
+
+// The nearest points between the body's surface and the environment's: a best-first descent of
+// the pair of trees ordered by the distance between their boxes (the environment's, and the
+// body's oriented boxes bounded in world axes), the triangle pairs measured by FCL. A pair whose
+// bound times (1 + rel_err) is no nearer than the best found is not opened.
+NearestPair nearestPair(const EnvironmentImpl& env, const PosedBody& body, double rel_err) {
+  NearestPair best;
+  const Bvh& tree = *body.bvh;
+  const int body_nodes = tree.getNumBVs();
+  if (body_nodes <= 0 || env.nodes.empty()) return best;
+  const Eigen::Matrix3d R = body.X_WM.linear();
+  std::vector<Eigen::Vector3d> body_c(static_cast<std::size_t>(body_nodes)),
+      body_h(static_cast<std::size_t>(body_nodes));
+  std::vector<unsigned char> made(static_cast<std::size_t>(body_nodes), 0);
+  auto bodyBox = [&](int ib) {
+    const auto i = static_cast<std::size_t>(ib);
+    if (!made[i]) {
+      const fcl::OBBd& b = tree.getBV(ib).bv.obb;
+      body_c[i] = body.X_WM * b.To;
+      body_h[i] = (R * b.axis).cwiseAbs() * b.extent;
+      made[i] = 1;
+    }
+  };
+  auto bound = [&](std::uint32_t ie, int ib) {
+    Eigen::Vector3d c, h;
+    detail::nodeBox(env.nodes[ie], c, h);
+    bodyBox(ib);
+    const auto i = static_cast<std::size_t>(ib);
+    return ((c - body_c[i]).cwiseAbs() - h - body_h[i]).cwiseMax(0.0).norm();
+  };
+  struct Pair {
+    double bound;
+    std::uint32_t ie;
+    int ib;
+    bool operator>(const Pair& o) const { return bound > o.bound; }
+  };
+  std::priority_queue<Pair, std::vector<Pair>, std::greater<>> open;
+  open.push({bound(0, 0), 0, 0});
+  auto worthOpening = [&](double b) { return b * (1.0 + rel_err) < best.distance; };
+  while (!open.empty() && best.distance > 0.0) {
+    const Pair p = open.top();
+    open.pop();
+    if (!worthOpening(p.bound)) break;
+    const ModelNode& ne = env.nodes[p.ie];
+    const auto& nb = tree.getBV(p.ib);
+    const bool le = ne.count > 0, lb = nb.isLeaf();
+    if (le && lb) {
+      const auto body_tri = static_cast<std::size_t>(nb.primitiveId());
+      const Triangle3 B = body.triangle(body_tri);
+      for (std::uint32_t k = ne.first; k < ne.first + ne.count; ++k) {
+        const std::uint32_t env_tri = env.leaf_triangles[k];
+        const Triangle3 E = env.triangle(env_tri);
+        Eigen::Vector3d P, Q;
+        const double d = fcl::detail::TriangleDistance<double>::triDistance(
+            B[0], B[1], B[2], E[0], E[1], E[2], P, Q);
+        if (d < best.distance) {
+          best.distance = d;
+          best.p_WB = P;
+          best.p_WE = Q;
+          best.body_triangle = body_tri;
+          best.env_triangle = env_tri;
+          best.found = true;
+        }
+      }
+      continue;
+    }
+    Eigen::Vector3d c, h;
+    detail::nodeBox(ne, c, h);
+    if (lb || (!le && h.squaredNorm() > nb.bv.size())) {
+      for (std::uint32_t child : {ne.first, ne.first + 1}) {
+        const double b = bound(child, p.ib);
+        if (worthOpening(b)) open.push({b, child, p.ib});
+      }
+    } else {
+      for (int child : {nb.leftChild(), nb.rightChild()}) {
+        const double b = bound(p.ie, child);
+        if (worthOpening(b)) open.push({b, p.ie, child});
+      }
+    }
+  }
+  return best;
+}
+
 // Fallback: gradient of |p_body - q_env| between the nearest surface points, spread on the
 // body's vertices (column j of F is d/dp_W(vertex j)).
 void fallbackVertexGradient(const EnvironmentImpl& env, const PosedBody& body,
                             Eigen::Matrix3Xd& F) {
   // 10 % relative tolerance: only a direction is needed, and it keeps the traversal short when
-  // the body sits deep inside a large obstacle (many BVs at nearly the same distance).
-  fcl::DistanceRequestd request(true, false, 0.1);
-  fcl::DistanceResultd result;
-  fcl::distance(body.bvh, body.X_WM, env.bvh.get(), fcl::Transform3d::Identity(), request, result);
-  auto body_tri = static_cast<std::size_t>(result.b1);
-  auto env_tri = static_cast<std::size_t>(result.b2);
-  Eigen::Vector3d p_WB = result.nearest_points[0];
-  Eigen::Vector3d p_WE = result.nearest_points[1];
-  if (result.o1 != body.bvh) {
-    std::swap(body_tri, env_tri);
-    std::swap(p_WB, p_WE);
-  }
-  if (body_tri >= body.triangles->size() || env_tri >= env.obstacle_of_triangle.size()) {
-    return;  // FCL gave nothing usable
-  }
-  Eigen::Vector3d n = p_WB - p_WE;
+  // the body sits deep inside a large obstacle (many boxes at nearly the same distance).
+  const NearestPair nearest = nearestPair(env, body, 0.1);
+  if (!nearest.found) return;
+  const std::size_t body_tri = nearest.body_triangle, env_tri = nearest.env_triangle;
+  const Eigen::Vector3d& p_WB = nearest.p_WB;
+  Eigen::Vector3d n = p_WB - nearest.p_WE;
   if (n.norm() > 1e-12) {
     n.normalize();
   } else {
@@ -434,41 +516,34 @@ bool collides(const CollisionEnvironment& env, const CollisionBody& body,
               const Eigen::Isometry3d& X_WM, bool detect_containment) {
   checkPose(X_WM);
   const detail::BodyImpl& b = body.impl();
-  fcl::Transform3d X;
-  X.matrix() = X_WM.matrix();
-  fcl::CollisionRequestd request(1, false);
-  fcl::CollisionResultd result;
-  fcl::collide(b.bvh.get(), X, env.impl().bvh.get(), fcl::Transform3d::Identity(), request, result);
-  if (result.isCollision()) return true;
+  const PosedBody posed(b.bvh.get(), X_WM, b.mesh_M, &b.box_M);
+  // FCL's triangle test, as fcl::collide runs it: touching and coplanar contact count.
+  const bool crossing = detail::forEachOverlappingLeafPair(
+      env.impl(), *b.bvh, X_WM, [&](int env_id, int body_id) {
+        const Triangle3 B = posed.triangle(static_cast<std::size_t>(body_id));
+        const Triangle3 E = env.impl().triangle(static_cast<std::size_t>(env_id));
+        return fcl::detail::Intersect<double>::intersect_Triangle(B[0], B[1], B[2], E[0], E[1],
+                                                                   E[2]);
+      });
+  if (crossing) return true;
   return detect_containment && containmentPossible(env.impl(), b, X_WM) &&
-         containedEitherWay(env.impl(), PosedBody(b.bvh.get(), X_WM, b.mesh_M, &b.box_M));
+         containedEitherWay(env.impl(), posed);
 }
 
 DistanceResult minimumDistance(const CollisionEnvironment& env, const CollisionBody& body,
                                const Eigen::Isometry3d& X_WM) {
   checkPose(X_WM);
   const detail::BodyImpl& b = body.impl();
-  fcl::Transform3d X;
-  X.matrix() = X_WM.matrix();
-  fcl::DistanceRequestd request(true);
-  fcl::DistanceResultd result;
-  fcl::distance(b.bvh.get(), X, env.impl().bvh.get(), fcl::Transform3d::Identity(), request,
-                result);
+  const PosedBody posed(b.bvh.get(), X_WM, b.mesh_M, &b.box_M);
+  const NearestPair nearest = nearestPair(env.impl(), posed, 0.0);
   DistanceResult out;
-  out.distance = std::max(0.0, result.min_distance);
-  out.p_WB = result.nearest_points[0];
-  out.p_WE = result.nearest_points[1];
-  auto body_tri = result.b1;
-  auto env_tri = result.b2;
-  if (result.o1 != b.bvh.get()) {
-    std::swap(out.p_WB, out.p_WE);
-    std::swap(body_tri, env_tri);
-  }
-  out.body_triangle = static_cast<std::uint32_t>(std::max<std::intptr_t>(body_tri, 0));
-  out.env_triangle = static_cast<std::uint32_t>(std::max<std::intptr_t>(env_tri, 0));
-  if (out.env_triangle < env.impl().obstacle_of_triangle.size()) {
-    out.obstacle = env.impl().obstacle_of_triangle[out.env_triangle];
-  }
+  if (!nearest.found) return out;
+  out.distance = std::max(0.0, nearest.distance);
+  out.p_WB = nearest.p_WB;
+  out.p_WE = nearest.p_WE;
+  out.body_triangle = static_cast<std::uint32_t>(nearest.body_triangle);
+  out.env_triangle = static_cast<std::uint32_t>(nearest.env_triangle);
+  out.obstacle = env.impl().obstacle_of_triangle[out.env_triangle];
   return out;
 }
 

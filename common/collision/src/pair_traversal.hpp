@@ -1,11 +1,10 @@
 #pragma once
-// Private: our own descent of two FCL OBBRSS trees, for the collision-line queries.
+// Private: the descent of the environment's tree (our flat model, axis-aligned boxes) against a
+// body's FCL OBBRSS tree or one oriented box, for every query of this library.
 //
-// Why not fcl::collide: at every leaf pair FCL runs its own triangle test and builds a Contact
-// (allocation included), and the collision line then intersects the same two triangles again.
-// Here leaves go straight to the caller, and the body's boxes are put in world frame once per
-// query (a few hundred nodes) instead of rotating one of them at every box test. The descent
-// rule is FCL's (split the node with the larger box unless it is a leaf).
+// Leaves go straight to the caller (no Contact per pair as fcl::collide builds), and the body's
+// boxes are put in world frame once per query (a few hundred nodes). The descent rule is FCL's
+// (split the node with the larger box unless it is a leaf).
 
 #include <fcl/math/bv/OBB.h>
 
@@ -17,18 +16,18 @@
 
 namespace mkp::collision::detail {
 
-/// Calls leaf(env_triangle, body_triangle) for every pair of leaves whose oriented boxes overlap,
-/// the body at pose X_WM, the environment in world frame. leaf returns true to stop the descent.
-/// Returns true when a leaf stopped it.
+/// Calls leaf(env_triangle, body_triangle) for every pair of an environment leaf's triangle and a
+/// body leaf whose boxes overlap, the body at pose X_WM, the environment in world frame. leaf
+/// returns true to stop the descent. Returns true when a leaf stopped it.
 template <class Leaf>
-bool forEachOverlappingLeafPair(const Bvh& env, const Bvh& body, const Eigen::Isometry3d& X_WM,
-                                Leaf&& leaf) {
+bool forEachOverlappingLeafPair(const EnvironmentImpl& env, const Bvh& body,
+                                const Eigen::Isometry3d& X_WM, Leaf&& leaf) {
   struct WorldBox {
     Eigen::Matrix3d axis;
     Eigen::Vector3d center;
   };
   const int body_nodes = body.getNumBVs();
-  if (body_nodes <= 0 || env.getNumBVs() <= 0) return false;
+  if (body_nodes <= 0 || env.nodes.empty()) return false;
   // Body boxes in world frame, made when first needed (a clear query touches a handful). Scratch
   // per thread: no allocation per query, and queries stay thread-compatible.
   thread_local std::vector<WorldBox> body_W;
@@ -45,31 +44,33 @@ bool forEachOverlappingLeafPair(const Bvh& env, const Bvh& body, const Eigen::Is
     }
     return body_W[i];
   };
-  auto disjoint = [&](int ie, int ib) {
-    const fcl::OBBd& e = env.getBV(ie).bv.obb;
+  // An environment box is axis-aligned: the body box's axes are already in its frame.
+  auto disjoint = [&](const Eigen::Vector3d& centre, const Eigen::Vector3d& half, int ib) {
     const WorldBox& w = worldBox(ib);
-    const Eigen::Matrix3d B = e.axis.transpose() * w.axis;
-    const Eigen::Vector3d T = e.axis.transpose() * (w.center - e.To);
-    return fcl::obbDisjoint(B, T, e.extent, body.getBV(ib).bv.obb.extent);
+    return fcl::obbDisjoint(w.axis, Eigen::Vector3d(w.center - centre), half,
+                            body.getBV(ib).bv.obb.extent);
   };
   // Explicit stack: environment trees can be deep.
-  thread_local std::vector<std::pair<int, int>> stack;
+  thread_local std::vector<std::pair<std::uint32_t, int>> stack;
   stack.clear();
   stack.emplace_back(0, 0);
+  Eigen::Vector3d centre, half;
   while (!stack.empty()) {
     const auto [ie, ib] = stack.back();
     stack.pop_back();
-    if (disjoint(ie, ib)) continue;
-    const auto& ne = env.getBV(ie);
+    const ModelNode& ne = env.nodes[ie];
+    nodeBox(ne, centre, half);
+    if (disjoint(centre, half, ib)) continue;
     const auto& nb = body.getBV(ib);
-    const bool le = ne.isLeaf(), lb = nb.isLeaf();
+    const bool le = ne.count > 0, lb = nb.isLeaf();
     if (le && lb) {
-      if (leaf(ne.primitiveId(), nb.primitiveId())) return true;
+      for (std::uint32_t k = ne.first; k < ne.first + ne.count; ++k)
+        if (leaf(static_cast<int>(env.leaf_triangles[k]), nb.primitiveId())) return true;
       continue;
     }
-    if (lb || (!le && ne.bv.size() > nb.bv.size())) {
-      stack.emplace_back(ne.rightChild(), ib);
-      stack.emplace_back(ne.leftChild(), ib);
+    if (lb || (!le && half.squaredNorm() > nb.bv.size())) {
+      stack.emplace_back(ne.first + 1, ib);
+      stack.emplace_back(ne.first, ib);
     } else {
       stack.emplace_back(ie, nb.rightChild());
       stack.emplace_back(ie, nb.leftChild());
@@ -78,29 +79,29 @@ bool forEachOverlappingLeafPair(const Bvh& env, const Bvh& body, const Eigen::Is
   return false;
 }
 
-/// Calls leaf(env_triangle) for every environment leaf whose oriented box overlaps the box with
-/// axes R (columns), centre `centre` and half extents `half`, all in world frame. leaf returns true
-/// to stop the descent; returns true when a leaf stopped it.
+/// Calls leaf(env_triangle) for every triangle of an environment leaf whose box overlaps the box
+/// with axes R (columns), centre `centre` and half extents `half`, all in world frame. leaf
+/// returns true to stop the descent; returns true when a leaf stopped it.
 template <class Leaf>
-bool forEachLeafInBox(const Bvh& env, const Eigen::Matrix3d& R, const Eigen::Vector3d& centre,
-                      const Eigen::Vector3d& half, Leaf&& leaf) {
-  if (env.getNumBVs() <= 0) return false;
-  thread_local std::vector<int> stack;
+bool forEachLeafInBox(const EnvironmentImpl& env, const Eigen::Matrix3d& R,
+                      const Eigen::Vector3d& centre, const Eigen::Vector3d& half, Leaf&& leaf) {
+  if (env.nodes.empty()) return false;
+  thread_local std::vector<std::uint32_t> stack;
   stack.assign(1, 0);
+  Eigen::Vector3d c, h;
   while (!stack.empty()) {
-    const int id = stack.back();
+    const std::uint32_t id = stack.back();
     stack.pop_back();
-    const auto& node = env.getBV(id);
-    const fcl::OBBd& e = node.bv.obb;
-    const Eigen::Matrix3d B = e.axis.transpose() * R;
-    const Eigen::Vector3d T = e.axis.transpose() * (centre - e.To);
-    if (fcl::obbDisjoint(B, T, e.extent, half)) continue;
-    if (!node.isLeaf()) {
-      stack.push_back(node.rightChild());
-      stack.push_back(node.leftChild());
+    const ModelNode& node = env.nodes[id];
+    nodeBox(node, c, h);
+    if (fcl::obbDisjoint(R, Eigen::Vector3d(centre - c), h, half)) continue;
+    if (node.count == 0) {
+      stack.push_back(node.first + 1);
+      stack.push_back(node.first);
       continue;
     }
-    if (leaf(node.primitiveId())) return true;
+    for (std::uint32_t k = node.first; k < node.first + node.count; ++k)
+      if (leaf(static_cast<int>(env.leaf_triangles[k]))) return true;
   }
   return false;
 }

@@ -143,7 +143,7 @@ bool collides(const CollisionEnvironment& env, const PrismStack& stack, const Ei
   const Eigen::Vector3d half = 0.5 * box.sizes() + Eigen::Vector3d::Constant(pad);
   const auto& layers = stack.layers();
   const bool met = detail::forEachLeafInBox(
-      *e.bvh, Eigen::Matrix3d::Identity(), box.center(), half, [&](int leaf) {
+      e, Eigen::Matrix3d::Identity(), box.center(), half, [&](int leaf) {
         if (!kept(e.obstacle_of_triangle[static_cast<std::size_t>(leaf)])) return false;
         const Triangle3 W = e.triangle(static_cast<std::size_t>(leaf));
         const std::array<Eigen::Vector3d, 3> T{W[0] - at, W[1] - at, W[2] - at};

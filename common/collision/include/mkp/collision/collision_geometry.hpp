@@ -1,9 +1,15 @@
 #pragma once
 // Collision geometry built once and queried many times: the fixed environment (all obstacles
-// merged into one BVH) and the manikin members (each a mesh in its own frame M). FCL stays
-// behind a pimpl; queries live in collision_line.hpp.
+// merged into one tree: our flat model of environment_model.hpp, which can be mapped from shared
+// memory or a file) and the manikin members (each a mesh in its own frame M, with an FCL OBBRSS
+// tree behind a pimpl). Queries live in collision_line.hpp.
 //
-// Both classes are move-only (they own an FCL BVH) and thread-compatible: const member
+// What is ours and why: FCL's BVHModel holds pointers and std::vectors, so it cannot live in
+// shared memory, and its OBBRSS nodes cost ~600 bytes a triangle; the environment's tree is ours
+// (32-byte boxes, ~50-90 bytes a triangle with the mesh). FCL stays for the members, the cone's
+// small tree, and the triangle-level tests (intersection, distance).
+//
+// Both classes are move-only and thread-compatible: const member
 // functions and the const queries of collision_line.hpp only read the geometry, so any number
 // of threads may query the same objects at once; moving or destroying an object needs
 // exclusive access. A moved-from object may only be destroyed or assigned to.
@@ -11,8 +17,10 @@
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <vector>
 
+#include "mkp/collision/environment_model.hpp"
 #include "mkp/mesh/tri_mesh.hpp"
 
 namespace mkp::collision {
@@ -33,15 +41,21 @@ struct BodyImpl;
 /// kind lying wholly inside a member is still found.
 class CollisionEnvironment {
  public:
-  /// Builds the BVH (OBBRSS). `obstacle_of_triangle[i]` is the obstacle of triangle i; obstacle
-  /// indices are 0..max (gaps allowed: they give obstacles without triangles). `bounds_solid[i]`
-  /// (0 or 1) says whether triangle i bounds a solid; empty: every triangle does.
-  /// Throws std::invalid_argument for an empty mesh, a size mismatch, a vertex index out of
-  /// range or a non-finite vertex. Cost: O(n log n); about 0.3 s per 100k triangles, 4-6 s
-  /// per million, and about 600 MB resident per million triangles (FCL's 2n OBBRSS nodes of
-  /// 256 bytes dominate).
+  /// Builds the model in memory of its own (ModelBuild). `obstacle_of_triangle[i]` is the
+  /// obstacle of triangle i; obstacle indices are 0..max (gaps allowed: they give obstacles
+  /// without triangles). `bounds_solid[i]` (0 or 1) says whether triangle i bounds a solid;
+  /// empty: every triangle does. Throws std::invalid_argument for an empty mesh, a size
+  /// mismatch, a vertex index out of range or a non-finite vertex. Cost: O(n log n); see
+  /// docs/benchmarks.md (bench_geometry) for the time and bytes per triangle.
   CollisionEnvironment(const mesh::TriMesh& mesh_W, std::vector<std::uint32_t> obstacle_of_triangle,
                        std::vector<std::uint8_t> bounds_solid = {});
+  /// A view of a model built elsewhere (a shared-memory segment, a mapped cache file): nothing
+  /// is copied but the per-obstacle boxes. `owner` keeps the bytes alive (it may be null when
+  /// the caller does). Throws std::invalid_argument with checkModel's line when the bytes do not
+  /// hold a model (kDeep also checks every index and the payload hash).
+  static CollisionEnvironment view(std::span<const std::byte> model,
+                                   std::shared_ptr<const void> owner,
+                                   ModelCheck check = ModelCheck::kHeader);
   /// Convenience: obstacle i is obstacles_W[i], every triangle bounding a solid.
   static CollisionEnvironment fromObstacles(const std::vector<mesh::TriMesh>& obstacles_W);
 
@@ -53,6 +67,9 @@ class CollisionEnvironment {
 
   [[nodiscard]] std::size_t triangleCount() const;
   [[nodiscard]] std::size_t obstacleCount() const;
+  /// The model's bytes (to write it to a segment or a file) and the hash of its inputs.
+  [[nodiscard]] std::span<const std::byte> model() const;
+  [[nodiscard]] std::uint64_t geometryHash() const;
   [[nodiscard]] std::uint32_t obstacleOfTriangle(std::size_t triangle) const;
   /// Whether triangle i bounds a solid (takes part in containment).
   [[nodiscard]] bool boundsSolid(std::size_t triangle) const;
@@ -64,6 +81,7 @@ class CollisionEnvironment {
   [[nodiscard]] const detail::EnvironmentImpl& impl() const { return *impl_; }
 
  private:
+  explicit CollisionEnvironment(std::unique_ptr<detail::EnvironmentImpl> impl);
   std::unique_ptr<detail::EnvironmentImpl> impl_;
 };
 

@@ -1,0 +1,279 @@
+// The environment's flat model: a view of its bytes answers as the environment that built it,
+// both answer as brute force over every triangle pair, and damaged bytes are refused.
+#include "mkp/collision/environment_model.hpp"
+
+#include <fcl/narrowphase/detail/primitive_shape_algorithm/triangle_distance.h>
+#include <fcl/narrowphase/detail/traversal/collision/intersect.h>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <memory>
+#include <random>
+
+#include "mkp/collision/collision_line.hpp"
+#include "mkp/collision/triangle_intersection.hpp"
+#include "mkp/mesh/tri_mesh.hpp"
+
+namespace mkp::collision {
+namespace {
+
+using Eigen::Isometry3d;
+using Eigen::Vector3d;
+using ::testing::HasSubstr;
+
+mesh::TriMesh boxAt(const Vector3d& size, const Vector3d& p_WO) {
+  return mesh::transformed(mesh::makeBox(size), Isometry3d(Eigen::Translation3d(p_WO)));
+}
+
+// A cluttered scene of several obstacles: a refined block, a sphere, an open sheet (a surface),
+// a thin slab, so that every query meets leaves of many triangles and all kinds of boxes.
+struct Clutter {
+  mesh::TriMesh mesh;
+  std::vector<std::uint32_t> obstacle;
+  std::vector<std::uint8_t> solid;
+};
+
+Clutter clutter(int refine) {
+  Clutter c;
+  auto add = [&](const mesh::TriMesh& m, bool solid) {
+    const auto k = c.obstacle.empty() ? 0u : c.obstacle.back() + 1;
+    mesh::append(c.mesh, m);
+    c.obstacle.resize(c.mesh.triangles.size(), k);
+    c.solid.resize(c.mesh.triangles.size(), solid ? 1 : 0);
+  };
+  add(mesh::refined(boxAt(Vector3d(1.0, 0.8, 1.2), Vector3d(0.0, 0.0, 0.6)), refine), true);
+  add(mesh::transformed(mesh::makeSphere(0.4, 2 + refine),
+                        Isometry3d(Eigen::Translation3d(1.5, 0.3, 0.5))),
+      true);
+  mesh::TriMesh sheet = mesh::refined(boxAt(Vector3d(2.0, 0.02, 1.0), Vector3d(0.5, -1.0, 0.5)), refine);
+  sheet.triangles.resize(sheet.triangles.size() / 2);  // half a box: open
+  add(sheet, false);
+  add(boxAt(Vector3d(3.0, 3.0, 0.05), Vector3d(0.5, 0.0, -0.025)), true);
+  return c;
+}
+
+// A copy of a model in fresh storage, as another process maps it.
+struct Mapped {
+  std::shared_ptr<std::uint64_t[]> words;
+  std::span<const std::byte> bytes;
+};
+Mapped copyOf(std::span<const std::byte> model) {
+  Mapped m;
+  m.words = std::shared_ptr<std::uint64_t[]>(new std::uint64_t[(model.size() + 7) / 8]);
+  std::memcpy(m.words.get(), model.data(), model.size());
+  m.bytes = {reinterpret_cast<const std::byte*>(m.words.get()), model.size()};
+  return m;
+}
+
+Triangle3 triangleOf(const mesh::TriMesh& m, std::size_t i) {
+  const auto& t = m.triangles[i];
+  return {m.vertices[t[0]], m.vertices[t[1]], m.vertices[t[2]]};
+}
+
+struct Brute {
+  double length = 0.0;
+  bool touches = false;  // FCL's triangle test on some pair
+  double distance = std::numeric_limits<double>::infinity();
+};
+
+Brute bruteForce(const Clutter& c, const mesh::TriMesh& body_M, const Isometry3d& X) {
+  Brute b;
+  const mesh::TriMesh body_W = mesh::transformed(body_M, X);
+  for (std::size_t i = 0; i < body_W.triangles.size(); ++i) {
+    const Triangle3 B = triangleOf(body_W, i);
+    for (std::size_t j = 0; j < c.mesh.triangles.size(); ++j) {
+      const Triangle3 E = triangleOf(c.mesh, j);
+      if (const auto seg = intersectTriangles(B, E); seg && seg->length() > 0.0)
+        b.length += seg->length();
+      b.touches = b.touches || fcl::detail::Intersect<double>::intersect_Triangle(
+                                   B[0], B[1], B[2], E[0], E[1], E[2]);
+      Vector3d P, Q;
+      b.distance = std::min(b.distance, fcl::detail::TriangleDistance<double>::triDistance(
+                                            B[0], B[1], B[2], E[0], E[1], E[2], P, Q));
+    }
+  }
+  return b;
+}
+
+TEST(collision_Model, AViewOfTheBytesAnswersAsTheBuilderAndAsBruteForce) {
+  const Clutter c = clutter(1);
+  const CollisionEnvironment built(c.mesh, c.obstacle, c.solid);
+  const Mapped mapped = copyOf(built.model());
+  const auto view = CollisionEnvironment::view(mapped.bytes, mapped.words, ModelCheck::kDeep);
+  EXPECT_EQ(view.triangleCount(), c.mesh.triangles.size());
+  EXPECT_EQ(view.obstacleCount(), 4u);
+  EXPECT_EQ(view.geometryHash(), built.geometryHash());
+  const mesh::TriMesh capsule = mesh::makeCapsule(0.06, 0.2, 10, 4);
+  const CollisionBody body(capsule);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> x(-1.0, 2.5), y(-1.5, 1.5), z(-0.2, 1.5), a(-3.2, 3.2);
+  int crossing = 0, clear = 0, inside = 0;
+  for (int trial = 0; trial < 80; ++trial) {
+    // Every tenth pose near the centre of the block or the sphere: wholly inside a solid.
+    const Vector3d centre = trial % 20 == 0   ? Vector3d(0.0, 0.0, 0.6)
+                            : trial % 10 == 0 ? Vector3d(1.5, 0.3, 0.5)
+                                              : Vector3d(x(rng), y(rng), z(rng));
+    const Isometry3d X = Eigen::Translation3d(centre + (trial % 10 == 0 ? 0.05 : 0.0) *
+                                                            Vector3d(x(rng), y(rng), z(rng))) *
+                         Eigen::AngleAxisd(a(rng), Vector3d(0.3, 1.0, 0.2).normalized());
+    const Brute brute = bruteForce(c, capsule, X);
+    for (const CollisionEnvironment* env : {&built, &view}) {
+      const auto line = collisionLineRigid(*env, body, X, X.translation());
+      EXPECT_NEAR(line.length, brute.length, 1e-12 * (1.0 + brute.length)) << "trial " << trial;
+      const bool hit = collides(*env, body, X, false);
+      EXPECT_EQ(hit, brute.touches) << "trial " << trial;
+      const auto d = minimumDistance(*env, body, X);
+      EXPECT_NEAR(d.distance, std::max(0.0, brute.distance), 1e-9) << "trial " << trial;
+      EXPECT_EQ(d.obstacle, env->obstacleOfTriangle(d.env_triangle));
+      const Vector3d p = X.translation();
+      EXPECT_EQ(env->obstaclesContaining(p), built.obstaclesContaining(p));
+    }
+    const auto a_line = collisionLine(built, body, X), b_line = collisionLine(view, body, X);
+    EXPECT_EQ(a_line.inside_obstacles, b_line.inside_obstacles);
+    EXPECT_EQ(a_line.pairs, b_line.pairs);
+    (brute.length > 0 ? crossing : clear) += 1;
+    inside += a_line.inside;
+  }
+  EXPECT_GT(crossing, 10);
+  EXPECT_GT(clear, 10);
+  EXPECT_GT(inside, 2);  // inside the block or the sphere, crossing nothing
+}
+
+TEST(collision_Model, ContainmentRaysCountOnlySolidsAsBruteForceDoes) {
+  const Clutter c = clutter(1);
+  const CollisionEnvironment env(c.mesh, c.obstacle, c.solid);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> x(-0.8, 2.2), y(-1.2, 1.0), z(-0.1, 1.3);
+  int inside = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const Vector3d p(x(rng), y(rng), z(rng));
+    // Brute force: the majority of the three parity rays, over each solid's triangles.
+    std::vector<std::uint32_t> expected;
+    const std::array<Vector3d, 3> dirs{Vector3d(1.0, 0.3157, 0.2213).normalized(),
+                                       Vector3d(-0.2718, 1.0, 0.1414).normalized(),
+                                       Vector3d(0.1732, -0.2236, 1.0).normalized()};
+    for (std::uint32_t k = 0; k < 4; ++k) {
+      int votes = 0;
+      for (const Vector3d& d : dirs) {
+        int hits = 0;
+        for (std::size_t t = 0; t < c.mesh.triangles.size(); ++t) {
+          if (c.obstacle[t] != k || !c.solid[t]) continue;
+          const Triangle3 T = triangleOf(c.mesh, t);
+          // Moller-Trumbore, as the library counts.
+          const Vector3d e1 = T[1] - T[0], e2 = T[2] - T[0], h = d.cross(e2);
+          const double det = e1.dot(h);
+          if (det == 0.0) continue;
+          const Vector3d s = p - T[0];
+          const double u = s.dot(h) / det;
+          if (u < 0.0 || u > 1.0) continue;
+          const Vector3d q = s.cross(e1);
+          const double v = d.dot(q) / det;
+          if (v < 0.0 || u + v > 1.0) continue;
+          hits += e2.dot(q) / det > 0.0;
+        }
+        votes += hits % 2;
+      }
+      if (votes >= 2) expected.push_back(k);
+    }
+    EXPECT_EQ(env.obstaclesContaining(p), expected) << "trial " << trial;
+    inside += !expected.empty();
+  }
+  EXPECT_GT(inside, 30);
+}
+
+TEST(collision_Model, ParallelAndSequentialBuildsAreValidAndAgree) {
+  const Clutter c = clutter(4);  // ~50k triangles: the parallel build splits its top levels
+  ASSERT_GT(c.mesh.triangles.size(), 40000u);
+  std::vector<double> seen;
+  ModelBuildOptions one;
+  one.threads = 1;
+  one.progress = [&](double f) { seen.push_back(f); };
+  ModelBuildOptions four;
+  four.threads = 4;
+  const ModelBuild a(c.mesh, c.obstacle, c.solid, one), b(c.mesh, c.obstacle, c.solid, four);
+  ASSERT_FALSE(seen.empty());
+  EXPECT_DOUBLE_EQ(seen.back(), 1.0);
+  EXPECT_TRUE(std::is_sorted(seen.begin(), seen.end()));
+  std::vector<std::uint64_t> wa((a.bytes() + 7) / 8), wb((b.bytes() + 7) / 8);
+  const std::span<std::byte> sa(reinterpret_cast<std::byte*>(wa.data()), a.bytes());
+  const std::span<std::byte> sb(reinterpret_cast<std::byte*>(wb.data()), b.bytes());
+  a.write(sa);
+  b.write(sb);
+  EXPECT_EQ(checkModel(sa, ModelCheck::kDeep), "");
+  EXPECT_EQ(checkModel(sb, ModelCheck::kDeep), "");
+  const auto ea = CollisionEnvironment::view(sa, nullptr), eb = CollisionEnvironment::view(sb, nullptr);
+  const CollisionBody body(mesh::makeCapsule(0.1, 0.5, 10, 5));
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<double> x(-1.0, 2.5), y(-1.5, 1.5), z(-0.2, 1.5);
+  for (int trial = 0; trial < 100; ++trial) {
+    const Isometry3d X(Eigen::Translation3d(x(rng), y(rng), z(rng)));
+    EXPECT_DOUBLE_EQ(collisionLine(ea, body, X).length, collisionLine(eb, body, X).length);
+    EXPECT_EQ(collides(ea, body, X), collides(eb, body, X));
+  }
+}
+
+TEST(collision_Model, DamagedOrForeignBytesAreRefusedWithOneLine) {
+  const Clutter c = clutter(0);
+  const CollisionEnvironment env(c.mesh, c.obstacle, c.solid);
+  const auto model = env.model();
+  EXPECT_EQ(checkModel(model, ModelCheck::kDeep), "");
+  {  // truncated
+    const Mapped m = copyOf(model.first(model.size() - 8));
+    EXPECT_THAT(checkModel(m.bytes, ModelCheck::kHeader), HasSubstr("truncated"));
+    EXPECT_THROW((void)CollisionEnvironment::view(m.bytes, m.words), std::invalid_argument);
+  }
+  {  // one byte of a vertex changed: only the deep check (the payload hash) sees it
+    Mapped m = copyOf(model);
+    ModelHeader h;
+    std::memcpy(&h, m.bytes.data(), sizeof(h));
+    reinterpret_cast<unsigned char*>(m.words.get())[h.vertices.offset + 3] ^= 0x10;
+    EXPECT_EQ(checkModel(m.bytes, ModelCheck::kHeader), "");
+    EXPECT_THAT(checkModel(m.bytes, ModelCheck::kDeep), HasSubstr("payload hash"));
+  }
+  {  // another version
+    Mapped m = copyOf(model);
+    ModelHeader h;
+    std::memcpy(&h, m.bytes.data(), sizeof(h));
+    h.version = kModelVersion + 1;
+    std::memcpy(m.words.get(), &h, sizeof(h));
+    EXPECT_THAT(checkModel(m.bytes, ModelCheck::kHeader), HasSubstr("version"));
+  }
+  {  // not a model
+    std::vector<std::uint64_t> zeros(64, 0);
+    const std::span<const std::byte> z(reinterpret_cast<const std::byte*>(zeros.data()), 512);
+    EXPECT_THAT(checkModel(z, ModelCheck::kHeader), HasSubstr("magic"));
+    EXPECT_THAT(checkModel(z.first(16), ModelCheck::kHeader), HasSubstr("shorter"));
+  }
+  {  // a node pointing back up the tree, its payload hash made to match: the index checks see it
+    Mapped m = copyOf(model);
+    ModelHeader h;
+    std::memcpy(&h, m.bytes.data(), sizeof(h));
+    auto* nodes = reinterpret_cast<ModelNode*>(reinterpret_cast<std::byte*>(m.words.get()) +
+                                               h.nodes.offset);
+    ASSERT_EQ(nodes[0].count, 0u);
+    nodes[0].first = 0;
+    h.payload_hash = hashBytes(m.bytes.data() + sizeof(h), m.bytes.size() - sizeof(h));
+    std::memcpy(m.words.get(), &h, sizeof(h));
+    EXPECT_THAT(checkModel(m.bytes, ModelCheck::kDeep), HasSubstr("children out of order"));
+  }
+}
+
+TEST(collision_Model, TheGeometryHashFollowsEveryInput) {
+  const Clutter c = clutter(0);
+  const auto base = geometryHash(c.mesh, c.obstacle, c.solid);
+  EXPECT_EQ(base, geometryHash(c.mesh, c.obstacle, c.solid));
+  Clutter moved = c;
+  moved.mesh.vertices[5].z() += 1e-9;
+  EXPECT_NE(base, geometryHash(moved.mesh, moved.obstacle, moved.solid));
+  Clutter renumbered = c;
+  renumbered.obstacle.back() = 7;
+  EXPECT_NE(base, geometryHash(renumbered.mesh, renumbered.obstacle, renumbered.solid));
+  Clutter skin = c;
+  skin.solid[0] = 0;
+  EXPECT_NE(base, geometryHash(skin.mesh, skin.obstacle, skin.solid));
+  EXPECT_EQ(base, CollisionEnvironment(c.mesh, c.obstacle, c.solid).geometryHash());
+}
+
+}  // namespace
+}  // namespace mkp::collision
