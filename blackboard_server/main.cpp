@@ -10,6 +10,7 @@
 
 #include "agent_set.hpp"
 #include "mkp/blackboard/segment.hpp"
+#include "mkp/model_cache/model_cache.hpp"
 #include "server.hpp"
 #include "solve_factory.hpp"
 
@@ -34,6 +35,7 @@ static int run(int argc, char** argv) {
       "and a JSON-lines trajectory. Control it live with bbctl."};
   std::string scene_file, session, agents_file, mode = "lockstep", report, trajectory,
                                                 solve = "auto";
+  std::string model_cache = mkp::model_cache::defaultDir().string();
   double hz = 100, deadline_ms = 2000, startup_timeout = 15,
          spin_us = mkp::server::ServerConfig{}.spin_us;
   std::uint64_t max_ticks = 100000;
@@ -67,6 +69,11 @@ static int run(int argc, char** argv) {
          "--solve", solve,
          "Solve predicate: auto (the task predicate), none (never), still:K (still for K ticks)")
       ->capture_default_str();
+  app.add_option("--model-cache", model_cache,
+                 "Folder of the collision-model cache, keyed by the geometry's hash (\"off\": "
+                 "none; default $MKP_MODEL_CACHE, else $XDG_CACHE_HOME/mkp/models or "
+                 "~/.cache/mkp/models)")
+      ->capture_default_str();
   app.add_flag("--no-spawn", no_spawn,
                "Declare the agent set's slots but do not start the processes");
   app.add_flag("--quiet", quiet, "No log lines and no summary");
@@ -94,6 +101,7 @@ static int run(int argc, char** argv) {
     cfg.spin_us = spin_us;
     cfg.quiet = quiet;
     cfg.resume = resume;
+    if (model_cache != "off") cfg.model_cache = model_cache;
     auto scene = mkp::scene::loadScene(scene_file);
     // STEP loads (parts, triangles, cache, time) go to the log, not to the summary on stdout.
     for (const auto& note : scene.notes) fmt::print(stderr, "blackboard_server: {}\n", note);

@@ -24,6 +24,7 @@
 #include "mkp/task/clearance.hpp"
 #include "resume.hpp"
 #include "run_output.hpp"
+#include "session_model.hpp"
 #include "slots.hpp"
 #include "supervision.hpp"
 
@@ -39,6 +40,9 @@ struct Server::Impl {
   std::unique_ptr<SolveCheck> check;
   Log log;
   bb::ServerBlackboard board;
+  // The session's collision model, a view of the model segment: the solve check and the
+  // clearance query it as the agents do.
+  std::shared_ptr<const collision::CollisionEnvironment> environment;
   Slots slots;
   AttachDesk attach;
   Supervisor sup;
@@ -68,6 +72,10 @@ struct Server::Impl {
         check(ch ? std::move(ch) : std::make_unique<NeverSolved>()),
         log{cfg.session, cfg.quiet},
         board(createBoard()),
+        environment(board.model().empty()
+                        ? nullptr
+                        : std::make_shared<const collision::CollisionEnvironment>(
+                              collision::CollisionEnvironment::view(board.model(), nullptr))),
         slots(board, log),
         attach(slots),
         sup(slots, cfg.session, cfg.startup_timeout_s),
@@ -86,7 +94,9 @@ struct Server::Impl {
     if (cfg.agents.size() > bb::kMaxAgents) {
       throw AgentSetError(fmt::format("at most {} agents per session", bb::kMaxAgents));
     }
-    return bb::ServerBlackboard::create(cfg.session, bb::sceneImage(scene));
+    bb::ServerBlackboard::ensureSessionFree(cfg.session);
+    const bb::ModelImage model = sessionModel(scene, cfg.model_cache, log);
+    return bb::ServerBlackboard::create(cfg.session, bb::sceneImage(scene), model);
   }
 
   bb::StateHeader& header() { return slots.header(); }
@@ -172,7 +182,10 @@ struct Server::Impl {
   void prepareClearance() {
     if (!(scene.deltas.auto_max > 1)) return;
     auto model = check->taskModel();
-    if (!model) model = std::make_shared<const task::TaskModel>(task::TaskModel::fromScene(scene));
+    if (!model) {
+      model = std::make_shared<const task::TaskModel>(
+          task::TaskModel::fromScene(scene, environment));
+    }
     clearance.emplace(std::move(model));
   }
 
@@ -377,7 +390,7 @@ void Server::requestStop() { g_stop = 1; }
 int Server::run() {
   auto& s = *impl_;
   s.initState();
-  s.check->prepare(s.board.sceneView());
+  s.check->prepare(s.board.sceneView(), s.environment);
   s.prepareClearance();
   auto& h = s.header();
   h.mode = s.cfg.mode == Mode::kLockstep ? 0 : 1;

@@ -31,6 +31,7 @@ struct ServerConfig {
   bool no_spawn = false;
   bool quiet = false;
   bool resume = false;  // continue from the trajectory's last complete line (see resume.hpp)
+  std::filesystem::path model_cache;  // the collision model's disk cache; empty: none
 };
 
 class Server {

@@ -17,7 +17,12 @@ class SolveCheck {
   [[nodiscard]] virtual bb::SolveKind kind() const { return bb::SolveKind::kNone; }
   [[nodiscard]] virtual std::uint32_t stillTicks() const { return 0; }
   /// Called once with the static scene before the first tick.
-  virtual void prepare(const bb::SceneView& scene) { (void)scene; }
+  /// `environment`: the session's collision model of the scene's environment (shared).
+  virtual void prepare(const bb::SceneView& scene,
+                       std::shared_ptr<const collision::CollisionEnvironment> environment) {
+    (void)scene;
+    (void)environment;
+  }
   /// True when the task is solved in this state.
   virtual bool solved(const bb::DynamicState& state) = 0;
   /// The task model it built in prepare(), if any (the server's clearance shares it).

@@ -37,8 +37,10 @@ bool withinViewingDistance(const task::TaskModel& m, const task::Evaluation& e) 
 }
 }  // namespace
 
-void TaskSolveCheck::prepare(const bb::SceneView& scene) {
-  model_ = std::make_shared<const task::TaskModel>(task::TaskModel::fromScene(bb::sceneOf(scene)));
+void TaskSolveCheck::prepare(const bb::SceneView& scene,
+                             std::shared_ptr<const collision::CollisionEnvironment> environment) {
+  model_ = std::make_shared<const task::TaskModel>(
+      task::TaskModel::fromScene(bb::sceneOf(scene), std::move(environment)));
 }
 
 bool TaskSolveCheck::solved(const bb::DynamicState& state) {

@@ -17,7 +17,8 @@ class TaskSolveCheck final : public SolveCheck {
       : still_ticks_(still_ticks) {}
   [[nodiscard]] bb::SolveKind kind() const override { return bb::SolveKind::kTask; }
   [[nodiscard]] std::uint32_t stillTicks() const override { return still_ticks_; }
-  void prepare(const bb::SceneView& scene) override;
+  void prepare(const bb::SceneView& scene,
+               std::shared_ptr<const collision::CollisionEnvironment> environment) override;
   bool solved(const bb::DynamicState& state) override;
   nlohmann::json report(const bb::DynamicState& state) override;
   std::string summary(const bb::DynamicState& state) override;

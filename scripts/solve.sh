@@ -9,8 +9,9 @@
 # default_set.json, generated from the agents' registrations), the task solve predicate (--solve auto), at most --max-ticks ticks
 # (default 20000). The server's summary goes to stdout, its log to server.log beside the report.
 # --startup-timeout S: seconds the server waits for the agents to attach (default: the server's,
-# 15 s; at most 600). Each agent builds its own collision model of the scene, about 5 s per million
-# triangles, so a large mock-up needs more (scenes/lower_fuselage.json: 120).
+# 15 s; at most 600). The server builds the scene's collision model once (or maps it from its
+# cache) and every agent maps it; each agent still reads the scene's mesh, about 1 s per million
+# triangles, so a very large mock-up may need more.
 # Outputs: the report (default runs/<scene name>/report.json), trajectory.jsonl and topview.svg in
 # the report's directory.
 # Waypoints: --waypoint X,Y (repeatable) appends intermediate floor targets. They are written into
@@ -84,7 +85,7 @@ cleanup() {
     kill -KILL "$server_pid" 2>/dev/null
     wait "$server_pid" 2>/dev/null
   fi
-  rm -f "/dev/shm/mkp.$session.state" "/dev/shm/mkp.$session.mbox"
+  rm -f "/dev/shm/mkp.$session.state" "/dev/shm/mkp.$session.mbox" "/dev/shm/mkp.$session.model"
   rm -rf "$tmp"
   exit "$rc"
 }

@@ -23,7 +23,7 @@ if [[ -n "$pid" ]]; then
 fi
 # A server killed hard cannot remove its segments: do it for it (only when no server is alive).
 if ! "$MKP_BIN/bbctl" --session "$session" status >/dev/null 2>&1; then
-  rm -f "/dev/shm/mkp.$session.state" "/dev/shm/mkp.$session.mbox"
+  rm -f "/dev/shm/mkp.$session.state" "/dev/shm/mkp.$session.mbox" "/dev/shm/mkp.$session.model"
 fi
 rm -f "$pidfile"
 echo "session $session stopped"

@@ -8,6 +8,9 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=0}"
 export LSAN_OPTIONS="${LSAN_OPTIONS:-suppressions=$root/tests/lsan.supp:print_suppressions=0}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
+# The suite's servers cache their collision models under the build, not in the user's cache: the
+# first session of a scene builds its model, the later ones map it.
+export MKP_MODEL_CACHE="${MKP_MODEL_CACHE:-$root/build/model_cache}"
 cd "$root"
 ctest --preset asan "$@"
 "$root/scripts/setup.sh" tsan

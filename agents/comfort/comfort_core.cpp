@@ -99,7 +99,7 @@ ComfortCore::ComfortCore(std::shared_ptr<const task::TaskModel> model) : model_(
 std::unique_ptr<const agent::Agent> ComfortCore::make(const agent::Context& context) {
   agent::rejectOptions("comfort", context.args);
   return std::make_unique<ComfortCore>(
-      std::make_shared<const task::TaskModel>(task::TaskModel::fromScene(context.scene)));
+      std::make_shared<const task::TaskModel>(task::TaskModel::fromScene(context.scene, context.environment)));
 }
 
 ComfortCore::Rank ComfortCore::rankAt(const bb::DynamicState& s, double x, double y) const {

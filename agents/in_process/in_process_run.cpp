@@ -16,7 +16,7 @@ InProcessRun::InProcessRun(bb::DynamicState initial, std::shared_ptr<const task:
 InProcessRun InProcessRun::defaultSet(const scene::Scene& scene,
                                       std::shared_ptr<const task::TaskModel> model) {
   std::vector<InProcessAgent> agents;
-  const agent::Context context{scene, {}, {}, {}};
+  const agent::Context context{scene, {}, {}, {}, nullptr};
   for (const auto& r : defaultAgents()) {
     InProcessAgent a;
     a.name = r.name;

@@ -185,7 +185,7 @@ void NavigatorCore::checkOptions(const std::vector<std::string>& args) { (void)p
 std::unique_ptr<const agent::Agent> NavigatorCore::make(const agent::Context& context) {
   const Options o = parseOptions(context.args);
   return std::make_unique<NavigatorCore>(
-      std::make_shared<const task::TaskModel>(task::TaskModel::fromScene(context.scene)), o);
+      std::make_shared<const task::TaskModel>(task::TaskModel::fromScene(context.scene, context.environment)), o);
 }
 
 NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,

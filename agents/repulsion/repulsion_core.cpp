@@ -16,7 +16,7 @@ RepulsionCore::RepulsionCore(std::shared_ptr<const task::TaskModel> model)
 std::unique_ptr<const agent::Agent> RepulsionCore::make(const agent::Context& context) {
   agent::rejectOptions("repulsion", context.args);
   return std::make_unique<RepulsionCore>(
-      std::make_shared<const task::TaskModel>(task::TaskModel::fromScene(context.scene)));
+      std::make_shared<const task::TaskModel>(task::TaskModel::fromScene(context.scene, context.environment)));
 }
 
 agent::Output RepulsionCore::compute(const bb::DynamicState& s, const agent::Memory&) const {

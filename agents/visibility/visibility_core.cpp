@@ -28,7 +28,7 @@ VisibilityCore::VisibilityCore(std::shared_ptr<const task::TaskModel> model)
 std::unique_ptr<const agent::Agent> VisibilityCore::make(const agent::Context& context) {
   agent::rejectOptions("visibility", context.args);
   return std::make_unique<VisibilityCore>(
-      std::make_shared<const task::TaskModel>(task::TaskModel::fromScene(context.scene)));
+      std::make_shared<const task::TaskModel>(task::TaskModel::fromScene(context.scene, context.environment)));
 }
 
 agent::Output VisibilityCore::compute(const bb::DynamicState& s, const agent::Memory&) const {

@@ -4,7 +4,8 @@
 // --log appends "tick <t> <tag>" per computed tick and flushes, so a test sees exactly which
 // ticks the process acted on, even if it is killed right after. --log-delta appends
 // "<tick> <delta_pos>" per computed tick: the Δ_pos of the snapshot the contribution was computed
-// on.
+// on. --log-model appends "model <triangles> <bytes> <hash>" (or "model none") once, when the
+// factory runs: the session's collision model the agent was handed.
 #include <fmt/format.h>
 #include <unistd.h>
 
@@ -15,6 +16,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "mkp/collision/collision_geometry.hpp"
 #include "mkp/runtime/agent_shell.hpp"
 
 namespace {
@@ -43,6 +45,8 @@ class ProbeCore final : public mkp::agent::Agent {
       } else if (args[i] == "--log-delta") {
         delta_log_ = std::fopen(next().c_str(), "a");
         if (!delta_log_) throw std::invalid_argument("cannot open the delta log file");
+      } else if (args[i] == "--log-model") {
+        model_log_ = next();
       } else if (args[i] == "--tag") {
         tag_ = next();
       } else if (args[i] != "--") {
@@ -85,6 +89,7 @@ class ProbeCore final : public mkp::agent::Agent {
 
  public:
   std::string exe_ = "probe_agent";
+  std::string model_log_;
 };
 
 }  // namespace
@@ -97,6 +102,17 @@ int main(int argc, char** argv) {
       [exe](const mkp::agent::Context& context) -> std::unique_ptr<const mkp::agent::Agent> {
         auto core = std::make_unique<ProbeCore>(context.args);
         core->exe_ = exe;
+        if (!core->model_log_.empty()) {
+          std::FILE* f = std::fopen(core->model_log_.c_str(), "a");
+          if (f == nullptr) throw std::invalid_argument("cannot open the model log file");
+          if (context.environment) {
+            fmt::print(f, "model {} {} {:016x}\n", context.environment->triangleCount(),
+                       context.environment->model().size(), context.environment->geometryHash());
+          } else {
+            fmt::print(f, "model none\n");
+          }
+          std::fclose(f);
+        }
         return core;
       });
 }

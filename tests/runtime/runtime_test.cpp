@@ -421,7 +421,8 @@ TEST_F(Runtime, AgentsLeaveWhenTheServerDiesAndANewServerCleansUp) {
     }
     EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 1.5);
     for (pid_t p : agents) EXPECT_EQ(waitExit(p, 1s), 3) << "exit code 3: server gone";
-    EXPECT_EQ(shmLeftovers(session).size(), 2u) << "a SIGKILLed server leaves its segments";
+    // State, mailboxes and the collision model.
+    EXPECT_EQ(shmLeftovers(session).size(), 3u) << "a SIGKILLed server leaves its segments";
     // A new server on the same session name cleans the stale segments and runs.
     const auto r = run({(binDir() / "blackboard_server").string(), "--scene",
                         (sourceDir() / "tests/data/runtime_scene.json").string(), "--session",

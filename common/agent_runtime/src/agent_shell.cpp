@@ -17,11 +17,35 @@
 #include "mkp/blackboard/blackboard.hpp"
 #include "mkp/blackboard/sync.hpp"
 #include "mkp/board_scene/board_scene.hpp"
+#include "mkp/collision/collision_geometry.hpp"
 #include "pause_watchdog.hpp"
 
 namespace mkp::runtime {
 
 namespace {
+
+// The session's collision model, mapped read-only from the server's model segment: no agent
+// builds a tree of the environment. Null when the session has none (a scene without triangles).
+std::shared_ptr<const collision::CollisionEnvironment> sharedEnvironment(
+    const bb::ClientBlackboard& board) {
+  const bb::StaticScene& params = board.sceneView().params();
+  if (params.model_bytes == 0) return nullptr;
+  auto segment = std::make_shared<bb::Segment>(board.openModel());
+  const std::span<const std::byte> bytes(static_cast<const std::byte*>(segment->data()),
+                                         segment->size());
+  try {
+    auto env = std::make_shared<const collision::CollisionEnvironment>(
+        collision::CollisionEnvironment::view(bytes, segment));
+    if (env->geometryHash() != params.model_hash) {
+      throw std::invalid_argument("it is the model of another scene");
+    }
+    return env;
+  } catch (const std::invalid_argument& e) {
+    throw bb::BlackboardError(bb::ErrorCode::kLayoutMismatch,
+                              fmt::format("the collision model /dev/shm/{}: {}",
+                                          bb::modelSegmentName(board.session()), e.what()));
+  }
+}
 
 volatile std::sig_atomic_t g_terminate = 0;
 void onTerminate(int) { g_terminate = 1; }
@@ -298,7 +322,8 @@ int runAgent(int argc, char** argv, const agent::Info& info, const agent::Factor
       std::unique_ptr<const agent::Agent> agent;
       try {
         const scene::Scene scene = bb::sceneOf(bb->sceneView());
-        agent = factory(agent::Context{scene, opt.extra, opt.session, opt.slot});
+        agent = factory(
+            agent::Context{scene, opt.extra, opt.session, opt.slot, sharedEnvironment(*bb)});
       } catch (const std::invalid_argument& e) {
         fmt::print(stderr, "{}: {}\n", who, e.what());
         return 2;

@@ -101,17 +101,18 @@ bool serverAlive(const StateHeader& state, std::uint64_t stale_after_ns) {
   return now < beat || now - beat < stale_after_ns;
 }
 
-ServerBlackboard::ServerBlackboard(std::string session, Segment state, Segment mbox)
+ServerBlackboard::ServerBlackboard(std::string session, Segment state, Segment mbox,
+                                   std::optional<Segment> model)
     : session_(std::move(session)),
       state_seg_(std::move(state)),
       mbox_seg_(std::move(mbox)),
+      model_seg_(std::move(model)),
       state_(static_cast<StateHeader*>(state_seg_.data())),
       mbox_(static_cast<MboxHeader*>(mbox_seg_.data())) {}
 
-ServerBlackboard ServerBlackboard::create(const std::string& session, const SceneImage& scene) {
+void ServerBlackboard::ensureSessionFree(const std::string& session) {
   validateSessionName(session);
   const std::string state_name = stateSegmentName(session);
-  const std::string mbox_name = mboxSegmentName(session);
   if (Segment::exists(state_name)) {
     bool live = false;
     int pid = 0;
@@ -133,8 +134,24 @@ ServerBlackboard ServerBlackboard::create(const std::string& session, const Scen
     }
     Segment::remove(state_name);  // stale: its server is gone
   }
-  Segment::remove(mbox_name);
+}
 
+ServerBlackboard ServerBlackboard::create(const std::string& session, const SceneImage& scene,
+                                          const ModelImage& model) {
+  validateSessionName(session);
+  const std::string state_name = stateSegmentName(session);
+  const std::string mbox_name = mboxSegmentName(session);
+  const std::string model_name = modelSegmentName(session);
+  ensureSessionFree(session);
+  Segment::remove(mbox_name);
+  Segment::remove(model_name);
+
+  // The model first: the state's publication is what tells agents the session is there.
+  std::optional<Segment> model_seg;
+  if (model.bytes > 0) {
+    model_seg.emplace(Segment::create(model_name, model.bytes));
+    model.write(std::span<std::byte>(static_cast<std::byte*>(model_seg->data()), model.bytes));
+  }
   Segment state_seg = Segment::create(state_name, stateSegmentSize(scene));
   Segment mbox_seg = Segment::create(mbox_name, sizeof(MboxHeader));
   auto* h = static_cast<StateHeader*>(state_seg.data());
@@ -155,14 +172,21 @@ ServerBlackboard ServerBlackboard::create(const std::string& session, const Scen
   h->server_pid = getpid();
   h->server_heartbeat_ns = monotonicNs();
   writeScene(h, h->scene, scene);
+  h->scene.model_bytes = model.bytes;
+  h->scene.model_hash = model.hash;
   Registry empty{};
   for (auto& a : empty.agents) {
     a.channel = kMaxChannels;
     a.successor_channel = kMaxChannels;
   }
   publish(h->registry, empty);
-  ServerBlackboard bb(session, std::move(state_seg), std::move(mbox_seg));
+  ServerBlackboard bb(session, std::move(state_seg), std::move(mbox_seg), std::move(model_seg));
   return bb;
+}
+
+std::span<const std::byte> ServerBlackboard::model() const {
+  if (!model_seg_) return {};
+  return {static_cast<const std::byte*>(model_seg_->data()), model_seg_->size()};
 }
 
 SceneView ServerBlackboard::sceneView() const { return SceneView(state_, state_->scene); }
@@ -217,6 +241,21 @@ ClientBlackboard ClientBlackboard::open(const std::string& session) {
 }
 
 SceneView ClientBlackboard::sceneView() const { return SceneView(state_, state_->scene); }
+
+Segment ClientBlackboard::openModel() const {
+  const std::uint64_t bytes = state_->scene.model_bytes;
+  if (bytes == 0) {
+    throw BlackboardError(ErrorCode::kNoSession,
+                          fmt::format("session '{}' has no collision model segment", session_));
+  }
+  Segment seg = Segment::open(modelSegmentName(session_), Segment::Access::kReadOnly);
+  if (seg.size() != bytes) {
+    throw BlackboardError(ErrorCode::kLayoutMismatch,
+                          fmt::format("/dev/shm/{} has {} bytes, the session's scene says {}",
+                                      modelSegmentName(session_), seg.size(), bytes));
+  }
+  return seg;
+}
 
 DynamicState ClientBlackboard::snapshot() const {
   DynamicState s{};

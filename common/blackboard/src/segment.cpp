@@ -29,6 +29,7 @@ void validateSessionName(const std::string& session) {
 
 std::string stateSegmentName(const std::string& session) { return "mkp." + session + ".state"; }
 std::string mboxSegmentName(const std::string& session) { return "mkp." + session + ".mbox"; }
+std::string modelSegmentName(const std::string& session) { return "mkp." + session + ".model"; }
 
 struct Segment::Impl {
   std::string name;

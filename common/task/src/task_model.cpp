@@ -193,10 +193,14 @@ mesh::TriMesh supportedMesh(const manikin::Member& m) {
 
 struct TaskModel::Impl {
   Impl(const mesh::TriMesh& env_W, std::vector<std::uint32_t> ids, const TaskParams& p,
-       std::vector<std::string> names, std::vector<std::uint8_t> bounds_solid)
+       std::vector<std::string> names, std::vector<std::uint8_t> bounds_solid,
+       std::shared_ptr<const collision::CollisionEnvironment> given)
       : params(p),
         env_mesh(env_W),
-        env(env_W, ids, std::move(bounds_solid)),
+        shared(given ? std::move(given)
+                     : std::make_shared<const collision::CollisionEnvironment>(
+                           env_W, ids, std::move(bounds_solid))),
+        env(*shared),
         man(p.stature),
         names(std::move(names)) {
     for (std::size_t t = 0; t < ids.size(); ++t) {
@@ -210,7 +214,8 @@ struct TaskModel::Impl {
   }
   TaskParams params;
   mesh::TriMesh env_mesh;
-  collision::CollisionEnvironment env;
+  std::shared_ptr<const collision::CollisionEnvironment> shared;
+  const collision::CollisionEnvironment& env;
   std::vector<std::vector<std::uint32_t>> per_obstacle;
   std::vector<std::vector<Eigen::Vector2d>> footprints;  // per obstacle
   manikin::Manikin man;
@@ -220,14 +225,21 @@ struct TaskModel::Impl {
 
 TaskModel::TaskModel(const mesh::TriMesh& env_W, std::vector<std::uint32_t> obstacle_of_triangle,
                      const TaskParams& params, std::vector<std::string> obstacle_names,
-                     std::vector<std::uint8_t> bounds_solid) {
+                     std::vector<std::uint8_t> bounds_solid,
+                     std::shared_ptr<const collision::CollisionEnvironment> environment) {
   if (env_W.empty()) throw std::invalid_argument("task model: the environment has no triangles");
+  if (environment && environment->triangleCount() != env_W.triangles.size()) {
+    throw std::invalid_argument("task model: the shared collision model has " +
+                                std::to_string(environment->triangleCount()) +
+                                " triangles, the scene " + std::to_string(env_W.triangles.size()));
+  }
   if (!(params.cone_facets >= 3)) {
     throw std::invalid_argument("task model: cone facets must be >= 3, got " +
                                 std::to_string(params.cone_facets));
   }
   impl_ = std::make_unique<Impl>(env_W, std::move(obstacle_of_triangle), params,
-                                 std::move(obstacle_names), std::move(bounds_solid));
+                                 std::move(obstacle_names), std::move(bounds_solid),
+                                 std::move(environment));
 }
 
 TaskParams TaskModel::paramsOf(const scene::Scene& scene) {
@@ -243,25 +255,29 @@ TaskParams TaskModel::paramsOf(const scene::Scene& scene) {
   return tp;
 }
 
-TaskModel TaskModel::fromScene(const scene::Scene& scene) {
-  mesh::TriMesh env;
-  std::vector<std::uint32_t> ids;
-  std::vector<std::string> names;
-  std::vector<std::uint8_t> bounds_solid;
+TaskModel::EnvironmentInputs TaskModel::environmentInputs(const scene::Scene& scene) {
+  EnvironmentInputs in;
   for (std::size_t i = 0; i < scene.obstacles.size(); ++i) {
     const scene::Obstacle& o = scene.obstacles[i];
-    mesh::append(env, o.mesh_W);
-    ids.resize(env.triangles.size(), static_cast<std::uint32_t>(i));
-    names.push_back(o.name);
+    mesh::append(in.mesh_W, o.mesh_W);
+    in.obstacle_of_triangle.resize(in.mesh_W.triangles.size(), static_cast<std::uint32_t>(i));
+    in.names.push_back(o.name);
     if (o.bounds_solid.size() == o.mesh_W.triangles.size()) {
-      bounds_solid.insert(bounds_solid.end(), o.bounds_solid.begin(), o.bounds_solid.end());
+      in.bounds_solid.insert(in.bounds_solid.end(), o.bounds_solid.begin(), o.bounds_solid.end());
     } else {
       const auto shells = scene::shellsOf(o);
-      bounds_solid.insert(bounds_solid.end(), shells.bounds_solid.begin(),
-                          shells.bounds_solid.end());
+      in.bounds_solid.insert(in.bounds_solid.end(), shells.bounds_solid.begin(),
+                             shells.bounds_solid.end());
     }
   }
-  return TaskModel(env, std::move(ids), paramsOf(scene), std::move(names), std::move(bounds_solid));
+  return in;
+}
+
+TaskModel TaskModel::fromScene(const scene::Scene& scene,
+                               std::shared_ptr<const collision::CollisionEnvironment> environment) {
+  EnvironmentInputs in = environmentInputs(scene);
+  return TaskModel(in.mesh_W, std::move(in.obstacle_of_triangle), paramsOf(scene),
+                   std::move(in.names), std::move(in.bounds_solid), std::move(environment));
 }
 
 TaskModel::TaskModel(TaskModel&&) noexcept = default;

@@ -27,6 +27,10 @@
 #include "mkp/scene/scene.hpp"
 #include "mkp/state/state.hpp"
 
+namespace mkp::collision {
+class CollisionEnvironment;
+}  // namespace mkp::collision
+
 namespace mkp::agent {
 
 /// An agent's memory between two of its ticks: a fixed-size value (it could live in a mailbox).
@@ -80,13 +84,16 @@ class Agent {
 };
 
 /// What the factory gets: the scene (static part: obstacles, manikin, cone range, task
-/// parameters), the agent's own options (after the shell's), and where it runs (for logging and
-/// for the operator's control requests; empty in-process).
+/// parameters), the agent's own options (after the shell's), where it runs (for logging and
+/// for the operator's control requests; empty in-process), and the session's collision model of
+/// the scene's environment when there is one (mapped from the server's model segment; null
+/// in-process: an agent that needs one builds it).
 struct Context {
   const scene::Scene& scene;
   std::vector<std::string> args;
   std::string session;
   std::string slot;
+  std::shared_ptr<const collision::CollisionEnvironment> environment;
 };
 
 /// Builds a ready agent; throws std::invalid_argument on bad options (message names the option).

@@ -2,6 +2,9 @@
 // Typed access to a session's two segments. The server side creates them (and owns their names);
 // the client side (agents, bbctl, viewers) maps the state read-only and the mailboxes read-write.
 
+#include <cstddef>
+#include <functional>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -37,6 +40,14 @@ struct SceneImage {
   std::vector<SceneTriangle> triangles;
 };
 
+/// The session's collision model, as the server hands it to create(): its size, its geometry
+/// hash, and what writes it into the segment (bytes long, zeroed, page-aligned).
+struct ModelImage {
+  std::uint64_t bytes = 0;
+  std::uint64_t hash = 0;
+  std::function<void(std::span<std::byte>)> write;
+};
+
 /// Bytes the state segment needs for this scene.
 std::size_t stateSegmentSize(const SceneImage& image);
 
@@ -44,22 +55,32 @@ std::size_t stateSegmentSize(const SceneImage& image);
 class ServerBlackboard {
  public:
   /// Creates the session's segments. A stale session (its server gone or silent for 2 s) is
-  /// cleaned up first; a live one throws kSessionLive.
-  static ServerBlackboard create(const std::string& session, const SceneImage& scene);
+  /// cleaned up first; a live one throws kSessionLive. The model segment is written before the
+  /// state is published, so an agent that sees the state finds the model; without a model
+  /// (model.bytes == 0) there is no model segment.
+  static ServerBlackboard create(const std::string& session, const SceneImage& scene,
+                                 const ModelImage& model = {});
+  /// create()'s first step on its own: throws kSessionLive when the session's server is alive,
+  /// removes a stale session's state segment. Lets a server refuse a live session before it
+  /// spends time on the collision model.
+  static void ensureSessionFree(const std::string& session);
 
   [[nodiscard]] StateHeader& state() { return *state_; }
   [[nodiscard]] MboxHeader& mbox() { return *mbox_; }
   [[nodiscard]] SceneView sceneView() const;
   [[nodiscard]] const std::string& session() const { return session_; }
+  /// The model segment's bytes (empty without a model).
+  [[nodiscard]] std::span<const std::byte> model() const;
 
   void publishState(const DynamicState& s);
   void publishRegistry(const Registry& r);
   void heartbeat();
 
  private:
-  ServerBlackboard(std::string session, Segment state, Segment mbox);
+  ServerBlackboard(std::string session, Segment state, Segment mbox, std::optional<Segment> model);
   std::string session_;
   Segment state_seg_, mbox_seg_;
+  std::optional<Segment> model_seg_;
   StateHeader* state_;
   MboxHeader* mbox_;
 };
@@ -80,6 +101,9 @@ class ClientBlackboard {
 
   /// A consistent copy of the dynamic state (retries while the server writes).
   [[nodiscard]] DynamicState snapshot() const;
+  /// Maps the session's model segment read-only; throws kNoSession when the session has none and
+  /// kLayoutMismatch when its size is not the one the static scene records.
+  [[nodiscard]] Segment openModel() const;
   [[nodiscard]] Registry registry() const;
   [[nodiscard]] bool serverAlive(std::uint64_t stale_after_ns = 1000000000ULL) const;
 

@@ -1,10 +1,13 @@
 #pragma once
-// The blackboard's shared-memory layout. Two segments per session:
+// The blackboard's shared-memory layout. Three segments per session:
 //  - the state segment, written by the server only and mapped read-only by everyone else: the
 //    static scene, the dynamic state (seqlock), the agent registry (seqlock), per-channel wake
 //    words and attach answers, command results;
 //  - the mailbox segment, writable by agents and control clients: attach requests, one mailbox per
-//    channel, the command queue. The server validates everything it reads from it.
+//    channel, the command queue. The server validates everything it reads from it;
+//  - the model segment, written by the server before the state is published, read-only for
+//    everyone else: the environment's collision model (its own versioned layout, see
+//    mkp/collision/environment_model.hpp).
 // Every type here lives in shared memory: trivially copyable, standard layout, fixed size, no
 // pointers (offsets from the segment base instead). Fields touched concurrently are plain integers
 // accessed through std::atomic_ref, so the structs stay PODs.
@@ -27,7 +30,9 @@ inline constexpr std::uint64_t kMboxMagic = 0x4d4b504d424f5845ULL;   // "MKPMBOX
 // 4: trunk headings for the intermediate targets and the spot (state and proposals).
 // 5: solids, surfaces and hollows: per triangle whether it bounds a solid, per obstacle its kind;
 //    the part the scene's target lies on.
-inline constexpr std::uint32_t kLayoutVersion = 5;
+// 6: the session's collision model, a third segment (mkp.<session>.model): its size and hash in
+//    the static scene.
+inline constexpr std::uint32_t kLayoutVersion = 6;
 
 inline constexpr std::size_t kMaxAgents = 16;    // logical agents (registry entries)
 inline constexpr std::size_t kMaxChannels = 32;  // attached processes (a swap briefly needs two)
@@ -140,6 +145,10 @@ struct StaticScene {
   double viewing_min, viewing_max;  // the task's eye-target viewing distance (m)
   std::uint64_t vertex_count, triangle_count;
   std::uint64_t obstacles_offset, vertices_offset, triangles_offset;  // from the segment base
+  // The collision model segment (mkp/collision/environment_model.hpp), built once by the server
+  // and mapped read-only by every agent: its size and its geometry hash.
+  std::uint64_t model_bytes;
+  std::uint64_t model_hash;
 };
 
 struct alignas(kCacheLine) StateHeader {
@@ -279,7 +288,7 @@ static_assert(sizeof(MailboxPost) % 8 == 0 && alignof(MailboxPost) >= 8);
 // kLayoutVersion (the pins below name the version they were measured at, so the compiler stops
 // whoever changes a type without deciding about the version).
 #define MKP_SHM_PIN(T, size, align)                                                  \
-  static_assert(kLayoutVersion == 5 && sizeof(T) == (size) && alignof(T) == (align), \
+  static_assert(kLayoutVersion == 6 && sizeof(T) == (size) && alignof(T) == (align), \
                 #T ": size or alignment changed; bump kLayoutVersion and update this pin")
 MKP_SHM_PIN(Contribution, 64, 8);
 MKP_SHM_PIN(DynamicState, 944, 8);
@@ -291,7 +300,7 @@ MKP_SHM_PIN(CommandResult, 256, 64);
 MKP_SHM_PIN(ObstacleRecord, 184, 8);
 MKP_SHM_PIN(SceneVertex, 24, 8);
 MKP_SHM_PIN(SceneTriangle, 20, 4);
-MKP_SHM_PIN(StaticScene, 624, 8);
+MKP_SHM_PIN(StaticScene, 640, 8);
 MKP_SHM_PIN(DoubleBuffered<DynamicState>, 1912, 8);
 MKP_SHM_PIN(DoubleBuffered<Registry>, 12840, 8);
 MKP_SHM_PIN(StateHeader, 34112, 64);

@@ -36,6 +36,7 @@ class BlackboardError : public std::runtime_error {
 void validateSessionName(const std::string& session);
 std::string stateSegmentName(const std::string& session);
 std::string mboxSegmentName(const std::string& session);
+std::string modelSegmentName(const std::string& session);
 
 class Segment {
  public:

@@ -186,12 +186,28 @@ class TaskModel {
   /// empty environment or a bad stature (message names the value). `obstacle_names[i]` names
   /// obstacle i in reports; missing ones are "obstacle_<i>". `bounds_solid[t]`: whether triangle
   /// t bounds a solid (collision::CollisionEnvironment; empty: all do).
+  /// `environment`, when given, is that environment's collision model built elsewhere (the
+  /// session's shared model): it is used instead of building one, after checking that its
+  /// triangle count is env_W's (std::invalid_argument otherwise).
   TaskModel(const mesh::TriMesh& env_W, std::vector<std::uint32_t> obstacle_of_triangle,
             const TaskParams& params, std::vector<std::string> obstacle_names = {},
-            std::vector<std::uint8_t> bounds_solid = {});
+            std::vector<std::uint8_t> bounds_solid = {},
+            std::shared_ptr<const collision::CollisionEnvironment> environment = nullptr);
   /// The scene's obstacles with their classification (scene::Obstacle::bounds_solid; an obstacle
   /// not classified yet, as in a scene built in code, is classified here by the same rule).
-  [[nodiscard]] static TaskModel fromScene(const scene::Scene& scene);
+  /// `environment`: as above (built from environmentInputs(scene)).
+  [[nodiscard]] static TaskModel fromScene(
+      const scene::Scene& scene,
+      std::shared_ptr<const collision::CollisionEnvironment> environment = nullptr);
+  /// What the environment's collision model is built from: the scene's obstacles merged in
+  /// order, the obstacle of each triangle, whether each bounds a solid.
+  struct EnvironmentInputs {
+    mesh::TriMesh mesh_W;
+    std::vector<std::uint32_t> obstacle_of_triangle;
+    std::vector<std::uint8_t> bounds_solid;
+    std::vector<std::string> names;
+  };
+  [[nodiscard]] static EnvironmentInputs environmentInputs(const scene::Scene& scene);
   /// Parameters of a scene file, without the environment (for tests and tools).
   [[nodiscard]] static TaskParams paramsOf(const scene::Scene& scene);
 

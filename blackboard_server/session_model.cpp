@@ -1,0 +1,89 @@
+#include "session_model.hpp"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cstring>
+#include <memory>
+#include <optional>
+
+#include "mkp/collision/environment_model.hpp"
+#include "mkp/model_cache/model_cache.hpp"
+#include "mkp/task/task_model.hpp"
+
+namespace mkp::server {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double secondsSince(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+}  // namespace
+
+bb::ModelImage sessionModel(const scene::Scene& scene, const std::filesystem::path& cache_dir,
+                            const Log& log) {
+  // Everything the image's writer needs lives here until the segment is written.
+  struct Held {
+    task::TaskModel::EnvironmentInputs inputs;
+    std::optional<collision::ModelBuild> build;
+    std::optional<model_cache::Mapped> cached;
+  };
+  auto held = std::make_shared<Held>();
+  held->inputs = task::TaskModel::environmentInputs(scene);
+  const auto& in = held->inputs;
+  if (in.mesh_W.triangles.empty()) return {};
+  const auto start = Clock::now();
+  const std::uint64_t hash =
+      collision::geometryHash(in.mesh_W, in.obstacle_of_triangle, in.bounds_solid);
+  std::string note;
+  held->cached = model_cache::find(cache_dir, hash, note);
+  if (!note.empty()) log(note);
+  bb::ModelImage image;
+  image.hash = hash;
+  if (held->cached) {
+    image.bytes = held->cached->bytes.size();
+    log(fmt::format("collision model of {} triangles mapped from the cache {} in {:.2f} s",
+                    in.mesh_W.triangles.size(), held->cached->file.string(), secondsSince(start)));
+    image.write = [held](std::span<std::byte> out) {
+      std::memcpy(out.data(), held->cached->bytes.data(), out.size());
+      held->cached.reset();
+    };
+    return image;
+  }
+  // Progress: a line at most every second and every 10 %, with the time left.
+  const std::size_t n = in.mesh_W.triangles.size();
+  collision::ModelBuildOptions options;
+  double last_fraction = 0.0;
+  auto last_line = start;
+  bool said = false;
+  options.progress = [&](double f) {
+    // A build under a second says nothing until its summary line.
+    if (f < 1.0 && (f - last_fraction < 0.1 || secondsSince(last_line) < 1.0)) return;
+    if (f >= 1.0 && !said) return;
+    said = true;
+    const double t = secondsSince(start);
+    const double left = f > 0.0 ? t * (1.0 - f) / f : 0.0;
+    log(fmt::format("building the collision model of {} triangles: {:.0f} %, {:.1f} s, about "
+                    "{:.1f} s left",
+                    n, 100.0 * f, t, left));
+    last_fraction = f;
+    last_line = Clock::now();
+  };
+  held->build.emplace(in.mesh_W, in.obstacle_of_triangle, in.bounds_solid, options);
+  image.bytes = held->build->bytes();
+  log(fmt::format("collision model of {} triangles built in {:.2f} s ({:.1f} MB, {:.0f} bytes a "
+                  "triangle)",
+                  n, secondsSince(start), static_cast<double>(image.bytes) / 1e6,
+                  static_cast<double>(image.bytes) / static_cast<double>(n)));
+  image.write = [held, cache_dir, hash, &log](std::span<std::byte> out) {
+    held->build->write(out);
+    held->build.reset();
+    std::string why;
+    if (!cache_dir.empty() && !model_cache::store(cache_dir, hash, out, why)) {
+      log(fmt::format("collision model not cached: {}", why));
+    }
+  };
+  return image;
+}
+
+}  // namespace mkp::server

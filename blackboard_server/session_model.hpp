@@ -1,0 +1,21 @@
+#pragma once
+// The session's collision model of the scene's environment: loaded from the disk cache when an
+// entry for the same geometry is there, else built on the machine's cores (with progress in the
+// log) and stored for the next session. The server writes it into the model segment once; every
+// agent maps it read-only (mkp/collision/environment_model.hpp).
+
+#include <filesystem>
+
+#include "mkp/blackboard/blackboard.hpp"
+#include "mkp/scene/scene.hpp"
+#include "slots.hpp"
+
+namespace mkp::server {
+
+/// The model image for ServerBlackboard::create (bytes == 0 when the scene has no triangles).
+/// `cache_dir` empty: no cache. Throws std::invalid_argument on bad geometry (the message
+/// names it).
+[[nodiscard]] bb::ModelImage sessionModel(const scene::Scene& scene,
+                                          const std::filesystem::path& cache_dir, const Log& log);
+
+}  // namespace mkp::server

@@ -1,0 +1,47 @@
+#pragma once
+// The environment's collision model (mkp/collision/environment_model.hpp) cached on disk, one
+// file per model named by the hash of its inputs ("<16 hex>.mkpenv"): the second load of a
+// mock-up, and every study job after the first, maps the file instead of building the tree.
+//
+// Safety: a file is written under a unique temporary name and renamed into place, so concurrent
+// sessions and MPI ranks on one machine never read half a file, and a builder killed midway
+// leaves only its temporary, which the next store() removes once its process is gone. A file is
+// used only after checkModel(kDeep) (every index and the payload hash) and a match of its
+// geometry hash with the key; a damaged, truncated or old-version file is removed and the model
+// rebuilt, with one line saying why.
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+
+namespace mkp::model_cache {
+
+/// $MKP_MODEL_CACHE when set ("off": no cache), else $XDG_CACHE_HOME/mkp/models, else
+/// $HOME/.cache/mkp/models; empty when there is none.
+[[nodiscard]] std::filesystem::path defaultDir();
+
+/// The file that holds (or would hold) the model of `hash` in `dir`.
+[[nodiscard]] std::filesystem::path fileFor(const std::filesystem::path& dir, std::uint64_t hash);
+
+/// A cached model mapped read-only; `mapping` keeps `bytes` alive.
+struct Mapped {
+  std::span<const std::byte> bytes;
+  std::shared_ptr<const void> mapping;
+  std::filesystem::path file;
+};
+
+/// The model of `hash` from `dir`, checked in full. nullopt when there is none (note empty) or
+/// when the file was refused (note says why in one line; the file is removed).
+[[nodiscard]] std::optional<Mapped> find(const std::filesystem::path& dir, std::uint64_t hash,
+                                         std::string& note);
+
+/// Writes `model` as the entry of `hash` atomically. False, and note says why, when it cannot
+/// (a cache never fails a load). Removes the temporaries of builders that are gone.
+bool store(const std::filesystem::path& dir, std::uint64_t hash, std::span<const std::byte> model,
+           std::string& note);
+
+}  // namespace mkp::model_cache

@@ -1,0 +1,150 @@
+#include "mkp/model_cache/model_cache.hpp"
+
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <signal.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
+#include <random>
+
+#include "mkp/collision/environment_model.hpp"
+
+namespace mkp::model_cache {
+namespace fs = std::filesystem;
+
+namespace {
+constexpr const char* kSuffix = ".mkpenv";
+
+// ".<entry name>.<pid>.<random>.tmp": whose builder it was, so a later store() knows when it is
+// safe to remove.
+bool ownerGone(const std::string& name) {
+  const auto first = name.find(kSuffix);
+  if (name.empty() || name[0] != '.' || first == std::string::npos || !name.ends_with(".tmp")) {
+    return false;
+  }
+  const auto pid_at = first + std::strlen(kSuffix) + 1;
+  const auto pid_end = name.find('.', pid_at);
+  if (pid_end == std::string::npos) return false;
+  const long pid = std::strtol(name.substr(pid_at, pid_end - pid_at).c_str(), nullptr, 10);
+  return pid > 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH;
+}
+
+void removeOrphans(const fs::path& dir) {
+  std::error_code ec;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    if (ownerGone(it->path().filename().string())) {
+      std::error_code rm;
+      fs::remove(it->path(), rm);
+    }
+  }
+}
+}  // namespace
+
+fs::path defaultDir() {
+  if (const char* d = std::getenv("MKP_MODEL_CACHE"); d != nullptr && d[0] != '\0') {
+    if (std::string(d) == "off") return {};
+    return fs::path(d);
+  }
+  if (const char* x = std::getenv("XDG_CACHE_HOME"); x != nullptr && x[0] == '/') {
+    return fs::path(x) / "mkp" / "models";
+  }
+  if (const char* h = std::getenv("HOME"); h != nullptr && h[0] == '/') {
+    return fs::path(h) / ".cache" / "mkp" / "models";
+  }
+  return {};
+}
+
+fs::path fileFor(const fs::path& dir, std::uint64_t hash) {
+  return dir / fmt::format("{:016x}{}", hash, kSuffix);
+}
+
+std::optional<Mapped> find(const fs::path& dir, std::uint64_t hash, std::string& note) {
+  note.clear();
+  if (dir.empty()) return std::nullopt;
+  const fs::path file = fileFor(dir, hash);
+  const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) {
+    if (errno != ENOENT) note = fmt::format("cannot open {}: {}", file.string(), std::strerror(errno));
+    return std::nullopt;
+  }
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || st.st_size <= 0) {
+    ::close(fd);
+    note = fmt::format("{} is empty; rebuilding", file.string());
+    std::error_code ec;
+    fs::remove(file, ec);
+    return std::nullopt;
+  }
+  const auto size = static_cast<std::size_t>(st.st_size);
+  void* p = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE, fd, 0);
+  ::close(fd);
+  if (p == MAP_FAILED) {
+    note = fmt::format("cannot map {}: {}", file.string(), std::strerror(errno));
+    return std::nullopt;
+  }
+  std::shared_ptr<const void> mapping(p, [size](const void* q) { ::munmap(const_cast<void*>(q), size); });
+  const std::span<const std::byte> bytes(static_cast<const std::byte*>(p), size);
+  std::string bad = collision::checkModel(bytes, collision::ModelCheck::kDeep);
+  if (bad.empty()) {
+    collision::ModelHeader h;
+    std::memcpy(&h, bytes.data(), sizeof(h));
+    if (h.geometry_hash != hash) bad = "it holds the model of another scene";
+  }
+  if (!bad.empty()) {
+    note = fmt::format("cached collision model {} refused ({}); rebuilding", file.string(), bad);
+    std::error_code ec;
+    fs::remove(file, ec);
+    return std::nullopt;
+  }
+  return Mapped{bytes, std::move(mapping), file};
+}
+
+bool store(const fs::path& dir, std::uint64_t hash, std::span<const std::byte> model,
+           std::string& note) {
+  note.clear();
+  if (dir.empty()) return false;
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) {
+    note = fmt::format("cannot create {}: {}", dir.string(), ec.message());
+    return false;
+  }
+  removeOrphans(dir);
+  const fs::path file = fileFor(dir, hash);
+  const fs::path tmp = dir / fmt::format(".{}.{}.{}.tmp", file.filename().string(), ::getpid(),
+                                         std::random_device{}());
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  if (fd < 0) {
+    note = fmt::format("cannot write in {}: {}", dir.string(), std::strerror(errno));
+    return false;
+  }
+  std::size_t done = 0;
+  while (done < model.size()) {
+    const ssize_t n = ::write(fd, model.data() + done, model.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;
+    done += static_cast<std::size_t>(n);
+  }
+  const bool written = done == model.size() && ::fsync(fd) == 0;
+  const int write_errno = errno;
+  ::close(fd);
+  if (!written) {
+    note = fmt::format("cannot write {}: {}", tmp.string(), std::strerror(write_errno));
+    fs::remove(tmp, ec);
+    return false;
+  }
+  fs::rename(tmp, file, ec);
+  if (ec) {
+    note = fmt::format("cannot rename into {}: {}", file.string(), ec.message());
+    fs::remove(tmp, ec);
+    return false;
+  }
+  return true;
+}
+
+}  // namespace mkp::model_cache
