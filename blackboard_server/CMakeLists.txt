@@ -12,10 +12,10 @@ add_library(mkp_server_core STATIC server.cpp slots.cpp attach.cpp supervision.c
 target_include_directories(mkp_server_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mkp_server_core
   PUBLIC mkp::blackboard mkp::board_scene mkp::master mkp::scene mkp::task mkp::json_reader nlohmann_json::nlohmann_json
-  PRIVATE mkp_command_executor mkp::state_json fmt::fmt mkp::options)
+  PRIVATE mkp_command_executor mkp::state_json mkp::gltf_export fmt::fmt mkp::options)
 
 add_executable(blackboard_server main.cpp)
-target_link_libraries(blackboard_server PRIVATE mkp_server_core CLI11::CLI11 fmt::fmt mkp::options)
+target_link_libraries(blackboard_server PRIVATE mkp_server_core mkp::gltf_export CLI11::CLI11 fmt::fmt mkp::options)
 mkp_executable(blackboard_server)
 
 # bbctl's command-line parser on its own (the fuzz target drives it too).

@@ -10,6 +10,7 @@
 
 #include "agent_set.hpp"
 #include "mkp/blackboard/segment.hpp"
+#include "mkp/gltf_export/gltf_export.hpp"
 #include "server.hpp"
 #include "solve_factory.hpp"
 
@@ -32,7 +33,7 @@ static int run(int argc, char** argv) {
       "into a shared-memory blackboard, starts the agent set, runs the tick loop (agent i acts "
       "when tick mod rate_i = 0), applies the normalized contributions and writes a JSON report "
       "and a JSON-lines trajectory. Control it live with bbctl."};
-  std::string scene_file, session, agents_file, mode = "lockstep", report, trajectory,
+  std::string scene_file, session, agents_file, mode = "lockstep", report, trajectory, gltf,
                                                 solve = "auto";
   double hz = 100, deadline_ms = 2000, startup_timeout = 15,
          spin_us = mkp::server::ServerConfig{}.spin_us;
@@ -63,6 +64,12 @@ static int run(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--report", report, "Write the JSON run report here");
   app.add_option("--trajectory", trajectory, "Write the JSON-lines trajectory here");
+  app.add_option("--gltf", gltf,
+                 "At the end, after the report, write the scene and the final posture as glTF 2.0 "
+                 "here: .glb (binary) or .gltf (JSON, with FILE's .bin beside it). Nodes: the "
+                 "parts under 'parts' named as the scene's obstacles, the members under "
+                 "'manikin', 'target', 'vision_cone'; metres, z up turned y up by the root's -90 "
+                 "deg rotation about x. Failing to write it exits 3 (the report is kept)");
   app.add_option(
          "--solve", solve,
          "Solve predicate: auto (the task predicate), none (never), still:K (still for K ticks)")
@@ -90,6 +97,7 @@ static int run(int argc, char** argv) {
     cfg.startup_timeout_s = startup_timeout;
     cfg.report = report;
     cfg.trajectory = trajectory;
+    cfg.gltf = gltf;
     cfg.no_spawn = no_spawn;
     cfg.spin_us = spin_us;
     cfg.quiet = quiet;
@@ -105,6 +113,8 @@ static int run(int argc, char** argv) {
             fmt::format("output directory {} does not exist", out.parent_path().string()));
       }
     }
+    // Before the run: a path it could not write is bad input, not a failure after the solve.
+    if (!cfg.gltf.empty()) mkp::gltf_export::checkWritable(cfg.gltf);
     mkp::server::Server server(std::move(cfg), std::move(scene), std::move(check));
     std::signal(SIGINT, onSignal);
     std::signal(SIGTERM, onSignal);

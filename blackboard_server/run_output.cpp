@@ -12,6 +12,7 @@
 #include <stdexcept>
 
 #include "mkp/blackboard/sync.hpp"
+#include "mkp/gltf_export/gltf_export.hpp"
 #include "mkp/state_json/state_json.hpp"
 #include "slots.hpp"
 
@@ -146,6 +147,25 @@ void writeReport(const RunSummary& run, const std::filesystem::path& path, bool 
         bb::fixedString(e.name), e.rate, e.activations, e.late, e.rejected, e.mean_us, e.max_us);
   }
   std::fflush(stdout);
+}
+
+bool exportGltf(const std::filesystem::path& path, const scene::Scene& scene,
+                const bb::DynamicState& state, const Log& log) {
+  gltf_export::Posture p;
+  p.pose = {state.x, state.y, state.theta, state.z};
+  p.head = {state.alpha, state.beta, state.theta_b};
+  p.cone_half_angle = state.eps;
+  p.target_W = Eigen::Vector3d(state.target[0], state.target[1], state.target[2]);
+  p.target_radius = state.target_radius;
+  try {
+    const auto w = gltf_export::writeGltf(path, scene, p);
+    log(fmt::format("glTF {}: {} nodes, {} triangles, {} bytes", path.string(), w.nodes,
+                    w.triangles, w.bytes));
+    return true;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "blackboard_server[{}]: {}\n", log.session, e.what());
+    return false;
+  }
 }
 
 }  // namespace mkp::server

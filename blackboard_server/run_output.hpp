@@ -64,4 +64,9 @@ struct RunSummary {
 void writeReport(const RunSummary& run, const std::filesystem::path& path, bool quiet,
                  const Log& log);
 
+/// Writes the scene and the final posture as glTF 2.0 (mkp/gltf_export). A failure is one line
+/// on stderr, even when quiet (the exit code says it too): returns false.
+bool exportGltf(const std::filesystem::path& path, const scene::Scene& scene,
+                const bb::DynamicState& state, const Log& log);
+
 }  // namespace mkp::server

@@ -411,7 +411,9 @@ int Server::run() {
   writeReport(RunSummary{s.cfg.session, s.cfg.mode == Mode::kRealtime, s.cfg.hz, s.scene, s.state,
                          s.slots.reg, *s.check, s.end_status, s.end_reason, s.ticks_done, wall},
               s.cfg.report, s.cfg.quiet, s.log);
-  if (s.end_status == bb::RunStatus::kFailed) return 3;
+  // After the report, so that a failed export never costs the run's result.
+  const bool exported = s.cfg.gltf.empty() || exportGltf(s.cfg.gltf, s.scene, s.state, s.log);
+  if (s.end_status == bb::RunStatus::kFailed || !exported) return 3;
   return s.end_status == bb::RunStatus::kSolved ? 0 : 1;
 }
 

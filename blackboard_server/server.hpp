@@ -25,6 +25,7 @@ struct ServerConfig {
   double startup_timeout_s = 15.0;   // wait for the declared agents to attach
   std::filesystem::path report;      // empty: none
   std::filesystem::path trajectory;  // empty: none
+  std::filesystem::path gltf;        // scene and final posture as glTF 2.0; empty: none
   std::vector<AgentSpec> agents;     // declared slots; spawned unless no_spawn
   double spin_us = 100;              // waiters yield-spin this long before sleeping; longer than a
                                      // lockstep round keeps agents off the futex (5 agents: ~35 us)
@@ -40,7 +41,8 @@ class Server {
   Server(const Server&) = delete;
   Server& operator=(const Server&) = delete;
 
-  /// Runs to the end. Returns 0 solved, 1 ended unsolved, 3 runtime failure.
+  /// Runs to the end. Returns 0 solved, 1 ended unsolved, 3 runtime failure (also when the
+  /// glTF export failed: the report is written before it).
   int run();
   /// Async-signal-safe stop request.
   static void requestStop();

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # One-shot entry point: the agents solve a scene's access-and-visibility task.
 #   scripts/solve.sh SCENE [--agents FILE] [--report FILE] [--max-ticks N] [--waypoint X,Y]...
-#                    [--startup-timeout S]
+#                    [--startup-timeout S] [--gltf FILE]
 #
 # Build: the binaries are taken from $MKP_BIN_DIR (set by ctest), else $MKP_BUILD_DIR/bin, else
 # build/release/bin under the repository root. Missing binaries: one line, exit 2.
@@ -13,6 +13,14 @@
 # triangles, so a large mock-up needs more (scenes/lower_fuselage.json: 120).
 # Outputs: the report (default runs/<scene name>/report.json), trajectory.jsonl and topview.svg in
 # the report's directory.
+# --gltf FILE: also the scene and the final posture as glTF 2.0 (for Blender, a web viewer, a DMU
+# tool), written by the server after the report: FILE.glb binary, FILE.gltf JSON with its buffer
+# in the .bin of the same name. Nodes: "parts" (one per obstacle, named as in the scene),
+# "manikin" (one per member: pelvis, trunk, neck, head, upper_arm_l, ...), "target",
+# "vision_cone". Metres; the root turns our z-up world into glTF's y-up (-90 deg about x), so
+# Blender's importer shows it z up again. A name without .glb/.gltf or a directory that cannot be
+# created or written: one line, exit 2 before the run; an export that fails at the end: exit 3,
+# the report kept.
 # Waypoints: --waypoint X,Y (repeatable) appends intermediate floor targets. They are written into
 # a temporary copy of the scene (its relative mesh paths made absolute), so that they are on the
 # blackboard before tick 0: adding them with bbctl after start would race with the first ticks.
@@ -22,9 +30,9 @@
 set -uo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-usage() { echo "usage: solve.sh SCENE [--agents FILE] [--report FILE] [--max-ticks N] [--waypoint X,Y]... [--startup-timeout S]" >&2; }
+usage() { echo "usage: solve.sh SCENE [--agents FILE] [--report FILE] [--max-ticks N] [--waypoint X,Y]... [--startup-timeout S] [--gltf FILE]" >&2; }
 
-scene="" agents="" report="" max_ticks=20000 startup_timeout="" startup_given=0
+scene="" agents="" report="" max_ticks=20000 startup_timeout="" startup_given=0 gltf=""
 waypoints=()
 while (($#)); do
   case "$1" in
@@ -33,7 +41,9 @@ while (($#)); do
     --max-ticks) max_ticks="${2:-}"; shift 2 || { usage; exit 2; } ;;
     --waypoint) waypoints+=("${2:-}"); shift 2 || { usage; exit 2; } ;;
     --startup-timeout) startup_timeout="${2:-}" startup_given=1; shift 2 || { usage; exit 2; } ;;
-    -h|--help) usage; exit 0 ;;
+    --gltf) gltf="${2:-}"; shift 2 || { usage; exit 2; } ;;
+    # The comment block above is the manual.
+    -h|--help) sed -n '2,/^set -uo pipefail/{/^set -uo/d;s/^# \{0,1\}//;p}' "${BASH_SOURCE[0]}"; exit 0 ;;
     -*) echo "solve.sh: unknown option '$1'" >&2; usage; exit 2 ;;
     *) if [[ -n "$scene" ]]; then echo "solve.sh: more than one scene given" >&2; usage; exit 2; fi
        scene="$1"; shift ;;
@@ -67,6 +77,17 @@ name="$(basename "$scene" .json)"
 [[ -n "$report" ]] || report="$root/runs/$name/report.json"
 outdir="$(dirname "$report")"
 mkdir -p "$outdir" || { echo "solve.sh: cannot create '$outdir'" >&2; exit 2; }
+if [[ -n "$gltf" ]]; then
+  # Checked here, in one line each, before a solve that would end without its export.
+  shopt -s nocasematch
+  [[ "$gltf" == *.glb || "$gltf" == *.gltf ]] ||
+    { echo "solve.sh: --gltf needs a file name ending in .glb or .gltf, got '$gltf'" >&2; exit 2; }
+  shopt -u nocasematch
+  gltf_dir="$(dirname "$gltf")"
+  mkdir -p "$gltf_dir" 2>/dev/null || { echo "solve.sh: cannot write the glTF file '$gltf': cannot create '$gltf_dir'" >&2; exit 2; }
+  [[ -w "$gltf_dir" && ! -d "$gltf" && ( ! -e "$gltf" || -w "$gltf" ) ]] ||
+    { echo "solve.sh: cannot write the glTF file '$gltf'" >&2; exit 2; }
+fi
 trajectory="$outdir/trajectory.jsonl"
 topview="$outdir/topview.svg"
 log="$outdir/server.log"
@@ -113,6 +134,7 @@ fi
 
 extra=()
 ((startup_given)) && extra+=(--startup-timeout "$startup_timeout")
+[[ -n "$gltf" ]] && extra+=(--gltf "$gltf")
 "$bin/blackboard_server" --scene "$run_scene" --session "$session" --agents "$agents" --mode lockstep \
   --max-ticks "$max_ticks" --report "$report" --trajectory "$trajectory" --solve auto "${extra[@]}" 2>"$log" &
 server_pid=$!
@@ -133,5 +155,6 @@ if ((rc <= 1)); then
   echo "report: $report"
   echo "trajectory: $trajectory"
   [[ -f "$topview" ]] && echo "top view: $topview"
+  [[ -n "$gltf" ]] && echo "glTF: $gltf"
 fi
 exit "$rc"

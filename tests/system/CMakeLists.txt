@@ -1,7 +1,7 @@
 # End-to-end: scripts/solve.sh with the real server and agent processes on the shipped scenes.
 mkp_gtest(system_tests
-  SOURCES solve_e2e_test.cpp
-  LIBS mkp_test_support mkp::mesh nlohmann_json::nlohmann_json)
+  SOURCES solve_e2e_test.cpp gltf_e2e_test.cpp
+  LIBS mkp_test_support mkp::mesh mkp::scene nlohmann_json::nlohmann_json assimp::assimp)
 # The e2e runs need the binaries they start.
 get_property(agent_targets GLOBAL PROPERTY MKP_AGENT_TARGETS)
 add_dependencies(system_tests blackboard_server bbctl mkp_topview ${agent_targets})
