@@ -5,8 +5,10 @@
 #
 # A pool of N concurrent sessions on this machine (default: the number of cores). Output
 # (default runs/<study file name>/): results.csv, results.json, report.html, journal.jsonl and
-# jobs/<target>/<manikin>/ (scene, report, trajectory, top view). --resume finishes a study that
-# was killed at any point; each job missing from the journal runs once.
+# jobs/<target>/<manikin>/ (scene, report, trajectory, top view, and posture.glb: the job's scene
+# and final posture as glTF 2.0, parts and members as named nodes, z up turned y up; mkp_study
+# --no-gltf leaves it out; study/README.md). --resume finishes a study that was killed at any
+# point; each job missing from the journal runs once.
 # --mpi N: the same study under OpenMPI on this machine (or on the hosts of $MKP_MPI_HOSTFILE):
 # mpirun --enable-recovery --bind-to none -np N mkp_study --mpi (N ranks: rank 0 coordinates,
 # N-1 sessions), --allow-run-as-root as root, --oversubscribe when N exceeds the cores. mpirun

@@ -156,7 +156,9 @@ JobOutcome runJob(const RunConfig& cfg, const JobSpec& spec, const std::atomic<b
                                            fmt::format("{}", cfg.deadline_ms),
                                            "--startup-timeout",
                                            fmt::format("{}", cfg.startup_timeout_s)};
-  const pid_t pid = spawn(server, summary, log);
+  std::vector<std::string> argv = server;
+  if (cfg.gltf) argv.insert(argv.end(), {"--gltf", (work / "posture.glb").string()});
+  const pid_t pid = spawn(argv, summary, log);
   if (pid < 0) {
     out.reason = "cannot start blackboard_server (fork failed)";
   } else {

@@ -82,7 +82,7 @@ int run(int argc, char** argv) {
       "was interrupted: --resume finishes it); 2: bad input."};
   std::string study_file, out_dir, session_prefix = "st";
   unsigned jobs = std::max(1u, std::thread::hardware_concurrency());
-  bool resume = false, mpi = false, quiet = false;
+  bool resume = false, mpi = false, quiet = false, no_gltf = false;
   double job_timeout = 600, lost_after = 10;
   app.add_option("STUDY", study_file, "Study file (JSON)")->required();
   app.add_option("--out", out_dir, "Output directory (default: runs/<study file name>)");
@@ -104,6 +104,11 @@ int run(int argc, char** argv) {
                  "Session names are <prefix><pid>_<job>_<attempt> (letters, digits, _ . -)")
       ->capture_default_str();
   app.add_flag("--quiet", quiet, "No progress lines");
+  app.add_flag("--no-gltf", no_gltf,
+               "No jobs/<target>/<manikin>/posture.glb (the job's scene and final posture as "
+               "glTF 2.0: parts named as the scene's obstacles, the manikin's members, target, "
+               "vision cone; z up turned y up). scenes/lower_fuselage.json (1.14 M triangles) "
+               "makes each 21 MB");
   app.add_option("--exit-code-file", g_exit_code_file,
                  "Rank 0 writes its exit code here (mpirun --enable-recovery always exits 0)");
   try {
@@ -153,6 +158,7 @@ int run(int argc, char** argv) {
     ctx.cfg.max_ticks = ctx.study.max_ticks;
     ctx.cfg.startup_timeout_s = ctx.study.startup_timeout_s;
     ctx.cfg.timeout_s = job_timeout;
+    ctx.cfg.gltf = !no_gltf;
     ctx.out = fs::absolute(out_dir.empty() ? fs::path("runs") / fs::path(study_file).stem()
                                            : fs::path(out_dir))
                   .lexically_normal();

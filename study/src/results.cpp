@@ -325,7 +325,10 @@ Summary writeResults(const Study& study, const fs::path& dir,
             << "/topview.svg\"><img loading=\"lazy\" alt=\"top view\" src=\"" << html(jd)
             << "/topview.svg\"></a>";
         }
-        h << "<span class=\"small\"><a href=\"" << html(jd) << "/report.json\">report</a></span>";
+        h << "<span class=\"small\"><a href=\"" << html(jd) << "/report.json\">report</a>";
+        if (v != Verdict::kNotRun && fs::exists(dir / jd / "posture.glb"))
+          h << " &middot; <a href=\"" << html(jd) << "/posture.glb\" download>3D (glTF)</a>";
+        h << "</span>";
       }
       h << "</td>";
     }

@@ -14,6 +14,7 @@
 #include <set>
 #include <sstream>
 
+#include "gltf_reader.hpp"
 #include "mkp/scene/scene.hpp"
 #include "mkp/study/study_file.hpp"
 #include "process.hpp"
@@ -120,7 +121,8 @@ void expectCompleteResults(const fs::path& out, std::size_t jobs) {
     EXPECT_TRUE(j.at("ran").get<bool>()) << j.dump();
     EXPECT_TRUE(j.at("report").is_object());
     const fs::path jd = out / j.at("dir").get<std::string>();
-    for (const char* f : {"report.json", "trajectory.jsonl", "topview.svg", "scene.json"}) {
+    for (const char* f :
+         {"report.json", "trajectory.jsonl", "topview.svg", "scene.json", "posture.glb"}) {
       EXPECT_TRUE(fs::exists(jd / f)) << jd / f;
     }
   }
@@ -176,6 +178,35 @@ TEST_F(Study, ResultsDoNotDependOnJobsOrOrder) {
       << r1.out;
   EXPECT_NE(r1.out.find("Every manikin can see: ahead."), std::string::npos) << r1.out;
   EXPECT_NE(r1.out.find("[4/4]"), std::string::npos) << "plain progress lines: " << r1.out;
+
+  // Each job's glTF beside its report: the scene's parts, the job's manikin at its final pose,
+  // the job's own target (glTF y up: our (x, y, z) is (x, z, -y)).
+  const json results = json::parse(readFile(dir.path() / "one/results.json"));
+  for (const auto& j : results.at("jobs")) {
+    const fs::path jd = dir.path() / "one" / j.at("dir").get<std::string>();
+    const auto nodes = readGltf(jd / "posture.glb");
+    const GltfNode* parts = findGltfNode(nodes, "parts");
+    ASSERT_NE(parts, nullptr);
+    EXPECT_EQ(parts->children.size(), scene::loadScene(scene("open_room")).obstacles.size());
+    const GltfNode* body = findGltfNode(nodes, "manikin");
+    ASSERT_NE(body, nullptr);
+    EXPECT_EQ(body->children.size(), 16u);
+    const auto& f = j.at("report").at("final");
+    EXPECT_NEAR(body->global(0, 3), f.at("x").get<double>(), 1e-5) << jd;
+    EXPECT_NEAR(-body->global(2, 3), f.at("y").get<double>(), 1e-5) << jd;
+    const GltfNode* target = findGltfNode(nodes, "target");
+    ASSERT_NE(target, nullptr);
+    const double want_x = j.at("target") == "ahead" ? 0.0 : 6.0;
+    EXPECT_NEAR(target->global(0, 3), want_x, 1e-6) << jd;
+  }
+  // --no-gltf leaves it out.
+  json one = smallStudy();
+  one["targets"].erase(1);
+  one["manikins"].erase(1);
+  const auto r4 = runStudy(writeStudy(dir, "one.json", one), dir.path() / "nogltf", {"--no-gltf"});
+  ASSERT_EQ(r4.code, 0) << r4.out << r4.err;
+  EXPECT_TRUE(fs::exists(dir.path() / "nogltf/jobs/ahead/F5/report.json"));
+  EXPECT_FALSE(fs::exists(dir.path() / "nogltf/jobs/ahead/F5/posture.glb"));
 }
 
 TEST_F(Study, ResumeAfterSigkillRunsEachMissingJobOnce) {

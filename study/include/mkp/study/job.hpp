@@ -1,8 +1,8 @@
 #pragma once
 // One study job: a real lockstep session, exactly what scripts/solve.sh runs (blackboard_server
-// --mode lockstep --solve auto with the agent set, which spawns one process per agent; then
-// mkp_topview), on the job's own copy of the scene, with its outputs in the job's directory;
-// only the lockstep deadline and the agents' start-up time are longer (RunConfig).
+// --mode lockstep --solve auto with the agent set, which spawns one process per agent, and
+// --gltf; then mkp_topview), on the job's own copy of the scene, with its outputs in the job's
+// directory; only the lockstep deadline and the agents' start-up time are longer (RunConfig).
 
 #include <atomic>
 #include <cstdint>
@@ -24,6 +24,9 @@ struct RunConfig {
   // whatever runs beside it.
   double deadline_ms = 60000;
   double startup_timeout_s = 120;  // the study file's startup_timeout_s
+  // The server writes the job's scene and final posture as glTF (posture.glb beside report.json);
+  // mkp_study --no-gltf leaves it out (scenes/lower_fuselage.json, 1.14 M triangles: 21 MB each).
+  bool gltf = true;
 };
 
 // nlohmann::json's noexcept move runs its invariant assertion, which clang-tidy 14
