@@ -3,6 +3,7 @@
 // line and exit 2 before the run. Runs time out (never hang) and leave nothing in /dev/shm.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <signal.h>
 
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -92,6 +93,33 @@ TEST(system_Gltf, BadPathsAreOneLineAndExitTwoBeforeTheRun) {
   EXPECT_EQ(r.code, 2) << r.out << r.err;
   EXPECT_EQ(lineCount(r.err), 1u) << r.err;
   EXPECT_THAT(r.err, HasSubstr("cannot write the glTF file"));
+  EXPECT_TRUE(shmLeftovers(session).empty());
+}
+
+// An export that fails at the end (its directory went away during the run) keeps the report:
+// one line on stderr, even with --quiet, and exit 3.
+TEST(system_Gltf, AFailedExportAtTheEndKeepsTheReportAndExitsThree) {
+  TempDir dir;
+  const fs::path gone = dir.path() / "gone", report = dir.path() / "report.json";
+  fs::create_directory(gone);
+  const std::string session = uniqueSession("gltfend");
+  // Realtime without a solve predicate: it runs until stopped.
+  const Child c = spawn(
+      {(binDir() / "blackboard_server").string(), "--scene", shipped("open_room").string(),
+       "--session", session, "--mode", "realtime", "--hz", "50", "--max-ticks", "0", "--solve",
+       "none", "--quiet", "--report", report.string(), "--gltf", (gone / "x.glb").string()},
+      dir.path(), "server");
+  ASSERT_TRUE(eventually([&] { return !shmLeftovers(session).empty(); }, 10s));
+  fs::remove(gone);
+  kill(c.pid, SIGTERM);
+  const auto code = waitExit(c.pid, 30s);
+  if (!code) killAndReap(c.pid);
+  ASSERT_TRUE(code.has_value()) << "the server did not stop";
+  EXPECT_EQ(*code, 3);
+  const std::string err = readFile(c.err);
+  EXPECT_EQ(lineCount(err), 1u) << err;
+  EXPECT_THAT(err, HasSubstr("cannot write the glTF file " + (gone / "x.glb").string()));
+  EXPECT_TRUE(nlohmann::json::parse(readFile(report)).is_object());
   EXPECT_TRUE(shmLeftovers(session).empty());
 }
 
