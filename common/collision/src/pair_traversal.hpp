@@ -16,6 +16,29 @@
 
 namespace mkp::collision::detail {
 
+/// The triangles of an environment leaf whose plane an oriented box (axes `axis` as columns,
+/// centre, half extents) reaches, as a bit mask over the leaf's triangles. An axis-aligned leaf
+/// box round a large slanted triangle holds much space the triangle does not: a member box
+/// beside a rotated wall overlaps the leaf's box but lies wholly on one side of the wall's plane,
+/// and this test prunes it where FCL's flat per-triangle boxes did.
+inline unsigned leafPlanesReached(const EnvironmentImpl& env, const ModelNode& leaf,
+                                  unsigned candidates, const Eigen::Matrix3d& axis,
+                                  const Eigen::Vector3d& centre, const Eigen::Vector3d& half) {
+  unsigned reached = 0;
+  for (std::uint32_t k = 0; k < leaf.count; ++k) {
+    if (!(candidates & (1u << k))) continue;
+    const auto& t = env.triangles[env.leaf_triangles[leaf.first + k]].v;
+    const Eigen::Vector3d a = env.vertex(t[0]);
+    const Eigen::Vector3d n = (env.vertex(t[1]) - a).cross(env.vertex(t[2]) - a);
+    const double radius = (axis.transpose() * n).cwiseAbs().dot(half);
+    const double offset = n.dot(centre - a);
+    // A margin for roundings (and degenerate triangles, n = 0, are always kept).
+    if (std::abs(offset) <= radius * (1.0 + 1e-9) + 1e-12 * n.norm() * (1.0 + centre.norm()))
+      reached |= 1u << k;
+  }
+  return reached;
+}
+
 /// Calls leaf(env_triangle, body_triangle) for every pair of an environment leaf's triangle and a
 /// body leaf whose boxes overlap, the body at pose X_WM, the environment in world frame. leaf
 /// returns true to stop the descent. Returns true when a leaf stopped it.
@@ -50,30 +73,45 @@ bool forEachOverlappingLeafPair(const EnvironmentImpl& env, const Bvh& body,
     return fcl::obbDisjoint(w.axis, Eigen::Vector3d(w.center - centre), half,
                             body.getBV(ib).bv.obb.extent);
   };
-  // Explicit stack: environment trees can be deep.
-  thread_local std::vector<std::pair<std::uint32_t, int>> stack;
+  // Explicit stack: environment trees can be deep. Each entry carries, for an environment
+  // leaf, the mask of its triangles whose planes the body's boxes above still reached.
+  struct Pair {
+    std::uint32_t ie;
+    int ib;
+    unsigned planes;
+  };
+  constexpr unsigned kAll = (1u << kLeafTriangles) - 1;
+  thread_local std::vector<Pair> stack;
   stack.clear();
-  stack.emplace_back(0, 0);
+  stack.push_back({0, 0, kAll});
   Eigen::Vector3d centre, half;
   while (!stack.empty()) {
-    const auto [ie, ib] = stack.back();
+    const Pair p = stack.back();
     stack.pop_back();
-    const ModelNode& ne = env.nodes[ie];
+    const ModelNode& ne = env.nodes[p.ie];
     nodeBox(ne, centre, half);
-    if (disjoint(centre, half, ib)) continue;
-    const auto& nb = body.getBV(ib);
+    if (disjoint(centre, half, p.ib)) continue;
+    const auto& nb = body.getBV(p.ib);
     const bool le = ne.count > 0, lb = nb.isLeaf();
+    unsigned planes = p.planes;
+    if (le) {
+      const WorldBox& w = worldBox(p.ib);
+      planes = leafPlanesReached(env, ne, planes, w.axis, w.center, nb.bv.obb.extent);
+      if (planes == 0) continue;
+    }
     if (le && lb) {
-      for (std::uint32_t k = ne.first; k < ne.first + ne.count; ++k)
-        if (leaf(static_cast<int>(env.leaf_triangles[k]), nb.primitiveId())) return true;
+      for (std::uint32_t k = 0; k < ne.count; ++k) {
+        if (!(planes & (1u << k))) continue;
+        if (leaf(static_cast<int>(env.leaf_triangles[ne.first + k]), nb.primitiveId())) return true;
+      }
       continue;
     }
     if (lb || (!le && half.squaredNorm() > nb.bv.size())) {
-      stack.emplace_back(ne.first + 1, ib);
-      stack.emplace_back(ne.first, ib);
+      stack.push_back({ne.first + 1, p.ib, kAll});
+      stack.push_back({ne.first, p.ib, kAll});
     } else {
-      stack.emplace_back(ie, nb.rightChild());
-      stack.emplace_back(ie, nb.leftChild());
+      stack.push_back({p.ie, nb.rightChild(), planes});
+      stack.push_back({p.ie, nb.leftChild(), planes});
     }
   }
   return false;
@@ -100,8 +138,12 @@ bool forEachLeafInBox(const EnvironmentImpl& env, const Eigen::Matrix3d& R,
       stack.push_back(node.first);
       continue;
     }
-    for (std::uint32_t k = node.first; k < node.first + node.count; ++k)
-      if (leaf(static_cast<int>(env.leaf_triangles[k]))) return true;
+    const unsigned planes =
+        leafPlanesReached(env, node, (1u << kLeafTriangles) - 1, R, centre, half);
+    for (std::uint32_t k = 0; k < node.count; ++k) {
+      if (!(planes & (1u << k))) continue;
+      if (leaf(static_cast<int>(env.leaf_triangles[node.first + k]))) return true;
+    }
   }
   return false;
 }
