@@ -212,9 +212,9 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
 
   // The grid: the environment's floor box with the start and the target, plus a margin.
   Eigen::Vector2d lo = start.cwiseMin(g), hi = start.cwiseMax(g);
-  for (const auto& v : model.environmentMesh().vertices) {
-    lo = lo.cwiseMin(v.head<2>());
-    hi = hi.cwiseMax(v.head<2>());
+  if (const Eigen::AlignedBox3d box = model.environment().box(); !box.isEmpty()) {
+    lo = lo.cwiseMin(box.min().head<2>());
+    hi = hi.cwiseMax(box.max().head<2>());
   }
   lo -= Eigen::Vector2d::Constant(1.0);
   hi += Eigen::Vector2d::Constant(1.0);

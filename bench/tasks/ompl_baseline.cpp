@@ -157,7 +157,8 @@ OmplBaseline::OmplBaseline(const bb::DynamicState& initial,
     : impl_(std::make_unique<Impl>()) {
   impl_->initial = initial;
   impl_->model = std::move(model);
-  const auto [lo, hi] = mesh::bounds(impl_->model->environmentMesh());
+  const Eigen::AlignedBox3d box = impl_->model->environment().box();
+  const Eigen::Vector3d lo = box.min(), hi = box.max();
   impl_->x_lo = std::min({lo.x(), initial.x, initial.target[0]}) - kMargin;
   impl_->x_hi = std::max({hi.x(), initial.x, initial.target[0]}) + kMargin;
   impl_->y_lo = std::min({lo.y(), initial.y, initial.target[1]}) - kMargin;

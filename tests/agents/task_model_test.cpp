@@ -198,7 +198,7 @@ TEST(task_Model, LateralShadowOfTheShelfIsShorterOnThePlusXSide) {
 
 TEST(task_Model, FootprintIsTheConvexHullOfTheObstacleSeenFromAbove) {
   auto l = load("aircraft_trap");
-  const auto& mesh = l.model->environmentMesh();
+  const auto& env = l.model->environment();
   for (std::size_t o = 0; o < l.model->obstacleCount(); ++o) {
     const auto& hull = l.model->obstacleFootprint(o);
     ASSERT_GE(hull.size(), 3U) << "obstacle " << o;
@@ -212,8 +212,8 @@ TEST(task_Model, FootprintIsTheConvexHullOfTheObstacleSeenFromAbove) {
     bool on_hull_extreme = false;
     double max_x = -1e300;
     for (auto t : l.model->obstacleTriangles(o)) {
-      for (auto v : mesh.triangles[t]) {
-        const Eigen::Vector2d p(mesh.vertices[v].x(), mesh.vertices[v].y());
+      for (auto v : env.triangle(t)) {
+        const Eigen::Vector2d p(env.vertex(v).x(), env.vertex(v).y());
         max_x = std::max(max_x, p.x());
         for (std::size_t i = 0; i < hull.size(); ++i) {  // every vertex inside or on the hull
           EXPECT_GE(cross(hull[i], hull[(i + 1) % hull.size()], p), -1e-12) << "obstacle " << o;

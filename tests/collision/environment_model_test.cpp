@@ -259,6 +259,33 @@ TEST(collision_Model, DamagedOrForeignBytesAreRefusedWithOneLine) {
   }
 }
 
+TEST(collision_Model, TheMeshComesBackFromTheModelObstacleByObstacle) {
+  const Clutter c = clutter(0);
+  const CollisionEnvironment env(c.mesh, c.obstacle, c.solid);
+  ASSERT_EQ(env.vertexCount(), c.mesh.vertices.size());
+  for (std::size_t v = 0; v < c.mesh.vertices.size(); ++v)
+    EXPECT_EQ(env.vertex(v), c.mesh.vertices[v]);
+  Eigen::AlignedBox3d all;
+  for (std::size_t k = 0; k < env.obstacleCount(); ++k) {
+    std::vector<std::uint32_t> expected;
+    Eigen::AlignedBox3d box;
+    for (std::size_t t = 0; t < c.obstacle.size(); ++t) {
+      if (c.obstacle[t] != k) continue;
+      expected.push_back(static_cast<std::uint32_t>(t));
+      for (auto v : c.mesh.triangles[t]) box.extend(c.mesh.vertices[v]);
+    }
+    const auto got = env.obstacleTriangles(k);
+    EXPECT_EQ(std::vector<std::uint32_t>(got.begin(), got.end()), expected) << "obstacle " << k;
+    EXPECT_TRUE(env.obstacleBox(k).isApprox(box)) << "obstacle " << k;
+    all.extend(box);
+    for (auto t : got) EXPECT_EQ(env.triangle(t), c.mesh.triangles[t]);
+  }
+  EXPECT_TRUE(env.box().isApprox(all));
+  EXPECT_THROW((void)env.vertex(env.vertexCount()), std::out_of_range);
+  EXPECT_THROW((void)env.triangle(env.triangleCount()), std::out_of_range);
+  EXPECT_THROW((void)env.obstacleTriangles(env.obstacleCount()), std::out_of_range);
+}
+
 TEST(collision_Model, TheGeometryHashFollowsEveryInput) {
   const Clutter c = clutter(0);
   const auto base = geometryHash(c.mesh, c.obstacle, c.solid);

@@ -82,7 +82,7 @@ SceneImage sceneImage(const scene::Scene& s) {
   return image;
 }
 
-scene::Scene sceneOf(const SceneView& view) {
+scene::Scene sceneOf(const SceneView& view, SceneMeshes meshes) {
   const StaticScene& p = view.params();
   scene::Scene s;
   s.name = std::string(fixedString(p.name));
@@ -113,6 +113,13 @@ scene::Scene sceneOf(const SceneView& view) {
     scene::Obstacle o;
     o.name = std::string(fixedString(r.name));
     o.kind = std::string(fixedString(r.kind));
+    if (r.shell_kind <= static_cast<std::uint8_t>(mesh::ShellKind::kHollow))
+      o.shell_kind = static_cast<mesh::ShellKind>(r.shell_kind);
+    if (r.solid_override != 0) o.solid = r.solid_override == 1;
+    if (meshes == SceneMeshes::kWithout) {
+      s.obstacles.push_back(std::move(o));
+      continue;
+    }
     o.mesh_W.vertices.reserve(r.vertex_count);
     for (std::uint64_t v = 0; v < r.vertex_count; ++v) {
       const auto& q = vertices[r.first_vertex + v].p;
@@ -132,9 +139,6 @@ scene::Scene sceneOf(const SceneView& view) {
       o.bounds_solid.push_back(
           (triangles[r.first_triangle + t].flags & kTriangleBoundsSolid) != 0 ? 1 : 0);
     }
-    if (r.shell_kind <= static_cast<std::uint8_t>(mesh::ShellKind::kHollow))
-      o.shell_kind = static_cast<mesh::ShellKind>(r.shell_kind);
-    if (r.solid_override != 0) o.solid = r.solid_override == 1;
     s.obstacles.push_back(std::move(o));
   }
   return s;

@@ -304,6 +304,8 @@ EnvironmentImpl::EnvironmentImpl(std::span<const std::byte> b, std::shared_ptr<c
   leaf_triangles = sectionOf<std::uint32_t>(bytes, header.leaf_triangles);
   obstacle_first = sectionOf<std::uint32_t>(bytes, header.obstacle_first);
   obstacle_triangles = sectionOf<std::uint32_t>(bytes, header.obstacle_triangles);
+  obstacle_all_first = sectionOf<std::uint32_t>(bytes, header.obstacle_all_first);
+  obstacle_all_triangles = sectionOf<std::uint32_t>(bytes, header.obstacle_all_triangles);
   obstacle_count = static_cast<std::uint32_t>(header.obstacle_count);
   const auto obstacles = sectionOf<ModelObstacle>(bytes, header.obstacles);
   obstacle_box.reserve(obstacle_count);
@@ -366,6 +368,50 @@ CollisionEnvironment::~CollisionEnvironment() = default;
 
 std::size_t CollisionEnvironment::triangleCount() const { return impl_->triangles.size(); }
 std::size_t CollisionEnvironment::obstacleCount() const { return impl_->obstacle_count; }
+std::size_t CollisionEnvironment::vertexCount() const { return impl_->vertices.size(); }
+
+Eigen::Vector3d CollisionEnvironment::vertex(std::size_t v) const {
+  if (v >= impl_->vertices.size()) {
+    throw std::out_of_range("CollisionEnvironment::vertex: vertex " + std::to_string(v) +
+                            " out of range (" + std::to_string(impl_->vertices.size()) +
+                            " vertices)");
+  }
+  return impl_->vertex(static_cast<std::uint32_t>(v));
+}
+
+std::array<std::uint32_t, 3> CollisionEnvironment::triangle(std::size_t t) const {
+  if (t >= impl_->triangles.size()) {
+    throw std::out_of_range("CollisionEnvironment::triangle: triangle " + std::to_string(t) +
+                            " out of range (" + std::to_string(impl_->triangles.size()) +
+                            " triangles)");
+  }
+  const auto& v = impl_->triangles[t].v;
+  return {v[0], v[1], v[2]};
+}
+
+std::span<const std::uint32_t> CollisionEnvironment::obstacleTriangles(std::size_t k) const {
+  if (k >= impl_->obstacle_count) {
+    throw std::out_of_range("CollisionEnvironment::obstacleTriangles: obstacle " +
+                            std::to_string(k) + " out of range");
+  }
+  const std::uint32_t first = impl_->obstacle_all_first[k];
+  return impl_->obstacle_all_triangles.subspan(first, impl_->obstacle_all_first[k + 1] - first);
+}
+
+Eigen::AlignedBox3d CollisionEnvironment::obstacleBox(std::size_t k) const {
+  if (k >= impl_->obstacle_count) {
+    throw std::out_of_range("CollisionEnvironment::obstacleBox: obstacle " + std::to_string(k) +
+                            " out of range");
+  }
+  return impl_->obstacle_box[k];
+}
+
+Eigen::AlignedBox3d CollisionEnvironment::box() const {
+  Eigen::AlignedBox3d all;
+  for (const auto& b : impl_->obstacle_box)
+    if (!b.isEmpty()) all.extend(b);
+  return all;
+}
 
 std::uint32_t CollisionEnvironment::obstacleOfTriangle(std::size_t triangle) const {
   if (triangle >= impl_->obstacle_of_triangle.size()) {

@@ -58,6 +58,9 @@ struct EnvironmentImpl {
   // obstacle_triangles[obstacle_first[k] .. obstacle_first[k + 1]).
   std::span<const std::uint32_t> obstacle_first;
   std::span<const std::uint32_t> obstacle_triangles;
+  // Every triangle of obstacle k: obstacle_all_triangles[obstacle_all_first[k] .. [k + 1]).
+  std::span<const std::uint32_t> obstacle_all_first;
+  std::span<const std::uint32_t> obstacle_all_triangles;
 
   /// A view of `bytes` (already checked by checkModel).
   EnvironmentImpl(std::span<const std::byte> bytes, std::shared_ptr<const void> owner);

@@ -318,12 +318,21 @@ NearestPair nearestPair(const EnvironmentImpl& env, const PosedBody& body, doubl
       made[i] = 1;
     }
   };
+  // A lower bound of the distance between the two boxes: the larger of the gap between the
+  // world boxes and the gap along the body box's own axes (both separate the boxes' contents).
   auto bound = [&](std::uint32_t ie, int ib) {
     Eigen::Vector3d c, h;
     detail::nodeBox(env.nodes[ie], c, h);
     bodyBox(ib);
     const auto i = static_cast<std::size_t>(ib);
-    return ((c - body_c[i]).cwiseAbs() - h - body_h[i]).cwiseMax(0.0).norm();
+    const Eigen::Vector3d d = c - body_c[i];
+    const double world = (d.cwiseAbs() - h - body_h[i]).cwiseMax(0.0).norm();
+    const fcl::OBBd& b = tree.getBV(ib).bv.obb;
+    const Eigen::Matrix3d axes = R * b.axis;
+    const Eigen::Vector3d along = axes.transpose() * d;
+    const Eigen::Vector3d env_half = axes.transpose().cwiseAbs() * h;
+    const double own = (along.cwiseAbs() - env_half - b.extent).cwiseMax(0.0).norm();
+    return std::max(world, own);
   };
   struct Pair {
     double bound;

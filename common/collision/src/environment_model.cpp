@@ -324,6 +324,18 @@ ModelBuild::ModelBuild(const mesh::TriMesh& mesh_W,
         obstacle_triangles_[next[obstacle_of_triangle[i]]++] = static_cast<std::uint32_t>(i);
   }
 
+  // Every obstacle's triangles, in triangle order.
+  obstacle_all_first_.assign(obstacle_count + 1, 0);
+  for (std::size_t i = 0; i < nt; ++i) ++obstacle_all_first_[obstacle_of_triangle[i] + 1];
+  for (std::uint32_t k = 0; k < obstacle_count; ++k)
+    obstacle_all_first_[k + 1] += obstacle_all_first_[k];
+  obstacle_all_triangles_.resize(nt);
+  {
+    std::vector<std::uint32_t> next(obstacle_all_first_.begin(), obstacle_all_first_.end() - 1);
+    for (std::size_t i = 0; i < nt; ++i)
+      obstacle_all_triangles_[next[obstacle_of_triangle[i]]++] = static_cast<std::uint32_t>(i);
+  }
+
   // The tree: triangle boxes (float, outward), then the top-down build.
   std::vector<Box> tri_box(nt);
   for (std::size_t i = 0; i < nt; ++i) {
@@ -377,6 +389,8 @@ ModelBuild::ModelBuild(const mesh::TriMesh& mesh_W,
   section(h.obstacles, obstacle_count * sizeof(ModelObstacle));
   section(h.obstacle_first, (obstacle_count + 1) * sizeof(std::uint32_t));
   section(h.obstacle_triangles, obstacle_triangles_.size() * sizeof(std::uint32_t));
+  section(h.obstacle_all_first, (obstacle_count + 1) * sizeof(std::uint32_t));
+  section(h.obstacle_all_triangles, nt * sizeof(std::uint32_t));
   h.total_bytes = at;
 }
 
@@ -403,6 +417,8 @@ void ModelBuild::write(std::span<std::byte> out) const {
   put(header_.obstacles, obstacles_.data());
   put(header_.obstacle_first, obstacle_first_.data());
   put(header_.obstacle_triangles, obstacle_triangles_.data());
+  put(header_.obstacle_all_first, obstacle_all_first_.data());
+  put(header_.obstacle_all_triangles, obstacle_all_triangles_.data());
   ModelHeader h = header_;
   h.payload_hash = hashBytes(base + sizeof(ModelHeader), out.size() - sizeof(ModelHeader));
   std::memcpy(base, &h, sizeof(h));
@@ -426,6 +442,8 @@ std::string checkSections(const ModelHeader& h, std::size_t size) {
       {"obstacles", h.obstacles, h.obstacle_count, sizeof(ModelObstacle)},
       {"obstacle_first", h.obstacle_first, h.obstacle_count + 1, 4},
       {"obstacle_triangles", h.obstacle_triangles, h.solid_triangle_count, 4},
+      {"obstacle_all_first", h.obstacle_all_first, h.obstacle_count + 1, 4},
+      {"obstacle_all_triangles", h.obstacle_all_triangles, h.triangle_count, 4},
   };
   for (const auto& e : expected) {
     if (e.count > (1ULL << 40) || e.s.bytes != e.count * e.element) {
@@ -524,6 +542,17 @@ std::string checkModel(std::span<const std::byte> bytes, ModelCheck depth) {
     if (first[k + 1] < first[k]) return "collision model obstacle ranges out of order";
   for (std::uint64_t i = 0; i < h.solid_triangle_count; ++i)
     if (solid_list[i] >= h.triangle_count) return "collision model solid triangle out of range";
+  const auto* all_first = at<std::uint32_t>(bytes, h.obstacle_all_first);
+  const auto* all = at<std::uint32_t>(bytes, h.obstacle_all_triangles);
+  if (all_first[0] != 0 || all_first[h.obstacle_count] != h.triangle_count) {
+    return "collision model obstacle triangle lists do not add up";
+  }
+  for (std::uint64_t k = 0; k < h.obstacle_count; ++k) {
+    if (all_first[k + 1] < all_first[k]) return "collision model obstacle lists out of order";
+    for (std::uint32_t i = all_first[k]; i < all_first[k + 1]; ++i)
+      if (all[i] >= h.triangle_count || obstacle[all[i]] != k)
+        return "collision model obstacle " + std::to_string(k) + " lists a triangle not its own";
+  }
   return {};
 }
 

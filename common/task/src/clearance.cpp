@@ -69,13 +69,10 @@ struct Clearance::Impl {
         slack[i][j] = std::max(0.0, least);
       }
     }
-    const auto& mesh = model->environmentMesh();
     top_z.assign(model->obstacleCount(), -std::numeric_limits<double>::infinity());
     for (std::size_t o = 0; o < top_z.size(); ++o) {
-      for (const std::uint32_t t : model->obstacleTriangles(o)) {
-        for (const std::uint32_t v : mesh.triangles[t])
-          top_z[o] = std::max(top_z[o], mesh.vertices[v].z());
-      }
+      const Eigen::AlignedBox3d box = model->environment().obstacleBox(o);
+      if (!box.isEmpty()) top_z[o] = box.max().z();
     }
   }
 

@@ -133,12 +133,15 @@ std::vector<Eigen::Vector3d> coneVertices(const Eigen::Vector3d& p_WE, const Eig
 
 namespace {
 // Andrew's monotone chain over the floor projections of the triangles' vertices.
-std::vector<Eigen::Vector2d> footprintHull(const mesh::TriMesh& mesh,
-                                           const std::vector<std::uint32_t>& triangles) {
+std::vector<Eigen::Vector2d> footprintHull(const collision::CollisionEnvironment& env,
+                                           std::span<const std::uint32_t> triangles) {
   std::vector<Eigen::Vector2d> pts;
   pts.reserve(triangles.size() * 3);
   for (auto t : triangles) {
-    for (auto v : mesh.triangles[t]) pts.emplace_back(mesh.vertices[v].x(), mesh.vertices[v].y());
+    for (auto v : env.triangle(t)) {
+      const Eigen::Vector3d p = env.vertex(v);
+      pts.emplace_back(p.x(), p.y());
+    }
   }
   auto less = [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
     return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
@@ -192,54 +195,59 @@ mesh::TriMesh supportedMesh(const manikin::Member& m) {
 }  // namespace
 
 struct TaskModel::Impl {
-  Impl(const mesh::TriMesh& env_W, std::vector<std::uint32_t> ids, const TaskParams& p,
-       std::vector<std::string> names, std::vector<std::uint8_t> bounds_solid,
-       std::shared_ptr<const collision::CollisionEnvironment> given)
-      : params(p),
-        env_mesh(env_W),
-        shared(given ? std::move(given)
-                     : std::make_shared<const collision::CollisionEnvironment>(
-                           env_W, ids, std::move(bounds_solid))),
-        env(*shared),
-        man(p.stature),
+  Impl(std::shared_ptr<const collision::CollisionEnvironment> environment, const TaskParams& p,
+       std::vector<std::string> names)
+      : params(p), shared(std::move(environment)), env(*shared), man(p.stature),
         names(std::move(names)) {
-    for (std::size_t t = 0; t < ids.size(); ++t) {
-      if (ids[t] >= per_obstacle.size()) per_obstacle.resize(ids[t] + 1);
-      per_obstacle[ids[t]].push_back(static_cast<std::uint32_t>(t));
-    }
-    footprints.reserve(per_obstacle.size());
-    for (const auto& tris : per_obstacle) footprints.push_back(footprintHull(env_W, tris));
+    footprints.reserve(env.obstacleCount());
+    for (std::size_t o = 0; o < env.obstacleCount(); ++o)
+      footprints.push_back(footprintHull(env, env.obstacleTriangles(o)));
     bodies.reserve(man.members().size());
     for (const auto& m : man.members()) bodies.emplace_back(supportedMesh(m));
   }
   TaskParams params;
-  mesh::TriMesh env_mesh;
+  // The environment's collision model, maybe shared with other models or mapped from the
+  // session's segment: the only copy of the mesh a task model holds.
   std::shared_ptr<const collision::CollisionEnvironment> shared;
   const collision::CollisionEnvironment& env;
-  std::vector<std::vector<std::uint32_t>> per_obstacle;
   std::vector<std::vector<Eigen::Vector2d>> footprints;  // per obstacle
   manikin::Manikin man;
   std::vector<collision::CollisionBody> bodies;
   std::vector<std::string> names;  // per obstacle, may be shorter than the obstacle count
 };
 
+namespace {
+void checkParams(const TaskParams& params) {
+  if (!(params.cone_facets >= 3)) {
+    throw std::invalid_argument("task model: cone facets must be >= 3, got " +
+                                std::to_string(params.cone_facets));
+  }
+}
+}  // namespace
+
+TaskModel::TaskModel(std::shared_ptr<const collision::CollisionEnvironment> environment,
+                     const TaskParams& params, std::vector<std::string> obstacle_names) {
+  if (!environment) throw std::invalid_argument("task model: no environment");
+  checkParams(params);
+  impl_ = std::make_unique<Impl>(std::move(environment), params, std::move(obstacle_names));
+}
+
 TaskModel::TaskModel(const mesh::TriMesh& env_W, std::vector<std::uint32_t> obstacle_of_triangle,
                      const TaskParams& params, std::vector<std::string> obstacle_names,
                      std::vector<std::uint8_t> bounds_solid,
                      std::shared_ptr<const collision::CollisionEnvironment> environment) {
   if (env_W.empty()) throw std::invalid_argument("task model: the environment has no triangles");
+  checkParams(params);
   if (environment && environment->triangleCount() != env_W.triangles.size()) {
     throw std::invalid_argument("task model: the shared collision model has " +
                                 std::to_string(environment->triangleCount()) +
                                 " triangles, the scene " + std::to_string(env_W.triangles.size()));
   }
-  if (!(params.cone_facets >= 3)) {
-    throw std::invalid_argument("task model: cone facets must be >= 3, got " +
-                                std::to_string(params.cone_facets));
+  if (!environment) {
+    environment = std::make_shared<const collision::CollisionEnvironment>(
+        env_W, std::move(obstacle_of_triangle), std::move(bounds_solid));
   }
-  impl_ = std::make_unique<Impl>(env_W, std::move(obstacle_of_triangle), params,
-                                 std::move(obstacle_names), std::move(bounds_solid),
-                                 std::move(environment));
+  impl_ = std::make_unique<Impl>(std::move(environment), params, std::move(obstacle_names));
 }
 
 TaskParams TaskModel::paramsOf(const scene::Scene& scene) {
@@ -275,9 +283,29 @@ TaskModel::EnvironmentInputs TaskModel::environmentInputs(const scene::Scene& sc
 
 TaskModel TaskModel::fromScene(const scene::Scene& scene,
                                std::shared_ptr<const collision::CollisionEnvironment> environment) {
+  if (environment) {
+    // The scene may come without its meshes (an agent whose session shares the model): then
+    // only the obstacle count can be checked.
+    std::size_t triangles = 0;
+    std::vector<std::string> names;
+    for (const auto& o : scene.obstacles) {
+      triangles += o.mesh_W.triangles.size();
+      names.push_back(o.name);
+    }
+    if ((triangles > 0 && triangles != environment->triangleCount()) ||
+        environment->obstacleCount() > scene.obstacles.size()) {
+      throw std::invalid_argument(
+          "task model: the shared collision model (" +
+          std::to_string(environment->triangleCount()) + " triangles, " +
+          std::to_string(environment->obstacleCount()) + " obstacles) is not the scene's (" +
+          std::to_string(triangles) + " triangles, " + std::to_string(scene.obstacles.size()) +
+          " obstacles)");
+    }
+    return TaskModel(std::move(environment), paramsOf(scene), std::move(names));
+  }
   EnvironmentInputs in = environmentInputs(scene);
   return TaskModel(in.mesh_W, std::move(in.obstacle_of_triangle), paramsOf(scene),
-                   std::move(in.names), std::move(in.bounds_solid), std::move(environment));
+                   std::move(in.names), std::move(in.bounds_solid));
 }
 
 TaskModel::TaskModel(TaskModel&&) noexcept = default;
@@ -292,10 +320,9 @@ const collision::CollisionBody& TaskModel::body(std::size_t member) const {
 }
 const TaskParams& TaskModel::params() const { return impl_->params; }
 
-const mesh::TriMesh& TaskModel::environmentMesh() const { return impl_->env_mesh; }
-std::size_t TaskModel::obstacleCount() const { return impl_->per_obstacle.size(); }
-const std::vector<std::uint32_t>& TaskModel::obstacleTriangles(std::size_t obstacle) const {
-  return impl_->per_obstacle.at(obstacle);
+std::size_t TaskModel::obstacleCount() const { return impl_->env.obstacleCount(); }
+std::span<const std::uint32_t> TaskModel::obstacleTriangles(std::size_t obstacle) const {
+  return impl_->env.obstacleTriangles(obstacle);
 }
 
 const std::vector<Eigen::Vector2d>& TaskModel::obstacleFootprint(std::size_t obstacle) const {
@@ -333,7 +360,7 @@ ManikinContact TaskModel::contact(const bb::DynamicState& s) const {
   const Eigen::Vector3d p_WC(s.x, s.y, s.z);  // on the trunk's vertical axis
   collision::QueryOptions opt;
   opt.keep_segments = true;
-  const auto& mesh = impl_->env_mesh;
+  const collision::CollisionEnvironment& env = impl_->env;
   for (std::size_t i = 0; i < impl_->bodies.size(); ++i) {
     const Eigen::Isometry3d X_WM = impl_->man.X_WM(i, pose, head);
     auto r = collision::collisionLineRigid(impl_->env, impl_->bodies[i], X_WM, p_WC);
@@ -351,9 +378,9 @@ ManikinContact TaskModel::contact(const bb::DynamicState& s) const {
       // with depth. Stand-in gradient: into the environment's faces met, weighted by length.
       g = {};
       for (const auto& seg : r.segments) {
-        const auto& t = mesh.triangles[seg.env_triangle];
-        Eigen::Vector3d n = (mesh.vertices[t[1]] - mesh.vertices[t[0]])
-                                .cross(mesh.vertices[t[2]] - mesh.vertices[t[0]]);
+        const auto t = env.triangle(seg.env_triangle);
+        const Eigen::Vector3d v0 = env.vertex(t[0]);
+        Eigen::Vector3d n = (env.vertex(t[1]) - v0).cross(env.vertex(t[2]) - v0);
         if (!(n.norm() > 0)) continue;
         n.normalize();
         const double l = (seg.p_WB - seg.p_WA).norm();
@@ -508,7 +535,7 @@ LateralShadow lateralShadow(const TaskModel& model, const Eigen::Vector3d& p_WE,
   const Eigen::Vector3d lat = Eigen::Vector3d::UnitZ().cross(n);
   out.lateral_W = lat;
   const double cE = n.dot(p_WE), cG = n.dot(p_WG);
-  const auto& mesh = model.environmentMesh();
+  const collision::CollisionEnvironment& env = model.environment();
   std::vector<std::pair<double, double>> intervals;
   // Central projection from G keeps the sides of the plane through G and the lateral line: a
   // triangle wholly on one side of it cannot reach the line, whatever the clipping.
@@ -518,10 +545,10 @@ LateralShadow lateralShadow(const TaskModel& model, const Eigen::Vector3d& p_WE,
   for (std::uint32_t o : obstacles) {
     if (o >= model.obstacleCount()) continue;
     for (std::uint32_t t : model.obstacleTriangles(o)) {
-      const auto& tri = mesh.triangles[t];
-      const Eigen::Vector3d& v0 = mesh.vertices[tri[0]];
-      const Eigen::Vector3d& v1 = mesh.vertices[tri[1]];
-      const Eigen::Vector3d& v2 = mesh.vertices[tri[2]];
+      const auto tri = env.triangle(t);
+      const Eigen::Vector3d v0 = env.vertex(tri[0]);
+      const Eigen::Vector3d v1 = env.vertex(tri[1]);
+      const Eigen::Vector3d v2 = env.vertex(tri[2]);
       const double s0 = split.dot(v0 - p_WG), s1 = split.dot(v1 - p_WG), s2 = split.dot(v2 - p_WG);
       if ((s0 > 0 && s1 > 0 && s2 > 0) || (s0 < 0 && s1 < 0 && s2 < 0)) continue;
       const double front = cE + 1e-4, back = cG - 1e-4;

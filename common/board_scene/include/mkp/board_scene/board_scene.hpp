@@ -15,11 +15,17 @@ namespace mkp::bb {
 /// triangles (vertex indices global, each triangle with its obstacle's index).
 [[nodiscard]] SceneImage sceneImage(const scene::Scene& scene);
 
+enum class SceneMeshes {
+  kWith,     ///< every obstacle with its world mesh and solid flags
+  kWithout,  ///< names, kinds and classification only: for a process that maps the session's
+             ///< collision model, which holds the mesh once for everyone
+};
+
 /// The static scene as the scene library's value (obstacles with their world meshes, manikin,
 /// cone range, task parameters): exactly what the server wrote. Target, Δ values and intermediate
 /// targets live in the dynamic state and are left at their defaults. Throws BlackboardError
 /// (kLayoutMismatch) on inconsistent records.
-[[nodiscard]] scene::Scene sceneOf(const SceneView& view);
+[[nodiscard]] scene::Scene sceneOf(const SceneView& view, SceneMeshes meshes = SceneMeshes::kWith);
 
 /// All obstacles merged in one world-frame mesh, with the obstacle index of each triangle.
 [[nodiscard]] mesh::TriMesh environmentOf(const SceneView& view,

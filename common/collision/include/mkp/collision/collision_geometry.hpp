@@ -15,6 +15,7 @@
 // exclusive access. A moved-from object may only be destroyed or assigned to.
 
 #include <Eigen/Geometry>
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <span>
@@ -67,6 +68,15 @@ class CollisionEnvironment {
 
   [[nodiscard]] std::size_t triangleCount() const;
   [[nodiscard]] std::size_t obstacleCount() const;
+  /// The mesh as the model holds it (for consumers that need triangles: no copy of the mesh is
+  /// needed beside the model). Throw std::out_of_range for an index out of range.
+  [[nodiscard]] std::size_t vertexCount() const;
+  [[nodiscard]] Eigen::Vector3d vertex(std::size_t v) const;
+  [[nodiscard]] std::array<std::uint32_t, 3> triangle(std::size_t t) const;
+  /// Every triangle of obstacle k, ascending; its box (empty when it has none); the box of all.
+  [[nodiscard]] std::span<const std::uint32_t> obstacleTriangles(std::size_t k) const;
+  [[nodiscard]] Eigen::AlignedBox3d obstacleBox(std::size_t k) const;
+  [[nodiscard]] Eigen::AlignedBox3d box() const;
   /// The model's bytes (to write it to a segment or a file) and the hash of its inputs.
   [[nodiscard]] std::span<const std::byte> model() const;
   [[nodiscard]] std::uint64_t geometryHash() const;

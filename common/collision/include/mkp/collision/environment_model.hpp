@@ -29,7 +29,9 @@ namespace mkp::collision {
 
 inline constexpr std::uint64_t kModelMagic = 0x444d564e45504b4dULL;  // "MKPENVMD"
 // 1: AABB tree (float bounds rounded outward), leaves of up to 4 triangles, double vertices.
-inline constexpr std::uint32_t kModelVersion = 1;
+// 2: every obstacle's triangles (not only those bounding a solid), so that no process needs a
+//    mesh of its own beside the model.
+inline constexpr std::uint32_t kModelVersion = 2;
 inline constexpr std::uint32_t kLeafTriangles = 4;
 
 struct ModelSection {
@@ -46,7 +48,7 @@ struct ModelHeader {
   std::uint64_t payload_hash;   // of every byte after the header
   std::uint64_t vertex_count, triangle_count, node_count, obstacle_count, solid_triangle_count;
   ModelSection vertices, triangles, obstacle_of_triangle, bounds_solid, nodes, leaf_triangles,
-      obstacles, obstacle_first, obstacle_triangles;
+      obstacles, obstacle_first, obstacle_triangles, obstacle_all_first, obstacle_all_triangles;
 };
 
 struct ModelVertex {
@@ -71,7 +73,7 @@ struct ModelObstacle {
   double probe[3];
 };
 
-static_assert(std::is_trivially_copyable_v<ModelHeader> && sizeof(ModelHeader) == 224);
+static_assert(std::is_trivially_copyable_v<ModelHeader> && sizeof(ModelHeader) == 256);
 static_assert(std::is_trivially_copyable_v<ModelNode> && sizeof(ModelNode) == 32);
 static_assert(sizeof(ModelVertex) == 24 && sizeof(ModelTriangle) == 12);
 static_assert(sizeof(ModelObstacle) == 120);
@@ -108,6 +110,7 @@ class ModelBuild {
   std::vector<std::uint32_t> leaf_triangles_;
   std::vector<ModelObstacle> obstacles_;
   std::vector<std::uint32_t> obstacle_first_, obstacle_triangles_;
+  std::vector<std::uint32_t> obstacle_all_first_, obstacle_all_triangles_;
 };
 
 /// The content hash of a model's inputs, as ModelBuild stores it (a cache key).

@@ -44,6 +44,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -193,6 +194,10 @@ class TaskModel {
             const TaskParams& params, std::vector<std::string> obstacle_names = {},
             std::vector<std::uint8_t> bounds_solid = {},
             std::shared_ptr<const collision::CollisionEnvironment> environment = nullptr);
+  /// Over an environment's collision model built elsewhere (shared, or mapped from the
+  /// session's model segment): no mesh is copied.
+  TaskModel(std::shared_ptr<const collision::CollisionEnvironment> environment,
+            const TaskParams& params, std::vector<std::string> obstacle_names = {});
   /// The scene's obstacles with their classification (scene::Obstacle::bounds_solid; an obstacle
   /// not classified yet, as in a scene built in code, is classified here by the same rule).
   /// `environment`: as above (built from environmentInputs(scene)).
@@ -222,10 +227,9 @@ class TaskModel {
   [[nodiscard]] std::size_t memberCount() const;
   [[nodiscard]] const collision::CollisionBody& body(std::size_t member) const;
   [[nodiscard]] const TaskParams& params() const;
-  /// The environment as one world mesh, and the triangles of each obstacle.
-  [[nodiscard]] const mesh::TriMesh& environmentMesh() const;
+  /// The triangles of each obstacle (indices into environment()'s triangles).
   [[nodiscard]] std::size_t obstacleCount() const;
-  [[nodiscard]] const std::vector<std::uint32_t>& obstacleTriangles(std::size_t obstacle) const;
+  [[nodiscard]] std::span<const std::uint32_t> obstacleTriangles(std::size_t obstacle) const;
   /// Convex hull (counter-clockwise) of the floor projections (x, y) of an obstacle's vertices:
   /// extents of an obstacle along floor directions in O(hull) rather than O(triangles).
   [[nodiscard]] const std::vector<Eigen::Vector2d>& obstacleFootprint(std::size_t obstacle) const;
