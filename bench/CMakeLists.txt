@@ -1,5 +1,5 @@
 add_subdirectory(support)
-foreach(part ipc geometry system tasks cad agents)
+foreach(part ipc geometry system tasks cad agents scale)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
     add_subdirectory(${part})
   endif()

@@ -3,7 +3,9 @@
 #   scripts/bench.sh [--json FILE] [--smoke] [--no-setup]
 # JSON keys: ipc (bench_ipc), geometry (bench_geometry: query_us and segment_mb by triangle
 # count), system (bench_system), tasks (bench_tasks) — each when its benchmark is built — and
-# study (mkp_study on the aircraft trap: jobs/s with 1 and 2 workers, per-job overhead vs solve).
+# study (mkp_study on the aircraft trap: jobs/s with 1 and 2 workers, per-job overhead vs solve)
+# and scale (bench_scale: server and agents ready, memory, contact ticks/s and a solve on one
+# tank of 0.1 to 10 M triangles; minutes and about 10 GB at 10 M, smoke: 0.1 M only).
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 json="" smoke=() setup=1
@@ -99,6 +101,10 @@ print(f"{s['jobs']} jobs: {s['jobs_per_s_1']:.2f} jobs/s with 1 worker, {s['jobs
       f"(x{s['speedup_2']:.2f}); per job {s['job_s']:.2f} s = solve {s['solve_s']:.2f} s + overhead "
       f"{s['overhead_s']:.2f} s ({100 * s['overhead_fraction']:.0f} %); solve {s['solve_ticks_per_s']:.0f} ticks/s")
 PY
+fi
+if [[ -x "$MKP_BIN/bench_scale" ]]; then
+  echo "== scale (one tank of 0.1 to 10 M triangles: server ready cold and warm, agents ready, memory, contact, a solve)"
+  "$MKP_BIN/bench_scale" "${smoke[@]}" --json "$out"
 fi
 if [[ -x "$MKP_BIN/bench_step" ]]; then
   echo "== STEP loading (deflections against triangles and time; cold and warm cache)"
