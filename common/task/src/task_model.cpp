@@ -1,6 +1,7 @@
 #include "mkp/task/task_model.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <array>
 #include <cmath>
 #include <sstream>
@@ -132,17 +133,8 @@ std::vector<Eigen::Vector3d> coneVertices(const Eigen::Vector3d& p_WE, const Eig
 }
 
 namespace {
-// Andrew's monotone chain over the floor projections of the triangles' vertices.
-std::vector<Eigen::Vector2d> footprintHull(const collision::CollisionEnvironment& env,
-                                           std::span<const std::uint32_t> triangles) {
-  std::vector<Eigen::Vector2d> pts;
-  pts.reserve(triangles.size() * 3);
-  for (auto t : triangles) {
-    for (auto v : env.triangle(t)) {
-      const Eigen::Vector3d p = env.vertex(v);
-      pts.emplace_back(p.x(), p.y());
-    }
-  }
+// Andrew's monotone chain over points (sorted, duplicates dropped, in place).
+std::vector<Eigen::Vector2d> convexHull(std::vector<Eigen::Vector2d> pts) {
   auto less = [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
     return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
   };
@@ -164,6 +156,56 @@ std::vector<Eigen::Vector2d> footprintHull(const collision::CollisionEnvironment
   }
   hull.resize(k - 1);
   return hull;
+}
+
+// The hull of the floor projections of the triangles' vertices. A part of millions of triangles
+// would cost a sort of all its corners: the eight extreme points (along the axes and diagonals)
+// span an octagon of points of the set, and a point strictly inside it cannot be on the hull
+// (Akl and Toussaint's heuristic), so only the points outside it are kept and sorted.
+std::vector<Eigen::Vector2d> footprintHull(const collision::CollisionEnvironment& env,
+                                           std::span<const std::uint32_t> triangles) {
+  auto corners = [&](auto&& visit) {
+    for (auto t : triangles) {
+      for (auto v : env.triangle(t)) {
+        const Eigen::Vector3d p = env.vertex(v);
+        visit(Eigen::Vector2d(p.x(), p.y()));
+      }
+    }
+  };
+  const std::array<Eigen::Vector2d, 8> dirs{
+      Eigen::Vector2d(1, 0),  Eigen::Vector2d(1, 1),   Eigen::Vector2d(0, 1),
+      Eigen::Vector2d(-1, 1), Eigen::Vector2d(-1, 0),  Eigen::Vector2d(-1, -1),
+      Eigen::Vector2d(0, -1), Eigen::Vector2d(1, -1)};
+  if (triangles.empty()) return {};
+  std::array<Eigen::Vector2d, 8> extreme;
+  extreme.fill(Eigen::Vector2d::Zero());
+  std::array<double, 8> best;
+  best.fill(-std::numeric_limits<double>::infinity());
+  corners([&](const Eigen::Vector2d& p) {
+    for (std::size_t k = 0; k < 8; ++k) {
+      const double d = dirs[k].dot(p);
+      if (d > best[k]) {
+        best[k] = d;
+        extreme[k] = p;
+      }
+    }
+  });
+  const std::vector<Eigen::Vector2d> octagon =
+      convexHull(std::vector<Eigen::Vector2d>(extreme.begin(), extreme.end()));
+  auto strictlyInside = [&](const Eigen::Vector2d& p) {
+    if (octagon.size() < 3) return false;
+    for (std::size_t i = 0; i < octagon.size(); ++i) {
+      const Eigen::Vector2d& a = octagon[i];
+      const Eigen::Vector2d& b = octagon[(i + 1) % octagon.size()];
+      if ((b.x() - a.x()) * (p.y() - a.y()) - (b.y() - a.y()) * (p.x() - a.x()) <= 0) return false;
+    }
+    return true;
+  };
+  std::vector<Eigen::Vector2d> kept(octagon.begin(), octagon.end());
+  corners([&](const Eigen::Vector2d& p) {
+    if (!strictlyInside(p)) kept.push_back(p);
+  });
+  return convexHull(std::move(kept));
 }
 }  // namespace
 
