@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Sets up (packages + Release build) and runs the main job:
-#   scripts/main.sh                 solves scenes/aircraft_trap.json, then runs the study
+#   scripts/main.sh                 solves scenes/aircraft_trap.json (with its eye and side
+#                                   view pictures), then runs the study
 #                                   studies/aircraft_trap.json (5 inspection points x the
 #                                   default family F5/F50/M50/M95) and prints its summary
 #   scripts/main.sh SCENE [solve.sh options]    solves SCENE only
@@ -15,7 +16,8 @@ if (($#)); then
   exec "$root/scripts/solve.sh" "$scene" "$@"
 fi
 rc=0
-"$root/scripts/solve.sh" "$root/scenes/aircraft_trap.json" || rc=$?
+# --pictures: the first session shows what the manikin sees (skipped, in one line, without Chromium).
+"$root/scripts/solve.sh" "$root/scenes/aircraft_trap.json" --pictures || rc=$?
 ((rc == 0)) || exit "$rc"
 echo
 echo "== study: studies/aircraft_trap.json (every target x the default family)"

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # One-shot entry point: the agents solve a scene's access-and-visibility task.
 #   scripts/solve.sh SCENE [--agents FILE] [--report FILE] [--max-ticks N] [--waypoint X,Y]...
-#                    [--startup-timeout S] [--gltf FILE]
+#                    [--startup-timeout S] [--gltf FILE] [--pictures]
 #
 # Build: the binaries are taken from $MKP_BIN_DIR (set by ctest), else $MKP_BUILD_DIR/bin, else
 # build/release/bin under the repository root. Missing binaries: one line, exit 2.
@@ -22,6 +22,12 @@
 # Blender's importer shows it z up again. A name without .glb/.gltf or a directory that cannot be
 # created or written: one line, exit 2 before the run; an export that fails at the end: exit 3,
 # the report kept.
+# --pictures: also eye_view.png (what the manikin sees along its line of sight, the parts hiding
+# the target in magenta) and side_view.png (the posture from its right, the neck angle alpha
+# drawn) beside the report, by scripts/pictures.sh (three.js in headless Chromium, from the glTF:
+# --gltf FILE's, else a temporary one). About 2 s more; opt-in because solve.sh runs in loops,
+# tests and benchmarks where that would double a 1 s solve (the study draws them by default).
+# No Chromium: one line "pictures skipped: why", the exit code unchanged.
 # Waypoints: --waypoint X,Y (repeatable) appends intermediate floor targets. They are written into
 # a temporary copy of the scene (its relative mesh paths made absolute), so that they are on the
 # blackboard before tick 0: adding them with bbctl after start would race with the first ticks.
@@ -31,9 +37,9 @@
 set -uo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-usage() { echo "usage: solve.sh SCENE [--agents FILE] [--report FILE] [--max-ticks N] [--waypoint X,Y]... [--startup-timeout S] [--gltf FILE]" >&2; }
+usage() { echo "usage: solve.sh SCENE [--agents FILE] [--report FILE] [--max-ticks N] [--waypoint X,Y]... [--startup-timeout S] [--gltf FILE] [--pictures]" >&2; }
 
-scene="" agents="" report="" max_ticks=20000 startup_timeout="" startup_given=0 gltf=""
+scene="" agents="" report="" max_ticks=20000 startup_timeout="" startup_given=0 gltf="" pictures=0
 waypoints=()
 while (($#)); do
   case "$1" in
@@ -43,6 +49,7 @@ while (($#)); do
     --waypoint) waypoints+=("${2:-}"); shift 2 || { usage; exit 2; } ;;
     --startup-timeout) startup_timeout="${2:-}" startup_given=1; shift 2 || { usage; exit 2; } ;;
     --gltf) gltf="${2:-}"; shift 2 || { usage; exit 2; } ;;
+    --pictures) pictures=1; shift ;;
     # The comment block above is the manual.
     -h|--help) sed -n '2,/^set -uo pipefail/{/^set -uo/d;s/^# \{0,1\}//;p}' "${BASH_SOURCE[0]}"; exit 0 ;;
     -*) echo "solve.sh: unknown option '$1'" >&2; usage; exit 2 ;;
@@ -135,7 +142,10 @@ fi
 
 extra=()
 ((startup_given)) && extra+=(--startup-timeout "$startup_timeout")
-[[ -n "$gltf" ]] && extra+=(--gltf "$gltf")
+# The pictures are drawn from a glTF: the one asked for, else one in the temporary directory.
+glb="$gltf"
+((pictures)) && [[ -z "$glb" ]] && glb="$tmp/posture.glb"
+[[ -n "$glb" ]] && extra+=(--gltf "$glb")
 "$bin/blackboard_server" --scene "$run_scene" --session "$session" --agents "$agents" --mode lockstep \
   --max-ticks "$max_ticks" --report "$report" --trajectory "$trajectory" --solve auto "${extra[@]}" 2>"$log" &
 server_pid=$!
@@ -152,10 +162,21 @@ if ((rc <= 1)) && [[ -x "$bin/mkp_topview" ]]; then
   "$bin/mkp_topview" --scene "$run_scene" --trajectory "$trajectory" --out "$topview" >/dev/null 2>>"$log" \
     || echo "solve.sh: could not draw $topview (see $log)" >&2
 fi
+eye="$outdir/eye_view.png" side="$outdir/side_view.png"
+if ((rc <= 1 && pictures)); then
+  rm -f "$eye" "$side"  # never a previous run's pictures beside this report
+  "$root/scripts/pictures.sh" "$outdir" --glb "$glb" --title "$name" --quiet >"$tmp/pictures.out" 2>&1
+  case $? in
+    0) ;;
+    77) echo "solve.sh: $(grep -m1 '^pictures skipped' "$tmp/pictures.out")" >&2 ;;
+    *) echo "solve.sh: could not draw the pictures: $(grep -v '^pictures:' "$tmp/pictures.out" | head -n 1)" >&2 ;;
+  esac
+fi
 if ((rc <= 1)); then
   echo "report: $report"
   echo "trajectory: $trajectory"
   [[ -f "$topview" ]] && echo "top view: $topview"
   [[ -n "$gltf" ]] && echo "glTF: $gltf"
+  [[ -f "$eye" && -f "$side" ]] && echo "eye view: $eye" && echo "side view: $side"
 fi
 exit "$rc"

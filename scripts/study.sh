@@ -7,8 +7,10 @@
 # (default runs/<study file name>/): results.csv, results.json, report.html, journal.jsonl and
 # jobs/<target>/<manikin>/ (scene, report, trajectory, top view, and posture.glb: the job's scene
 # and final posture as glTF 2.0, parts and members as named nodes, z up turned y up; mkp_study
-# --no-gltf leaves it out; study/README.md). --resume finishes a study that was killed at any
-# point; each job missing from the journal runs once.
+# --no-gltf leaves it out; study/README.md), eye_view.png and side_view.png (what the manikin
+# sees, its neck angle: scripts/pictures.sh, one headless Chromium for the study; mkp_study
+# --no-pictures leaves them out). --resume finishes a study that was killed at any point; each
+# job missing from the journal runs once.
 # --mpi N: the same study under OpenMPI on this machine (or on the hosts of $MKP_MPI_HOSTFILE):
 # mpirun --enable-recovery --bind-to none -np N mkp_study --mpi (N ranks: rank 0 coordinates,
 # N-1 sessions), --allow-run-as-root as root, --oversubscribe when N exceeds the cores. mpirun

@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "mkp/study/results.hpp"
+#include "pictures.hpp"
 #include "runner.hpp"
 
 namespace fs = std::filesystem;
@@ -82,7 +83,7 @@ int run(int argc, char** argv) {
       "was interrupted: --resume finishes it); 2: bad input."};
   std::string study_file, out_dir, session_prefix = "st";
   unsigned jobs = std::max(1u, std::thread::hardware_concurrency());
-  bool resume = false, mpi = false, quiet = false, no_gltf = false;
+  bool resume = false, mpi = false, quiet = false, no_gltf = false, no_pictures = false;
   double job_timeout = 600, lost_after = 10;
   app.add_option("STUDY", study_file, "Study file (JSON)")->required();
   app.add_option("--out", out_dir, "Output directory (default: runs/<study file name>)");
@@ -109,6 +110,10 @@ int run(int argc, char** argv) {
                "glTF 2.0: parts named as the scene's obstacles, the manikin's members, target, "
                "vision cone; z up turned y up). scenes/lower_fuselage.json (1.14 M triangles) "
                "makes each 21 MB");
+  app.add_flag("--no-pictures", no_pictures,
+               "No eye_view.png / side_view.png per job (drawn from posture.glb by "
+               "scripts/pictures.sh: three.js in headless Chromium, one browser for the study, "
+               "fed each job as it ends; skipped with one line when Chromium is missing)");
   app.add_option("--exit-code-file", g_exit_code_file,
                  "Rank 0 writes its exit code here (mpirun --enable-recovery always exits 0)");
   try {
@@ -198,6 +203,7 @@ int run(int argc, char** argv) {
   if (mpi) MPI_Barrier(MPI_COMM_WORLD);  // rank 0 made the directories before anyone runs a job
   int code = 0;
   bool lost_rank = false;
+  std::optional<Pictures> pictures;  // rank 0
   try {
     if (rank == 0) {
       const std::size_t total = ctx.jobCount(), before = ctx.journal->done().size();
@@ -207,6 +213,21 @@ int run(int argc, char** argv) {
                  ctx.out.string());
       std::fflush(stdout);
       ctx.progress.emplace(total, before, quiet, mpi);
+      if (!no_pictures && !no_gltf) {
+        const char* env = std::getenv("MKP_PICTURES_SCRIPT");
+        pictures.emplace(env != nullptr ? fs::path(env) : fs::path(MKP_PICTURES_SCRIPT),
+                         ctx.out / "pictures.log");
+        const auto draw = [&](std::size_t index) {
+          const fs::path dir = ctx.spec(index, 0).dir;
+          if (fs::exists(dir / "posture.glb")) pictures->add(dir);
+        };
+        // Jobs done by an earlier run (--resume) whose pictures were not drawn yet.
+        for (const auto& [index, entry] : ctx.journal->done()) {
+          if (entry.value("ran", false) && !fs::exists(ctx.spec(index, 0).dir / "eye_view.png"))
+            draw(index);
+        }
+        ctx.on_recorded = draw;
+      }
     }
     if (mpi) {
       lost_rank = runMpi(ctx, rank, size, lost_after);
@@ -215,6 +236,18 @@ int run(int argc, char** argv) {
     }
     if (rank == 0) {
       ctx.progress->finish();
+      if (pictures) {
+        {
+          std::lock_guard lock(ctx.mu);
+          ctx.on_recorded = nullptr;
+        }
+        // The renderer draws a job in about 0.3 s; the margin covers a loaded machine.
+        const double limit =
+            g_interrupted.load() ? 5.0 : 60.0 + 5.0 * static_cast<double>(pictures->queued());
+        fmt::print("{}\n", pictures->finish(limit));
+      } else if (no_gltf && !no_pictures) {
+        fmt::print("pictures skipped: --no-gltf (they are drawn from posture.glb)\n");
+      }
       removeAttemptDirs(ctx.out);  // of attempts whose rank was lost
       const Summary sum = writeResults(ctx.study, ctx.out, ctx.journal->done(), utcNow());
       for (const auto& line : sum.lines) fmt::print("{}\n", line);

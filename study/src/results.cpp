@@ -272,6 +272,7 @@ Summary writeResults(const Study& study, const fs::path& dir,
     << "td.not_solved{background:#f4b8b8}td.not_run{background:#d8d8d8}td.missing{background:#fff}"
        "\n"
     << "td img{width:220px;display:block;margin-top:.3em;background:#fff}.small{font-size:85%}\n"
+    << ".views{display:flex;gap:4px;width:220px}.views a{flex:1}.views img{width:100%}\n"
     << ".legend span{display:inline-block;padding:.2em .5em;margin-right:.5em;border:1px solid "
        "#999}\n"
     << "</style></head><body>\n";
@@ -325,6 +326,17 @@ Summary writeResults(const Study& study, const fs::path& dir,
             << "/topview.svg\"><img loading=\"lazy\" alt=\"top view\" src=\"" << html(jd)
             << "/topview.svg\"></a>";
         }
+        // What the manikin sees and how it holds its head, side by side under the top view.
+        if (v != Verdict::kNotRun && fs::exists(dir / jd / "eye_view.png")) {
+          h << "<span class=\"views\">";
+          for (const char* view : {"eye_view", "side_view"}) {
+            if (!fs::exists(dir / jd / (std::string(view) + ".png"))) continue;
+            h << "<a href=\"" << html(jd) << "/" << view << ".png\"><img loading=\"lazy\" class=\""
+              << view << "\" alt=\"" << (view[0] == 'e' ? "eye view" : "side view")
+              << "\" src=\"" << html(jd) << "/" << view << ".png\"></a>";
+          }
+          h << "</span>";
+        }
         h << "<span class=\"small\"><a href=\"" << html(jd) << "/report.json\">report</a>";
         if (v != Verdict::kNotRun && fs::exists(dir / jd / "posture.glb"))
           h << " &middot; <a href=\"" << html(jd) << "/posture.glb\" download>3D (glTF)</a>";
@@ -335,8 +347,9 @@ Summary writeResults(const Study& study, const fs::path& dir,
     h << "</tr>\n";
   }
   h << "</tbody></table>\n<p class=\"small\">Each job is a lockstep session of the agents "
-       "(blackboard_server and one process per agent); its scene, report, trajectory and top view "
-       "are in jobs/&lt;target&gt;/&lt;manikin&gt;/. results.csv and results.json hold the same "
+       "(blackboard_server and one process per agent); its scene, report, trajectory, top view, "
+       "eye view (what the manikin sees; parts hiding the target in magenta) and side view (the "
+       "neck angle &alpha;) are in jobs/&lt;target&gt;/&lt;manikin&gt;/. results.csv and results.json hold the same "
        "records.</p>\n</body></html>\n";
   writeFile(dir / "report.html", h.str());
   return sum;

@@ -109,6 +109,7 @@ bool Context::recordEntry(const nlohmann::json& entry) {
     }
     progress->jobEnded(what, rec["solved"].get<bool>(), rec["ran"].get<bool>());
   }
+  if (on_recorded && entry.value("ran", false)) on_recorded(index);
   return true;
 }
 

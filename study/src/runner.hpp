@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -49,6 +50,8 @@ struct Context {
   std::optional<Journal> journal;  // rank 0 (or the local pool) only
   std::optional<Progress> progress;
   std::mutex mu;  // journal and progress
+  /// Called (under mu) with each job that ran, once journaled: the pictures are drawn from it.
+  std::function<void(std::size_t)> on_recorded;
 
   [[nodiscard]] std::size_t jobCount() const {
     return study.targets.size() * study.manikins.size();

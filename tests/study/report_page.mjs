@@ -49,7 +49,7 @@ const info = await page.evaluate(() => {
         color: getComputedStyle(td).backgroundColor,
       })),
     })),
-    images: [...document.querySelectorAll('#results img')].map((img) => ({ src: img.src, ok: img.complete && img.naturalWidth > 0 })),
+    images: [...document.querySelectorAll('#results img')].map((img) => ({ alt: img.alt, src: img.src, ok: img.complete && img.naturalWidth > 0 })),
     summary: [...document.querySelectorAll('#summary li')].map((li) => li.textContent),
   };
 });
@@ -65,8 +65,12 @@ info.rows.forEach((row, i) => {
   });
 });
 check(info.rows.find((r) => r.target === 'behind_wall')?.cells.every((c) => c.cls === 'not_solved' && c.text.includes('max ticks')), 'behind_wall: not solved, with its reason');
-check(info.images.length === targets.length * manikins.length, `a top view per job (${info.images.length})`);
-check(info.images.every((i) => i.ok), 'every top view loaded from the job directories');
+// A top view, an eye view and a side view per job (the study ran with its pictures).
+for (const alt of ['top view', 'eye view', 'side view']) {
+  const imgs = info.images.filter((i) => i.alt === alt);
+  check(imgs.length === targets.length * manikins.length, `a ${alt} per job (${imgs.length})`);
+}
+check(info.images.every((i) => i.ok), 'every picture loaded from the job directories');
 check(info.summary.some((s) => s.startsWith('No manikin of the family can see: behind_wall')), 'summary names the target nobody sees');
 check(info.summary.some((s) => s.startsWith('Worst comfort per target')), 'summary gives the worst comfort');
 check(foreign.length === 0, `no request leaves the file system (${foreign.join(' ')})`);

@@ -102,10 +102,14 @@ std::vector<std::size_t> journalJobs(const fs::path& dir) {
   return out;
 }
 
-RunResult runStudy(const fs::path& study, const fs::path& out, std::vector<std::string> extra) {
+/// Without pictures unless asked (pictures = true): tests/render checks them, and a browser per
+/// study would only slow these down.
+RunResult runStudy(const fs::path& study, const fs::path& out, std::vector<std::string> extra,
+                   bool pictures = false) {
   std::vector<std::string> argv = {studyBin(),   study.string(),     "--out",
                                    out.string(), "--session-prefix", prefix()};
   argv.insert(argv.end(), extra.begin(), extra.end());
+  if (!pictures) argv.emplace_back("--no-pictures");
   return run(argv, 240s);
 }
 
@@ -500,7 +504,8 @@ TEST_F(Study, ReportPageInHeadlessChromium) {
   json s = smallStudy();
   s["targets"].push_back({{"name", "left_high"}, {"xyz", {-1.0, 2.0, 1.8}}});
   const fs::path out = dir.path() / "out";
-  const auto r = runStudy(writeStudy(dir, "study.json", s), out, {"--jobs", "2"});
+  // With the pictures: the page must show them as it shows the top views.
+  const auto r = runStudy(writeStudy(dir, "study.json", s), out, {"--jobs", "2"}, true);
   ASSERT_EQ(r.code, 0) << r.out << r.err;
   const auto page =
       run({node, (sourceDir() / "tests/study/report_page.mjs").string(), "--page",

@@ -8,7 +8,8 @@ import { createRequire } from 'module';
 import { execFileSync, spawn } from 'child_process';
 import fs from 'fs';
 import path from 'path';
-import zlib from 'zlib';
+
+import { decodePng } from '../support/png.mjs';
 
 const args = {};
 for (let i = 2; i < process.argv.length; i += 2) args[process.argv[i].replace(/^--/, '')] = process.argv[i + 1];
@@ -32,36 +33,15 @@ async function until(pred, ms) {
 
 /// Pixel statistics of a PNG screenshot (8-bit RGB/RGBA, non-interlaced, as Chromium writes them).
 function pngStats(buf) {
-  let off = 8, width = 0, height = 0, bpp = 0;
-  const idat = [];
-  while (off < buf.length) {
-    const len = buf.readUInt32BE(off), type = buf.toString('ascii', off + 4, off + 8);
-    const data = buf.subarray(off + 8, off + 8 + len);
-    if (type === 'IHDR') { width = data.readUInt32BE(0); height = data.readUInt32BE(4); bpp = data[9] === 6 ? 4 : 3; }
-    if (type === 'IDAT') idat.push(data);
-    off += 12 + len;
-  }
-  const raw = zlib.inflateSync(Buffer.concat(idat));
-  const stride = width * bpp;
-  const cur = Buffer.alloc(stride), prev = Buffer.alloc(stride);
+  const { width, height, px } = decodePng(buf);
   let n = 0, sum = 0, sum2 = 0;
   const colours = new Set();
   for (let y = 0; y < height; y++) {
-    const f = raw[y * (stride + 1)];
-    const line = raw.subarray(y * (stride + 1) + 1, (y + 1) * (stride + 1));
-    for (let x = 0; x < stride; x++) {
-      const a = x >= bpp ? cur[x - bpp] : 0, b = prev[x], c = x >= bpp ? prev[x - bpp] : 0;
-      let v = line[x];
-      if (f === 1) v += a; else if (f === 2) v += b; else if (f === 3) v += (a + b) >> 1;
-      else if (f === 4) { const p = a + b - c, pa = Math.abs(p - a), pb = Math.abs(p - b), pc = Math.abs(p - c); v += pa <= pb && pa <= pc ? a : pb <= pc ? b : c; }
-      cur[x] = v & 255;
-    }
     for (let x = 0; x < width; x += 2) {
-      const i = x * bpp, l = 0.299 * cur[i] + 0.587 * cur[i + 1] + 0.114 * cur[i + 2];
+      const i = (y * width + x) * 3, l = 0.299 * px[i] + 0.587 * px[i + 1] + 0.114 * px[i + 2];
       n++; sum += l; sum2 += l * l;
-      colours.add((cur[i] >> 3) << 10 | (cur[i + 1] >> 3) << 5 | (cur[i + 2] >> 3));
+      colours.add((px[i] >> 3) << 10 | (px[i + 1] >> 3) << 5 | (px[i + 2] >> 3));
     }
-    cur.copy(prev);
   }
   const mean = sum / n;
   return { width, height, variance: sum2 / n - mean * mean, colours: colours.size };
