@@ -13,6 +13,7 @@
 #include <csignal>
 #include <functional>
 #include <optional>
+#include <thread>
 
 #include "attach.hpp"
 #include "collector.hpp"
@@ -39,10 +40,16 @@ struct Server::Impl {
   scene::Scene scene;
   std::unique_ptr<SolveCheck> check;
   Log log;
+  // Set by createBoard(): a model built here is stored in the cache once the session runs.
+  bool model_built = false;
+  std::uint64_t model_hash = 0;
   bb::ServerBlackboard board;
   // The session's collision model, a view of the model segment: the solve check and the
   // clearance query it as the agents do.
   std::shared_ptr<const collision::CollisionEnvironment> environment;
+  // Writes a model built here to the disk cache while the session runs; joined before the
+  // board (declared after it) is unmapped.
+  std::jthread cache_writer;
   Slots slots;
   AttachDesk attach;
   Supervisor sup;
@@ -90,13 +97,15 @@ struct Server::Impl {
     trajectory.emplace(cfg.trajectory, resume_point ? &*resume_point : nullptr, log);
   }
 
-  bb::ServerBlackboard createBoard() const {
+  bb::ServerBlackboard createBoard() {
     if (cfg.agents.size() > bb::kMaxAgents) {
       throw AgentSetError(fmt::format("at most {} agents per session", bb::kMaxAgents));
     }
     bb::ServerBlackboard::ensureSessionFree(cfg.session);
-    const bb::ModelImage model = sessionModel(scene, cfg.model_cache, log);
-    return bb::ServerBlackboard::create(cfg.session, bb::sceneImage(scene), model);
+    const SessionModel model = sessionModel(scene, cfg.model_cache, log);
+    model_built = model.built;
+    model_hash = model.image.hash;
+    return bb::ServerBlackboard::create(cfg.session, bb::sceneImage(scene), model.image);
   }
 
   bb::StateHeader& header() { return slots.header(); }
@@ -410,6 +419,13 @@ int Server::run() {
       if (pid == 0) s.end_reason = "cannot start agent " + spec.name;
       s.slots.art[bb::findAgent(s.slots.reg, spec.name)].spawned_pid = pid;
     }
+  }
+  // A model built here goes to the disk cache beside the session, not before it: writing and
+  // syncing half a gigabyte held the agents' start back by seconds at 10 M triangles.
+  if (s.model_built && !s.cfg.model_cache.empty()) {
+    s.cache_writer = std::jthread([&s] {
+      storeSessionModel(s.board.model(), s.model_hash, s.cfg.model_cache, s.log);
+    });
   }
   bool ok = s.end_reason.empty() && s.waitForStartup();
   s.start_ns = bb::monotonicNs();

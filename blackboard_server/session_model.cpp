@@ -20,8 +20,16 @@ double secondsSince(Clock::time_point t) {
 }
 }  // namespace
 
-bb::ModelImage sessionModel(const scene::Scene& scene, const std::filesystem::path& cache_dir,
-                            const Log& log) {
+void storeSessionModel(std::span<const std::byte> model, std::uint64_t hash,
+                       const std::filesystem::path& cache_dir, const Log& log) {
+  std::string why;
+  if (!cache_dir.empty() && !model.empty() && !model_cache::store(cache_dir, hash, model, why)) {
+    log(fmt::format("collision model not cached: {}", why));
+  }
+}
+
+SessionModel sessionModel(const scene::Scene& scene, const std::filesystem::path& cache_dir,
+                          const Log& log) {
   // Everything the image's writer needs lives here until the segment is written.
   struct Held {
     task::TaskModel::EnvironmentInputs inputs;
@@ -32,13 +40,14 @@ bb::ModelImage sessionModel(const scene::Scene& scene, const std::filesystem::pa
   held->inputs = task::TaskModel::environmentInputs(scene);
   const auto& in = held->inputs;
   if (in.mesh_W.triangles.empty()) return {};
+  SessionModel out;
   const auto start = Clock::now();
   const std::uint64_t hash =
       collision::geometryHash(in.mesh_W, in.obstacle_of_triangle, in.bounds_solid);
   std::string note;
   held->cached = model_cache::find(cache_dir, hash, note);
   if (!note.empty()) log(note);
-  bb::ModelImage image;
+  bb::ModelImage& image = out.image;
   image.hash = hash;
   if (held->cached) {
     image.bytes = held->cached->bytes.size();
@@ -48,7 +57,7 @@ bb::ModelImage sessionModel(const scene::Scene& scene, const std::filesystem::pa
       std::memcpy(out.data(), held->cached->bytes.data(), out.size());
       held->cached.reset();
     };
-    return image;
+    return out;
   }
   // Progress: a line at most every second and every 10 %, with the time left.
   const std::size_t n = in.mesh_W.triangles.size();
@@ -75,15 +84,12 @@ bb::ModelImage sessionModel(const scene::Scene& scene, const std::filesystem::pa
                   "triangle)",
                   n, secondsSince(start), static_cast<double>(image.bytes) / 1e6,
                   static_cast<double>(image.bytes) / static_cast<double>(n)));
-  image.write = [held, cache_dir, hash, &log](std::span<std::byte> out) {
-    held->build->write(out);
+  image.write = [held](std::span<std::byte> bytes) {
+    held->build->write(bytes);
     held->build.reset();
-    std::string why;
-    if (!cache_dir.empty() && !model_cache::store(cache_dir, hash, out, why)) {
-      log(fmt::format("collision model not cached: {}", why));
-    }
   };
-  return image;
+  out.built = true;
+  return out;
 }
 
 }  // namespace mkp::server

@@ -4,7 +4,10 @@
 // log) and stored for the next session. The server writes it into the model segment once; every
 // agent maps it read-only (mkp/collision/environment_model.hpp).
 
+#include <cstddef>
+#include <cstdint>
 #include <filesystem>
+#include <span>
 
 #include "mkp/blackboard/blackboard.hpp"
 #include "mkp/scene/scene.hpp"
@@ -12,10 +15,20 @@
 
 namespace mkp::server {
 
-/// The model image for ServerBlackboard::create (bytes == 0 when the scene has no triangles).
+/// What sessionModel() found: the image for ServerBlackboard::create (bytes == 0 when the scene
+/// has no triangles) and whether the model was built here (then it is worth caching).
+struct SessionModel {
+  bb::ModelImage image;
+  bool built = false;
+};
+
 /// `cache_dir` empty: no cache. Throws std::invalid_argument on bad geometry (the message
 /// names it).
-[[nodiscard]] bb::ModelImage sessionModel(const scene::Scene& scene,
-                                          const std::filesystem::path& cache_dir, const Log& log);
+[[nodiscard]] SessionModel sessionModel(const scene::Scene& scene,
+                                        const std::filesystem::path& cache_dir, const Log& log);
+
+/// Writes a model just built into the cache, logging why when it cannot (never fails).
+void storeSessionModel(std::span<const std::byte> model, std::uint64_t hash,
+                       const std::filesystem::path& cache_dir, const Log& log);
 
 }  // namespace mkp::server

@@ -160,8 +160,8 @@ std::vector<Eigen::Vector2d> convexHull(std::vector<Eigen::Vector2d> pts) {
 
 // The hull of the floor projections of the triangles' vertices. A part of millions of triangles
 // would cost a sort of all its corners: the eight extreme points (along the axes and diagonals)
-// span an octagon of points of the set, and a point strictly inside it cannot be on the hull
-// (Akl and Toussaint's heuristic), so only the points outside it are kept and sorted.
+// span an octagon of points of the set, and a point inside it cannot be a hull vertex (Akl and
+// Toussaint's heuristic), so only the points outside it are kept and sorted.
 std::vector<Eigen::Vector2d> footprintHull(const collision::CollisionEnvironment& env,
                                            std::span<const std::uint32_t> triangles) {
   auto corners = [&](auto&& visit) {
@@ -192,18 +192,20 @@ std::vector<Eigen::Vector2d> footprintHull(const collision::CollisionEnvironment
   });
   const std::vector<Eigen::Vector2d> octagon =
       convexHull(std::vector<Eigen::Vector2d>(extreme.begin(), extreme.end()));
-  auto strictlyInside = [&](const Eigen::Vector2d& p) {
+  // A point inside the octagon or on one of its edges is no hull vertex (convexHull drops
+  // collinear points too): the sides of a box-shaped part all project onto its footprint's edges.
+  auto withinOctagon = [&](const Eigen::Vector2d& p) {
     if (octagon.size() < 3) return false;
     for (std::size_t i = 0; i < octagon.size(); ++i) {
       const Eigen::Vector2d& a = octagon[i];
       const Eigen::Vector2d& b = octagon[(i + 1) % octagon.size()];
-      if ((b.x() - a.x()) * (p.y() - a.y()) - (b.y() - a.y()) * (p.x() - a.x()) <= 0) return false;
+      if ((b.x() - a.x()) * (p.y() - a.y()) - (b.y() - a.y()) * (p.x() - a.x()) < 0) return false;
     }
     return true;
   };
   std::vector<Eigen::Vector2d> kept(octagon.begin(), octagon.end());
   corners([&](const Eigen::Vector2d& p) {
-    if (!strictlyInside(p)) kept.push_back(p);
+    if (!withinOctagon(p)) kept.push_back(p);
   });
   return convexHull(std::move(kept));
 }
