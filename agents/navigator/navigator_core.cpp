@@ -33,19 +33,8 @@ constexpr std::uint64_t kRetryTicks = 1000;  // after "no spot": try again this 
 constexpr std::size_t kMaxBanned = 5;
 constexpr double kBanRadius = 0.3;  // m, candidates this close to a banned spot are skipped
 constexpr std::size_t kMaxRouteSearches = 40;  // A* runs (and turn checks) per plan
-constexpr std::size_t kMaxGridCells = std::size_t{400} * 400;
 constexpr std::size_t kMemoPlans = 4;
 constexpr double kMinFacingDistance = 0.10;  // m, as attraction: nearer, u's floor part is noise
-constexpr int kLimitDirections = 72;         // rays for the candidates at the head's pitch limit
-constexpr double kLimitResolution = 0.002;   // m, bisection of the pitch limit along a ray
-// A spot past a head limit is a last-resort candidate when the head held at the limit leaves the
-// gaze within this fraction of cone_min of the target: head orientation steps back only beyond
-// half the cone's half-angle, so the manikin stays there.
-constexpr double kAtLimitGaze = 0.5;
-// The last resort's rays: its band is narrow across too (between the hatch's edges).
-constexpr int kAtLimitDirections = 720;
-constexpr std::array<double, 5> kAtLimitSteps = {0.0, 0.005, 0.01, 0.015, 0.02};  // m
-
 /// What the navigator keeps between its ticks (agent::Memory, 256 bytes).
 struct NavMemory {
   std::uint32_t started;  // 0 before the first tick
@@ -112,35 +101,8 @@ NavigatorCore::Options parseOptions(const std::vector<std::string>& args) {
   return o;
 }
 
-/// A candidate viewing spot: standing at p facing the target, the head aimed at it
-/// (task::facingTarget's trunk heading and head angles; kept small, there are thousands).
-struct Cand {
-  Eigen::Vector2d p;
-  std::int64_t cell;  // the grid cell p is the centre of; -1 off the grid's centres
-  double theta, alpha, beta, theta_b;
-  int iso;
-  double dist;
-  [[nodiscard]] bb::DynamicState aimed(const bb::DynamicState& s, double eps) const {
-    bb::DynamicState at = s;
-    at.x = p.x();
-    at.y = p.y();
-    at.theta = theta;
-    at.alpha = alpha;
-    at.beta = beta;
-    at.theta_b = theta_b;
-    at.eps = eps;
-    return at;
-  }
-};
-
-/// `s` with its head angles brought within the model's joint limits.
-bb::DynamicState heldAtLimits(const task::TaskModel& model, bb::DynamicState s) {
-  const auto& l = model.params().head_limits;
-  s.alpha = std::clamp(s.alpha, l.alpha_min, l.alpha_max);
-  s.beta = std::clamp(s.beta, l.beta_min, l.beta_max);
-  s.theta_b = std::clamp(s.theta_b, l.theta_min, l.theta_max);
-  return s;
-}
+/// A candidate viewing spot (mkp/task/viewing_spots.hpp: the why-not analysis takes the same).
+using Cand = task::ViewingSpot;
 
 }  // namespace
 
@@ -185,7 +147,9 @@ void NavigatorCore::checkOptions(const std::vector<std::string>& args) { (void)p
 std::unique_ptr<const agent::Agent> NavigatorCore::make(const agent::Context& context) {
   const Options o = parseOptions(context.args);
   return std::make_unique<NavigatorCore>(
-      std::make_shared<const task::TaskModel>(task::TaskModel::fromScene(context.scene, context.environment)), o);
+      std::make_shared<const task::TaskModel>(
+          task::TaskModel::fromScene(context.scene, context.environment)),
+      o);
 }
 
 NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
@@ -211,25 +175,15 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
   const Eigen::Vector2d g(G.x(), G.y());
 
   // The grid: the environment's floor box with the start and the target, plus a margin.
-  Eigen::Vector2d lo = start.cwiseMin(g), hi = start.cwiseMax(g);
-  for (const auto& v : model.environmentMesh().vertices) {
-    lo = lo.cwiseMin(v.head<2>());
-    hi = hi.cwiseMax(v.head<2>());
-  }
-  lo -= Eigen::Vector2d::Constant(1.0);
-  hi += Eigen::Vector2d::Constant(1.0);
-  double c = cell;
-  while (((hi.x() - lo.x()) / c + 1) * ((hi.y() - lo.y()) / c + 1) >
-         static_cast<double>(kMaxGridCells))
-    c *= 1.25;  // a very large scene: coarser cells
-  const int nx = static_cast<int>(std::ceil((hi.x() - lo.x()) / c)) + 1;
-  const int ny = static_cast<int>(std::ceil((hi.y() - lo.y()) / c)) + 1;
-  const auto n = static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny);
+  const task::FloorGrid grid = task::floorGridFor(model, start, g, cell);
+  const Eigen::Vector2d lo = grid.lo;
+  const double c = grid.c;
+  const int nx = grid.nx, ny = grid.ny;
+  const std::size_t n = grid.size();
   if (memo_->grid_z != s.z || memo_->envelope_free.size() != n) {
     memo_->grid_z = s.z;
     memo_->envelope_free.assign(n, -1);
   }
-  const FloorGrid grid{lo, c, nx, ny};
   auto envelopeFree = [&](int i, int j) {
     return envelopeFreeAt(grid, model.environment(), *envelope_, s.z, memo_->envelope_free, i, j,
                           out.cells_checked);
@@ -243,105 +197,19 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
     return model.collisionFree(probe);
   };
 
-  // 1. Viewing spots: grid cells within reach of the viewing distance, best ISO class first,
-  // then nearest to the manikin.
-  const double eye_height = model.manikin().p_WE({0, 0, 0, s.z}, {}).z();
-  const double h = G.z() - eye_height;
-  nav::ViewingBand band{p.viewing_min, p.viewing_max};  // moved out below where need be
-  double reach = 0;
-  auto reachOf = [&](double d_max) {
-    return std::sqrt(std::max(d_max * d_max - h * h, 0.0)) + 0.3;
-  };
-  const comfort::HeadRanges ranges = task::headRanges(p.head_limits);
-  std::vector<Cand> cands;
-  // Set for the last resort (2b below): spots the head cannot aim at within its limits, taken
-  // with the head held at them when the gaze is then within half the narrowest cone.
-  bool at_limit = false;
-  auto consider = [&](const Eigen::Vector2d& q, std::int64_t at_cell) {
-    if ((q - g).norm() > reach) return;
-    if (q.x() < lo.x() || q.y() < lo.y() || q.x() > hi.x() || q.y() > hi.y()) return;
-    for (const auto& b : banned) {
-      if ((q - b).norm() < kBanRadius) return;
-    }
-    bb::DynamicState aimed = task::facingTarget(model, s, q.x(), q.y());
-    if (!task::headWithinLimits(model, aimed)) {
-      if (!at_limit) return;
-      aimed = heldAtLimits(model, aimed);
-      if (!(task::gazeError(model, aimed) <= kAtLimitGaze * p.cone_min)) return;
-    }
-    const double d_eye = (G - model.eye(aimed)).norm();
-    if (!band.holds(d_eye)) return;
-    Cand k;
-    k.p = q;
-    k.cell = at_cell;
-    k.theta = aimed.theta;
-    k.alpha = aimed.alpha;
-    k.beta = aimed.beta;
-    k.theta_b = aimed.theta_b;
-    const manikin::HeadAngles a = task::headAngles(aimed);
-    k.iso = comfort::rankPosture(a, ranges).iso;
-    k.dist = (q - start).norm();
-    cands.push_back(k);
-  };
-  auto gather = [&]() {
-    reach = reachOf(band.max);
-    const auto [gi, gj] = grid.cellOf(g);
-    const int span = static_cast<int>(std::ceil(reach / c));
-    for (int j = std::max(0, gj - span); j <= std::min(ny - 1, gj + span); ++j) {
-      for (int i = std::max(0, gi - span); i <= std::min(nx - 1, gi + span); ++i)
-        consider(grid.centre(i, j), static_cast<std::int64_t>(grid.index(i, j)));
-    }
-    // Where the head's pitch limit sets the nearest view (a target above the eyes, seen through
-    // an overhead opening), the views can lie in a band narrower than a cell between that limit
-    // and an edge that hides the target further out; the grid would step over it. So, in every
-    // direction from the target, the spot just outside the pitch limit is a candidate too.
-    auto aimable = [&](double r, const Eigen::Vector2d& dir) {
-      const Eigen::Vector2d q = g + r * dir;
-      return task::headWithinLimits(model, task::facingTarget(model, s, q.x(), q.y()));
-    };
-    const int rays = at_limit ? kAtLimitDirections : kLimitDirections;
-    for (int k = 0; k < rays; ++k) {
-      const double phi = 2 * M_PI * k / rays;
-      const Eigen::Vector2d dir(std::cos(phi), std::sin(phi));
-      double near = 0.05, far = reach;
-      if (aimable(near, dir) || !aimable(far, dir)) continue;  // no limit crossed on this ray
-      while (far - near > kLimitResolution) {
-        const double mid = 0.5 * (near + far);
-        (aimable(mid, dir) ? far : near) = mid;
-      }
-      consider(g + (far + kLimitResolution) * dir, -1);
-      // The last resort's spots just inside the limit: the views there are a band a few
-      // centimetres wide (half a degree of pitch), which the grid steps over too.
-      if (at_limit) {
-        for (const double in : kAtLimitSteps) consider(g + (near - in) * dir, -1);
-      }
-    }
-  };
-  gather();
-  // The neck's pitch limit can keep every aim farther than the task's viewing distance (a target
-  // high above the eyes: it needs |h| / sin(limit) of eye distance at least). Then the band is
-  // moved out to begin there, its width kept, rather than no spot at all: the comfort agent ranks
-  // a smaller excess first too, and the run report says that the distance was not met.
-  if (cands.empty()) {
-    const auto& l = p.head_limits;
-    const double limit = h > 0 ? -l.alpha_min : l.alpha_max;
-    if (limit > 1e-3 && limit < M_PI / 2 - 1e-3) {
-      const double moved = std::abs(h) / std::sin(limit) + (p.viewing_max - p.viewing_min);
-      if (moved > band.max) {
-        band.max = moved;
-        gather();
-        out.beyond_viewing_distance = !cands.empty();
-      }
-    }
-  }
-  auto sortCandidates = [&]() {
-    std::sort(cands.begin(), cands.end(), [](const Cand& a, const Cand& b) {
-      if (a.iso != b.iso) return a.iso < b.iso;
-      if (a.dist != b.dist) return a.dist < b.dist;
-      return a.p.x() != b.p.x() ? a.p.x() < b.p.x() : a.p.y() < b.p.y();
-    });
-  };
-  sortCandidates();
+  // 1. Viewing spots (mkp/task/viewing_spots.hpp): grid cells within reach of the viewing
+  // distance and the spots just past the head's pitch limit, best ISO class first, then nearest
+  // to the manikin. The neck's pitch limit can keep every aim farther than the task's viewing
+  // distance (a target high above the eyes): then the band is moved out to begin there, its
+  // width kept, rather than no spot at all: the comfort agent ranks a smaller excess first too,
+  // and the run report says that the distance was not met.
+  task::ViewingSpotQuery query;
+  query.start = start;
+  query.banned = banned;
+  query.ban_radius = kBanRadius;
+  nav::ViewingBand band;
+  std::vector<Cand> cands =
+      task::viewingSpotsForTask(model, s, grid, query, &band, &out.beyond_viewing_distance);
 
   // 2. Route to the first valid, reachable candidate.
   // Plain ints, not a structured binding: the A* lambda below captures them (clang 14, which
@@ -558,10 +426,8 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
   // degree off the target, which the solve predicate accepts within ε). Only then, so that every
   // room a candidate aimed within the limits solves is planned as before.
   if (!out.found && !any_view && out.why.empty()) {
-    at_limit = true;
-    cands.clear();
-    gather();
-    sortCandidates();
+    query.aim = task::HeadAim::kHeldAtLimits;
+    cands = task::viewingSpots(model, s, grid, band, query);
     wide_ok.assign(cands.size(), 0);
     body_free.assign(cands.size(), -1);
     any_failed = false;

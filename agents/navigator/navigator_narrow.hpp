@@ -15,6 +15,7 @@
 
 #include "mkp/collision/collision_line.hpp"
 #include "mkp/task/task_model.hpp"
+#include "mkp/task/viewing_spots.hpp"
 #include "navigator_core.hpp"
 
 namespace mkp::agents {
@@ -43,33 +44,10 @@ inline constexpr int kLatticeStep[kLatticeHeadings][2] = {
     {1, 0},  {2, 1},   {1, 1},   {1, 2},   {0, 1},  {-1, 2}, {-1, 1}, {-2, 1},
     {-1, 0}, {-2, -1}, {-1, -1}, {-1, -2}, {0, -1}, {1, -2}, {1, -1}, {2, -1}};
 
-/// The navigator's floor grid: cell (i, j) centred at lo + c (i, j), indexed row by row.
-struct FloorGrid {
-  Eigen::Vector2d lo;
-  double c;
-  int nx, ny;
-  [[nodiscard]] Eigen::Vector2d centre(int i, int j) const {
-    return {lo.x() + i * c, lo.y() + j * c};
-  }
-  [[nodiscard]] Eigen::Vector2d centre(std::size_t cell) const {
-    return centre(static_cast<int>(cell % static_cast<std::size_t>(nx)),
-                  static_cast<int>(cell / static_cast<std::size_t>(nx)));
-  }
-  [[nodiscard]] std::size_t index(int i, int j) const {
-    return static_cast<std::size_t>(j) * static_cast<std::size_t>(nx) + static_cast<std::size_t>(i);
-  }
-  [[nodiscard]] std::pair<int, int> cellOf(const Eigen::Vector2d& q) const {
-    return {std::clamp(static_cast<int>(std::lround((q.x() - lo.x()) / c)), 0, nx - 1),
-            std::clamp(static_cast<int>(std::lround((q.y() - lo.y()) / c)), 0, ny - 1)};
-  }
-};
-
-/// The eye-target distances viewing spots are sought within: the task's, or moved out beyond it
-/// where the neck cannot aim from within (navigator_core.hpp, step 1).
-struct ViewingBand {
-  double min, max;
-  [[nodiscard]] bool holds(double d_eye) const { return d_eye >= min && d_eye <= max; }
-};
+// The floor grid and the viewing band are the task library's (mkp/task/viewing_spots.hpp): the
+// why-not analysis seeks its viewing spots on the same grid.
+using FloorGrid = task::FloorGrid;
+using ViewingBand = task::ViewingBand;
 
 /// The gaze and the cone of `at` (the head aimed) within half-angle `eps`: the solve predicate's
 /// view, without the body.

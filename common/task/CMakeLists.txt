@@ -4,6 +4,7 @@ add_library(mkp_task
   src/task_model.cpp
   src/envelope.cpp
   src/clearance.cpp
+  src/viewing_spots.cpp
 )
 add_library(mkp::task ALIAS mkp_task)
 target_include_directories(mkp_task PUBLIC
