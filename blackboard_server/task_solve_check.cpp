@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 
 #include "mkp/board_scene/board_scene.hpp"
@@ -39,9 +40,65 @@ bool withinViewingDistance(const task::TaskModel& m, const task::Evaluation& e) 
 
 void TaskSolveCheck::prepare(const bb::SceneView& scene,
                              std::shared_ptr<const collision::CollisionEnvironment> environment) {
+  scene_ = bb::sceneOf(scene);
   model_ = std::make_shared<const task::TaskModel>(
-      task::TaskModel::fromScene(bb::sceneOf(scene), std::move(environment)));
+      task::TaskModel::fromScene(scene_, std::move(environment)));
+  why_not_.reset();
 }
+
+const task::WhyNot& TaskSolveCheck::whyNotOf(const bb::DynamicState& s) {
+  const bool same = why_not_ && std::memcmp(&why_not_->first, &s, sizeof s) == 0;
+  if (!same) why_not_.emplace(s, task::whyNot(scene_, *model_, s));
+  return why_not_->second;
+}
+
+namespace {
+// report.json's why_not object (docs/user-guide.md, "Reading the result").
+nlohmann::json whyNotJson(const task::WhyNot& w) {
+  nlohmann::json parts = nlohmann::json::array(), counts = nlohmann::json::array(),
+                 changes = nlohmann::json::array();
+  for (const auto& b : w.blocking_parts) {
+    parts.push_back(b.name);
+    counts.push_back({{"part", b.name}, {"spots_blocked", b.spots_blocked}});
+  }
+  for (const auto& c : w.changes) {
+    nlohmann::json j = {{"kind", c.kind}, {"checked", c.checked}, {"text", c.text}};
+    if (!c.part.empty()) j["part"] = c.part;
+    if (c.value) j["value"] = *c.value;
+    if (!c.unit.empty()) j["unit"] = c.unit;
+    j["pose"] = {{"x", c.pose.x},
+                 {"y", c.pose.y},
+                 {"z", c.pose.z},
+                 {"theta_deg", deg(c.pose.theta)},
+                 {"alpha_deg", deg(c.pose.alpha)},
+                 {"beta_deg", deg(c.pose.beta)},
+                 {"theta_b_deg", deg(c.pose.theta_b)}};
+    changes.push_back(j);
+  }
+  nlohmann::json j = {
+      {"blocking_parts", parts}, {"spots_blocked", counts},        {"changes", changes},
+      {"spots", w.spots},        {"spots_seeing", w.spots_seeing}, {"truncated", w.truncated},
+      {"seconds", w.seconds}};
+  if (!w.none.empty()) j["none"] = w.none;
+  return j;
+}
+
+// The summary's line: the three most blocking parts and every checked change.
+std::string whyNotLine(const task::WhyNot& w) {
+  std::string hidden;
+  for (std::size_t i = 0; i < w.blocking_parts.size() && i < 3; ++i) {
+    hidden += fmt::format("{}{} ({} of {} spots)", i ? ", " : "", w.blocking_parts[i].name,
+                          w.blocking_parts[i].spots_blocked, w.spots);
+  }
+  if (w.blocking_parts.size() > 3)
+    hidden += fmt::format(" and {} more", w.blocking_parts.size() - 3);
+  std::string would;
+  for (const auto& c : w.changes) would += (would.empty() ? "" : "; ") + c.text;
+  return fmt::format("  why not: {}; {}\n",
+                     hidden.empty() ? "no part hides the target" : "hidden by " + hidden,
+                     would.empty() ? w.none : "it would be seen with " + would);
+}
+}  // namespace
 
 bool TaskSolveCheck::solved(const bb::DynamicState& state) {
   if (!model_) throw std::logic_error("TaskSolveCheck::solved before prepare");
@@ -74,7 +131,10 @@ nlohmann::json TaskSolveCheck::report(const bb::DynamicState& s) {
     j["cone_blocked_by"] =
         namesOf(*model_, model_->coneObstacles(model_->cone(s, testedEps(*model_, s))));
   }
-  if (!e.solved) j["failed"] = e.failed;
+  if (!e.solved) {
+    j["failed"] = e.failed;
+    j["why_not"] = whyNotJson(whyNotOf(s));
+  }
   j["final"] = {{"x", s.x},
                 {"y", s.y},
                 {"theta_deg", deg(s.theta)},
@@ -139,6 +199,7 @@ std::string TaskSolveCheck::summary(const bb::DynamicState& s) {
     const auto blockers = model_->coneObstacles(model_->cone(s, testedEps(*model_, s)));
     out += fmt::format("  cone blocked by {}\n", joined(namesOf(*model_, blockers)));
   }
+  if (!e.solved) out += whyNotLine(whyNotOf(s));
   out += fmt::format("  comfort: {}\n", comfort::describe(comfort));
   return out;
 }

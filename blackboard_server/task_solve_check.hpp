@@ -3,10 +3,16 @@
 // visible through the cone at the current ε, gaze inside the cone, head within its limits.
 // Per tick it only compares the still counter until the state is still, so it costs nothing
 // while the agents move. report() and summary() evaluate every condition and add the final pose,
-// the eye-target distance and the head comfort (RULA neck score, ISO 11226).
+// the eye-target distance and the head comfort (RULA neck score, ISO 11226); for an unsolved
+// state also why not (mkp/task/why_not.hpp: the parts that hide the target from the navigator's
+// viewing spots, and the checked changes that would give a view), computed once per final state.
 #include <memory>
+#include <optional>
+#include <utility>
 
+#include "mkp/scene/scene.hpp"
 #include "mkp/task/task_model.hpp"
+#include "mkp/task/why_not.hpp"
 #include "solve_check.hpp"
 
 namespace mkp::server {
@@ -25,8 +31,12 @@ class TaskSolveCheck final : public SolveCheck {
   [[nodiscard]] std::shared_ptr<const task::TaskModel> taskModel() const override { return model_; }
 
  private:
+  /// The why-not of `s`, computed at its first request (report() then summary()).
+  const task::WhyNot& whyNotOf(const bb::DynamicState& s);
   std::uint32_t still_ticks_;
   std::shared_ptr<const task::TaskModel> model_;
+  scene::Scene scene_;  // the model's, for the why-not's checks on changed scenes
+  std::optional<std::pair<bb::DynamicState, task::WhyNot>> why_not_;
 };
 
 }  // namespace mkp::server

@@ -137,6 +137,31 @@ TEST(system_Solve, UTrapIsNotSolvedWithTheNavigatorPaused) {
   EXPECT_TRUE(s.report.contains("failed"));
   EXPECT_LT(s.report["final"]["y"].get<double>(), 2.45);  // still in the pocket
   EXPECT_NE(s.run.out.find("NOT solved"), std::string::npos);
+  // Why not: the scene has a pose that sees the target; the agents did not get there.
+  const auto& changes = s.report.at("why_not").at("changes");
+  EXPECT_TRUE(std::any_of(changes.begin(), changes.end(), [](const nlohmann::json& c) {
+    return c.at("kind") == "viewing_spot" && c.at("checked").get<bool>();
+  })) << s.report["why_not"].dump();
+}
+
+// Why not, in report.json and the summary line: the walled pen's target needs a step.
+TEST(system_Solve, AnUnsolvedTargetSaysWhyNotAndWhatWouldChangeIt) {
+  TempDir dir;
+  const auto s = solve(dir, "tests/data/why_not/walled_pen.json", {"--max-ticks", "1500"});
+  EXPECT_EQ(s.run.code, 1) << s.run.out << s.run.err;
+  ASSERT_TRUE(s.report.is_object());
+  const auto& w = s.report.at("why_not");
+  ASSERT_FALSE(w.at("blocking_parts").empty());
+  EXPECT_TRUE(w.at("blocking_parts")[0].get<std::string>().rfind("pen_", 0) == 0);
+  bool step = false;
+  for (const auto& c : w.at("changes")) {
+    EXPECT_TRUE(c.at("checked").get<bool>()) << c.dump();
+    EXPECT_TRUE(c.contains("part") || c.contains("value")) << c.dump();
+    step = step || (c.at("kind") == "step" && c.at("value").get<double>() > 0.3);
+  }
+  EXPECT_TRUE(step) << w.dump();
+  EXPECT_NE(s.run.out.find("why not: hidden by pen_"), std::string::npos) << s.run.out;
+  EXPECT_NE(s.run.out.find("a step or platform"), std::string::npos) << s.run.out;
 }
 
 TEST(system_Solve, UTrapIsSolvedWithTheWaypointAndTheNavigatorPaused) {
