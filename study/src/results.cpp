@@ -80,6 +80,70 @@ std::string join(const std::vector<std::string>& items, const char* sep = ", ") 
   return out;
 }
 
+/// The manikins that solved each target, in the study's order: the study's own why-not change
+/// ("which manikin of the family does see it"), checked by the solve predicate of its job.
+std::map<std::string, std::vector<std::string>> seersOf(
+    const Study& study, const std::map<std::size_t, json>& entries) {
+  std::map<std::string, std::vector<std::string>> out;
+  for (const auto& [index, entry] : entries) {
+    (void)index;
+    const json rec = record(entry);
+    if (rec["solved"].get<bool>()) out[text(rec["target"])].push_back(text(rec["manikin"]));
+  }
+  for (auto& [target, names] : out) {  // the study's order, not the journal's
+    (void)target;
+    std::vector<std::string> ordered;
+    for (const auto& m : study.manikins)
+      if (std::find(names.begin(), names.end(), m.name) != names.end()) ordered.push_back(m.name);
+    names = std::move(ordered);
+  }
+  return out;
+}
+
+/// An unsolved job's why-not: its server's (report.json's why_not: blocking parts ranked,
+/// checked changes) and the family's manikins that see the target; null for a solved job or
+/// one that could not run.
+json whyNotOf(const json& entry, const json& rec,
+              const std::map<std::string, std::vector<std::string>>& seers) {
+  if (!rec["ran"].get<bool>() || rec["solved"].get<bool>()) return nullptr;
+  const json& r = entry.value("report", json());
+  json w = {{"blocking_parts", json::array()}, {"changes", json::array()}};
+  if (r.is_object() && r.contains("why_not") && r["why_not"].is_object()) {
+    const json& from = r["why_not"];
+    for (const char* k : {"blocking_parts", "changes", "none"})
+      if (from.contains(k)) w[k] = from[k];
+  }
+  if (const auto it = seers.find(text(rec["target"])); it != seers.end()) {
+    for (const auto& m : it->second) {
+      w["changes"].push_back(
+          {{"kind", "manikin"},
+           {"value", m},
+           {"checked", true},
+           {"text", fmt::format("manikin {} of the family (its job is solved)", m)}});
+    }
+  }
+  if (!w["changes"].empty()) w.erase("none");
+  return w;
+}
+
+/// The why-not's two CSV fields: the blocking parts, and the changes as "kind part-or-value".
+std::pair<std::string, std::string> whyNotFields(const json& w) {
+  if (!w.is_object()) return {};
+  std::vector<std::string> parts, changes;
+  for (const auto& p : w["blocking_parts"]) parts.push_back(text(p));
+  for (const auto& c : w["changes"]) {
+    std::string what = text(c.value("kind", json()));
+    if (c.contains("part")) what += fmt::format(" {}", text(c["part"]));
+    if (c.contains("value"))
+      what += fmt::format(" {}", c["value"].is_number() ? num(c["value"], 3) : text(c["value"]));
+    if (c.contains("unit")) what += fmt::format(" {}", text(c["unit"]));
+    changes.push_back(what);
+  }
+  if (changes.empty() && w.contains("none"))
+    changes.push_back(fmt::format("none: {}", text(w["none"])));
+  return {join(parts, "; "), join(changes, "; ")};
+}
+
 }  // namespace
 
 const char* toString(Verdict v) {
@@ -148,20 +212,22 @@ Verdict verdictOf(const json& rec) {
 
 std::string csvText(const Study& study, const std::map<std::size_t, json>& entries) {
   std::string out = std::string(kCsvHeader) + "\n";
+  const auto seers = seersOf(study, entries);
   for (const auto& [index, entry] : entries) {
     (void)index;
     const json rec = record(entry);
+    const auto [blocking, changes] = whyNotFields(whyNotOf(entry, rec, seers));
     std::string part;  // the study's target names it, whether the job ran or not
     for (const auto& t : study.targets)
       if (t.name == text(rec["target"])) part = t.part;
-    out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
-                       csvField(text(rec["target"])), csvField(text(rec["manikin"])),
-                       num(rec["stature_m"], 3), rec["solved"].get<bool>() ? "true" : "false",
-                       csvField(text(rec["reason"])), integer(rec["ticks"]), num(rec["wall_s"], 3),
-                       num(rec["x"], 4), num(rec["y"], 4), num(rec["theta_deg"], 3),
-                       num(rec["alpha_deg"], 3), num(rec["beta_deg"], 3),
-                       num(rec["theta_b_deg"], 3), num(rec["eye_target_m"], 4),
-                       integer(rec["rula_neck"]), csvField(text(rec["iso11226"])), csvField(part));
+    out += fmt::format(
+        "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", csvField(text(rec["target"])),
+        csvField(text(rec["manikin"])), num(rec["stature_m"], 3),
+        rec["solved"].get<bool>() ? "true" : "false", csvField(text(rec["reason"])),
+        integer(rec["ticks"]), num(rec["wall_s"], 3), num(rec["x"], 4), num(rec["y"], 4),
+        num(rec["theta_deg"], 3), num(rec["alpha_deg"], 3), num(rec["beta_deg"], 3),
+        num(rec["theta_b_deg"], 3), num(rec["eye_target_m"], 4), integer(rec["rula_neck"]),
+        csvField(text(rec["iso11226"])), csvField(part), csvField(blocking), csvField(changes));
   }
   return out;
 }
@@ -172,8 +238,12 @@ Summary writeResults(const Study& study, const fs::path& dir,
   Summary sum;
   sum.jobs = nt * nm;
   std::vector<json> recs(sum.jobs);
+  const auto seers = seersOf(study, entries);
   for (const auto& [index, entry] : entries) {
-    if (index < sum.jobs) recs[index] = record(entry);
+    if (index < sum.jobs) {
+      recs[index] = record(entry);
+      recs[index]["why_not"] = whyNotOf(entry, recs[index], seers);
+    }
   }
 
   // ---- The summary in words ----
@@ -243,6 +313,7 @@ Summary writeResults(const Study& study, const fs::path& dir,
   json jobs = json::array();
   for (const auto& [index, entry] : entries) {
     json rec = record(entry);
+    rec["why_not"] = whyNotOf(entry, rec, seers);
     rec["job"] = index;
     rec["dir"] = fmt::format("jobs/{}/{}", text(rec["target"]), text(rec["manikin"]));
     rec["report"] = entry.value("report", json());
@@ -319,6 +390,15 @@ Summary writeResults(const Study& study, const fs::path& dir,
             << "&deg;), head &alpha; " << num(rec["alpha_deg"], 0) << "&deg;";
         } else {
           h << "<br><span class=\"small\">" << html(text(rec["reason"])) << "</span>";
+          if (const auto [blocking, changes] = whyNotFields(rec["why_not"]);
+              !blocking.empty() || !changes.empty()) {
+            h << "<br><span class=\"small why_not\">";
+            if (!blocking.empty()) h << "hidden by " << html(blocking) << "<br>";
+            std::vector<std::string> texts;
+            for (const auto& c : rec["why_not"]["changes"]) texts.push_back(text(c["text"]));
+            h << (texts.empty() ? "" : "seen with: ")
+              << html(texts.empty() ? changes : join(texts, "; ")) << "</span>";
+          }
         }
         if (v != Verdict::kNotRun && fs::exists(dir / jd / "topview.svg")) {
           h << "<a href=\"" << html(jd)

@@ -114,7 +114,8 @@ void expectCompleteResults(const fs::path& out, std::size_t jobs) {
   ASSERT_EQ(csv.size(), jobs + 1) << readFile(out / "results.csv");
   EXPECT_EQ(csv[0],
             "target,manikin,stature_m,solved,reason,ticks,wall_s,x,y,theta_deg,alpha_deg,beta_deg,"
-            "theta_b_deg,eye_target_m,rula_neck,iso11226,target_part");
+            "theta_b_deg,eye_target_m,rula_neck,iso11226,target_part,why_not_blocking_parts,"
+            "why_not_changes");
   const json results = json::parse(readFile(out / "results.json"));
   ASSERT_EQ(results.at("jobs").size(), jobs);
   for (const auto& j : results["jobs"]) {
@@ -178,6 +179,25 @@ TEST_F(Study, ResultsDoNotDependOnJobsOrOrder) {
       << r1.out;
   EXPECT_NE(r1.out.find("Every manikin can see: ahead."), std::string::npos) << r1.out;
   EXPECT_NE(r1.out.find("[4/4]"), std::string::npos) << "plain progress lines: " << r1.out;
+
+  // Why not, for the target behind the wall: the server's analysis in every file of the study.
+  const json one_results = json::parse(readFile(dir.path() / "one/results.json"));
+  for (const auto& j : one_results.at("jobs")) {
+    const json& w = j.at("why_not");
+    if (j.at("solved").get<bool>()) {
+      EXPECT_TRUE(w.is_null()) << j.dump();
+      continue;
+    }
+    ASSERT_TRUE(w.is_object()) << j.dump();
+    EXPECT_FALSE(w.at("blocking_parts").empty()) << w.dump();
+    // At least one checked change, or it says that none of them gives a view.
+    EXPECT_TRUE(!w.at("changes").empty() || w.contains("none")) << w.dump();
+    for (const auto& c : w.at("changes")) EXPECT_TRUE(c.at("checked").get<bool>()) << c.dump();
+  }
+  const std::string blocking = one_results.at("jobs")[2].at("why_not").at("blocking_parts")[0];
+  EXPECT_NE(csv[3].find("," + blocking), std::string::npos) << csv[3];
+  EXPECT_NE(readFile(dir.path() / "one/report.html").find("class=\"small why_not\">hidden by "),
+            std::string::npos);
 
   // Each job's glTF beside its report: the scene's parts, the job's manikin at its final pose,
   // the job's own target (glTF y up: our (x, y, z) is (x, z, -y)).

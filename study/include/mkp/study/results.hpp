@@ -14,10 +14,12 @@
 
 namespace mkp::study {
 
-/// The results.csv header, as the issue states it.
+/// The results.csv header, as the issue states it; the last two are an unsolved job's why-not
+/// (the blocking parts, most blocking first, and the checked changes, "; "-separated).
 inline constexpr const char* kCsvHeader =
     "target,manikin,stature_m,solved,reason,ticks,wall_s,x,y,theta_deg,alpha_deg,beta_deg,"
-    "theta_b_deg,eye_target_m,rula_neck,iso11226,target_part";
+    "theta_b_deg,eye_target_m,rula_neck,iso11226,target_part,why_not_blocking_parts,"
+    "why_not_changes";
 
 enum class Verdict { kAcceptable, kUncomfortable, kNotSolved, kNotRun, kMissing };
 const char* toString(Verdict v);
