@@ -149,6 +149,18 @@ TEST(task_WhyNot, WalledPenNeedsAStep) {
   EXPECT_FALSE(solvedInWhole(c.scene, on_floor));
 }
 
+// The neck: a target high in a shaft is seen only looking up far beyond the 45-degree limit.
+TEST(task_WhyNot, ShaftNeedsMoreNeckExtension) {
+  const Case c = testScene("shaft");
+  const WhyNot w = whyNot(c.scene, *c.model, c.start);
+  const WhyNotChange* neck = changeOfKind(w, "neck_extension");
+  ASSERT_NE(neck, nullptr);
+  EXPECT_EQ(neck->unit, "deg");
+  EXPECT_LT(*neck->value, -45.0);  // extension is negative alpha
+  EXPECT_GT(*neck->value, -90.0);
+  expectEveryChangeChecked(c, w);  // refused within the limits, solved with them widened
+}
+
 // The bundled study's hidden target: frame_bracket behind the forward frame of aircraft_trap.
 TEST(task_WhyNot, AircraftFrameBracketHasACheckedChange) {
   Case c = load(testing::sourceDir() / "scenes" / "aircraft_trap.json");

@@ -17,14 +17,15 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 constexpr double kRadToDeg = 180.0 / M_PI;
-constexpr double kPlatformSide = 0.8;  // m, a step's footprint
-constexpr double kBodyReach = 1.2;     // m, round the trunk axis: the arms held out
-constexpr double kOpeningStep = 0.01;  // m, marching along the sheet
-constexpr double kSheetBand = 0.05;    // m, what covers the sheet's plane at a point
-constexpr double kCutMargin = 0.03;    // m, each side of the cone's footprint
-constexpr int kOpeningDirections = 16;
-constexpr std::size_t kMaxRemovals = 3;  // parts each of whose removal alone gives a view      //
-                                         // floor directions an opening is sought along
+constexpr double kPlatformSide = 0.8;      // m, a step's footprint
+constexpr double kBodyReach = 1.2;         // m, round the trunk axis: the arms held out
+constexpr double kOpeningStep = 0.01;      // m, marching along the sheet
+constexpr double kSheetBand = 0.05;        // m, what covers the sheet's plane at a point
+constexpr double kCutMargin = 0.03;        // m, each side of the cone's footprint
+constexpr int kOpeningDirections = 16;     // floor directions an opening is sought along
+constexpr std::size_t kOpeningSpots = 24;  // spots an opening is measured from, best first
+constexpr std::size_t kMaxRemovals = 3;    // parts each of whose removal alone gives a view
+constexpr int kAimPasses = 20;             // fixed-point passes of a head aimed far off level
 
 Eigen::AlignedBox3d boxOf(const mesh::TriMesh& m) {
   Eigen::AlignedBox3d b;
@@ -97,6 +98,72 @@ std::vector<Eigen::Vector3d> clipHalf(const std::vector<Eigen::Vector3d>& poly,
 struct Spot {
   ViewingSpot spot;
   std::vector<std::uint32_t> blockers;  // the cone's obstacles there
+};
+
+/// What covers a sheet's plane round a point, for marching along it: the triangles (of every
+/// obstacle) over a square round the point that reach the plane's band, bucketed on a 2-D grid so
+/// that a query tests the few over its cell, not the scene's million.
+class SheetCover {
+ public:
+  SheetCover(const mesh::TriMesh& mesh, const Eigen::Vector3d& centre, double half_side)
+      : lo_(centre.head<2>() - Eigen::Vector2d::Constant(half_side)),
+        z_(centre.z()),
+        n_(static_cast<int>(std::ceil(2 * half_side / kBucket))),
+        buckets_(static_cast<std::size_t>(n_) * static_cast<std::size_t>(n_)) {
+    for (const auto& t : mesh.triangles) {
+      const std::array<Eigen::Vector3d, 3> v = {mesh.vertices[t[0]], mesh.vertices[t[1]],
+                                                mesh.vertices[t[2]]};
+      const double zlo = std::min({v[0].z(), v[1].z(), v[2].z()});
+      const double zhi = std::max({v[0].z(), v[1].z(), v[2].z()});
+      if (zhi < z_ - kSheetBand || zlo > z_ + kSheetBand) continue;
+      Eigen::AlignedBox2d box;
+      for (const auto& p : v) box.extend(p.head<2>());
+      const auto [i0, j0] = cellOf(box.min());
+      const auto [i1, j1] = cellOf(box.max());
+      if (i1 < 0 || j1 < 0 || i0 >= n_ || j0 >= n_) continue;
+      const auto index = static_cast<std::uint32_t>(triangles_.size());
+      triangles_.push_back(v);
+      for (int j = std::max(j0, 0); j <= std::min(j1, n_ - 1); ++j)
+        for (int i = std::max(i0, 0); i <= std::min(i1, n_ - 1); ++i)
+          buckets_[static_cast<std::size_t>(j) * static_cast<std::size_t>(n_) +
+                   static_cast<std::size_t>(i)]
+              .push_back(index);
+    }
+  }
+  /// Some triangle lies over floor point q within kSheetBand of the plane's height.
+  [[nodiscard]] bool covered(const Eigen::Vector2d& q) const {
+    const auto [i, j] = cellOf(q);
+    if (i < 0 || j < 0 || i >= n_ || j >= n_) return false;
+    const auto cross = [](const Eigen::Vector2d& u, const Eigen::Vector2d& v) {
+      return u.x() * v.y() - u.y() * v.x();
+    };
+    for (const auto k : buckets_[static_cast<std::size_t>(j) * static_cast<std::size_t>(n_) +
+                                 static_cast<std::size_t>(i)]) {
+      const auto& t = triangles_[k];
+      const Eigen::Vector2d a = t[0].head<2>(), b = t[1].head<2>(), c = t[2].head<2>();
+      const double area = cross(b - a, c - a);
+      if (std::abs(area) < 1e-14) continue;
+      // q - a = l0 (b - a) + l1 (c - a)
+      const double l0 = cross(q - a, c - a) / area;
+      const double l1 = cross(b - a, q - a) / area;
+      if (l0 < 0 || l1 < 0 || l0 + l1 > 1) continue;
+      const double zq = t[0].z() + l0 * (t[1].z() - t[0].z()) + l1 * (t[2].z() - t[0].z());
+      if (std::abs(zq - z_) <= kSheetBand) return true;
+    }
+    return false;
+  }
+
+ private:
+  static constexpr double kBucket = 0.05;  // m
+  [[nodiscard]] std::pair<int, int> cellOf(const Eigen::Vector2d& q) const {
+    return {static_cast<int>(std::floor((q.x() - lo_.x()) / kBucket)),
+            static_cast<int>(std::floor((q.y() - lo_.y()) / kBucket))};
+  }
+  Eigen::Vector2d lo_;
+  double z_;
+  int n_;
+  std::vector<std::array<Eigen::Vector3d, 3>> triangles_;
+  std::vector<std::vector<std::uint32_t>> buckets_;
 };
 
 class Analysis {
@@ -284,12 +351,39 @@ class Analysis {
     return worst;
   }
 
+  /// The head's aim at a spot carried on to its fixed point: facingTarget's two passes over the
+  /// eye, which moves with the head, leave the gaze a few degrees off where the head is tilted
+  /// far back (looking up a shaft), and the cone there would miss the target.
+  /// A head turned more than a quarter turn from the trunk (the eye past the target's floor
+  /// point: looking straight up, the eye moves back behind the neck) is a trunk turned round.
+  void aimPrecisely(ViewingSpot& spot) const {
+    const Eigen::Vector3d G = targetOf(s_);
+    bb::DynamicState at = spot.aimed(s_, coneMin());
+    if (std::abs(at.theta_b) > M_PI / 2) {
+      at = aimedFrom(model_, s_, spot.p.x(), spot.p.y(), spot.theta + M_PI);
+      spot.theta = std::remainder(at.theta, 2 * M_PI);
+    }
+    for (int pass = 0; pass < kAimPasses && gazeError(model_, at) > 1e-6; ++pass) {
+      const Eigen::Vector3d u_W = G - model_.eye(at);
+      if (!(u_W.norm() > 1e-9)) return;
+      const auto h = manikin::headAnglesToward(
+          manikin::Manikin::X_WT(trunkPose(at)).linear().transpose() * u_W);
+      at.alpha = h.alpha;
+      at.beta = h.beta;
+      at.theta_b = h.theta_b;
+    }
+    spot.alpha = at.alpha;
+    spot.beta = at.beta;
+    spot.theta_b = at.theta_b;
+  }
+
   void neck() {
     ViewingSpotQuery any = query_;
     any.aim = HeadAim::kAnyAim;
     std::vector<std::pair<Excess, ViewingSpot>> beyond;
-    for (const auto& spot : viewingSpotsForTask(model_, s_, grid_, any)) {
+    for (auto spot : viewingSpotsForTask(model_, s_, grid_, any)) {
       if (spot.within_limits) continue;
+      aimPrecisely(spot);
       beyond.emplace_back(excessOf(spot.aimed(s_, coneMin())), spot);
     }
     std::stable_sort(beyond.begin(), beyond.end(),
@@ -322,27 +416,6 @@ class Analysis {
       out_.changes.push_back(c);
       return;
     }
-  }
-
-  /// Whether the plane of the sheet at height z is covered at floor point q by some obstacle: a
-  /// triangle of `near_tris` over q within kSheetBand of z.
-  [[nodiscard]] bool covered(const std::vector<std::array<Eigen::Vector3d, 3>>& near_tris,
-                             const Eigen::Vector2d& q, double z) const {
-    for (const auto& t : near_tris) {
-      const Eigen::Vector2d a = t[0].head<2>(), b = t[1].head<2>(), c = t[2].head<2>();
-      const auto cross = [](const Eigen::Vector2d& u, const Eigen::Vector2d& v) {
-        return u.x() * v.y() - u.y() * v.x();
-      };
-      const double area = cross(b - a, c - a);
-      if (std::abs(area) < 1e-14) continue;
-      // q - a = l0 (b - a) + l1 (c - a)
-      const double l0 = cross(q - a, c - a) / area;
-      const double l1 = cross(b - a, q - a) / area;
-      if (l0 < 0 || l1 < 0 || l0 + l1 > 1) continue;
-      const double zq = t[0].z() + l0 * (t[1].z() - t[0].z()) + l1 * (t[2].z() - t[0].z());
-      if (std::abs(zq - z) <= kSheetBand) return true;
-    }
-    return false;
   }
 
   /// Where the segment E-G first crosses obstacle `part` from the target's side: the point and
@@ -389,10 +462,11 @@ class Analysis {
       WhyNotChange change;
     };
     std::vector<Candidate> found;
-    std::vector<std::array<Eigen::Vector3d, 3>> near_tris;  // round the target, all obstacles
-    bool gathered = false;
+    std::optional<SheetCover> cover;  // built at the first sheet crossing, for all the spots
+    std::size_t considered = 0;
     for (const auto& sp : spots_) {
       if (overBudget()) return;
+      if (considered >= kOpeningSpots) break;
       if (sp.blockers.size() != 1 || sp.blockers[0] != part) continue;
       const bb::DynamicState at = sp.spot.aimed(s_, coneMin());
       if (!aimedAt(at) || !bodyFreeBut(at, part)) continue;
@@ -400,20 +474,8 @@ class Analysis {
       const auto cross = crossing(part, E, G);
       if (!cross || std::abs(cross->second.z()) < 0.7) continue;  // not a floor-like sheet
       const Eigen::Vector3d X = cross->first;
-      if (!gathered) {
-        gathered = true;
-        const double r = options_.opening_max + 1.0;
-        for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
-          std::array<Eigen::Vector3d, 3> v;
-          bool close = false;
-          for (int k = 0; k < 3; ++k) {
-            v[k] = mesh.vertices[mesh.triangles[t][k]];
-            close = close ||
-                    ((v[k].head<2>() - X.head<2>()).norm() < r && std::abs(v[k].z() - X.z()) < 1.0);
-          }
-          if (close) near_tris.push_back(v);
-        }
-      }
+      if (!cover) cover.emplace(mesh, X, options_.opening_max + 0.5);
+      ++considered;
       // The cone's footprint on the sheet: its radius where it crosses.
       const double foot = (X - E).norm() * std::tan(coneMin()) + kCutMargin;
       // The opening nearest X: along each of 16 floor directions, the first point the sheet
@@ -423,7 +485,7 @@ class Analysis {
       for (int k = 0; k < kOpeningDirections; ++k) {
         const double phi = 2 * M_PI * k / kOpeningDirections;
         const Eigen::Vector2d d(std::cos(phi), std::sin(phi));
-        auto open = [&](double t) { return !covered(near_tris, X.head<2>() + t * d, X.z()); };
+        auto open = [&](double t) { return !cover->covered(X.head<2>() + t * d); };
         double t = kOpeningStep;
         const double limit = edge < 0 ? options_.opening_max : edge;
         while (t < limit && !open(t)) t += kOpeningStep;

@@ -22,12 +22,13 @@
 // the whole scene's, at a fraction of the cost of rebuilding a million-triangle model.
 //
 // Bounded in time: `budget_s` (default 3 s) over the whole analysis; past it the phases left are
-// skipped and `truncated` says so. Cost (Release, the 2-core VM): 0.37 s on the bundled
+// skipped and `truncated` says so. Cost (Release, the 2-core VM): 0.17 s on the bundled
 // aircraft_trap's hidden frame_bracket (1232 spots, a full cone query each, then 20 step heights'
-// early-exit cone queries and a dozen local models), 0.05-0.3 s on the test scenes. The cone
-// queries grow with the crossing pairs, not with the scene (collision_line.hpp: 0.2-0.5 ms in
-// contact at 1M triangles), so a million-triangle mock-up stays within the budget's seconds;
-// `progress` names each phase as it begins, for a log.
+// early-exit cone queries and a dozen local models); 0.46 s on scenes/lower_fuselage.json (1.14 M
+// triangles, harness_W1's clamp behind the skin: 1024 spots); 0.07-0.25 s on the test scenes. The
+// cone queries grow with the crossing pairs, not with the scene (collision_line.hpp), and the
+// opening's march looks only at the triangles near the sheet, bucketed; `progress` names each
+// phase as it begins, for a log.
 #include <Eigen/Core>
 #include <cstdint>
 #include <functional>
