@@ -48,7 +48,14 @@ void TaskSolveCheck::prepare(const bb::SceneView& scene,
 
 const task::WhyNot& TaskSolveCheck::whyNotOf(const bb::DynamicState& s) {
   const bool same = why_not_ && std::memcmp(&why_not_->first, &s, sizeof s) == 0;
-  if (!same) why_not_.emplace(s, task::whyNot(scene_, *model_, s));
+  if (!same) {
+    task::WhyNotOptions options;
+    // Progress in the server's log (its stderr) once the analysis takes long enough to notice.
+    options.progress = [](const std::string& phase, double seconds) {
+      if (seconds >= 1.0) fmt::print(stderr, "why-not: {} ({:.1f} s so far)\n", phase, seconds);
+    };
+    why_not_.emplace(s, task::whyNot(scene_, *model_, s, options));
+  }
   return why_not_->second;
 }
 
