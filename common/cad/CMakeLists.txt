@@ -19,8 +19,12 @@ add_library(mkp::occt ALIAS mkp_occt)
 target_include_directories(mkp_occt SYSTEM INTERFACE ${OpenCASCADE_INCLUDE_DIR})
 target_link_libraries(mkp_occt INTERFACE ${MKP_OCCT_LIBRARIES})
 
+# step_file.cpp (loadStep) uses the reader process, which runs step_tessellate.cpp (OCCT) in a
+# child; all three use the cache, which knows only parts (mkp/cad/step_part.hpp).
 add_library(mkp_cad
   src/step_file.cpp
+  src/step_reader_process.cpp
+  src/step_tessellate.cpp
   src/step_cache.cpp
 )
 add_library(mkp::cad ALIAS mkp_cad)

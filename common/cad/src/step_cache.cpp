@@ -87,9 +87,13 @@ class Reader {
 
 }  // namespace
 
-CacheKey keyOf(const fs::path& file, double linear, double angular) {
+std::optional<CacheKey> keyOf(const fs::path& file, double linear, double angular,
+                              std::string& why) {
   std::ifstream in(file, std::ios::binary);
-  if (!in) throw StepError(fmt::format("{}: cannot open the STEP file", file.string()));
+  if (!in) {
+    why = "cannot open the STEP file";
+    return std::nullopt;
+  }
   CacheKey k;
   k.linear = linear;
   k.angular = angular;
@@ -101,7 +105,10 @@ CacheKey keyOf(const fs::path& file, double linear, double angular) {
     k.content_hash = fnv(k.content_hash, buf.data(), n);
     k.file_size += n;
   }
-  if (in.bad()) throw StepError(fmt::format("{}: cannot read the STEP file", file.string()));
+  if (in.bad()) {
+    why = "cannot read the STEP file";
+    return std::nullopt;
+  }
   return k;
 }
 

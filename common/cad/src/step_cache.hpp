@@ -1,5 +1,6 @@
 #pragma once
-// The tessellation cache of step_file.cpp (no OCCT here). One binary file per (content,
+// The tessellation cache of STEP loads (no OCCT here). It knows parts, not the reader: every
+// failure is a reason in `why`, for the caller to report. One binary file per (content,
 // deflections):
 //   "MKPSTEPC" u32 version, u32 0, u64 content hash, u64 file size, f64 linear, f64 angular,
 //   f64 unit_m, char[16] OCCT version, u32 parts; per part: u32 n + name, u32 n + path,
@@ -13,7 +14,7 @@
 #include <string_view>
 #include <vector>
 
-#include "mkp/cad/step_file.hpp"
+#include "mkp/cad/step_part.hpp"
 
 namespace mkp::cad::detail {
 
@@ -23,8 +24,10 @@ struct CacheKey {
   double linear = 0.0, angular = 0.0;  // in the options' units (m, rad)
 };
 
-/// FNV-1a 64 of the file's bytes; throws StepError when the file cannot be read.
-CacheKey keyOf(const std::filesystem::path& file, double linear, double angular);
+/// FNV-1a 64 of the file's bytes, or nothing (with the reason in `why`) when the file cannot be
+/// read.
+std::optional<CacheKey> keyOf(const std::filesystem::path& file, double linear, double angular,
+                              std::string& why);
 
 /// "<file name>.<content hash>-<deflection hash>.mkpmesh"
 std::string entryName(const std::filesystem::path& file, const CacheKey& key);
@@ -34,8 +37,8 @@ struct CachedModel {
   double unit_m = 1.0;
 };
 
-/// The model in the entry format (header, parts, end mark): what writeEntry stores and what the
-/// reader's child process sends back (step_file.cpp).
+/// The model in the entry format (header, parts, end mark): what writeEntry stores, and a whole
+/// model in one string for whoever moves models between processes.
 std::string encode(const CacheKey& key, const CachedModel& model);
 
 /// The model in `data` (encode's output), or nothing with the reason in `why` (naming `what`)

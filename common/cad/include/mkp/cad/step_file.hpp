@@ -36,7 +36,7 @@
 #include <string>
 #include <vector>
 
-#include "mkp/mesh/tri_mesh.hpp"
+#include "mkp/cad/step_part.hpp"  // StepPart
 
 namespace mkp::cad {
 
@@ -66,13 +66,6 @@ struct StepOptions {
   double time_limit_s = 0.0;  // at most kMaxTimeLimit
   /// Where to cache when the folder beside the file is not writable; empty: the user cache.
   std::filesystem::path fallback_cache_dir;
-};
-
-struct StepPart {
-  std::string name;      // unique in the file (see the file comment)
-  std::string path;      // always the full path from the root, e.g. "bay/rack_2/panel"
-  std::string kind;      // "solid" or "shell"
-  mesh::TriMesh mesh_F;  // metres, in the file's frame F (assembly placements applied)
 };
 
 struct StepLoadInfo {
