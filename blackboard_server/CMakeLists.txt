@@ -17,7 +17,7 @@ target_link_libraries(mkp_server_core
 
 add_executable(blackboard_server main.cpp)
 target_link_libraries(blackboard_server PRIVATE mkp_server_core mkp::model_cache mkp::gltf_export
-  CLI11::CLI11 fmt::fmt mkp::options)
+  mkp::process_main CLI11::CLI11 fmt::fmt mkp::options)
 mkp_executable(blackboard_server)
 
 # bbctl's command-line parser on its own (the fuzz target drives it too).
@@ -28,5 +28,5 @@ target_link_libraries(mkp_bbctl_cli PUBLIC mkp::blackboard PRIVATE mkp::control 
 
 add_executable(bbctl bbctl.cpp)
 target_link_libraries(bbctl PRIVATE mkp_bbctl_cli mkp::control mkp::state_json fmt::fmt
-  nlohmann_json::nlohmann_json mkp::options)
+  nlohmann_json::nlohmann_json mkp::process_main mkp::options)
 mkp_executable(bbctl)

@@ -9,6 +9,7 @@
 #include "mkp/blackboard/blackboard.hpp"
 #include "mkp/blackboard/sync.hpp"
 #include "mkp/control/control.hpp"
+#include "mkp/process_main/process_main.hpp"
 #include "mkp/state_json/state_json.hpp"
 
 namespace bb = mkp::bb;
@@ -117,14 +118,4 @@ static int run(int argc, char** argv) {
   }
 }
 
-// Nothing escapes main (CLI11's set-up can throw too): one line and exit 2, as for bad input.
-int main(int argc, char** argv) {
-  try {
-    return run(argc, argv);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "bbctl: %s\n", e.what());
-  } catch (...) {
-    std::fputs("bbctl: unknown error\n", stderr);
-  }
-  return 2;
-}
+int main(int argc, char** argv) { return mkp::process_main::guardedMain("bbctl", argc, argv, run); }

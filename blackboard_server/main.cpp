@@ -12,6 +12,7 @@
 #include "mkp/blackboard/segment.hpp"
 #include "mkp/gltf_export/gltf_export.hpp"
 #include "mkp/model_cache/model_cache.hpp"
+#include "mkp/process_main/process_main.hpp"
 #include "server.hpp"
 #include "solve_factory.hpp"
 
@@ -134,14 +135,6 @@ static int run(int argc, char** argv) {
   }
 }
 
-// Nothing escapes main (CLI11's set-up can throw too): one line and exit 2, as for bad input.
 int main(int argc, char** argv) {
-  try {
-    return run(argc, argv);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "blackboard_server: %s\n", e.what());
-  } catch (...) {
-    std::fputs("blackboard_server: unknown error\n", stderr);
-  }
-  return 2;
+  return mkp::process_main::guardedMain("blackboard_server", argc, argv, run);
 }

@@ -11,7 +11,7 @@ target_link_libraries(mkp_study_core
 
 add_executable(mkp_study src/main.cpp src/runner.cpp src/mpi_runner.cpp src/pictures.cpp)
 target_link_libraries(mkp_study PRIVATE mkp_study_core MPI::MPI_CXX CLI11::CLI11 fmt::fmt
-  Threads::Threads mkp::options)
+  Threads::Threads mkp::process_main mkp::options)
 target_compile_definitions(mkp_study PRIVATE
   MKP_DEFAULT_AGENT_SET="${MKP_BIN_DIR}/default_set.json"
   MKP_PICTURES_SCRIPT="${PROJECT_SOURCE_DIR}/scripts/pictures.sh")

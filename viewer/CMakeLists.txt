@@ -35,5 +35,6 @@ add_executable(mkp_viewer src/main.cpp)
 target_compile_definitions(mkp_viewer PRIVATE
   MKP_VIEWER_WEB_DIR="${CMAKE_CURRENT_SOURCE_DIR}/web"
   MKP_VIEWER_NODE_MODULES="${CMAKE_CURRENT_SOURCE_DIR}/node_modules")
-target_link_libraries(mkp_viewer PRIVATE mkp::viewer_server CLI11::CLI11 fmt::fmt mkp::options)
+target_link_libraries(mkp_viewer PRIVATE mkp::viewer_server mkp::process_main CLI11::CLI11 fmt::fmt
+  mkp::options)
 mkp_executable(mkp_viewer)

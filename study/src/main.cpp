@@ -12,6 +12,7 @@
 #include <fstream>
 #include <thread>
 
+#include "mkp/process_main/process_main.hpp"
 #include "mkp/study/results.hpp"
 #include "pictures.hpp"
 #include "runner.hpp"
@@ -267,14 +268,6 @@ int run(int argc, char** argv) {
 }
 }  // namespace
 
-// Nothing escapes main (CLI11's set-up can throw too): one line and exit 2, as for bad input.
 int main(int argc, char** argv) {
-  try {
-    return run(argc, argv);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "mkp_study: %s\n", e.what());
-  } catch (...) {
-    std::fputs("mkp_study: unknown error\n", stderr);
-  }
-  return 2;
+  return mkp::process_main::guardedMain("mkp_study", argc, argv, run);
 }

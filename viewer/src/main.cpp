@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "mkp/blackboard/segment.hpp"
+#include "mkp/process_main/process_main.hpp"
 #include "mkp/viewer/commands.hpp"
 #include "mkp/viewer/sampler.hpp"
 #include "mkp/viewer/web_server.hpp"
@@ -113,14 +114,6 @@ int run(int argc, char** argv) {
 }
 }  // namespace
 
-// Nothing escapes main (CLI11's set-up can throw too): one line and exit 2, as for bad input.
 int main(int argc, char** argv) {
-  try {
-    return run(argc, argv);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "mkp_viewer: %s\n", e.what());
-  } catch (...) {
-    std::fputs("mkp_viewer: unknown error\n", stderr);
-  }
-  return 2;
+  return mkp::process_main::guardedMain("mkp_viewer", argc, argv, run);
 }

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <fstream>
 
+#include "mkp/process_main/process_main.hpp"
 #include "mkp/report/topview.hpp"
 
 namespace {
@@ -40,14 +41,6 @@ int run(int argc, char** argv) {
 }
 }  // namespace
 
-// Nothing escapes main (CLI11's set-up can throw too): one line and exit 2, as for bad input.
 int main(int argc, char** argv) {
-  try {
-    return run(argc, argv);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "mkp_topview: %s\n", e.what());
-  } catch (...) {
-    std::fputs("mkp_topview: unknown error\n", stderr);
-  }
-  return 2;
+  return mkp::process_main::guardedMain("mkp_topview", argc, argv, run);
 }
