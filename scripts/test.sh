@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Sets up (packages + sanitizer builds) and runs the whole test suite with ctest under ASan+UBSan,
-# then the runtime, operator, viewer, blackboard and master tests under ThreadSanitizer, then a
-# short fuzz run of every fuzz target and a one-minute chaos soak.
+# then the runtime (with the model segment and its cache), operator, viewer, blackboard and master
+# tests under ThreadSanitizer, then a short fuzz run of every fuzz target and a one-minute chaos
+# soak.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$root/scripts/setup.sh" asan
