@@ -348,10 +348,11 @@ TEST(StudyFile, ShippedStudiesLoadAndDefaultFamily) {
 
 // A scene whose target names the part it lies on: each study target is a point of its own, so
 // the jobs' scenes drop the part (their reports name none); the study's startup timeout.
-TEST(StudyFile, LowerFuselageTargetsNameTheirPartsAndWaitLongerForTheAgents) {
+TEST(StudyFile, LowerFuselageTargetsNameTheirParts) {
   const auto st = mkp::study::loadStudy(sourceDir() / "studies/lower_fuselage.json");
   EXPECT_EQ(st.scene_json["target"]["part"], "lower_fuselage/bay/rack_1/connector_J12");
-  EXPECT_DOUBLE_EQ(st.startup_timeout_s, 300);
+  // Its agents map the session's model: the default wait is enough, given explicitly here.
+  EXPECT_DOUBLE_EQ(st.startup_timeout_s, 120);
   ASSERT_GE(st.targets.size(), 3u);
   for (std::size_t t = 0; t < st.targets.size(); ++t) {
     const json scene = mkp::study::jobScene(st, t, 0);
