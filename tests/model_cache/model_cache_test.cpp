@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstring>
 #include <fstream>
 #include <thread>
@@ -140,6 +141,28 @@ TEST_F(ModelCache, AKilledBuildersTemporaryIsNeverReadAndIsRemovedLater) {
   EXPECT_TRUE(find(dir(), env.geometryHash(), note)) << note;
 }
 
+TEST_F(ModelCache, BeyondItsSizeTheLeastRecentlyUsedEntriesGo) {
+  const auto a = sampleEnvironment(0), b = sampleEnvironment(1), c = sampleEnvironment(2);
+  const std::uint64_t limit = a.model().size() + c.model().size() + 16;
+  std::string note;
+  ASSERT_TRUE(store(dir(), a.geometryHash(), a.model(), note, limit)) << note;
+  ASSERT_TRUE(store(dir(), b.geometryHash(), b.model(), note, limit)) << note;
+  // a is used after b was written: b is now the least recently used.
+  const auto old = fs::file_time_type::clock::now() - std::chrono::hours(1);
+  fs::last_write_time(fileFor(dir(), a.geometryHash()), old - std::chrono::minutes(1));
+  fs::last_write_time(fileFor(dir(), b.geometryHash()), old);
+  ASSERT_TRUE(find(dir(), a.geometryHash(), note)) << note;
+  ASSERT_TRUE(store(dir(), c.geometryHash(), c.model(), note, limit)) << note;
+  EXPECT_TRUE(fs::exists(fileFor(dir(), a.geometryHash())));
+  EXPECT_FALSE(fs::exists(fileFor(dir(), b.geometryHash()))) << "the least recently used stays";
+  EXPECT_TRUE(fs::exists(fileFor(dir(), c.geometryHash())));
+  // The entry just written stays even when it alone is over the limit.
+  ASSERT_TRUE(store(dir(), b.geometryHash(), b.model(), note, 1)) << note;
+  EXPECT_TRUE(fs::exists(fileFor(dir(), b.geometryHash())));
+  EXPECT_FALSE(fs::exists(fileFor(dir(), a.geometryHash())));
+  EXPECT_FALSE(fs::exists(fileFor(dir(), c.geometryHash())));
+}
+
 TEST_F(ModelCache, AnUnwritableFolderFailsInOneLineAndTheDefaultFollowsTheEnvironment) {
   const auto env = sampleEnvironment(0);
   writeBytes(tmp.path() / "file", "x");
@@ -153,6 +176,11 @@ TEST_F(ModelCache, AnUnwritableFolderFailsInOneLineAndTheDefaultFollowsTheEnviro
   EXPECT_TRUE(defaultDir().empty());
   setenv("MKP_MODEL_CACHE", "/somewhere/models", 1);
   EXPECT_EQ(defaultDir(), fs::path("/somewhere/models"));
+  setenv("MKP_MODEL_CACHE_MAX_GB", "0.5", 1);
+  EXPECT_EQ(defaultMaxBytes(), 500000000u);
+  setenv("MKP_MODEL_CACHE_MAX_GB", "lots", 1);
+  EXPECT_EQ(defaultMaxBytes(), 8000000000u) << "an unreadable value keeps the default";
+  unsetenv("MKP_MODEL_CACHE_MAX_GB");
   if (old) {
     setenv("MKP_MODEL_CACHE", saved.c_str(), 1);
   } else {

@@ -10,7 +10,9 @@
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
+#include <algorithm>
 #include <random>
+#include <vector>
 
 #include "mkp/collision/environment_model.hpp"
 
@@ -43,7 +45,49 @@ void removeOrphans(const fs::path& dir) {
     }
   }
 }
+// The least recently used entries go first (find() refreshes an entry's time) until the folder's
+// entries fit in max_bytes; `keep` is never removed.
+void pruneToSize(const fs::path& dir, const fs::path& keep, std::uint64_t max_bytes) {
+  struct Entry {
+    fs::path path;
+    fs::file_time_type used;
+    std::uint64_t bytes;
+  };
+  std::vector<Entry> entries;
+  std::uint64_t total = 0;
+  std::error_code ec;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string n = it->path().filename().string();
+    if (n.empty() || n[0] == '.' || !n.ends_with(kSuffix)) continue;
+    std::error_code e1, e2;
+    const auto bytes = fs::file_size(it->path(), e1);
+    const auto used = fs::last_write_time(it->path(), e2);
+    if (e1 || e2) continue;
+    entries.push_back({it->path(), used, bytes});
+    total += bytes;
+  }
+  std::sort(entries.begin(), entries.end(),
+            [](const Entry& a, const Entry& b) { return a.used < b.used; });
+  for (const Entry& e : entries) {
+    if (total <= max_bytes) break;
+    if (e.path == keep) continue;
+    std::error_code rm;
+    if (fs::remove(e.path, rm)) total -= e.bytes;
+  }
+}
 }  // namespace
+
+std::uint64_t defaultMaxBytes() {
+  constexpr std::uint64_t kGB = 1000ULL * 1000ULL * 1000ULL;
+  if (const char* v = std::getenv("MKP_MODEL_CACHE_MAX_GB"); v != nullptr && v[0] != '\0') {
+    char* end = nullptr;
+    const double gb = std::strtod(v, &end);
+    if (end != v && *end == '\0' && gb >= 0.0 && gb < 1e6) {
+      return static_cast<std::uint64_t>(gb * static_cast<double>(kGB));
+    }
+  }
+  return 8 * kGB;
+}
 
 fs::path defaultDir() {
   if (const char* d = std::getenv("MKP_MODEL_CACHE"); d != nullptr && d[0] != '\0') {
@@ -101,11 +145,14 @@ std::optional<Mapped> find(const fs::path& dir, std::uint64_t hash, std::string&
     fs::remove(file, ec);
     return std::nullopt;
   }
+  // Used now: the size limit removes the least recently used entries first.
+  std::error_code touched;
+  fs::last_write_time(file, fs::file_time_type::clock::now(), touched);
   return Mapped{bytes, std::move(mapping), file};
 }
 
 bool store(const fs::path& dir, std::uint64_t hash, std::span<const std::byte> model,
-           std::string& note) {
+           std::string& note, std::uint64_t max_bytes) {
   note.clear();
   if (dir.empty()) return false;
   std::error_code ec;
@@ -144,6 +191,7 @@ bool store(const fs::path& dir, std::uint64_t hash, std::span<const std::byte> m
     fs::remove(tmp, ec);
     return false;
   }
+  pruneToSize(dir, file, max_bytes);
   return true;
 }
 

@@ -24,6 +24,10 @@ namespace mkp::model_cache {
 /// $HOME/.cache/mkp/models; empty when there is none.
 [[nodiscard]] std::filesystem::path defaultDir();
 
+/// The cache's size limit: $MKP_MODEL_CACHE_MAX_GB (a number of GB) when set, else 8 GB (a
+/// 10 M-triangle model is about 0.6 GB).
+[[nodiscard]] std::uint64_t defaultMaxBytes();
+
 /// The file that holds (or would hold) the model of `hash` in `dir`.
 [[nodiscard]] std::filesystem::path fileFor(const std::filesystem::path& dir, std::uint64_t hash);
 
@@ -40,8 +44,10 @@ struct Mapped {
                                          std::string& note);
 
 /// Writes `model` as the entry of `hash` atomically. False, and note says why, when it cannot
-/// (a cache never fails a load). Removes the temporaries of builders that are gone.
+/// (a cache never fails a load). Removes the temporaries of builders that are gone, then the
+/// least recently used entries while the folder's entries exceed `max_bytes` (the new one is
+/// kept whatever its size). find() marks an entry used.
 bool store(const std::filesystem::path& dir, std::uint64_t hash, std::span<const std::byte> model,
-           std::string& note);
+           std::string& note, std::uint64_t max_bytes = defaultMaxBytes());
 
 }  // namespace mkp::model_cache
