@@ -399,7 +399,7 @@ void Server::requestStop() { g_stop = 1; }
 int Server::run() {
   auto& s = *impl_;
   s.initState();
-  s.check->prepare(s.board.sceneView(), s.environment);
+  s.check->prepare(s.scene, s.environment);
   s.prepareClearance();
   auto& h = s.header();
   h.mode = s.cfg.mode == Mode::kLockstep ? 0 : 1;

@@ -16,9 +16,10 @@ class SolveCheck {
   /// What the predicate is, published in the state header for every reader.
   [[nodiscard]] virtual bb::SolveKind kind() const { return bb::SolveKind::kNone; }
   [[nodiscard]] virtual std::uint32_t stillTicks() const { return 0; }
-  /// Called once with the static scene before the first tick.
-  /// `environment`: the session's collision model of the scene's environment (shared).
-  virtual void prepare(const bb::SceneView& scene,
+  /// Called once with the server's scene (the one it wrote to the blackboard; it outlives the
+  /// check) before the first tick. `environment`: the session's collision model of the scene's
+  /// environment (shared).
+  virtual void prepare(const scene::Scene& scene,
                        std::shared_ptr<const collision::CollisionEnvironment> environment) {
     (void)scene;
     (void)environment;

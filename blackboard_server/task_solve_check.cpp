@@ -7,7 +7,6 @@
 #include <cstring>
 #include <stdexcept>
 
-#include "mkp/board_scene/board_scene.hpp"
 
 namespace mkp::server {
 
@@ -38,11 +37,11 @@ bool withinViewingDistance(const task::TaskModel& m, const task::Evaluation& e) 
 }
 }  // namespace
 
-void TaskSolveCheck::prepare(const bb::SceneView& scene,
+void TaskSolveCheck::prepare(const scene::Scene& scene,
                              std::shared_ptr<const collision::CollisionEnvironment> environment) {
-  scene_ = bb::sceneOf(scene);
+  scene_ = &scene;
   model_ = std::make_shared<const task::TaskModel>(
-      task::TaskModel::fromScene(scene_, std::move(environment)));
+      task::TaskModel::fromScene(scene, std::move(environment)));
   why_not_.reset();
 }
 
@@ -54,7 +53,7 @@ const task::WhyNot& TaskSolveCheck::whyNotOf(const bb::DynamicState& s) {
     options.progress = [](const std::string& phase, double seconds) {
       if (seconds >= 1.0) fmt::print(stderr, "why-not: {} ({:.1f} s so far)\n", phase, seconds);
     };
-    why_not_.emplace(s, task::whyNot(scene_, *model_, s, options));
+    why_not_.emplace(s, task::whyNot(*scene_, *model_, s, options));
   }
   return why_not_->second;
 }

@@ -23,7 +23,7 @@ class TaskSolveCheck final : public SolveCheck {
       : still_ticks_(still_ticks) {}
   [[nodiscard]] bb::SolveKind kind() const override { return bb::SolveKind::kTask; }
   [[nodiscard]] std::uint32_t stillTicks() const override { return still_ticks_; }
-  void prepare(const bb::SceneView& scene,
+  void prepare(const scene::Scene& scene,
                std::shared_ptr<const collision::CollisionEnvironment> environment) override;
   bool solved(const bb::DynamicState& state) override;
   nlohmann::json report(const bb::DynamicState& state) override;
@@ -35,7 +35,7 @@ class TaskSolveCheck final : public SolveCheck {
   const task::WhyNot& whyNotOf(const bb::DynamicState& s);
   std::uint32_t still_ticks_;
   std::shared_ptr<const task::TaskModel> model_;
-  scene::Scene scene_;  // the model's, for the why-not's checks on changed scenes
+  const scene::Scene* scene_ = nullptr;  // the model's, for the why-not's checks on changed scenes
   std::optional<std::pair<bb::DynamicState, task::WhyNot>> why_not_;
 };
 
