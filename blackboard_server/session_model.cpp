@@ -62,6 +62,7 @@ SessionModel sessionModel(const scene::Scene& scene, const std::filesystem::path
   // Progress: a line at most every second and every 10 %, with the time left.
   const std::size_t n = in.mesh_W.triangles.size();
   collision::ModelBuildOptions options;
+  options.geometry_hash = hash;
   double last_fraction = 0.0;
   auto last_line = start;
   bool said = false;

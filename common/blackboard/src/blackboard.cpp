@@ -138,11 +138,10 @@ void ServerBlackboard::ensureSessionFree(const std::string& session) {
 
 ServerBlackboard ServerBlackboard::create(const std::string& session, const SceneImage& scene,
                                           const ModelImage& model) {
-  validateSessionName(session);
+  ensureSessionFree(session);  // validates the name, removes a stale state segment
   const std::string state_name = stateSegmentName(session);
   const std::string mbox_name = mboxSegmentName(session);
   const std::string model_name = modelSegmentName(session);
-  ensureSessionFree(session);
   Segment::remove(mbox_name);
   Segment::remove(model_name);
 

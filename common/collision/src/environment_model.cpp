@@ -289,7 +289,9 @@ ModelBuild::ModelBuild(const mesh::TriMesh& mesh_W,
   if (max_obstacle == std::numeric_limits<std::uint32_t>::max()) {
     throw std::invalid_argument("CollisionEnvironment: obstacle index 4294967295 is reserved");
   }
-  const std::uint64_t geometry_hash = hashInputs(mesh_W, obstacle_of_triangle, bounds_solid);
+  const std::uint64_t geometry_hash =
+      options.geometry_hash ? *options.geometry_hash
+                            : hashInputs(mesh_W, obstacle_of_triangle, bounds_solid);
   bounds_solid_.resize(nt);
   for (std::size_t i = 0; i < nt; ++i)
     bounds_solid_[i] = bounds_solid.empty() || bounds_solid[i] != 0 ? 1 : 0;

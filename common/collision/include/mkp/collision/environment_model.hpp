@@ -18,6 +18,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <span>
 #include <string>
 #include <type_traits>
@@ -83,6 +84,9 @@ struct ModelBuildOptions {
   unsigned threads = 0;
   /// Called now and then with the fraction done, in [0, 1], from the building thread.
   std::function<void(double)> progress;
+  /// geometryHash() of these inputs when the caller has it already (a cache lookup needs it
+  /// before the build): the build does not hash the whole mesh a second time.
+  std::optional<std::uint64_t> geometry_hash;
 };
 
 /// A model built in memory, ready to be written where it will live (a shared-memory segment, a
