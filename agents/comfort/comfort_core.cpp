@@ -131,8 +131,9 @@ bool ComfortCore::clearWalk(const bb::DynamicState& s, const Eigen::Vector2d& fr
 
 agent::Output ComfortCore::compute(const bb::DynamicState& s, const agent::Memory& memory) const {
   agent::Output out;
-  // Its spots are viewing spots (the neck's comfort of a view): nothing to weigh without a view.
-  if (s.reach_only) {
+  // Its spots are viewing spots (the neck's comfort of a view): nothing to weigh without a view,
+  // and with a reach the navigator's spot is a reach spot, which a viewing spot would undo.
+  if (s.reach_set) {
     out.memory = memory;
     return out;
   }

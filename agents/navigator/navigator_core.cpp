@@ -12,6 +12,7 @@
 #include "mkp/collision/collision_line.hpp"
 #include "mkp/comfort/comfort.hpp"
 #include "mkp/task/envelope.hpp"
+#include "mkp/task/reach_spots.hpp"
 #include "navigator_narrow.hpp"
 
 namespace mkp::agents {
@@ -25,15 +26,27 @@ using nav::kMaxNarrowGoals;
 using nav::kNarrowChecksPerCall;
 using nav::kTurnCheck;
 
-constexpr double kNearRadius = 0.5;    // m, real-body checks round the start and the spot
-constexpr double kProgress = 0.10;     // m, less than this over stall_ticks is no progress
-constexpr double kTurnProgress = 0.2;  // rad, ... unless the trunk turned by more than this
+constexpr double kNearRadius = 0.5;        // m, real-body checks round the start and the spot
+constexpr double kProgress = 0.10;         // m, less than this over stall_ticks is no progress
+constexpr double kTurnProgress = 0.2;      // rad, ... unless the trunk turned by more than this
+constexpr double kHandProgress = 0.02;     // m, ... or the hand came this much nearer its point
+constexpr double kHandAngleWeight = 0.25;  // m per rad of the hand's angle to the approach
+
+/// Ticks without progress before a replan: `stall_ticks`, and at a reach spot at least the time
+/// the arm needs to swing through half a turn at Δ_or (the arm's joints move at Δ_or a tick,
+/// all together, while the trunk stands: 360 ticks at 0.5°).
+std::uint64_t stallWindow(const bb::DynamicState& s, std::uint64_t stall_ticks) {
+  if (!task::nearPostedSpot(s) || !(s.delta_or > 0)) return stall_ticks;
+  return std::max<std::uint64_t>(stall_ticks,
+                                 static_cast<std::uint64_t>(std::ceil(M_PI / s.delta_or)));
+}
 constexpr std::uint64_t kRepostTicks = 20;
 constexpr std::uint64_t kRetryTicks = 1000;  // after "no spot": try again this much later
 constexpr std::size_t kMaxBanned = 5;
 constexpr double kBanRadius = 0.3;  // m, candidates this close to a banned spot are skipped
 constexpr std::size_t kMaxRouteSearches = 40;  // A* runs (and turn checks) per plan
 constexpr std::size_t kMemoPlans = 4;
+constexpr std::size_t kPostureClasses = 4;   // stand, stoop, squat, kneel (manikin::Posture)
 constexpr double kMinFacingDistance = 0.10;  // m, as attraction: nearer, u's floor part is noise
 /// What the navigator keeps between its ticks (agent::Memory, 256 bytes).
 struct NavMemory {
@@ -45,17 +58,18 @@ struct NavMemory {
   double target[3];
   double delta_pos, delta_or;
   double spot[2];
-  std::uint32_t have_plan;    // 1: our route and spot are (meant to be) on the blackboard
+  std::uint8_t have_plan;     // 1: our route and spot are (meant to be) on the blackboard
+  std::uint8_t seen;          // 1: our proposal showed on the blackboard
+  std::uint8_t no_spot;       // 1: the last plan found no reachable viewing spot
+  std::uint8_t planning;      // 1: a plan from `origin` is under way (Plan::pending); go on with it
   std::uint32_t route_count;  // intermediate targets we posted
   double route_last[2];       // the last of them (our signature on the list)
-  std::uint32_t seen;         // 1: our proposal showed on the blackboard
   std::uint32_t banned_count;
   double banned[kMaxBanned][2];
-  std::uint32_t no_spot;   // 1: the last plan found no reachable viewing spot
-  float anchor_theta;      // heading at the anchor (turning in place is progress too)
-  double origin_theta;     // heading the current plan started from (with `origin`: its memo key)
-  std::uint32_t planning;  // 1: a plan from `origin` is under way (Plan::pending); go on with it
-  std::uint32_t pad;
+  float anchor_theta;       // heading at the anchor (turning in place is progress too)
+  float anchor_hand;        // with a reach: the hand's distance to its point at the anchor (m)
+  double origin_theta;      // heading the current plan started from (with `origin`: its memo key)
+  std::uint32_t reach_key;  // reachKey of the task planned for (a new reach point: a new plan)
 };
 static_assert(sizeof(NavMemory) <= agent::Memory::kBytes);
 
@@ -104,6 +118,17 @@ NavigatorCore::Options parseOptions(const std::vector<std::string>& args) {
 /// A candidate viewing spot (mkp/task/viewing_spots.hpp: the why-not analysis takes the same).
 using Cand = task::ViewingSpot;
 
+/// The reach part of the task as one number (FNV-1a over its fields): a changed reach point,
+/// hand, tolerance or approach is a new task to plan for.
+std::uint32_t reachKey(const bb::DynamicState& s) {
+  std::uint32_t h = 2166136261U;
+  for (const double v : task::reachFields(s)) {
+    const auto* b = reinterpret_cast<const unsigned char*>(&v);
+    for (std::size_t i = 0; i < sizeof v; ++i) h = (h ^ b[i]) * 16777619U;
+  }
+  return h;
+}
+
 }  // namespace
 
 struct NavigatorCore::Memo {
@@ -126,6 +151,9 @@ struct NavigatorCore::Memo {
   };
   std::vector<Seen> seen_at_cell;                           // candidates at grid cell centres
   std::map<std::pair<double, double>, Seen> seen_off_grid;  // the pitch-limit ring's points
+  // With a reach: whether a reach pose of each posture class holds at a candidate (x, y, θ),
+  // -1 unknown, 0 no, 1 yes (the same key: it adds the reach's fields).
+  std::map<std::array<double, 3>, std::array<std::int8_t, kPostureClasses>> reach_at;
   std::unique_ptr<Narrow> narrow;  // a narrow-place search under way, for the inputs below
   std::vector<double> narrow_key;
 };
@@ -158,6 +186,9 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
   std::vector<double> key = {s.x,         s.y,         s.theta,     s.z,
                              s.target[0], s.target[1], s.target[2], s.target_radius};
   for (const auto& b : banned) key.insert(key.end(), {b.x(), b.y()});
+  const bool reach = s.reach_set != 0;
+  const std::vector<double> reach_fields = task::reachFields(s);
+  key.insert(key.end(), reach_fields.begin(), reach_fields.end());
   for (const auto& e : memo_->plans) {
     if (e.key == key) return e.plan;
   }
@@ -172,7 +203,9 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
   const double cell = options_.cell;
   const Eigen::Vector2d start(s.x, s.y);
   const Eigen::Vector3d G = task::targetOf(s);
-  const Eigen::Vector2d g(G.x(), G.y());
+  // The point the spots face: the target, or with a reach the reach point (the view, when also
+  // asked, is part of a reach spot's test).
+  const Eigen::Vector2d g = reach ? Eigen::Vector2d(s.reach[0], s.reach[1]) : G.head<2>();
 
   // The grid: the environment's floor box with the start and the target, plus a margin.
   const task::FloorGrid grid = task::floorGridFor(model, start, g, cell);
@@ -208,8 +241,21 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
   query.banned = banned;
   query.ban_radius = kBanRadius;
   nav::ViewingBand band;
-  std::vector<Cand> cands =
-      task::viewingSpotsForTask(model, s, grid, query, &band, &out.beyond_viewing_distance);
+  std::vector<Cand> cands;
+  if (reach) {
+    // Reach spots (mkp/task/reach_spots.hpp): trunk places round the reach point, nearest first;
+    // which of them hold is asked class by class below.
+    for (const task::ReachSpot& r :
+         task::reachSpotCandidates(model, s, grid, start, banned, kBanRadius)) {
+      Cand k;
+      k.p = r.p;
+      k.theta = r.theta;
+      k.dist = r.dist;
+      cands.push_back(k);
+    }
+  } else {
+    cands = task::viewingSpotsForTask(model, s, grid, query, &band, &out.beyond_viewing_distance);
+  }
 
   // 2. Route to the first valid, reachable candidate.
   // Plain ints, not a structured binding: the A* lambda below captures them (clang 14, which
@@ -231,13 +277,15 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
   // and most often failing first (the cone, one query, before the body, sixteen), and the body's
   // verdict kept for the second pass (it does not depend on the cone).
   std::vector<std::int8_t> body_free(cands.size(), -1);
-  if (const std::vector<double> seen_key = {s.z, s.target[0], s.target[1], s.target[2],
-                                            s.target_radius, lo.x(), lo.y(), c,
-                                            static_cast<double>(nx), static_cast<double>(ny)};
+  if (std::vector<double> seen_key = {s.z, s.target[0], s.target[1], s.target[2], s.target_radius,
+                                      lo.x(), lo.y(), c, static_cast<double>(nx),
+                                      static_cast<double>(ny)};
+      seen_key.insert(seen_key.end(), reach_fields.begin(), reach_fields.end()),
       memo_->seen_key != seen_key) {
     memo_->seen_key = seen_key;
     memo_->seen_at_cell.assign(n, {});
     memo_->seen_off_grid.clear();
+    memo_->reach_at.clear();
   }
   auto seenAt = [&](std::size_t ci) -> Memo::Seen& {
     const Cand& k = cands[ci];
@@ -268,18 +316,40 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
     body_free[ci] = known.body;
     return body_free[ci] == 1;
   };
+  // With a reach, a pass per posture class, the most comfortable first: a spot holds in a pass
+  // when a reach pose of that class does there (task::reachPoseAt, memoised per candidate).
+  auto reachHolds = [&](std::size_t ci, int pass) {
+    const Cand& k = cands[ci];
+    auto& known = memo_->reach_at
+                      .try_emplace({k.p.x(), k.p.y(), k.theta},
+                                   std::array<std::int8_t, kPostureClasses>{-1, -1, -1, -1})
+                      .first->second;
+    std::int8_t& holds = known[static_cast<std::size_t>(pass)];
+    if (holds < 0) {
+      bb::DynamicState at = s;
+      at.x = k.p.x();
+      at.y = k.p.y();
+      at.theta = k.theta;
+      holds = task::reachPoseAt(model, at, static_cast<manikin::Posture>(pass)) ? 1 : 0;
+      out.views_queried += 1;
+    }
+    any_view = any_view || holds == 1;
+    return holds == 1;
+  };
+  const int passes = reach ? static_cast<int>(kPostureClasses) : 2;
   auto routeToCandidates = [&]() {
-    for (int pass = 0; pass < 2 && !out.found; ++pass) {
+    for (int pass = 0; pass < passes && !out.found; ++pass) {
       searches = 0;
       for (std::size_t ci = 0; ci < cands.size(); ++ci) {
         const Cand& k = cands[ci];
         if (searches >= kMaxRouteSearches) {
-          out.why = "no route to the first viewing spots found";
+          out.why = reach ? "no route to the first reach spots found"
+                          : "no route to the first viewing spots found";
           break;
         }
-        if (pass == 1 && (wide_ok[ci] || body_free[ci] == 0)) continue;  // tried already
+        if (!reach && pass == 1 && (wide_ok[ci] || body_free[ci] == 0)) continue;  // tried already
         out.spots_tested += 1;
-        if (!seesFrom(ci, pass == 0)) continue;
+        if (reach ? !reachHolds(ci, pass) : !seesFrom(ci, pass == 0)) continue;
         if (pass == 0) wide_ok[ci] = 1;
         const std::pair<int, int> spot_cell = grid.cellOf(k.p);
         const int ti = spot_cell.first, tj = spot_cell.second;
@@ -414,6 +484,7 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
         out.found = true;
         out.spot = k.p;
         out.route = std::move(corners);
+        if (reach) out.spot_heading = k.theta;  // the heading the reach pose was found at
         out.why.clear();
         break;
       }
@@ -425,7 +496,7 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
   // nearer than the pitch limit allows: the head held at its limit, the gaze a fraction of a
   // degree off the target, which the solve predicate accepts within ε). Only then, so that every
   // room a candidate aimed within the limits solves is planned as before.
-  if (!out.found && !any_view && out.why.empty()) {
+  if (!reach && !out.found && !any_view && out.why.empty()) {
     query.aim = task::HeadAim::kHeldAtLimits;
     cands = task::viewingSpots(model, s, grid, band, query);
     wide_ok.assign(cands.size(), 0);
@@ -439,7 +510,7 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
   // seeing spot at once (the nearest by the walk is taken), resumed call after call. Its second
   // round's spots are those whose view is free facing the target, whatever the body meets there
   // so (it may stand turned).
-  if (!out.found) {
+  if (!reach && !out.found) {
     std::vector<std::int32_t> goal_of(n, -1);  // cell -> the best seeing candidate standing there
     std::vector<Narrow::Goal> goals;
     for (std::size_t ci = 0; ci < cands.size() && goals.size() < kMaxNarrowGoals; ++ci) {
@@ -467,9 +538,15 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
       return resumeNarrow();
     }
   }
-  if (!out.found && out.why.empty())
-    out.why = cands.empty() ? "no candidate viewing spot within the task's viewing distance"
-                            : "no viewing spot reachable";
+  if (!out.found && out.why.empty()) {
+    if (reach) {
+      out.why = !any_view ? "no place round the reach point where the hand reaches it"
+                          : "no reach spot reachable";
+    } else {
+      out.why = cands.empty() ? "no candidate viewing spot within the task's viewing distance"
+                              : "no viewing spot reachable";
+    }
+  }
   memo_->plans.push_back({std::move(key), out});
   if (memo_->plans.size() > kMemoPlans) memo_->plans.erase(memo_->plans.begin());
   return out;
@@ -542,23 +619,33 @@ void walkAlong(const bb::DynamicState& s, const NavMemory& m, bool ours,
 
 agent::Output NavigatorCore::compute(const bb::DynamicState& s, const agent::Memory& memory) const {
   agent::Output out;
-  // Viewing spots serve the view: a task of a reach alone has none to find (issue 25 leaves the
-  // reach's standing spots to the reach agent's walk for now).
-  if (s.reach_only) {
-    out.memory = memory;
-    return out;
-  }
   NavMemory m = memory.as<NavMemory>();
   const Eigen::Vector2d pos(s.x, s.y);
   auto finish = [&]() {
     out.memory = agent::Memory::of(m);
     return out;
   };
+  // With a reach, the hand's distance to its point: at the spot the arm works while the trunk
+  // stands, and a hand coming nearer is progress.
+  // Its error counts the hand's misalignment with an asked approach too (kHandAngleWeight m per
+  // rad): lining the forearm up with a hole is progress, while the hand backs off to do it.
+  double hand = 0.0;
+  if (s.reach_set) {
+    const task::HandReach r = task::handReach(model_->manikin(), s);
+    hand = r.distance + kHandAngleWeight * r.angle;
+  }
+  auto anchorHere = [&]() {
+    m.anchor[0] = s.x;
+    m.anchor[1] = s.y;
+    m.anchor_theta = static_cast<float>(s.theta);
+    m.anchor_hand = static_cast<float>(hand);
+    m.anchor_tick = s.tick;
+  };
 
   bool replan = false;
   const bool target_changed =
-      m.started &&
-      (m.target[0] != s.target[0] || m.target[1] != s.target[1] || m.target[2] != s.target[2]);
+      m.started && (m.target[0] != s.target[0] || m.target[1] != s.target[1] ||
+                    m.target[2] != s.target[2] || m.reach_key != reachKey(s));
   if (!m.started || target_changed || m.delta_pos != s.delta_pos || m.delta_or != s.delta_or) {
     replan = true;
     m.planning = 0;  // from here, not from where a search under way began
@@ -566,6 +653,7 @@ agent::Output NavigatorCore::compute(const bb::DynamicState& s, const agent::Mem
   }
   m.started = 1;
   std::memcpy(m.target, s.target, sizeof m.target);
+  m.reach_key = reachKey(s);
   m.delta_pos = s.delta_pos;
   m.delta_or = s.delta_or;
 
@@ -587,10 +675,7 @@ agent::Output NavigatorCore::compute(const bb::DynamicState& s, const agent::Mem
   const bool foreign = count > 0 && !ours && !pending;
   if (foreign) {
     if (s.waypoint_active < count) {
-      m.anchor[0] = s.x;
-      m.anchor[1] = s.y;
-      m.anchor_theta = static_cast<float>(s.theta);
-      m.anchor_tick = s.tick;
+      anchorHere();
       return finish();
     }
     if (m.have_plan || !m.no_spot || s.tick >= m.plan_tick + kRetryTicks) replan = true;
@@ -601,12 +686,10 @@ agent::Output NavigatorCore::compute(const bb::DynamicState& s, const agent::Mem
   // Progress watchdog.
   if (!replan) {
     if ((pos - Eigen::Vector2d(m.anchor[0], m.anchor[1])).norm() > kProgress ||
-        std::abs(std::remainder(s.theta - m.anchor_theta, 2 * M_PI)) > kTurnProgress) {
-      m.anchor[0] = s.x;
-      m.anchor[1] = s.y;
-      m.anchor_theta = static_cast<float>(s.theta);
-      m.anchor_tick = s.tick;
-    } else if (s.tick >= m.anchor_tick + options_.stall_ticks) {
+        std::abs(std::remainder(s.theta - m.anchor_theta, 2 * M_PI)) > kTurnProgress ||
+        hand < m.anchor_hand - kHandProgress) {
+      anchorHere();
+    } else if (s.tick >= m.anchor_tick + stallWindow(s, options_.stall_ticks)) {
       m.anchor_tick = s.tick;
       if (!task::evaluate(*model_, s, 0, true).solved) {
         replan = true;
@@ -657,10 +740,7 @@ agent::Output NavigatorCore::compute(const bb::DynamicState& s, const agent::Mem
     banned.emplace_back(m.banned[i][0], m.banned[i][1]);
   const Plan p = plan(from, banned);
   if (!m.planning) m.plans += 1;  // a search in parts is one plan
-  m.anchor[0] = s.x;
-  m.anchor[1] = s.y;
-  m.anchor_theta = static_cast<float>(s.theta);
-  m.anchor_tick = s.tick;
+  anchorHere();
   // Withdraw what we had posted (the route led nowhere, or a search replaces it): the local
   // agents act meanwhile.
   auto withdraw = [&]() {

@@ -20,6 +20,14 @@
 //     the head's pitch limit keeps every aim beyond the task's viewing distance (a target high
 //     above the eyes, seen through an overhead opening), the distance band is moved out to begin
 //     where the neck can first aim (|h| / sin of the limit), its width kept.
+//     With a reach in the task (issue 25), the spots are reach spots instead
+//     (mkp/task/reach_spots.hpp): grid cells within reach of the reach point's floor point,
+//     facing it (and, with an approach, facing along it from behind the point), nearest to the
+//     manikin first, tried a posture class at a time from standing to kneeling; a spot holds in a
+//     class when a reach pose of that class does there (task::reachPoseAt: the arm solved onto the
+//     point, no member in an obstacle, the target seen when also asked). The spot is posted with
+//     the heading it was found at; the posture and reach agents take the pose there once the
+//     trunk is near it. The narrow-place search (3.) serves the viewing spots only.
 //  2. Route. A* over a floor grid (8-connected, `cell` metres) from the trunk to the spot. A cell
 //     is free when an envelope of the body is collision-free there: the solid of revolution
 //     swept by the manikin turning about its trunk axis (its radius at every height, 5 cm
@@ -74,8 +82,10 @@
 // Replanning (the agent keeps its bookkeeping in its Memory, 256 bytes):
 //  - at its first tick, and when the target or Δ change (a search under way is dropped);
 //  - while a narrow-place search is under way: its next part, from the pose it began at;
-//  - when the manikin has made no progress (moved less than 10 cm, turned less than 0.2 rad) for
-//    `stall_ticks` ticks while
+//  - when the manikin has made no progress (moved less than 10 cm, turned less than 0.2 rad, the
+//    hand come less than 2 cm nearer its reach point, its misalignment with an asked approach
+//    weighed 0.25 m/rad) for `stall_ticks` ticks (at a reach spot at least π/Δ_or: the arm swings
+//    at Δ_or a tick while the trunk stands) while
 //    the solve predicate (apart from stillness) fails: the spot it was heading for is then banned;
 //  - when the manikin is more than `off_route` metres from the remaining route (the operator
 //    moved it, or the local agents pushed it away);

@@ -79,7 +79,11 @@ agent::Output PostureCore::compute(const bb::DynamicState& s, const agent::Memor
     mem.best_tick = 0;
   }
   mem.escalation = s.reach_set ? std::min(mem.escalation, 3 - asked) : 0;
-  const std::uint32_t wanted = asked + mem.escalation;
+  std::uint32_t wanted = asked + mem.escalation;
+  if (task::nearPostedSpot(s)) {
+    if (const auto pose = spot_pose_.at(*model_, task::atSpot(s), std::nullopt))
+      wanted = static_cast<std::uint32_t>(pose->posture());
+  }
   if (wanted != s.posture && !held) {
     out.proposals.posture_op = static_cast<std::uint32_t>(bb::PostureOp::kSet);
     out.proposals.posture = wanted;

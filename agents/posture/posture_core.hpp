@@ -18,10 +18,15 @@
 // is not there: a standing body held back by a rail or a machine's edge), the class goes one lower
 // too: a stoop leans over what holds the trunk back, a squat gets under it (for a point the
 // standing class is asked for, no lower than the stoop).
+//
+// Near a standing spot on the blackboard (task::nearPostedSpot: the navigator's reach spot), the
+// class is that of the reach pose at the spot (task::reachPoseAt, the navigator's own test), in
+// place of all the above: the spot was chosen with that class, and the rules above guess it.
 
 #include <memory>
 
 #include "mkp/agent/agent.hpp"
+#include "mkp/task/reach_spots.hpp"
 #include "mkp/task/task_model.hpp"
 
 namespace mkp::agents {
@@ -53,6 +58,7 @@ class PostureCore final : public agent::Agent {
 
  private:
   std::shared_ptr<const task::TaskModel> model_;
+  mutable task::ReachPoseMemo spot_pose_;
 };
 
 }  // namespace mkp::agents

@@ -15,20 +15,32 @@ constexpr double kBodyStep = 1e-4;       // finite-difference step for trunk fle
 constexpr double kWalkMargin = 0.02;     // m: within this of the comfortable reach, no walk
 constexpr double kMaxFlexionStep = 0.1;  // rad, raw
 constexpr double kWalkShare = 1.0 / 3.0;
-constexpr double kStageAhead = 0.15;    // m in front of the shoulder's plane, at least
-constexpr double kApproachStage = 0.6;  // the staging point: this much of a forearm and hand out
-constexpr double kOnLine = 0.02;        // m: the grasp point this near the approach line is on it
-constexpr double kSlide = 0.05;         // m: how far ahead of the hand the goal slides in
-constexpr double kMaxDropStep = 0.05;   // m, raw
+constexpr double kOnLine = 0.02;       // m: the grasp point this near the approach line is on it
+constexpr double kSlide = 0.05;        // m: how far ahead of the hand the goal slides in
+constexpr double kMaxDropStep = 0.05;  // m, raw
 /// A point straight below the shoulder is reached from this many statures away (0.35 m at
 /// 1.75 m: a mechanic picks a part off the floor from about there).
 constexpr double kMinStandOff = 0.2;
 constexpr double kLeastStandOff = 0.05;  // m
+/// Near a spot's pose without an approach, the hand this near the point is finished by steps on
+/// its error (m).
+constexpr double kFineReach = 0.05;
+/// The hand within this share of the tolerances is where the task wants it: no more arm steps.
+constexpr double kSettled = 0.25;
+/// The hand this near the approach line (m) is in the way in's funnel.
+constexpr double kFunnel = 0.03;
 }  // namespace
 
-Eigen::Vector3d approachGoal(const manikin::Manikin& m, manikin::Side side,
-                             const manikin::TrunkPose& pose, const manikin::BodyPose& body,
-                             const Eigen::Vector3d& p_WR, const Eigen::Vector3d& approach) {
+/// Where the hand goes next on an approach: the staging point while it is off the line or not
+/// lined up with it, else a little further in along the line (`sliding`).
+struct ApproachGoal {
+  Eigen::Vector3d point;
+  bool sliding = false;
+};
+
+ApproachGoal approachGoal(const manikin::Manikin& m, manikin::Side side,
+                          const manikin::TrunkPose& pose, const manikin::BodyPose& body,
+                          const Eigen::Vector3d& p_WR, const Eigen::Vector3d& approach) {
   const Eigen::Vector3d a = approach.normalized();
   const Eigen::Vector3d grasp = m.armPoints_W(side, pose, body).grasp;
   // The grasp point's place along the line p - λ a (λ >= 0 before the point) and off it.
@@ -36,21 +48,14 @@ Eigen::Vector3d approachGoal(const manikin::Manikin& m, manikin::Side side,
   const Eigen::Vector3d on_line = p_WR - lambda * a;
   const double off = (grasp - on_line).norm();
   const double angle = std::acos(std::clamp(m.handAxis_W(side, pose, body).dot(a), -1.0, 1.0));
-  // The staging point: as far out along the line as a forearm and a hand (the forearm then lies
-  // along it when the hand goes in), but kStageAhead in front of the shoulder's plane, and at
-  // least kApproachStage of that length out: a deep hole's entry is farther out than a shallow
-  // one's, and the shoulder stands about a comfortable reach back.
-  const double forearm_hand = m.forearmLength() + m.handLength();
-  const double shoulder_depth = (p_WR - m.armPoints_W(side, pose, body).shoulder).dot(a);
-  const double stage =
-      std::clamp(shoulder_depth - kStageAhead, kApproachStage * forearm_hand, forearm_hand);
+  const double stage = task::approachStage(m, side, pose, body, p_WR, a);
   if (off > kOnLine || angle > task::kApproachTolerance) {
     // Off the line: to the staging point (or where the hand already is along the line, if
     // nearer).
-    return p_WR - std::min(stage, std::max(lambda, kOnLine)) * a;
+    return {p_WR - std::min(stage, std::max(lambda, kOnLine)) * a, false};
   }
   // On the line and lined up: slide in.
-  return p_WR - std::max(0.0, lambda - kSlide) * a;
+  return {p_WR - std::max(0.0, lambda - kSlide) * a, true};
 }
 
 ReachCore::ReachCore(std::shared_ptr<const task::TaskModel> model)
@@ -83,17 +88,78 @@ bb::Contribution ReachCore::contribution(const bb::DynamicState& s) const {
   const manikin::TrunkPose pose = task::trunkPose(s);
   const manikin::BodyPose body = task::bodyPose(s);
   const Eigen::Vector3d p_WR = task::reachPointOf(s);
-  const manikin::Side side = task::reachingSide(manikin_, s);
   const std::optional<Eigen::Vector3d> approach = task::approachOf(s);
+  // Near a posted spot: the reach pose there, in this class (its hand is the reaching one).
+  std::optional<task::ReachPose> spot_pose;
+  if (task::nearPostedSpot(s))
+    spot_pose = spot_pose_.at(*model_, task::atSpot(s), body.posture, /*with_way=*/true);
+  const manikin::Side side = spot_pose ? spot_pose->side : task::reachingSide(manikin_, s);
   const std::uint32_t k = static_cast<std::uint32_t>(side);
 
   // 2. The arm, toward the point or, with an approach, toward where the approach line enters
   // (approachGoal): the forearm lines up with the line before the hand goes in along it.
-  const Eigen::Vector3d goal =
-      approach ? approachGoal(manikin_, side, pose, body, p_WR, *approach) : p_WR;
-  const reach::ReachStep step = reach::reachStep(manikin_, side, pose, body, goal, approach);
-  for (std::uint32_t j = 0; j < bb::kArmJointCount; ++j)
-    c.v[bb::armDof(k, j)] = step.delta.value(j);
+  const std::optional<ApproachGoal> staged =
+      approach ? std::optional(approachGoal(manikin_, side, pose, body, p_WR, *approach))
+               : std::nullopt;
+  // Near a spot, in joint space toward the pose's arm until the hand is within kFineReach of
+  // the point: the arm takes the shape the spot was checked with, where steps on the hand's error
+  // alone end against the edge of a hole, or fold the arm the other way round. With an approach,
+  // along the pose's way in (task::wayIn) once the hand is in its funnel (on the line within
+  // kFunnel, lined up with it, no farther out than the way's outermost arm), and before that by
+  // steps on the hand's error to where that arm holds the hand. Then steps on the hand's error
+  // finish.
+  const Eigen::Vector3d grasp = manikin_.armPoints_W(side, pose, body).grasp;
+  std::optional<Eigen::Vector3d> goal;  // steps on the hand's error toward this, else by joints
+  if (spot_pose && (grasp - p_WR).norm() > kFineReach) {
+    const manikin::ArmAngles& now = body.armOf(side);
+    manikin::ArmAngles to = task::bodyPose(spot_pose->state).armOf(side);
+    if (const auto& way = spot_pose->way_in; approach && !way.empty()) {
+      const Eigen::Vector3d a = approach->normalized();
+      manikin::BodyPose outer = task::bodyPose(spot_pose->state);
+      outer.armOf(side) = way.front();
+      const Eigen::Vector3d entry =
+          manikin_.armPoints_W(side, task::trunkPose(spot_pose->state), outer).grasp;
+      const double lambda = (p_WR - grasp).dot(a);
+      const double off = (grasp - (p_WR - lambda * a)).norm();
+      const double angle =
+          std::acos(std::clamp(manikin_.handAxis_W(side, pose, body).dot(a), -1.0, 1.0));
+      const bool in_funnel = lambda >= 0 && lambda <= (p_WR - entry).dot(a) + kFunnel &&
+                             off <= kFunnel && angle <= task::kApproachTolerance;
+      if (in_funnel) {
+        const auto distance = [&](const manikin::ArmAngles& q) {
+          double d2 = 0;
+          for (std::size_t j = 0; j < manikin::kArmJoints; ++j)
+            d2 += (q.value(j) - now.value(j)) * (q.value(j) - now.value(j));
+          return d2;
+        };
+        std::size_t nearest = 0;
+        for (std::size_t i = 1; i < way.size(); ++i)
+          if (distance(way[i]) < distance(way[nearest])) nearest = i;
+        to = way[std::min(nearest + 1, way.size() - 1)];
+      } else {
+        goal = entry;
+      }
+    }
+    if (!goal) {
+      for (std::uint32_t j = 0; j < bb::kArmJointCount; ++j)
+        c.v[bb::armDof(k, j)] = to.value(j) - now.value(j);
+    }
+  } else if (!spot_pose) {
+    goal = staged ? staged->point : p_WR;
+  } else {
+    goal = p_WR;
+  }
+  // The hand well within the tolerance (and the approach's): it stays (steps on a residual error
+  // near a straight arm's singularity only jitter, and the task asks no more).
+  const task::HandReach there = task::handReach(manikin_, s);
+  if (goal && there.side == side && there.distance <= kSettled * s.reach_tolerance &&
+      there.angle <= kSettled * task::kApproachTolerance)
+    goal.reset();
+  if (goal) {
+    const reach::ReachStep step = reach::reachStep(manikin_, side, pose, body, *goal, approach);
+    for (std::uint32_t j = 0; j < bb::kArmJointCount; ++j)
+      c.v[bb::armDof(k, j)] = step.delta.value(j);
+  }
 
   // 3. The body brings the shoulder within a comfortable reach of the point: a Newton step on
   // the shoulder-point distance in the trunk flexion and the pelvis drop (their finite-difference
@@ -119,9 +185,14 @@ bb::Contribution ReachCore::contribution(const bb::DynamicState& s) const {
   // carries the shoulder ahead of the trunk, and past the point the distance grows again.
   const Eigen::Vector2d to_point(p_WR.x() - s.x, p_WR.y() - s.y);
   const bool ahead = to_point.norm() > 1e-9 && Eigen::Vector2d(d.x(), d.y()).dot(to_point) > 0;
-  const bool may_walk = ahead && !task::givenHeading(s) && bodyClear(s, side);
+  const bool may_walk = ahead && !s.spot_set && !task::givenHeading(s) && bodyClear(s, side);
   bool walking = horizontal > wanted + kWalkMargin && may_walk;
-  if (excess > kWalkMargin && !walking) {  // the body bends once the trunk stands
+  if (spot_pose) {  // the body of the reach pose at the spot
+    c.v[bb::kTrunkFlexion] = std::clamp(spot_pose->state.trunk_flexion - body.trunk_flexion,
+                                        -kMaxFlexionStep, kMaxFlexionStep);
+    c.v[bb::kPelvisDrop] =
+        std::clamp(spot_pose->state.pelvis_drop - body.pelvis_drop, -kMaxDropStep, kMaxDropStep);
+  } else if (excess > kWalkMargin && !walking) {  // the body bends once the trunk stands
     Eigen::Vector2d g;
     for (int i = 0; i < 2; ++i) {
       manikin::BodyPose plus = body, minus = body;

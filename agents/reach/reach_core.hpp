@@ -17,12 +17,20 @@
 //     but the reaching arm meets anything: the trunk does not push into what stands in front of
 //     it (repulsion would slide it along, away from the point). The heading stays the
 //     attraction agent's (it faces the target, which is the reach point for a reach alone).
+// Near a standing spot on the blackboard (task::nearPostedSpot: the navigator's reach spot), it
+// takes the reach pose there in the current class (task::reachPoseAt, the navigator's own test):
+// the trunk flexion and pelvis drop step toward the pose's (in place of step 3), and the arm moves
+// in joint space toward the pose's arm (with an approach, along the pose's way in, task::wayIn,
+// once the hand is in its funnel), the last 5 cm by step 2. While a spot is posted the trunk
+// does not walk (the navigator walks it there). Anywhere, a hand within a quarter of the
+// tolerances stays: steps on a residual error near a straight arm only jitter.
 // The master normalizes the joints to Δ_or and the pelvis drop and the walk to Δ_pos.
 
 #include <memory>
 
 #include "mkp/agent/agent.hpp"
 #include "mkp/manikin/manikin.hpp"
+#include "mkp/task/reach_spots.hpp"
 #include "mkp/task/task_model.hpp"
 
 namespace mkp::agents {
@@ -45,6 +53,7 @@ class ReachCore final : public agent::Agent {
  private:
   std::shared_ptr<const task::TaskModel> model_;
   const manikin::Manikin& manikin_;
+  mutable task::ReachPoseMemo spot_pose_;
 };
 
 }  // namespace mkp::agents

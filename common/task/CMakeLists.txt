@@ -8,10 +8,11 @@ add_library(mkp_task
   src/why_not.cpp
   src/reach_task.cpp
   src/body_comfort.cpp
+  src/reach_spots.cpp
 )
 add_library(mkp::task ALIAS mkp_task)
 target_include_directories(mkp_task PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(mkp_task
   PUBLIC mkp::state mkp::collision mkp::manikin mkp::comfort mkp::scene mkp::mesh Eigen3::Eigen
-  PRIVATE mkp::options fmt::fmt)
+  PRIVATE mkp::options mkp::reach fmt::fmt)

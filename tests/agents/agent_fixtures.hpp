@@ -27,6 +27,23 @@ inline bb::DynamicState stateWithTarget(double tx, double ty, double tz) {
   return s;
 }
 
+/// A standing manikin at (x, y) facing +y, asked to reach `p` with `hand` (0 either, 1 left,
+/// 2 right) within 2 cm, nothing to see.
+inline bb::DynamicState reaching(const Eigen::Vector3d& p, std::uint32_t hand = 0, double x = 0,
+                                 double y = 0) {
+  bb::DynamicState s = stateWithTarget(p.x(), p.y(), p.z());
+  s.x = x;
+  s.y = y;
+  s.reach_set = 1;
+  s.reach_only = 1;
+  s.reach[0] = p.x();
+  s.reach[1] = p.y();
+  s.reach[2] = p.z();
+  s.reach_tolerance = 0.02;
+  s.reach_hand = hand;
+  return s;
+}
+
 struct ShippedScene {
   scene::Scene scene;
   std::shared_ptr<const task::TaskModel> model;

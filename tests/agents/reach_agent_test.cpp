@@ -15,19 +15,7 @@ namespace {
 
 using fixtures::kDeg;
 
-/// A standing manikin at the origin facing +y, asked to reach `p` with `hand` (0 either, 1 left,
-/// 2 right), nothing to see.
-bb::DynamicState reaching(const Eigen::Vector3d& p, std::uint32_t hand = 0) {
-  bb::DynamicState s = fixtures::stateWithTarget(p.x(), p.y(), p.z());
-  s.reach_set = 1;
-  s.reach_only = 1;
-  s.reach[0] = p.x();
-  s.reach[1] = p.y();
-  s.reach[2] = p.z();
-  s.reach_tolerance = 0.02;
-  s.reach_hand = hand;
-  return s;
-}
+using fixtures::reaching;
 
 /// The open room's task model (a floor and far walls: nothing in reach of the tests' points).
 std::shared_ptr<const task::TaskModel> openRoom() {

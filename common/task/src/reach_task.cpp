@@ -29,6 +29,20 @@ void setBodyPose(bb::DynamicState& s, const manikin::BodyPose& b) {
   s.posture = static_cast<std::uint32_t>(b.posture);
 }
 
+std::vector<double> reachFields(const bb::DynamicState& s) {
+  return {static_cast<double>(s.reach_set),
+          static_cast<double>(s.reach_only),
+          s.reach[0],
+          s.reach[1],
+          s.reach[2],
+          s.reach_tolerance,
+          static_cast<double>(s.reach_hand),
+          static_cast<double>(s.approach_set),
+          s.reach_approach[0],
+          s.reach_approach[1],
+          s.reach_approach[2]};
+}
+
 Eigen::Vector3d reachPointOf(const bb::DynamicState& s) {
   return {s.reach[0], s.reach[1], s.reach[2]};
 }
@@ -36,6 +50,17 @@ Eigen::Vector3d reachPointOf(const bb::DynamicState& s) {
 std::optional<Eigen::Vector3d> approachOf(const bb::DynamicState& s) {
   if (!s.approach_set) return std::nullopt;
   return Eigen::Vector3d(s.reach_approach[0], s.reach_approach[1], s.reach_approach[2]);
+}
+
+double approachStage(const manikin::Manikin& m, manikin::Side side, const manikin::TrunkPose& pose,
+                     const manikin::BodyPose& body, const Eigen::Vector3d& point,
+                     const Eigen::Vector3d& approach) {
+  constexpr double kStageAhead = 0.15;    // m in front of the shoulder's plane, at least
+  constexpr double kApproachStage = 0.6;  // of a forearm and hand, at least
+  const double forearm_hand = m.forearmLength() + m.handLength();
+  const double shoulder_depth =
+      (point - m.armPoints_W(side, pose, body).shoulder).dot(approach.normalized());
+  return std::clamp(shoulder_depth - kStageAhead, kApproachStage * forearm_hand, forearm_hand);
 }
 
 namespace {

@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <optional>
+#include <vector>
 
 #include "mkp/manikin/manikin.hpp"
 #include "mkp/state/state.hpp"
@@ -24,10 +25,21 @@ inline constexpr double kApproachTolerance = 15.0 * 3.14159265358979323846 / 180
 /// Writes `body` into the state's body fields.
 void setBodyPose(bb::DynamicState& s, const manikin::BodyPose& body);
 
+/// Every field of the state's reach as a number, in a fixed order (the keys of memos over it).
+[[nodiscard]] std::vector<double> reachFields(const bb::DynamicState& s);
+
 /// The reach point of the state.
 [[nodiscard]] Eigen::Vector3d reachPointOf(const bb::DynamicState& s);
 /// The approach direction the task asks of the hand (unit, as validated), if any.
 [[nodiscard]] std::optional<Eigen::Vector3d> approachOf(const bb::DynamicState& s);
+
+/// How far out along an approach line the hand is staged before it goes in (m from the point): as
+/// far as a forearm and a hand (the forearm then lies along the line when the hand goes in), but
+/// 0.15 m in front of the shoulder's plane, and at least 0.6 of that length: a deep hole's entry
+/// is farther out than a shallow one's, and the shoulder stands about a comfortable reach back.
+[[nodiscard]] double approachStage(const manikin::Manikin& m, manikin::Side side,
+                                   const manikin::TrunkPose& pose, const manikin::BodyPose& body,
+                                   const Eigen::Vector3d& point, const Eigen::Vector3d& approach);
 
 struct HandReach {
   manikin::Side side = manikin::Side::kRight;

@@ -1,0 +1,116 @@
+#pragma once
+// Whole-body reach poses and the standing spots they give (issue 25): where the manikin can
+// stand, in which posture class and with which body, for its hand to be on the task's reach
+// point while the whole task holds (the solve predicate apart from stillness: no member in an
+// obstacle, the hand at the point, and the target seen when the task asks it).
+//
+// Three agents take the pose from here, so that a reach spot means the same to each:
+//  - the navigator plans its route to the first spot (agents/navigator/navigator_core.hpp);
+//  - the posture agent, near a spot on the blackboard, chooses the class of the pose there;
+//  - the reach agent, near it, bends the trunk and lowers the pelvis toward the pose's values.
+// The pose at a spot is a pure function of the blackboard's spot, heading and task: the arm is
+// solved from the resting arm, never from the arm of the moment, so every agent computes the
+// same pose from the same snapshot.
+//
+// The body settings are tried most comfortable first: standing (the trunk upright, then bent by
+// 10° and 20°), stooping (30° to 90°), squatting (the pelvis half and fully down, the trunk
+// 0-60°), half kneeling (0-80°). RULA scores a trunk of 0-20° 2, 20-60° 3, more 4, and legs
+// unsupported 2: a stoop is preferred to a squat only by that order, which says that a mechanic
+// bends before he crouches (and a kneel comes last: the knee on the floor).
+#include <Eigen/Core>
+#include <cstdint>
+#include <mutex>
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "mkp/manikin/body.hpp"
+#include "mkp/state/state.hpp"
+#include "mkp/task/task_model.hpp"
+#include "mkp/task/viewing_spots.hpp"
+
+namespace mkp::task {
+
+/// One body setting: the class, the trunk flexion (rad) and the pelvis drop as a fraction of the
+/// class's range (0 its least drop, 1 its most).
+struct BodySetting {
+  manikin::Posture posture = manikin::Posture::kStand;
+  double trunk_flexion = 0.0;
+  double pelvis_u = 0.0;
+};
+/// Every setting tried, most comfortable first (the file comment).
+[[nodiscard]] std::span<const BodySetting> bodySettings();
+
+struct ReachPose {
+  bb::DynamicState state{};  // the pose: the trunk as asked, the body, the arm on the point
+  std::size_t setting = 0;   // its index in bodySettings()
+  manikin::Side side = manikin::Side::kRight;
+  /// wayIn(), when asked for (ReachPoseMemo::at).
+  std::vector<manikin::ArmAngles> way_in;
+  [[nodiscard]] manikin::Posture posture() const { return task::bodyPose(state).posture; }
+};
+
+/// The first body setting (of class `only`, when given) for which the manikin with its trunk at
+/// the pose of `s` (x, y, θ, z) reaches the point and the task holds: the reaching arm solved
+/// onto the point (reach::solveArm from the resting arm, the approach asked), the other arm at
+/// rest, the head aimed at the target (within its limits) when the task asks a view, else
+/// straight. std::nullopt when none holds, or the task asks no reach. For "either" hand, the arm
+/// whose shoulder is nearer the point is tried first. Cost: a shoulder-distance test per
+/// setting; for those within the arm's reach, an arm solve and the solve predicate's tests.
+[[nodiscard]] std::optional<ReachPose> reachPoseAt(
+    const TaskModel& model, const bb::DynamicState& s,
+    std::optional<manikin::Posture> only = std::nullopt);
+
+/// The trunk pose of `s` moved to the spot on the blackboard (its heading, or facing the reach
+/// point) with the other fields of `s`: where reachPoseAt is asked about a posted spot.
+[[nodiscard]] bb::DynamicState atSpot(const bb::DynamicState& s);
+
+/// The trunk this near a spot on the blackboard (m), the posture and reach agents take the body
+/// of the reach pose there (the navigator's walk settles on the spot from here).
+inline constexpr double kNearSpot = 0.3;
+/// The task asks a reach, a spot is posted and the trunk stands within kNearSpot of it.
+[[nodiscard]] bool nearPostedSpot(const bb::DynamicState& s);
+
+/// reachPoseAt remembered for its last inputs (the agents ask it about the same posted spot tick
+/// after tick). Thread-safe; the answer is reachPoseAt's, so a cache miss changes nothing.
+class ReachPoseMemo {
+ public:
+  /// reachPoseAt(model, s, only), with its way_in filled when `with_way`.
+  [[nodiscard]] std::optional<ReachPose> at(const TaskModel& model, const bb::DynamicState& s,
+                                            std::optional<manikin::Posture> only,
+                                            bool with_way = false);
+
+ private:
+  std::mutex mutex_;
+  std::vector<double> key_;
+  std::optional<ReachPose> pose_;
+};
+
+/// With an approach: the reaching arm's way in to the pose, from outside (the hand the staging
+/// distance out along the approach line, task::approachStage, or as far as it comes out, the arm
+/// clear) to the pose's arm, found backwards by withdrawing the hand along the line out of what
+/// it reaches into, the arm sliding off the edges it meets (its collision-line gradient); arms
+/// about 0.05 rad apart in joint space, each clear. Empty without an approach, or when the arm
+/// cannot get clear. Cost: up to 600 arm steps with an arm-contact gradient each.
+[[nodiscard]] std::vector<manikin::ArmAngles> wayIn(const TaskModel& model, const ReachPose& pose);
+
+/// Farther than this from the reach point's floor point, no trunk place can reach it (a bent
+/// trunk's shoulder ahead of the hips plus a straight arm, with a margin): the radius the
+/// candidate spots are sought within.
+[[nodiscard]] double reachSpotRadius(const manikin::Manikin& m);
+
+/// A candidate trunk place for the reach: on a grid cell's centre, facing the reach point, or
+/// with an approach also facing along it (from behind the point).
+struct ReachSpot {
+  Eigen::Vector2d p = Eigen::Vector2d::Zero();
+  double theta = 0.0;
+  double dist = 0.0;  // from the query's start
+};
+/// The candidates within reachSpotRadius of the reach point's floor point, nearest to `start`
+/// first (then by position and heading: deterministic); the banned places (within ban_radius)
+/// left out. No geometric test: reachPoseAt says which hold.
+[[nodiscard]] std::vector<ReachSpot> reachSpotCandidates(
+    const TaskModel& model, const bb::DynamicState& s, const FloorGrid& grid,
+    const Eigen::Vector2d& start, const std::vector<Eigen::Vector2d>& banned, double ban_radius);
+
+}  // namespace mkp::task

@@ -1,0 +1,322 @@
+#include "mkp/task/reach_spots.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <numbers>
+
+#include "mkp/reach/reach.hpp"
+#include "mkp/task/reach_task.hpp"
+
+namespace mkp::task {
+
+namespace {
+
+constexpr double deg(double d) { return d * std::numbers::pi / 180.0; }
+
+using P = manikin::Posture;
+constexpr std::array kSettings = {
+    BodySetting{P::kStand, deg(0), 0},    BodySetting{P::kStand, deg(10), 0},
+    BodySetting{P::kStand, deg(20), 0},   BodySetting{P::kStoop, deg(30), 0},
+    BodySetting{P::kStoop, deg(45), 0},   BodySetting{P::kStoop, deg(60), 0},
+    BodySetting{P::kStoop, deg(75), 0},   BodySetting{P::kStoop, deg(90), 0},
+    BodySetting{P::kSquat, deg(0), 0.5},  BodySetting{P::kSquat, deg(20), 0.5},
+    BodySetting{P::kSquat, deg(40), 0.5}, BodySetting{P::kSquat, deg(60), 0.5},
+    BodySetting{P::kSquat, deg(0), 1},    BodySetting{P::kSquat, deg(20), 1},
+    BodySetting{P::kSquat, deg(40), 1},   BodySetting{P::kSquat, deg(60), 1},
+    BodySetting{P::kKneel, deg(0), 0},    BodySetting{P::kKneel, deg(20), 0},
+    BodySetting{P::kKneel, deg(40), 0},   BodySetting{P::kKneel, deg(60), 0},
+    BodySetting{P::kKneel, deg(80), 0},   BodySetting{P::kKneel, deg(0), 1},
+    BodySetting{P::kKneel, deg(20), 1},   BodySetting{P::kKneel, deg(40), 1},
+    BodySetting{P::kKneel, deg(60), 1},   BodySetting{P::kKneel, deg(80), 1},
+};
+
+/// The arm solve of a candidate pose: a few millimetres and a couple of degrees are enough for
+/// the 2 cm and 15° of the predicate, and a hundred and fifty steps per start keep an unreachable
+/// setting cheap to reject.
+reach::ReachOptions poseReachOptions() {
+  reach::ReachOptions o;
+  o.tolerance = 0.004;
+  o.angle_tolerance = 0.03;
+  o.max_iterations = 150;
+  return o;
+}
+
+constexpr double kPoseMargin = 0.25;  // of the reach's tolerances, the pose's hand error at most
+constexpr int kOutSteps = 600;
+constexpr int kOutStall = 10;
+constexpr int kClearSteps = 5;  // pushes out of a contact per step, at most  // steps without the
+                                // hand coming out by a millimetre
+constexpr double kOutStep = 0.03;       // m farther out along the line than the hand, each step
+constexpr double kOutJointStep = 0.05;  // rad, the largest change of a joint in one step
+constexpr double kWayNode = 0.05;       // rad (joint-space distance) between the way's arms
+
+/// The head aimed at the target within its limits (the eye moves with the head: a few
+/// fixed-point passes; the angles are relative to the upper body, which the flexion turns).
+void aimHead(const TaskModel& model, bb::DynamicState& s) {
+  const auto& lim = model.params().head_limits;
+  s.alpha = s.beta = s.theta_b = 0;
+  for (int i = 0; i < 4; ++i) {
+    const Eigen::Vector3d u_U =
+        upperBodyRotation(model.manikin(), s).transpose() * (targetOf(s) - model.eye(s));
+    if (!(u_U.norm() > 1e-9)) return;
+    const manikin::HeadAngles h = manikin::headAnglesToward(u_U);
+    s.alpha = std::clamp(h.alpha, lim.alpha_min, lim.alpha_max);
+    s.theta_b = std::clamp(h.theta_b, lim.theta_min, lim.theta_max);
+  }
+}
+
+/// The way in for an approach, found backwards (a hand withdrawn from a hole along its axis is
+/// guided by it; one pushed in from outside must be aimed at it). From the pose's arm: first
+/// steps on the hand's error toward a point kOutStep farther out along the line than the hand,
+/// with the hand along the line, until the hand is the staging distance out (approachStage) or
+/// comes out no farther, the arm clear. Each step adds a Newton step on the arm's collision-line
+/// length (its gradient in the joints, TaskModel::armContact) while the arm meets something, so
+/// that the arm slides off the edges it would cross, and pushes out of a contact before an arm
+/// counts as a way point. The arms kWayNode apart, from the outermost to the pose's; empty when
+/// the arm ends in an obstacle.
+std::vector<manikin::ArmAngles> wayInOf(const TaskModel& model, const bb::DynamicState& at,
+                                        manikin::Side side, const Eigen::Vector3d& point,
+                                        const Eigen::Vector3d& approach) {
+  const manikin::Manikin& m = model.manikin();
+  const manikin::TrunkPose trunk = trunkPose(at);
+  const Eigen::Vector3d a = approach.normalized();
+  bb::DynamicState probe = at;
+  manikin::BodyPose body = bodyPose(at);
+  const double stage = approachStage(m, side, trunk, body, point, a);
+  const manikin::ArmLimits& limits = manikin::armLimits();
+  reach::ReachOptions fine;
+  fine.max_step = kOutJointStep;
+  std::vector<manikin::ArmAngles> way = {body.armOf(side)};
+  bool along_line = true;
+  double best_out = -1.0;
+  int since_best = 0;
+  bool clear = true;
+  for (int step = 0; step < kOutSteps && along_line; ++step) {
+    manikin::ArmAngles& q = body.armOf(side);
+    setBodyPose(probe, body);
+    const ArmContact contact = model.armContact(probe, side);
+    clear = !contact.collides();
+    std::array<double, manikin::kArmJoints> dq{};
+    if (along_line) {
+      const double out = (point - m.armPoints_W(side, trunk, body).grasp).dot(a);
+      if (out > best_out + 1e-3) {
+        best_out = out;
+        since_best = 0;
+      } else {
+        since_best += 1;
+      }
+      along_line = !(clear && (out >= stage || since_best >= kOutStall));
+    }
+    if (!along_line) break;  // out
+    const Eigen::Vector3d goal = point - (std::max(best_out, 0.0) + kOutStep) * a;
+    const reach::ReachStep r = reach::reachStep(m, side, trunk, body, goal, a, fine);
+    for (std::size_t j = 0; j < manikin::kArmJoints; ++j) dq[j] = r.delta.value(j);
+    if (contact.length > 0) {
+      double g2 = 0;
+      for (const double g : contact.gradient) g2 += g * g;
+      if (g2 > 1e-12) {
+        double push = contact.length / g2;
+        double largest = 0;
+        for (const double g : contact.gradient) largest = std::max(largest, std::abs(push * g));
+        if (largest > kOutJointStep) push *= kOutJointStep / largest;
+        for (std::size_t j = 0; j < manikin::kArmJoints; ++j) dq[j] -= push * contact.gradient[j];
+      }
+    }
+    for (std::size_t j = 0; j < manikin::kArmJoints; ++j)
+      q.setValue(j, std::clamp(q.value(j) + dq[j], limits.lo.at(j), limits.hi.at(j)));
+    // Out of what the step ran into before the arm counts as a way point (the agent's way must
+    // be clear: the repulsion agent holds an arm back at every contact).
+    bool node_clear = false;
+    for (int k = 0; k <= kClearSteps && !node_clear; ++k) {
+      setBodyPose(probe, body);
+      const ArmContact now = model.armContact(probe, side);
+      node_clear = !now.collides();
+      if (node_clear || k == kClearSteps || !(now.length > 0)) break;
+      double g2 = 0;
+      for (const double g : now.gradient) g2 += g * g;
+      if (!(g2 > 1e-12)) break;
+      double push = now.length / g2;
+      double largest = 0;
+      for (const double g : now.gradient) largest = std::max(largest, std::abs(push * g));
+      if (largest > kOutJointStep) push *= kOutJointStep / largest;
+      for (std::size_t j = 0; j < manikin::kArmJoints; ++j)
+        q.setValue(
+            j, std::clamp(q.value(j) - push * now.gradient[j], limits.lo.at(j), limits.hi.at(j)));
+    }
+    if (!node_clear) continue;
+    double moved = 0;
+    for (std::size_t j = 0; j < manikin::kArmJoints; ++j)
+      moved += (q.value(j) - way.back().value(j)) * (q.value(j) - way.back().value(j));
+    if (std::sqrt(moved) >= kWayNode) way.push_back(q);
+  }
+  setBodyPose(probe, body);
+  if (model.armContact(probe, side).collides()) return {};
+  if (way.back() != body.armOf(side)) way.push_back(body.armOf(side));
+  std::reverse(way.begin(), way.end());
+  return way;
+}
+
+}  // namespace
+
+std::vector<manikin::ArmAngles> wayIn(const TaskModel& model, const ReachPose& pose) {
+  const std::optional<Eigen::Vector3d> approach = approachOf(pose.state);
+  if (!approach) return {};
+  return wayInOf(model, pose.state, pose.side, reachPointOf(pose.state), *approach);
+}
+
+std::span<const BodySetting> bodySettings() { return kSettings; }
+
+std::optional<ReachPose> reachPoseAt(const TaskModel& model, const bb::DynamicState& s,
+                                     std::optional<manikin::Posture> only) {
+  if (!s.reach_set) return std::nullopt;
+  const manikin::Manikin& m = model.manikin();
+  const double H = m.stature();
+  const Eigen::Vector3d point = reachPointOf(s);
+  const std::optional<Eigen::Vector3d> approach = approachOf(s);
+  const manikin::TrunkPose trunk = trunkPose(s);
+  const manikin::BodyPose rest{};
+  const auto shoulderOf = [&](manikin::Side side, const manikin::BodyPose& b) {
+    return m.armPoints_W(side, trunk, b).shoulder;
+  };
+  // The sides to try: the task's hand, or for "either" the nearer shoulder first.
+  std::array<manikin::Side, 2> sides{manikin::Side::kRight, manikin::Side::kLeft};
+  std::size_t side_count = 1;
+  if (s.reach_hand == 1) {
+    sides[0] = manikin::Side::kLeft;
+  } else if (s.reach_hand == 0) {
+    side_count = 2;
+    if ((shoulderOf(manikin::Side::kLeft, rest) - point).norm() <
+        (shoulderOf(manikin::Side::kRight, rest) - point).norm())
+      std::swap(sides[0], sides[1]);
+  }
+  for (std::size_t i = 0; i < kSettings.size(); ++i) {
+    const BodySetting& setting = kSettings[i];
+    if (only && setting.posture != *only) continue;
+    manikin::BodyPose body = rest;
+    body.posture = setting.posture;
+    const manikin::BodyLimits lim = manikin::bodyLimits(setting.posture);
+    body.trunk_flexion =
+        std::clamp(setting.trunk_flexion, lim.trunk_flexion_lo, lim.trunk_flexion_hi);
+    body.pelvis_drop =
+        H * (lim.pelvis_drop_lo + setting.pelvis_u * (lim.pelvis_drop_hi - lim.pelvis_drop_lo));
+    for (std::size_t k = 0; k < side_count; ++k) {
+      const manikin::Side side = sides[k];
+      if ((shoulderOf(side, body) - point).norm() > m.armReach(side) + s.reach_tolerance) continue;
+      const reach::ArmSolution arm =
+          reach::solveArm(m, side, trunk, body, point, approach, poseReachOptions());
+      // Well within the tolerances, not at their edge: a hand that only just gets there (a
+      // straight arm) steps on its error at the edge and never settles.
+      if (arm.distance > kPoseMargin * s.reach_tolerance ||
+          arm.angle > kPoseMargin * kApproachTolerance)
+        continue;
+      manikin::BodyPose solved = body;
+      solved.armOf(side) = arm.arm;
+      ReachPose pose;
+      pose.state = s;
+      setBodyPose(pose.state, solved);
+      pose.state.eps = model.params().cone_min;
+      if (s.reach_only) {
+        pose.state.alpha = pose.state.beta = pose.state.theta_b = 0;
+      } else {
+        aimHead(model, pose.state);
+      }
+      pose.state.still_ticks = 0;
+      if (!evaluate(model, pose.state, 0, true).solved) continue;
+      pose.setting = i;
+      pose.side = side;
+      return pose;
+    }
+  }
+  return std::nullopt;
+}
+
+std::optional<ReachPose> ReachPoseMemo::at(const TaskModel& model, const bb::DynamicState& s,
+                                           std::optional<manikin::Posture> only, bool with_way) {
+  // Every input reachPoseAt reads: the trunk, the target (for the view), the reach.
+  std::vector<double> key = {s.x,
+                             s.y,
+                             s.theta,
+                             s.z,
+                             s.target[0],
+                             s.target[1],
+                             s.target[2],
+                             s.target_radius,
+                             only ? static_cast<double>(*only) : -1.0,
+                             with_way ? 1.0 : 0.0};
+  const std::vector<double> reach = reachFields(s);
+  key.insert(key.end(), reach.begin(), reach.end());
+  std::lock_guard lock(mutex_);
+  if (key != key_) {
+    pose_ = reachPoseAt(model, s, only);
+    if (pose_ && with_way) pose_->way_in = wayIn(model, *pose_);
+    key_ = key;
+  }
+  return pose_;
+}
+
+bool nearPostedSpot(const bb::DynamicState& s) {
+  return s.reach_set && s.spot_set && std::hypot(s.x - s.spot[0], s.y - s.spot[1]) <= kNearSpot;
+}
+
+bb::DynamicState atSpot(const bb::DynamicState& s) {
+  bb::DynamicState at = s;
+  at.x = s.spot[0];
+  at.y = s.spot[1];
+  if (s.spot_heading_set) {
+    at.theta = s.spot_heading;
+  } else if (const Eigen::Vector2d to(s.reach[0] - at.x, s.reach[1] - at.y); to.norm() > 1e-9) {
+    at.theta = headingToward(to.x(), to.y());
+  }
+  return at;
+}
+
+double reachSpotRadius(const manikin::Manikin& m) {
+  // The shoulder ahead of the hips by at most the hip-shoulder length (the trunk at 90°), the
+  // shoulders' half width aside, and a straight arm: a stature's worth bounds all three with a
+  // margin for a 1.55-1.95 m manikin (0.31 + 0.13 + 0.44 of it), and keeps the candidates to a
+  // few hundred cells.
+  return 0.9 * m.stature();
+}
+
+std::vector<ReachSpot> reachSpotCandidates(const TaskModel& model, const bb::DynamicState& s,
+                                           const FloorGrid& grid, const Eigen::Vector2d& start,
+                                           const std::vector<Eigen::Vector2d>& banned,
+                                           double ban_radius) {
+  std::vector<ReachSpot> out;
+  if (!s.reach_set) return out;
+  const Eigen::Vector2d g(s.reach[0], s.reach[1]);
+  const double radius = reachSpotRadius(model.manikin());
+  const std::optional<Eigen::Vector3d> approach = approachOf(s);
+  std::optional<Eigen::Vector2d> along;  // the approach's floor direction, when it has one
+  if (approach && std::hypot(approach->x(), approach->y()) > 0.3) {
+    along = Eigen::Vector2d(approach->x(), approach->y()).normalized();
+  }
+  const auto [ci, cj] = grid.cellOf(g);
+  const int r = static_cast<int>(std::ceil(radius / grid.c)) + 1;
+  for (int j = std::max(0, cj - r); j <= std::min(grid.ny - 1, cj + r); ++j) {
+    for (int i = std::max(0, ci - r); i <= std::min(grid.nx - 1, ci + r); ++i) {
+      const Eigen::Vector2d q = grid.centre(i, j);
+      const Eigen::Vector2d to = g - q;
+      if (to.norm() > radius || q.x() > grid.hi.x() || q.y() > grid.hi.y()) continue;
+      if (std::any_of(banned.begin(), banned.end(),
+                      [&](const Eigen::Vector2d& b) { return (b - q).norm() <= ban_radius; }))
+        continue;
+      const double dist = (q - start).norm();
+      if (to.norm() > 1e-9) out.push_back({q, headingToward(to.x(), to.y()), dist});
+      // Behind the point along the approach (within 60° of its line): facing along it too, the
+      // way a hand goes into a hole square to its panel.
+      if (along && to.norm() > 1e-9 && to.normalized().dot(*along) > 0.5)
+        out.push_back({q, headingToward(along->x(), along->y()), dist});
+    }
+  }
+  std::sort(out.begin(), out.end(), [](const ReachSpot& a, const ReachSpot& b) {
+    if (a.dist != b.dist) return a.dist < b.dist;
+    if (a.p.x() != b.p.x()) return a.p.x() < b.p.x();
+    if (a.p.y() != b.p.y()) return a.p.y() < b.p.y();
+    return a.theta < b.theta;
+  });
+  return out;
+}
+
+}  // namespace mkp::task

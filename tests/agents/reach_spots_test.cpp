@@ -1,0 +1,203 @@
+// Reach spots (mkp/task/reach_spots.hpp) and the three agents that take them: the navigator's
+// plan to a reach spot, the posture agent's class and the reach agent's body and arm near one.
+#include "mkp/task/reach_spots.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "agent_fixtures.hpp"
+#include "mkp/master/master.hpp"
+#include "mkp/task/reach_task.hpp"
+#include "navigator_core.hpp"
+#include "posture_core.hpp"
+#include "reach_core.hpp"
+
+namespace mkp::agents {
+namespace {
+
+bb::DynamicState reachingFrom(const Eigen::Vector3d& p, double x = 0, double y = 0) {
+  return fixtures::reaching(p, 0, x, y);
+}
+
+std::shared_ptr<const task::TaskModel> openRoom() {
+  return fixtures::loadShipped("open_room").model;
+}
+
+TEST(task_ReachPose, APointInFrontAtChestHeightIsReachedStanding) {
+  const auto model = openRoom();
+  const bb::DynamicState s = reachingFrom({0.1, 0.45, 1.2});
+  const auto pose = task::reachPoseAt(*model, s);
+  ASSERT_TRUE(pose.has_value());
+  EXPECT_EQ(pose->posture(), manikin::Posture::kStand);
+  EXPECT_EQ(pose->setting, 0U) << "upright first";
+  // The pose is the solve predicate apart from stillness, the hand well within the tolerance.
+  EXPECT_TRUE(task::evaluate(*model, pose->state, 0, true).solved);
+  const task::HandReach hand = task::handReach(model->manikin(), pose->state);
+  EXPECT_LE(hand.distance, 0.25 * s.reach_tolerance);
+  EXPECT_EQ(hand.side, pose->side);
+  // The trunk stays where it was asked about.
+  EXPECT_EQ(pose->state.x, s.x);
+  EXPECT_EQ(pose->state.y, s.y);
+  EXPECT_EQ(pose->state.theta, s.theta);
+}
+
+TEST(task_ReachPose, ALowPointNeedsALowerClassAndAFarOneNone) {
+  const auto model = openRoom();
+  // A hand's breadth above the floor, a step ahead: no standing or stooping setting reaches it
+  // without a member in the floor, or at all.
+  const auto low = task::reachPoseAt(*model, reachingFrom({0.1, 0.5, 0.05}));
+  ASSERT_TRUE(low.has_value());
+  EXPECT_NE(low->posture(), manikin::Posture::kStand);
+  EXPECT_TRUE(task::evaluate(*model, low->state, 0, true).solved);
+  // Asked for the standing class only: none.
+  EXPECT_FALSE(task::reachPoseAt(*model, reachingFrom({0.1, 0.5, 0.05}), manikin::Posture::kStand));
+  // Three metres up, or two metres ahead: nothing from here.
+  EXPECT_FALSE(task::reachPoseAt(*model, reachingFrom({0.0, 0.4, 3.0})));
+  EXPECT_FALSE(task::reachPoseAt(*model, reachingFrom({0.0, 2.0, 1.2})));
+  // No reach asked: no pose.
+  EXPECT_FALSE(task::reachPoseAt(*model, fixtures::stateWithTarget(0, 0.5, 1.2)));
+}
+
+TEST(task_ReachPose, TheNamedHandIsTheOneSolvedAndTheMemoAgrees) {
+  const auto model = openRoom();
+  bb::DynamicState s = reachingFrom({0.15, 0.45, 1.3});
+  s.reach_hand = 1;  // left, on the right of the body
+  const auto pose = task::reachPoseAt(*model, s);
+  ASSERT_TRUE(pose.has_value());
+  EXPECT_EQ(pose->side, manikin::Side::kLeft);
+  task::ReachPoseMemo memo;
+  const auto again = memo.at(*model, s, std::nullopt);
+  ASSERT_TRUE(again.has_value());
+  EXPECT_EQ(std::memcmp(&again->state, &pose->state, sizeof pose->state), 0);
+  // The memo answers for other inputs too (its key is every input).
+  s.reach[2] = 3.0;
+  EXPECT_FALSE(memo.at(*model, s, std::nullopt).has_value());
+}
+
+TEST(task_ReachSpots, CandidatesRoundThePointNearestFirstBannedLeftOut) {
+  const auto model = openRoom();
+  const bb::DynamicState s = reachingFrom({1.0, 1.0, 1.0}, -1.0, -1.0);
+  const task::FloorGrid grid = task::floorGridFor(*model, {s.x, s.y}, {1.0, 1.0}, 0.1);
+  const Eigen::Vector2d banned(0.5, 0.5);
+  const auto spots = task::reachSpotCandidates(*model, s, grid, {s.x, s.y}, {banned}, 0.3);
+  ASSERT_FALSE(spots.empty());
+  const double radius = task::reachSpotRadius(model->manikin());
+  for (std::size_t i = 0; i < spots.size(); ++i) {
+    EXPECT_LE((spots[i].p - Eigen::Vector2d(1.0, 1.0)).norm(), radius);
+    EXPECT_GT((spots[i].p - banned).norm(), 0.3);
+    if (i > 0) {
+      EXPECT_GE(spots[i].dist, spots[i - 1].dist);
+    }
+    // Facing the point.
+    const Eigen::Vector2d to = Eigen::Vector2d(1.0, 1.0) - spots[i].p;
+    if (to.norm() > 1e-9) {
+      EXPECT_NEAR(spots[i].theta, task::headingToward(to.x(), to.y()), 1e-12);
+    }
+  }
+}
+
+/// The reach pose at the navigator's first reach spot in a shipped scene (nullopt when it plans
+/// none or no pose holds there).
+std::optional<task::ReachPose> poseAtPlannedSpot(const fixtures::ShippedScene& f) {
+  NavigatorCore nav(f.model);
+  const bb::DynamicState s = master::initialState(f.scene);
+  const NavigatorCore::Plan plan = nav.plan(s);
+  if (!plan.found || !plan.spot_heading) return std::nullopt;
+  bb::DynamicState at = s;
+  at.x = plan.spot.x();
+  at.y = plan.spot.y();
+  at.theta = *plan.spot_heading;
+  return task::reachPoseAt(*f.model, at);
+}
+
+TEST(agents_NavigatorReach, PlansAReachSpotWhereTheReachPoseHolds) {
+  const auto f = fixtures::loadShipped("reach_bolt");
+  const auto pose = poseAtPlannedSpot(f);
+  ASSERT_TRUE(pose.has_value());
+  // The bolt is under a beam, a centimetre off the floor: not standing.
+  EXPECT_NE(pose->posture(), manikin::Posture::kStand);
+}
+
+TEST(agents_NavigatorReach, SaysWhenNoPlaceReachesThePoint) {
+  const auto model = openRoom();
+  NavigatorCore nav(model);
+  const NavigatorCore::Plan plan = nav.plan(reachingFrom({0.0, 1.0, 3.2}));
+  EXPECT_FALSE(plan.found);
+  EXPECT_NE(plan.why.find("no place round the reach point"), std::string::npos) << plan.why;
+}
+
+/// `s` with the reach spot of its trunk place posted (as the navigator posts it).
+bb::DynamicState withSpotHere(bb::DynamicState s) {
+  s.spot_set = 1;
+  s.spot[0] = s.x;
+  s.spot[1] = s.y;
+  s.spot_heading_set = 1;
+  s.spot_heading = s.theta;
+  return s;
+}
+
+TEST(agents_PostureNearASpot, ProposesTheClassOfTheReachPoseThere) {
+  const auto model = openRoom();
+  PostureCore posture(model);
+  const bb::DynamicState s = withSpotHere(reachingFrom({0.1, 0.5, 0.05}));
+  const auto pose = task::reachPoseAt(*model, task::atSpot(s));
+  ASSERT_TRUE(pose.has_value());
+  const agent::Output out = posture.compute(s, agent::Memory{});
+  EXPECT_EQ(out.proposals.posture_op, static_cast<std::uint32_t>(bb::PostureOp::kSet));
+  EXPECT_EQ(out.proposals.posture, static_cast<std::uint32_t>(pose->posture()));
+}
+
+TEST(agents_ReachNearASpot, BendsTowardThePoseAndDoesNotWalk) {
+  const auto model = openRoom();
+  ReachCore reach(model);
+  bb::DynamicState s = withSpotHere(reachingFrom({0.1, 0.55, 0.6}));
+  const auto pose = task::reachPoseAt(*model, task::atSpot(s));
+  ASSERT_TRUE(pose.has_value());
+  ASSERT_GT(pose->state.trunk_flexion, 0.0) << "a bent body";
+  s.posture = static_cast<std::uint32_t>(pose->posture());
+  const bb::Contribution c = reach.contribution(s);
+  EXPECT_EQ(c.v[bb::kX], 0.0);
+  EXPECT_EQ(c.v[bb::kY], 0.0);
+  // Toward the pose's flexion and pelvis drop (at most a tenth of a radian and 5 cm a step).
+  EXPECT_NEAR(c.v[bb::kTrunkFlexion], std::min(0.1, pose->state.trunk_flexion - s.trunk_flexion),
+              1e-12);
+  EXPECT_NEAR(c.v[bb::kPelvisDrop], std::min(0.05, pose->state.pelvis_drop - s.pelvis_drop), 1e-12);
+  // The arm in joint space toward the pose's arm (the hand is far from the point).
+  const std::uint32_t k = static_cast<std::uint32_t>(pose->side);
+  for (std::uint32_t j = 0; j < bb::kArmJointCount; ++j)
+    EXPECT_NEAR(c.v[bb::armDof(k, j)], pose->state.arm[k][j] - s.arm[k][j], 1e-12) << j;
+  // The spot posted but the trunk far from it: no walk either, and no pose taken.
+  s.x = -1.0;
+  const bb::Contribution far = reach.contribution(s);
+  EXPECT_EQ(far.v[bb::kX], 0.0);
+  EXPECT_EQ(far.v[bb::kY], 0.0);
+}
+
+TEST(task_WayIn, ArmsClearFromOutsideToThePose) {
+  const auto f = fixtures::loadShipped("reach_panel");
+  const auto pose = poseAtPlannedSpot(f);
+  ASSERT_TRUE(pose.has_value());
+  const auto way = task::wayIn(*f.model, *pose);
+  ASSERT_FALSE(way.empty());
+  EXPECT_EQ(way.back(), task::bodyPose(pose->state).armOf(pose->side));
+  const Eigen::Vector3d point = task::reachPointOf(pose->state);
+  const Eigen::Vector3d a = *task::approachOf(pose->state);
+  double first_out = 0;
+  for (std::size_t i = 0; i < way.size(); ++i) {
+    manikin::BodyPose b = task::bodyPose(pose->state);
+    b.armOf(pose->side) = way[i];
+    bb::DynamicState probe = pose->state;
+    task::setBodyPose(probe, b);
+    EXPECT_FALSE(f.model->armContact(probe, pose->side).collides()) << "arm " << i;
+    const double out =
+        (point - f.model->manikin().armPoints_W(pose->side, task::trunkPose(probe), b).grasp)
+            .dot(a);
+    if (i == 0) first_out = out;
+  }
+  EXPECT_GT(first_out, 0.1) << "the way starts with the hand out along the approach";
+}
+
+}  // namespace
+}  // namespace mkp::agents
