@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "mesh_fixtures.hpp"
+#include "mkp/mesh/one_line.hpp"
 #include "mkp/mesh/tri_mesh.hpp"
 
 namespace mkp::mesh {
@@ -231,6 +232,15 @@ TEST_F(mesh_LoadFile, EmptyFile) {
   const std::string msg = errorOf(p);
   expectOneLineNaming(msg, p);
   EXPECT_THAT(msg, HasSubstr("empty"));
+}
+
+// The one helper the reader and the glTF export word assimp's messages with: its line breaks
+// become spaces, its trailing newline goes.
+TEST(mesh_OneLine, AssimpMessagesBecomeOneLine) {
+  EXPECT_EQ(oneLine("OBJ: bad face\nat line 3\r\n"), "OBJ: bad face at line 3");
+  EXPECT_EQ(oneLine("  leading kept\r"), "  leading kept");
+  EXPECT_EQ(oneLine("\n\n"), "");
+  EXPECT_EQ(oneLine(""), "");
 }
 
 TEST_F(mesh_LoadFile, GarbledBinaryStl) {

@@ -17,6 +17,7 @@
 #include <system_error>
 #include <vector>
 
+#include "mkp/mesh/one_line.hpp"
 #include "mkp/mesh/tri_mesh.hpp"
 #include "mkp/task/task_model.hpp"
 
@@ -27,14 +28,6 @@ namespace fs = std::filesystem;
 
 [[noreturn]] void fail(const fs::path& file, const std::string& problem) {
   throw ExportError(fmt::format("cannot write the glTF file {}: {}", file.string(), problem));
-}
-
-std::string oneLine(std::string text) {
-  for (char& c : text) {
-    if (c == '\n' || c == '\r') c = ' ';
-  }
-  while (!text.empty() && text.back() == ' ') text.pop_back();
-  return text;
 }
 
 aiMatrix4x4 toAi(const Eigen::Matrix4d& m) {
@@ -236,7 +229,7 @@ Written writeGltf(const fs::path& file, const scene::Scene& sc, const Posture& p
     std::error_code ec;
     if (fs::is_regular_file(file, ec)) fs::remove(file, ec);
     if (format == Format::kGltf && fs::is_regular_file(bin, ec)) fs::remove(bin, ec);
-    const std::string why = oneLine(exporter.GetErrorString());
+    const std::string why = mesh::oneLine(exporter.GetErrorString());
     fail(file, why.empty() ? std::string("assimp's exporter failed") : why);
   }
   Written w;

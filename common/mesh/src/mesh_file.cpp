@@ -15,6 +15,7 @@
 #include <utility>
 #include <vector>
 
+#include "mkp/mesh/one_line.hpp"
 #include "mkp/mesh/tri_mesh.hpp"
 
 namespace mkp::mesh {
@@ -27,15 +28,6 @@ constexpr double kMinTriangleArea = 1e-12;
 
 [[noreturn]] void fail(const std::filesystem::path& path, const std::string& problem) {
   throw MeshError(fmt::format("{}: {}", path.string(), problem));
-}
-
-/// One line: assimp messages sometimes span several.
-std::string oneLine(std::string text) {
-  for (char& c : text) {
-    if (c == '\n' || c == '\r') c = ' ';
-  }
-  while (!text.empty() && text.back() == ' ') text.pop_back();
-  return text;
 }
 
 Eigen::Affine3d toEigen(const aiMatrix4x4& m) {
