@@ -163,6 +163,7 @@ bool exportGltf(const std::filesystem::path& path, const scene::Scene& scene,
   p.cone_half_angle = state.eps;
   p.target_W = Eigen::Vector3d(state.target[0], state.target[1], state.target[2]);
   p.target_radius = state.target_radius;
+  p.see_target = state.reach_only == 0;
   try {
     const auto w = gltf_export::writeGltf(path, scene, p);
     log(fmt::format("glTF {}: {} nodes, {} triangles, {} bytes", path.string(), w.nodes,

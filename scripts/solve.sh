@@ -18,7 +18,7 @@
 # tool), written by the server after the report: FILE.glb binary, FILE.gltf JSON with its buffer
 # in the .bin of the same name. Nodes: "parts" (one per obstacle, named as in the scene),
 # "manikin" (one per member: pelvis, trunk, neck, head, upper_arm_l, ...), "target",
-# "vision_cone". Metres; the root turns our z-up world into glTF's y-up (-90 deg about x), so
+# "vision_cone" (neither for a reach alone), "reach" (with a reach). Metres; the root turns our z-up world into glTF's y-up (-90 deg about x), so
 # Blender's importer shows it z up again. A name without .glb/.gltf or a directory that cannot be
 # created or written: one line, exit 2 before the run; an export that fails at the end: exit 3,
 # the report kept.

@@ -161,6 +161,33 @@ TEST(gltf_Export, NoConeWhenTheEyeIsAtTheTarget) {
   EXPECT_TRUE(findGltfNode(nodes, kPartsNode)->children.empty());
 }
 
+// A reach alone (DynamicState::reach_only) asks no view: no gaze target and no vision cone,
+// the reach marker kept.
+TEST(gltf_Export, AReachAloneHasNoTargetAndNoCone) {
+  testing::TempDir dir;
+  const auto sc = scene::loadScene(testing::sourceDir() / "scenes" / "reach_panel.json");
+  Posture p = knownPosture();
+  p.see_target = false;
+  const Written w = writeGltf(dir.path() / "reach.glb", sc, p);
+  const auto nodes = testing::readGltf(dir.path() / "reach.glb");
+  EXPECT_EQ(findGltfNode(nodes, kTargetNode), nullptr);
+  EXPECT_EQ(findGltfNode(nodes, kConeNode), nullptr);
+  const GltfNode* r = findGltfNode(nodes, kReachNode);
+  ASSERT_NE(r, nullptr);
+  EXPECT_TRUE(zUp(r->global.col(3).head(3)).isApprox(*p.reach_W, 1e-6));
+  ASSERT_NE(findGltfNode(nodes, kPartsNode), nullptr);
+  ASSERT_NE(findGltfNode(nodes, kManikinNode), nullptr);
+  const manikin::Manikin man(sc.manikin.stature);
+  EXPECT_EQ(w.nodes, nodes.size());
+  EXPECT_EQ(w.nodes, 1 + 1 + sc.obstacles.size() + 1 + man.members().size() + 1);
+  // The same posture asking the view has both.
+  p.see_target = true;
+  writeGltf(dir.path() / "see.glb", sc, p);
+  const auto seen = testing::readGltf(dir.path() / "see.glb");
+  EXPECT_NE(findGltfNode(seen, kTargetNode), nullptr);
+  EXPECT_NE(findGltfNode(seen, kConeNode), nullptr);
+}
+
 std::string errorOf(const std::function<void()>& f) {
   try {
     f();

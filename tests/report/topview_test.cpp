@@ -125,5 +125,20 @@ TEST(topview, MarksTheReachPointOfTheScene) {
   EXPECT_EQ(svgOf(trap, {}).find("id=\"reach\""), std::string::npos);
 }
 
+// A reach alone asks no view: the top view draws no target and no vision cone (the reach point
+// is marked); a scene with a target to see keeps both.
+TEST(topview, AReachAloneHasNoTargetAndNoCone) {
+  const auto panel = scene::loadScene(testing::sourceDir() / "scenes" / "reach_panel.json");
+  ASSERT_FALSE(panel.see_target);
+  const std::string svg = svgOf(panel, {});
+  EXPECT_EQ(svg.find("<title>target"), std::string::npos) << svg;
+  EXPECT_EQ(svg.find("vision cone"), std::string::npos) << svg;
+  EXPECT_NE(svg.find("<g id=\"reach\""), std::string::npos) << svg;
+  const auto trap = scene::loadScene(testing::sourceDir() / "scenes" / "aircraft_trap.json");
+  const std::string seen = svgOf(trap, {});
+  EXPECT_NE(seen.find("<title>target ("), std::string::npos) << seen;
+  EXPECT_NE(seen.find("<title>vision cone"), std::string::npos) << seen;
+}
+
 }  // namespace
 }  // namespace mkp::report

@@ -14,6 +14,7 @@
 #include <cerrno>
 #include <cstring>
 #include <memory>
+#include <optional>
 #include <system_error>
 #include <vector>
 
@@ -189,11 +190,16 @@ Written writeGltf(const fs::path& file, const scene::Scene& sc, const Posture& p
   root.topLeftCorner<3, 3>() = yUpFromZUp();
   s.mRootNode->mTransformation = toAi(root);
   const manikin::Manikin man(sc.manikin.stature);
-  // The eye rides on the upper body: a stoop or a squat moves it, and the cone with it.
-  const auto cone =
-      task::makeVisionCone(man.p_WE(p.pose, p.head, p.body), p.target_W, p.target_radius,
-                           p.cone_half_angle, std::max(sc.cone.facets, 3));
-  Builder::reserveChildren(s.mRootNode, 3 + (cone.valid ? 1 : 0) + (p.reach_W ? 1 : 0));
+  // The eye rides on the upper body: a stoop or a squat moves it, and the cone with it. A reach
+  // alone asks no view: no gaze target, no cone.
+  const std::optional<task::VisionCone> cone =
+      p.see_target ? std::optional(task::makeVisionCone(
+                         man.p_WE(p.pose, p.head, p.body), p.target_W, p.target_radius,
+                         p.cone_half_angle, std::max(sc.cone.facets, 3)))
+                   : std::nullopt;
+  const bool has_cone = cone && cone->valid;
+  Builder::reserveChildren(s.mRootNode,
+                           2 + (p.see_target ? 1 : 0) + (has_cone ? 1 : 0) + (p.reach_W ? 1 : 0));
 
   const Eigen::Matrix4d I = Eigen::Matrix4d::Identity();
   aiNode* parts = b.addNode(s.mRootNode, kPartsNode, I, sc.obstacles.size());
@@ -207,11 +213,13 @@ Written writeGltf(const fs::path& file, const scene::Scene& sc, const Posture& p
     b.addNode(body, m.name, X_TM.matrix(), 0, &m.mesh_M, kManikinMat);
   }
 
-  Eigen::Matrix4d X_WG = I;
-  X_WG.topRightCorner<3, 1>() = p.target_W;
-  const auto ball = mesh::makeSphere(std::max(p.target_radius, 1e-3), 2);
-  b.addNode(s.mRootNode, kTargetNode, X_WG, 0, &ball, kTargetMat);
-  if (cone.valid) b.addNode(s.mRootNode, kConeNode, I, 0, &cone.mesh_W, kConeMat);
+  if (p.see_target) {
+    Eigen::Matrix4d X_WG = I;
+    X_WG.topRightCorner<3, 1>() = p.target_W;
+    const auto ball = mesh::makeSphere(std::max(p.target_radius, 1e-3), 2);
+    b.addNode(s.mRootNode, kTargetNode, X_WG, 0, &ball, kTargetMat);
+  }
+  if (has_cone) b.addNode(s.mRootNode, kConeNode, I, 0, &cone->mesh_W, kConeMat);
   if (p.reach_W) {
     Eigen::Matrix4d X_WR = I;
     X_WR.topRightCorner<3, 1>() = *p.reach_W;

@@ -198,7 +198,7 @@ void writeTopView(std::ostream& out, const scene::Scene& sc, const std::vector<P
   const Eigen::Vector3d p_WE = man.p_WE(pose, head, fin.body);
   const Eigen::Vector3d d = sc.target_W - p_WE;
   const double s = std::max(sc.target_radius, 0.02);
-  if (d.norm() > s + 1e-6 && fin.eps > 0) {
+  if (sc.see_target && d.norm() > s + 1e-6 && fin.eps > 0) {  // a reach alone: no view, no cone
     const auto cone = mesh::makeFacetedCone(p_WE, p_WE + (d.norm() - s) * d.normalized(),
                                             std::min(fin.eps, 1.5), std::max(sc.cone.facets, 3));
     out << fmt::format(
@@ -215,11 +215,13 @@ void writeTopView(std::ostream& out, const scene::Scene& sc, const std::vector<P
   const P2 l = b - 0.1 * fwd + 0.05 * P2(-fwd.y(), fwd.x()),
            r = b - 0.1 * fwd - 0.05 * P2(-fwd.y(), fwd.x());
   out << fmt::format("<polygon points=\"{}\" fill=\"black\"/>\n", v.points({b, l, r}));
-  out << fmt::format(
-      "<circle cx=\"{:.1f}\" cy=\"{:.1f}\" r=\"{:.1f}\" fill=\"#d62728\"><title>target ({:.2f}, "
-      "{:.2f}, {:.2f})</title></circle>\n",
-      v.X(sc.target_W.x()), v.Y(sc.target_W.y()), std::max(4.0, sc.target_radius * scale),
-      sc.target_W.x(), sc.target_W.y(), sc.target_W.z());
+  if (sc.see_target) {
+    out << fmt::format(
+        "<circle cx=\"{:.1f}\" cy=\"{:.1f}\" r=\"{:.1f}\" fill=\"#d62728\"><title>target "
+        "({:.2f}, {:.2f}, {:.2f})</title></circle>\n",
+        v.X(sc.target_W.x()), v.Y(sc.target_W.y()), std::max(4.0, sc.target_radius * scale),
+        sc.target_W.x(), sc.target_W.y(), sc.target_W.z());
+  }
   if (sc.reach) {
     // Magenta as in the viewer; the circle is the tolerance, at least 5 px so that it shows.
     const Eigen::Vector3d& r = sc.reach->xyz_W;

@@ -9,11 +9,12 @@
 //       <member>     one child per manikin member (mkp::manikin::Manikin::members() names:
 //                    pelvis, trunk, neck, head, upper_arm_l, ...), transform X_TM with the body
 //                    (arms, trunk flexion, pelvis drop), mesh in M
-//     target         a sphere of the target's radius, translated to the target point
+//     target         a sphere of the target's radius, translated to the target point; absent
+//                    for a reach alone (nothing to see)
 //     reach          when the task has a reach: a sphere of the reach tolerance at the reach
 //                    point (the hand's grasp point is to be within it)
 //     vision_cone    the faceted cone the solve predicate tests (task::makeVisionCone); absent
-//                    when the eye is at the target (no cone)
+//                    when the eye is at the target (no cone) and for a reach alone
 // Metres (glTF's unit). One material per kind: manikin, part, target, vision_cone (translucent),
 // reach.
 // No normals: glTF viewers then shade flat, which suits CAD facets and the capsules alike.
@@ -47,6 +48,8 @@ struct Posture {
   Eigen::Vector3d target_W = Eigen::Vector3d::Zero();
   double target_radius = scene::kDefaultTargetRadius;
   std::optional<Eigen::Vector3d> reach_W;  // the task's reach point, when it has one
+  /// false for a reach alone (bb::DynamicState::reach_only): no target node, no vision cone.
+  bool see_target = true;
   double reach_tolerance = scene::kDefaultReachTolerance;  // m, the reach marker's radius
 };
 

@@ -5,7 +5,8 @@
 // 1.2 m are drawn dashed as "overhead"), the target, the waypoints, the trunk's path, the final
 // manikin (every member's projected hull, posed with its body: arms, stoop, pelvis drop) with a
 // forward arrow (y_T), the final vision cone (projected hull of its vertices), the task's reach
-// point when the scene has one (a cross in a circle of its tolerance) and a 1 m scale bar.
+// point when the scene has one (a cross in a circle of its tolerance) and a 1 m scale bar. A
+// scene with a reach alone (scene::Scene::see_target false) asks no view: no target, no cone.
 #include <filesystem>
 #include <iosfwd>
 #include <string>
