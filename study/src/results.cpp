@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -157,6 +158,45 @@ bool reachedOf(const json& rec) {
   return r.is_boolean() && r.get<bool>();
 }
 
+/// What a target asks of each manikin: to see it, to reach it (a reach alone), or both.
+enum class Asked { kSee, kReach, kBoth };
+Asked askedOf(const Target& t) {
+  return !t.has_reach ? Asked::kSee : t.see_target ? Asked::kBoth : Asked::kReach;
+}
+/// The summary's verb for a target ("can see", "can reach", "can see and reach") and the
+/// participle of its "Only some" list ("seen by", "reached by", "seen and reached by").
+const char* verbOf(Asked a) {
+  return a == Asked::kSee ? "see" : a == Asked::kReach ? "reach" : "see and reach";
+}
+const char* participleOf(Asked a) {
+  return a == Asked::kSee ? "seen" : a == Asked::kReach ? "reached" : "seen and reached";
+}
+
+/// Why the hand is not at its point, short, from the run report's reach.why_not: "beyond reach
+/// by 0.12 m", "the arm meets <parts>", else the server's text; empty when it says nothing.
+std::string reachWhyNotOf(const json& entry) {
+  const json& r = entry.value("report", json());
+  if (!r.is_object() || !r.contains("reach") || !r["reach"].is_object()) return "";
+  const json& w = r["reach"].value("why_not", json());
+  if (!w.is_object()) return "";
+  if (w.contains("beyond_reach_m") && w["beyond_reach_m"].is_number())
+    return fmt::format("beyond reach by {} m", num(w["beyond_reach_m"], 2));
+  std::vector<std::string> parts;
+  if (w.contains("blocking_parts") && w["blocking_parts"].is_array())
+    for (const auto& p : w["blocking_parts"]) parts.push_back(text(p));
+  if (!parts.empty()) return "the arm meets " + join(parts);
+  return text(w.value("text", json()));
+}
+
+/// A reach alone's verdict for one job: "reached" (solved), "not reached (why)" (the hand is not
+/// at the point), or "not solved" (the hand is there, another condition fails).
+std::string reachVerdictOf(const json& rec) {
+  if (rec["solved"].get<bool>()) return "reached";
+  if (reachedOf(rec)) return "not solved";
+  const std::string why = text(rec.value("reach_why_not", json()));
+  return why.empty() ? "not reached" : fmt::format("not reached ({})", why);
+}
+
 }  // namespace
 
 const char* toString(Verdict v) {
@@ -270,11 +310,14 @@ Summary writeResults(const Study& study, const fs::path& dir,
     if (index < sum.jobs) {
       recs[index] = record(entry);
       recs[index]["why_not"] = whyNotOf(entry, recs[index], seers);
+      recs[index]["reach_why_not"] = reachWhyNotOf(entry);  // the page's, not a results field
     }
   }
 
   // ---- The summary in words ----
-  std::vector<std::string> none_see, all_see, some_see, comfort, not_run, reaches;
+  // Per what the targets ask (Asked's order): which no manikin, some, or every manikin does.
+  std::array<std::vector<std::string>, 3> none_do, all_do, some_do;
+  std::vector<std::string> comfort, not_run, reaches;
   for (std::size_t t = 0; t < nt; ++t) {
     std::vector<std::string> yes, no, unknown, reached, not_reached;
     const json* worst = nullptr;
@@ -295,7 +338,8 @@ Summary writeResults(const Study& study, const fs::path& dir,
         continue;
       }
       // Whether the hand got there, solved or not (a job may reach and still not see).
-      if (study.targets[t].has_reach) (reachedOf(rec) ? reached : not_reached).push_back(mname);
+      if (askedOf(study.targets[t]) == Asked::kBoth)
+        (reachedOf(rec) ? reached : not_reached).push_back(mname);
       if (v == Verdict::kNotSolved) {
         no.push_back(mname);
         continue;
@@ -309,15 +353,17 @@ Summary writeResults(const Study& study, const fs::path& dir,
       if (!worst || key(rec) > key(*worst)) worst = &rec;
     }
     const std::string& tname = study.targets[t].name;
+    const Asked asked = askedOf(study.targets[t]);
+    const auto a = static_cast<std::size_t>(asked);
     const std::string tail =
         unknown.empty() ? "" : fmt::format(" (no result for {})", join(unknown));
     if (yes.empty() && !no.empty())
-      none_see.push_back(tname + tail);
+      none_do[a].push_back(tname + tail);
     else if (!yes.empty() && no.empty())
-      all_see.push_back(tname + tail);
+      all_do[a].push_back(tname + tail);
     else if (!yes.empty())
-      some_see.push_back(
-          fmt::format("{} (seen by {}; not by {}){}", tname, join(yes), join(no), tail));
+      some_do[a].push_back(fmt::format("{} ({} by {}; not by {}){}", tname, participleOf(asked),
+                                       join(yes), join(no), tail));
     if (!reached.empty() || !not_reached.empty()) {
       reaches.push_back(not_reached.empty() ? fmt::format("{}: every manikin", tname)
                         : reached.empty()   ? fmt::format("{}: no manikin", tname)
@@ -335,9 +381,13 @@ Summary writeResults(const Study& study, const fs::path& dir,
   };
   sum.lines.push_back(fmt::format("{} of {} jobs done, {} solved, {} could not run.", sum.done,
                                   sum.jobs, sum.solved, sum.not_run));
-  sentence("No manikin of the family can see: ", none_see);
-  sentence("Only some can see: ", some_see);
-  sentence("Every manikin can see: ", all_see);
+  for (const Asked asked : {Asked::kSee, Asked::kReach, Asked::kBoth}) {
+    const auto a = static_cast<std::size_t>(asked);
+    sentence(fmt::format("No manikin of the family can {}: ", verbOf(asked)), none_do[a]);
+    sentence(fmt::format("Only some can {}: ", verbOf(asked)), some_do[a]);
+    sentence(fmt::format("Every manikin can {}: ", verbOf(asked)), all_do[a]);
+  }
+  // A target to see and reach: whose hand got there, whether or not the job is solved.
   sentence("The hand reaches the point: ", reaches);
   sentence("Worst comfort per target (among the solved): ", comfort);
   sentence("Could not run: ", not_run);
@@ -420,16 +470,26 @@ Summary writeResults(const Study& study, const fs::path& dir,
                                                        : "missing";
       // With a reach asked: whether this manikin's hand got to the point, as an attribute too.
       const bool marks_reach = tg.has_reach && !rec.is_null() && v != Verdict::kNotRun;
+      const bool solved = v == Verdict::kAcceptable || v == Verdict::kUncomfortable;
+      const Asked asked = askedOf(tg);
       h << "<td class=\"" << cls << "\" data-manikin=\"" << html(study.manikins[m].name) << "\""
         << (marks_reach
                 ? (reachedOf(rec) ? " data-reach=\"reached\"" : " data-reach=\"not_reached\"")
                 : "")
-        << "><b>"
-        << (v == Verdict::kAcceptable || v == Verdict::kUncomfortable ? "solved" : toString(v))
-        << "</b>";
+        << ">";
+      // The verdict says what was asked: a reach alone is reached or not (and why not), a target
+      // to see and reach is seen and reached.
+      if (asked == Asked::kReach && marks_reach) {
+        h << "<b class=\"" << (solved ? "reachable" : "unreachable") << "\">"
+          << html(reachVerdictOf(rec)) << "</b>";
+      } else {
+        h << "<b>"
+          << (solved ? (asked == Asked::kBoth ? "seen and reached" : "solved") : toString(v))
+          << "</b>";
+      }
       if (!rec.is_null()) {
         const std::string jd = fmt::format("jobs/{}/{}", tg.name, study.manikins[m].name);
-        if (v == Verdict::kAcceptable || v == Verdict::kUncomfortable) {
+        if (solved) {
           h << "<br>RULA neck " << integer(rec["rula_neck"]) << ", ISO 11226 "
             << html(text(rec["iso11226"])) << "<br>" << integer(rec["ticks"]) << " ticks, trunk ("
             << num(rec["x"], 2) << ", " << num(rec["y"], 2) << ", " << num(rec["theta_deg"], 0)
@@ -442,16 +502,24 @@ Summary writeResults(const Study& study, const fs::path& dir,
             if (!blocking.empty()) h << "hidden by " << html(blocking) << "<br>";
             std::vector<std::string> texts;
             for (const auto& c : rec["why_not"]["changes"]) texts.push_back(text(c["text"]));
-            h << (texts.empty() ? "" : "seen with: ")
+            h << (texts.empty()            ? ""
+                  : asked == Asked::kReach ? "reached with: "
+                                           : "seen with: ")
               << html(texts.empty() ? changes : join(texts, "; ")) << "</span>";
           }
         }
-        if (marks_reach) {
+        if (marks_reach && asked == Asked::kReach) {  // the verdict said it: the hand alone
+          h << "<br><span class=\"small\">(" << html(text(rec["reach_hand"])) << " hand "
+            << num(rec["reach_distance_m"], 3) << " m from the point)</span>";
+        } else if (marks_reach) {
           const bool ok = reachedOf(rec);
           h << "<br><span class=\"" << (ok ? "reachable" : "unreachable") << "\">"
             << (ok ? "reachable" : "not reachable") << "</span> <span class=\"small\">("
             << html(text(rec["reach_hand"])) << " hand " << num(rec["reach_distance_m"], 3)
-            << " m from the point)</span>";
+            << " m from the point"
+            << (ok || text(rec["reach_why_not"]).empty() ? ""
+                                                         : "; " + html(text(rec["reach_why_not"])))
+            << ")</span>";
         }
         if (v != Verdict::kNotRun && rec["posture"].is_string()) {
           h << "<br><span class=\"small body\">" << html(text(rec["posture"])) << ", RULA "

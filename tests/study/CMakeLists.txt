@@ -8,3 +8,8 @@ mkp_gtest(study_tests
   LIBS mkp::study mkp::scene mkp_test_support nlohmann_json::nlohmann_json assimp::assimp)
 add_dependencies(study_tests mkp_study blackboard_server mkp_topview attraction repulsion
   head_orientation visibility)
+
+# The results (summary in words, report page, CSV) from journal entries alone: no session runs.
+mkp_gtest(study_results_tests
+  SOURCES results_test.cpp
+  LIBS mkp::study mkp_test_support nlohmann_json::nlohmann_json)

@@ -259,7 +259,7 @@ TEST_F(Study, ResultsDoNotDependOnJobsOrOrder) {
 
 // Issue 25: a study that asks reaches. A point at 2.1 m is within the tall manikin's reach and
 // beyond the short one's; the CSV gives the reach, the posture and the whole-body scores per job
-// (the reach columns empty for a target without one), the page marks who reaches.
+// (the reach columns empty for a target without one), the summary and the page say who reaches.
 TEST_F(Study, AReachStudyTellsWhichManikinsReach) {
   const json study = {
       {"name", "reach study"},
@@ -312,9 +312,13 @@ TEST_F(Study, AReachStudyTellsWhichManikinsReach) {
   }
   EXPECT_EQ(results.at("jobs")[2].at("reach_reached"), false);
   EXPECT_TRUE(results.at("jobs")[4].at("reach_reached").is_null());
-  EXPECT_NE(r.out.find("The hand reaches the point: shelf: every manikin; high: M95, not F5."),
-            std::string::npos)
+  // Reaches alone: the summary says reach, never see.
+  EXPECT_NE(r.out.find("Every manikin can reach: shelf."), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("Only some can reach: high (reached by M95; not by F5)."), std::string::npos)
       << r.out;
+  EXPECT_NE(r.out.find("Every manikin can see: ahead."), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("see: shelf"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("see: high"), std::string::npos) << r.out;
   // The page marks each manikin of the reach targets, and none of the target to see.
   const std::string page = readFile(out / "report.html");
   const auto count = [&](const std::string& needle) {
@@ -324,8 +328,13 @@ TEST_F(Study, AReachStudyTellsWhichManikinsReach) {
   };
   EXPECT_EQ(count("data-reach=\"reached\""), 3U);
   EXPECT_EQ(count("data-reach=\"not_reached\""), 1U);
-  EXPECT_NE(page.find("data-manikin=\"F5\" data-reach=\"not_reached\""), std::string::npos);
-  EXPECT_EQ(count("<span class=\"unreachable\">not reachable</span>"), 1U);
+  // Each cell of a reach alone says reached or not reached, and why not (the report's reach).
+  EXPECT_NE(page.find("data-manikin=\"F5\" data-reach=\"not_reached\"><b "
+                      "class=\"unreachable\">not reached (beyond reach by "),
+            std::string::npos)
+      << page;
+  EXPECT_EQ(count("<b class=\"reachable\">reached</b>"), 3U);
+  EXPECT_EQ(count("<span class=\"unreachable\">not reachable</span>"), 0U);
 }
 
 TEST_F(Study, ResumeAfterSigkillRunsEachMissingJobOnce) {
