@@ -14,9 +14,11 @@
 #include <cerrno>
 #include <cstring>
 #include <memory>
+#include <optional>
 #include <system_error>
 #include <vector>
 
+#include "mkp/mesh/one_line.hpp"
 #include "mkp/mesh/tri_mesh.hpp"
 #include "mkp/task/task_model.hpp"
 
@@ -27,14 +29,6 @@ namespace fs = std::filesystem;
 
 [[noreturn]] void fail(const fs::path& file, const std::string& problem) {
   throw ExportError(fmt::format("cannot write the glTF file {}: {}", file.string(), problem));
-}
-
-std::string oneLine(std::string text) {
-  for (char& c : text) {
-    if (c == '\n' || c == '\r') c = ' ';
-  }
-  while (!text.empty() && text.back() == ' ') text.pop_back();
-  return text;
 }
 
 aiMatrix4x4 toAi(const Eigen::Matrix4d& m) {
@@ -196,11 +190,16 @@ Written writeGltf(const fs::path& file, const scene::Scene& sc, const Posture& p
   root.topLeftCorner<3, 3>() = yUpFromZUp();
   s.mRootNode->mTransformation = toAi(root);
   const manikin::Manikin man(sc.manikin.stature);
-  // The eye rides on the upper body: a stoop or a squat moves it, and the cone with it.
-  const auto cone =
-      task::makeVisionCone(man.p_WE(p.pose, p.head, p.body), p.target_W, p.target_radius,
-                           p.cone_half_angle, std::max(sc.cone.facets, 3));
-  Builder::reserveChildren(s.mRootNode, 3 + (cone.valid ? 1 : 0) + (p.reach_W ? 1 : 0));
+  // The eye rides on the upper body: a stoop or a squat moves it, and the cone with it. A reach
+  // alone asks no view: no gaze target, no cone.
+  const std::optional<task::VisionCone> cone =
+      p.see_target ? std::optional(task::makeVisionCone(
+                         man.p_WE(p.pose, p.head, p.body), p.target_W, p.target_radius,
+                         p.cone_half_angle, std::max(sc.cone.facets, 3)))
+                   : std::nullopt;
+  const bool has_cone = cone && cone->valid;
+  Builder::reserveChildren(s.mRootNode,
+                           2 + (p.see_target ? 1 : 0) + (has_cone ? 1 : 0) + (p.reach_W ? 1 : 0));
 
   const Eigen::Matrix4d I = Eigen::Matrix4d::Identity();
   aiNode* parts = b.addNode(s.mRootNode, kPartsNode, I, sc.obstacles.size());
@@ -214,11 +213,13 @@ Written writeGltf(const fs::path& file, const scene::Scene& sc, const Posture& p
     b.addNode(body, m.name, X_TM.matrix(), 0, &m.mesh_M, kManikinMat);
   }
 
-  Eigen::Matrix4d X_WG = I;
-  X_WG.topRightCorner<3, 1>() = p.target_W;
-  const auto ball = mesh::makeSphere(std::max(p.target_radius, 1e-3), 2);
-  b.addNode(s.mRootNode, kTargetNode, X_WG, 0, &ball, kTargetMat);
-  if (cone.valid) b.addNode(s.mRootNode, kConeNode, I, 0, &cone.mesh_W, kConeMat);
+  if (p.see_target) {
+    Eigen::Matrix4d X_WG = I;
+    X_WG.topRightCorner<3, 1>() = p.target_W;
+    const auto ball = mesh::makeSphere(std::max(p.target_radius, 1e-3), 2);
+    b.addNode(s.mRootNode, kTargetNode, X_WG, 0, &ball, kTargetMat);
+  }
+  if (has_cone) b.addNode(s.mRootNode, kConeNode, I, 0, &cone->mesh_W, kConeMat);
   if (p.reach_W) {
     Eigen::Matrix4d X_WR = I;
     X_WR.topRightCorner<3, 1>() = *p.reach_W;
@@ -236,7 +237,7 @@ Written writeGltf(const fs::path& file, const scene::Scene& sc, const Posture& p
     std::error_code ec;
     if (fs::is_regular_file(file, ec)) fs::remove(file, ec);
     if (format == Format::kGltf && fs::is_regular_file(bin, ec)) fs::remove(bin, ec);
-    const std::string why = oneLine(exporter.GetErrorString());
+    const std::string why = mesh::oneLine(exporter.GetErrorString());
     fail(file, why.empty() ? std::string("assimp's exporter failed") : why);
   }
   Written w;
