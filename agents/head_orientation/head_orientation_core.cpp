@@ -20,6 +20,12 @@ agent::Output HeadOrientationCore::compute(const bb::DynamicState& s, const agen
 
 bb::Contribution HeadOrientationCore::contribution(const bb::DynamicState& s) const {
   bb::Contribution c{};
+  if (s.reach_only) {  // nothing to see: the head at rest (header)
+    c.v[bb::kAlpha] = -s.alpha;
+    c.v[bb::kBeta] = -s.beta;
+    c.v[bb::kThetaB] = -s.theta_b;
+    return c;
+  }
   const auto pose = task::trunkPose(s);
   const Eigen::Vector3d p_WE = manikin_.p_WE(pose, task::headAngles(s), task::bodyPose(s));
   const Eigen::Vector3d u_W = task::targetOf(s) - p_WE;
@@ -35,9 +41,6 @@ bb::Contribution HeadOrientationCore::contribution(const bb::DynamicState& s) co
   c.v[bb::kBeta] = std::clamp(0.0, lim.beta_min, lim.beta_max) - s.beta;
   c.v[bb::kThetaB] = theta_c - s.theta_b;
   if (task::givenHeading(s)) return c;  // the route's heading and place hold the trunk (header)
-  // A task that asks no view (a reach alone): the head looks at the point, the trunk is the
-  // reach's.
-  if (s.reach_only) return c;
   // Yaw beyond the neck's range: the trunk turns.
   c.v[bb::kTheta] = want.theta_b - theta_c;
   // Pitch beyond the neck's range: step back so the target's elevation comes within it. Not for

@@ -21,6 +21,9 @@
 // it (a side step, a stance turned from the target: the navigator's narrow-place route): the
 // heading and the place are the route's, checked for the body, and a spill pulling the trunk off
 // them held it short of its heading, which the walk and the master wait for (bb::kAlignedTurn).
+// A task that asks no view (a reach alone, bb::DynamicState::reach_only): nothing need be seen,
+// so the head goes to rest (α = β = θ_b = 0, relative to the upper body) rather than crane after
+// the hand: the neck's comfort is part of the whole body's (RULA, REBA), and no spill-over.
 // The server normalizes the rotation (θ, α, β, θ_b) jointly to Δ_or and the step back to Δ_pos.
 #include <memory>
 

@@ -11,6 +11,7 @@
 
 #include "mkp/collision/collision_line.hpp"
 #include "mkp/comfort/comfort.hpp"
+#include "mkp/task/body_comfort.hpp"
 #include "mkp/task/envelope.hpp"
 #include "mkp/task/reach_spots.hpp"
 #include "navigator_narrow.hpp"
@@ -46,7 +47,10 @@ constexpr std::size_t kMaxBanned = 5;
 constexpr double kBanRadius = 0.3;  // m, candidates this close to a banned spot are skipped
 constexpr std::size_t kMaxRouteSearches = 40;  // A* runs (and turn checks) per plan
 constexpr std::size_t kMemoPlans = 4;
-constexpr std::size_t kPostureClasses = 4;   // stand, stoop, squat, kneel (manikin::Posture)
+constexpr double kReachTurn = 25.0 * M_PI / 180.0;  // rad, reach spots turned from the point
+constexpr std::size_t kPostureClasses = 4;
+constexpr std::size_t kComfortChoices = 16;  // reach spots ranked by comfort together   // stand,
+                                             // stoop, squat, kneel (manikin::Posture)
 constexpr double kMinFacingDistance = 0.10;  // m, as attraction: nearer, u's floor part is noise
 /// What the navigator keeps between its ticks (agent::Memory, 256 bytes).
 struct NavMemory {
@@ -152,9 +156,17 @@ struct NavigatorCore::Memo {
   std::vector<Seen> seen_at_cell;                           // candidates at grid cell centres
   std::map<std::pair<double, double>, Seen> seen_off_grid;  // the pitch-limit ring's points
   // With a reach: whether a reach pose of each posture class holds at a candidate (x, y, θ),
-  // -1 unknown, 0 no, 1 yes (the same key: it adds the reach's fields).
-  std::map<std::array<double, 3>, std::array<std::int8_t, kPostureClasses>> reach_at;
+  // -1 unknown, 0 no, 1 yes, and its RULA grand and REBA scores (the same key: it adds the
+  // reach's fields).
+  struct ReachAt {
+    std::int8_t holds = -1;
+    std::int8_t rula = 0, reba = 0;
+    std::int8_t narrow_view = 0;  // a view is asked and seen only through a cone below its widest
+    std::int8_t way = -1;         // the arm has a direct way to the pose (task::directWay)
+  };
+  std::map<std::array<double, 3>, std::array<ReachAt, kPostureClasses>> reach_at;
   std::unique_ptr<Narrow> narrow;  // a narrow-place search under way, for the inputs below
+  std::vector<Narrow::Goal> narrow_reach_goals;  // its goals when they are reach spots
   std::vector<double> narrow_key;
 };
 
@@ -318,29 +330,92 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
   };
   // With a reach, a pass per posture class, the most comfortable first: a spot holds in a pass
   // when a reach pose of that class does there (task::reachPoseAt, memoised per candidate).
-  auto reachHolds = [&](std::size_t ci, int pass) {
+  // With a view asked too, twice over: first the spots seen through the widest cone (as for the
+  // viewing spots: there the visibility agent, which widens the cone wherever it is free, has
+  // nothing to push the trunk against), then those seen only through a narrower one.
+  auto reachAt = [&](std::size_t ci, int cls) -> const Memo::ReachAt& {
     const Cand& k = cands[ci];
-    auto& known = memo_->reach_at
-                      .try_emplace({k.p.x(), k.p.y(), k.theta},
-                                   std::array<std::int8_t, kPostureClasses>{-1, -1, -1, -1})
-                      .first->second;
-    std::int8_t& holds = known[static_cast<std::size_t>(pass)];
-    if (holds < 0) {
+    Memo::ReachAt& known = memo_->reach_at.try_emplace({k.p.x(), k.p.y(), k.theta})
+                               .first->second[static_cast<std::size_t>(cls)];
+    if (known.holds < 0) {
       bb::DynamicState at = s;
       at.x = k.p.x();
       at.y = k.p.y();
       at.theta = k.theta;
-      holds = task::reachPoseAt(model, at, static_cast<manikin::Posture>(pass)) ? 1 : 0;
+      const auto pose = task::reachPoseAt(model, at, static_cast<manikin::Posture>(cls));
+      known.holds = pose ? 1 : 0;
+      if (pose) {
+        const task::BodyComfort comfort = task::bodyComfortOf(model.manikin(), pose->state);
+        known.rula = static_cast<std::int8_t>(comfort.rula.grand);
+        known.reba = static_cast<std::int8_t>(comfort.reba.final_score);
+        known.narrow_view =
+            !s.reach_only && !model.coneFree(pose->state, p.cone_max) ? std::int8_t{1} : 0;
+      }
       out.views_queried += 1;
     }
-    any_view = any_view || holds == 1;
-    return holds == 1;
+    any_view = any_view || known.holds == 1;
+    return known;
   };
-  const int passes = reach ? static_cast<int>(kPostureClasses) : 2;
+  // Whether the arm has a direct way to the reach pose of class `cls` at candidate ci
+  // (task::directWay: straight from rest, or raised first), memoised: the agents' arm follows it
+  // clear; without one it goes straight and may end against a rail or an edge.
+  auto wayAt = [&](std::size_t ci, int cls) {
+    const Cand& k = cands[ci];
+    Memo::ReachAt& known = memo_->reach_at.try_emplace({k.p.x(), k.p.y(), k.theta})
+                               .first->second[static_cast<std::size_t>(cls)];
+    if (known.way < 0 && known.holds == 1) {
+      bb::DynamicState at = s;
+      at.x = k.p.x();
+      at.y = k.p.y();
+      at.theta = k.theta;
+      const auto pose = task::reachPoseAt(model, at, static_cast<manikin::Posture>(cls));
+      known.way = pose && task::directWay(model, *pose) ? 1 : 0;
+    }
+  };
+  const int classes = static_cast<int>(kPostureClasses);
+  const int passes = reach ? (s.reach_only ? classes : 2 * classes) : 2;
+  // Whether candidate ci is one of reach pass `pass`'s.
+  auto inPass = [&](std::size_t ci, int pass) {
+    const Memo::ReachAt& r = reachAt(ci, pass % classes);
+    return r.holds == 1 && (r.narrow_view == 1) == (pass >= classes);
+  };
+  // The order a pass tries the candidates in, one at a time (next(ci) false at the end): as
+  // sorted; with a reach, those whose pose holds in the pass's class, nearest the manikin first,
+  // by groups of kComfortChoices, each group those with a direct way for the arm first, the most
+  // comfortable of them first (RULA grand score, then REBA: the nearest place is often the one
+  // at arm's length), then the others nearest first (without a checked way, comfort would pick
+  // the place tightest against what the arm must pass); a group bounds the poses solved before
+  // the first route is tried.
+  auto passOrder = [&](int pass) {
+    return [&, pass, scan = std::size_t{0}, group = std::vector<std::size_t>{},
+            at = std::size_t{0}](std::size_t& ci) mutable {
+      if (at == group.size()) {
+        group.clear();
+        at = 0;
+        while (scan < cands.size() && group.size() < (reach ? kComfortChoices : 1)) {
+          const std::size_t c = scan++;
+          if (!reach || inPass(c, pass)) group.push_back(c);
+        }
+        if (reach) {
+          for (const std::size_t c : group) wayAt(c, pass % classes);
+          std::stable_sort(group.begin(), group.end(), [&](std::size_t x, std::size_t y) {
+            const Memo::ReachAt &rx = reachAt(x, pass % classes), &ry = reachAt(y, pass % classes);
+            if (rx.way != ry.way) return rx.way > ry.way;
+            if (rx.way != 1) return false;  // no checked way: nearest first, as sorted
+            return rx.rula != ry.rula ? rx.rula < ry.rula : rx.reba < ry.reba;
+          });
+        }
+        if (group.empty()) return false;
+      }
+      ci = group[at++];
+      return true;
+    };
+  };
   auto routeToCandidates = [&]() {
     for (int pass = 0; pass < passes && !out.found; ++pass) {
       searches = 0;
-      for (std::size_t ci = 0; ci < cands.size(); ++ci) {
+      auto order = passOrder(pass);
+      for (std::size_t ci = 0; order(ci);) {
         const Cand& k = cands[ci];
         if (searches >= kMaxRouteSearches) {
           out.why = reach ? "no route to the first reach spots found"
@@ -349,7 +424,7 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
         }
         if (!reach && pass == 1 && (wide_ok[ci] || body_free[ci] == 0)) continue;  // tried already
         out.spots_tested += 1;
-        if (reach ? !reachHolds(ci, pass) : !seesFrom(ci, pass == 0)) continue;
+        if (!reach && !seesFrom(ci, pass == 0)) continue;
         if (pass == 0) wide_ok[ci] = 1;
         const std::pair<int, int> spot_cell = grid.cellOf(k.p);
         const int ti = spot_cell.first, tj = spot_cell.second;
@@ -506,10 +581,52 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
     out.at_limit = !cands.empty();
     routeToCandidates();
   }
+  // 2c. With a reach and no spot facing the point: the same places turned from it both ways too
+  // (the shoulder, not the trunk's axis, must face a point beside a post or over a rail's end).
+  // The searches that failed have explored the start's component: only candidates next to it
+  // are searched again.
+  if (reach && !out.found && out.why.empty()) {
+    for (const task::ReachSpot& r : task::reachSpotCandidates(
+             model, s, grid, start, banned, kBanRadius, {-kReachTurn, kReachTurn})) {
+      Cand k;
+      k.p = r.p;
+      k.theta = r.theta;
+      k.dist = r.dist;
+      cands.push_back(k);
+    }
+    wide_ok.resize(cands.size(), 0);
+    body_free.resize(cands.size(), -1);
+    routeToCandidates();
+  }
   // 3. Where no route exists for the rotation envelope: the narrow-place search, toward every
   // seeing spot at once (the nearest by the walk is taken), resumed call after call. Its second
   // round's spots are those whose view is free facing the target, whatever the body meets there
-  // so (it may stand turned).
+  // so (it may stand turned). With a reach: toward the reach spots that hold, in the order the
+  // passes take them, the first round only (a reach spot keeps the heading it was found at).
+  memo_->narrow_reach_goals.clear();
+  if (reach && !out.found) {
+    std::vector<std::int32_t> goal_of(n, -1);  // cell -> the first reach spot standing there
+    std::vector<Narrow::Goal> goals;
+    for (int pass = 0; pass < passes && goals.size() < kMaxNarrowGoals; ++pass) {
+      auto order = passOrder(pass);
+      for (std::size_t ci = 0; order(ci);) {
+        if (goals.size() >= kMaxNarrowGoals) break;
+        const auto [gi, gj] = grid.cellOf(cands[ci].p);
+        const std::size_t gc = grid.index(gi, gj);
+        if (goal_of[gc] >= 0) continue;
+        goal_of[gc] = static_cast<std::int32_t>(goals.size());
+        goals.push_back({cands[ci].p, cands[ci].theta});
+      }
+    }
+    if (!goals.empty()) {
+      memo_->narrow_reach_goals = goals;
+      memo_->narrow = std::make_unique<Narrow>(model, *envelope_, memo_->envelope_free, s, grid,
+                                               band, std::move(goal_of), std::move(goals),
+                                               std::vector<Narrow::Goal>{}, out);
+      memo_->narrow_key = std::move(key);
+      return resumeNarrow();
+    }
+  }
   if (!reach && !out.found) {
     std::vector<std::int32_t> goal_of(n, -1);  // cell -> the best seeing candidate standing there
     std::vector<Narrow::Goal> goals;
@@ -561,7 +678,17 @@ NavigatorCore::Plan NavigatorCore::resumeNarrow() const {
     return pending;
   }
   Plan out = search.plan();
-  if (!out.found && out.why.empty()) out.why = "no viewing spot reachable";
+  const bool reach = !memo_->narrow_reach_goals.empty();
+  if (out.found && reach && !out.spot_heading) {  // the heading the reach spot was found at
+    for (const Narrow::Goal& g : memo_->narrow_reach_goals) {
+      if (g.spot == out.spot) {
+        out.spot_heading = g.facing;
+        break;
+      }
+    }
+  }
+  if (!out.found && out.why.empty())
+    out.why = reach ? "no reach spot reachable" : "no viewing spot reachable";
   memo_->plans.push_back({std::move(memo_->narrow_key), out});
   if (memo_->plans.size() > kMemoPlans) memo_->plans.erase(memo_->plans.begin());
   memo_->narrow.reset();

@@ -27,6 +27,8 @@ constexpr double kLeastStandOff = 0.05;  // m
 constexpr double kFineReach = 0.05;
 /// The hand within this share of the tolerances is where the task wants it: no more arm steps.
 constexpr double kSettled = 0.25;
+/// The arm this near one of a way's arms (joint-space distance, rad) is on the way.
+constexpr double kOnWay = 0.3;
 /// The hand this near the approach line (m) is in the way in's funnel.
 constexpr double kFunnel = 0.03;
 }  // namespace
@@ -78,11 +80,28 @@ bool ReachCore::bodyClear(const bb::DynamicState& s, manikin::Side side) const {
   return true;
 }
 
-agent::Output ReachCore::compute(const bb::DynamicState& s, const agent::Memory&) const {
-  return {contribution(s)};
+agent::Output ReachCore::compute(const bb::DynamicState& s, const agent::Memory& memory) const {
+  Memory m = memory.as<Memory>();
+  if (!task::nearPostedSpot(s) || m.spot[0] != s.spot[0] || m.spot[1] != s.spot[1]) {
+    m = Memory{};
+    m.spot[0] = s.spot[0];
+    m.spot[1] = s.spot[1];
+  } else if (!m.by_steps) {
+    const double d = task::handReach(manikin_, s).distance;
+    if (m.best_tick == 0 || d < m.best_distance - kArmProgress) {
+      m.best_distance = d;
+      m.best_tick = s.tick + 1;
+    } else if (s.tick + 1 - m.best_tick > kArmStallTicks) {
+      m.by_steps = 1;
+    }
+  }
+  agent::Output out;
+  out.delta = contribution(s, m.by_steps != 0);
+  out.memory = agent::Memory::of(m);
+  return out;
 }
 
-bb::Contribution ReachCore::contribution(const bb::DynamicState& s) const {
+bb::Contribution ReachCore::contribution(const bb::DynamicState& s, bool by_steps) const {
   bb::Contribution c{};
   if (!s.reach_set) return c;
   const manikin::TrunkPose pose = task::trunkPose(s);
@@ -110,10 +129,29 @@ bb::Contribution ReachCore::contribution(const bb::DynamicState& s) const {
   // finish.
   const Eigen::Vector3d grasp = manikin_.armPoints_W(side, pose, body).grasp;
   std::optional<Eigen::Vector3d> goal;  // steps on the hand's error toward this, else by joints
-  if (spot_pose && (grasp - p_WR).norm() > kFineReach) {
+  // Once the way has stalled (compute(), Memory), steps on the hand's error, the arm's repulsion
+  // sliding it.
+  const bool by_joints = spot_pose && !by_steps;
+  if (by_joints && (grasp - p_WR).norm() > kFineReach) {
     const manikin::ArmAngles& now = body.armOf(side);
     manikin::ArmAngles to = task::bodyPose(spot_pose->state).armOf(side);
-    if (const auto& way = spot_pose->way_in; approach && !way.empty()) {
+    const auto distance = [&](const manikin::ArmAngles& q) {
+      double d2 = 0;
+      for (std::size_t j = 0; j < manikin::kArmJoints; ++j)
+        d2 += (q.value(j) - now.value(j)) * (q.value(j) - now.value(j));
+      return d2;
+    };
+    // The way's arm after the one nearest the arm now, or its first when none is near.
+    const auto alongWay = [&](const std::vector<manikin::ArmAngles>& way) {
+      std::size_t nearest = 0;
+      for (std::size_t i = 1; i < way.size(); ++i)
+        if (distance(way[i]) < distance(way[nearest])) nearest = i;
+      if (distance(way[nearest]) > kOnWay * kOnWay) return way.front();
+      return way[std::min(nearest + 1, way.size() - 1)];
+    };
+    if (const auto& way = spot_pose->way_in; !approach && !way.empty()) {
+      to = alongWay(way);
+    } else if (approach && !way.empty()) {
       const Eigen::Vector3d a = approach->normalized();
       manikin::BodyPose outer = task::bodyPose(spot_pose->state);
       outer.armOf(side) = way.front();
@@ -126,12 +164,6 @@ bb::Contribution ReachCore::contribution(const bb::DynamicState& s) const {
       const bool in_funnel = lambda >= 0 && lambda <= (p_WR - entry).dot(a) + kFunnel &&
                              off <= kFunnel && angle <= task::kApproachTolerance;
       if (in_funnel) {
-        const auto distance = [&](const manikin::ArmAngles& q) {
-          double d2 = 0;
-          for (std::size_t j = 0; j < manikin::kArmJoints; ++j)
-            d2 += (q.value(j) - now.value(j)) * (q.value(j) - now.value(j));
-          return d2;
-        };
         std::size_t nearest = 0;
         for (std::size_t i = 1; i < way.size(); ++i)
           if (distance(way[i]) < distance(way[nearest])) nearest = i;

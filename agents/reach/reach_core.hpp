@@ -42,8 +42,25 @@ class ReachCore final : public agent::Agent {
   static std::unique_ptr<const agent::Agent> make(const agent::Context& context);
   [[nodiscard]] agent::Output compute(const bb::DynamicState& s,
                                       const agent::Memory& memory) const override;
-  /// The Δ contribution alone (raw, before the master's normalization).
-  [[nodiscard]] bb::Contribution contribution(const bb::DynamicState& s) const;
+  /// The Δ contribution alone (raw, before the master's normalization). `by_steps`: near a spot,
+  /// steps on the hand's error rather than the joint-space way (compute() switches to them when
+  /// the way stalls, see Memory).
+  [[nodiscard]] bb::Contribution contribution(const bb::DynamicState& s,
+                                              bool by_steps = false) const;
+
+  /// What compute() keeps between ticks: near a spot, the hand's nearest to its point and when;
+  /// the arm moving by joints that has not come kArmProgress nearer for kArmStallTicks switches
+  /// to steps on the hand's error (a straight way in joint space held on a rail by the arm's
+  /// repulsion), until the spot changes.
+  struct Memory {
+    double spot[2];
+    double best_distance;
+    std::uint64_t best_tick;  // tick + 1 (0: not started)
+    std::uint32_t by_steps;
+    std::uint32_t pad;
+  };
+  static constexpr std::uint64_t kArmStallTicks = 600;
+  static constexpr double kArmProgress = 0.01;  // m
   /// No member but arm `side`'s meets an obstacle.
   [[nodiscard]] bool bodyClear(const bb::DynamicState& s, manikin::Side side) const;
 

@@ -30,6 +30,21 @@ TEST(agents_HeadOrientation, LooksDownAndLeftAtATargetLowOnTheLeft) {
   EXPECT_EQ(c.v[bb::kX], 0.0);
 }
 
+TEST(agents_HeadOrientation, AReachAloneBringsTheHeadToRest) {
+  HeadOrientationCore h(params());
+  bb::DynamicState s = fixtures::reaching({0.4, 0.5, 0.2});  // low beside: it would look down
+  s.alpha = 0.3;
+  s.beta = -0.1;
+  s.theta_b = 0.2;
+  const auto c = h.contribution(s);
+  EXPECT_EQ(c.v[bb::kAlpha], -0.3);
+  EXPECT_EQ(c.v[bb::kBeta], 0.1);
+  EXPECT_EQ(c.v[bb::kThetaB], -0.2);
+  EXPECT_EQ(c.v[bb::kTheta], 0.0);  // no spill
+  EXPECT_EQ(c.v[bb::kX], 0.0);
+  EXPECT_EQ(c.v[bb::kY], 0.0);
+}
+
 TEST(agents_HeadOrientation, ConvergesOntoTheTarget) {
   HeadOrientationCore h(params());
   auto s = state(0.5, 2.0, 2.0);

@@ -164,15 +164,50 @@ TEST(agents_ReachNearASpot, BendsTowardThePoseAndDoesNotWalk) {
   EXPECT_NEAR(c.v[bb::kTrunkFlexion], std::min(0.1, pose->state.trunk_flexion - s.trunk_flexion),
               1e-12);
   EXPECT_NEAR(c.v[bb::kPelvisDrop], std::min(0.05, pose->state.pelvis_drop - s.pelvis_drop), 1e-12);
-  // The arm in joint space toward the pose's arm (the hand is far from the point).
+  // The arm in joint space to an arm of the pose's way (the hand is far from the point), the
+  // way ending at the pose's arm.
   const std::uint32_t k = static_cast<std::uint32_t>(pose->side);
-  for (std::uint32_t j = 0; j < bb::kArmJointCount; ++j)
-    EXPECT_NEAR(c.v[bb::armDof(k, j)], pose->state.arm[k][j] - s.arm[k][j], 1e-12) << j;
+  const auto way = task::wayIn(*model, *pose);
+  ASSERT_FALSE(way.empty());
+  EXPECT_EQ(way.back(), task::bodyPose(pose->state).armOf(pose->side));
+  bool on_way = false;
+  for (const manikin::ArmAngles& q : way) {
+    bool same = true;
+    for (std::uint32_t j = 0; j < bb::kArmJointCount; ++j)
+      same = same && std::abs(s.arm[k][j] + c.v[bb::armDof(k, j)] - q.value(j)) < 1e-12;
+    on_way = on_way || same;
+  }
+  EXPECT_TRUE(on_way);
   // The spot posted but the trunk far from it: no walk either, and no pose taken.
   s.x = -1.0;
   const bb::Contribution far = reach.contribution(s);
   EXPECT_EQ(far.v[bb::kX], 0.0);
   EXPECT_EQ(far.v[bb::kY], 0.0);
+}
+
+TEST(agents_ReachNearASpot, AWayThatStallsGivesWayToStepsOnTheHand) {
+  const auto model = openRoom();
+  ReachCore reach(model);
+  bb::DynamicState s = withSpotHere(reachingFrom({0.1, 0.55, 0.6}));
+  const auto pose = task::reachPoseAt(*model, task::atSpot(s));
+  ASSERT_TRUE(pose.has_value());
+  s.posture = static_cast<std::uint32_t>(pose->posture());
+  agent::Memory memory{};
+  // The hand held where it is (the state does not move): no progress for kArmStallTicks.
+  for (std::uint64_t t = 0; t <= ReachCore::kArmStallTicks + 1; ++t) {
+    s.tick = t;
+    memory = reach.compute(s, memory).memory;
+  }
+  EXPECT_EQ(memory.as<ReachCore::Memory>().by_steps, 1U);
+  EXPECT_NE(std::memcmp(reach.compute(s, memory).delta.v, reach.contribution(s).v,
+                        sizeof(bb::Contribution::v)),
+            0)
+      << "steps on the hand, not the way";
+  // Another spot: the way again.
+  s.spot[0] += 0.1;
+  s.x += 0.1;
+  memory = reach.compute(s, memory).memory;
+  EXPECT_EQ(memory.as<ReachCore::Memory>().by_steps, 0U);
 }
 
 TEST(task_WayIn, ArmsClearFromOutsideToThePose) {

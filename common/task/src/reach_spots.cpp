@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "mkp/reach/reach.hpp"
@@ -45,6 +46,8 @@ reach::ReachOptions poseReachOptions() {
 constexpr double kPoseMargin = 0.25;  // of the reach's tolerances, the pose's hand error at most
 constexpr int kOutSteps = 600;
 constexpr int kOutStall = 10;
+constexpr int kBackStall = 40;      // steps without coming 1 mrad nearer the resting arm
+constexpr double kLiftElbow = 2.0;  // rad, the elbow folded on a lifted way
 constexpr int kClearSteps = 5;  // pushes out of a contact per step, at most  // steps without the
                                 // hand coming out by a millimetre
 constexpr double kOutStep = 0.03;       // m farther out along the line than the hand, each step
@@ -66,6 +69,27 @@ void aimHead(const TaskModel& model, bb::DynamicState& s) {
   }
 }
 
+/// Adds to `dq` a Newton step on the arm's collision-line length in its joints (length over the
+/// squared gradient, along minus the gradient), no joint more than kOutJointStep.
+void addPushOut(std::array<double, manikin::kArmJoints>& dq, const ArmContact& contact) {
+  if (!(contact.length > 0)) return;
+  double g2 = 0;
+  for (const double g : contact.gradient) g2 += g * g;
+  if (!(g2 > 1e-12)) return;
+  double push = contact.length / g2;
+  double largest = 0;
+  for (const double g : contact.gradient) largest = std::max(largest, std::abs(push * g));
+  if (largest > kOutJointStep) push *= kOutJointStep / largest;
+  for (std::size_t j = 0; j < manikin::kArmJoints; ++j) dq[j] -= push * contact.gradient[j];
+}
+
+/// q + dq, within the arm's joint limits.
+void moveArm(manikin::ArmAngles& q, const std::array<double, manikin::kArmJoints>& dq) {
+  const manikin::ArmLimits& limits = manikin::armLimits();
+  for (std::size_t j = 0; j < manikin::kArmJoints; ++j)
+    q.setValue(j, std::clamp(q.value(j) + dq[j], limits.lo.at(j), limits.hi.at(j)));
+}
+
 /// The way in for an approach, found backwards (a hand withdrawn from a hole along its axis is
 /// guided by it; one pushed in from outside must be aimed at it). From the pose's arm: first
 /// steps on the hand's error toward a point kOutStep farther out along the line than the hand,
@@ -84,7 +108,6 @@ std::vector<manikin::ArmAngles> wayInOf(const TaskModel& model, const bb::Dynami
   bb::DynamicState probe = at;
   manikin::BodyPose body = bodyPose(at);
   const double stage = approachStage(m, side, trunk, body, point, a);
-  const manikin::ArmLimits& limits = manikin::armLimits();
   reach::ReachOptions fine;
   fine.max_step = kOutJointStep;
   std::vector<manikin::ArmAngles> way = {body.armOf(side)};
@@ -112,19 +135,8 @@ std::vector<manikin::ArmAngles> wayInOf(const TaskModel& model, const bb::Dynami
     const Eigen::Vector3d goal = point - (std::max(best_out, 0.0) + kOutStep) * a;
     const reach::ReachStep r = reach::reachStep(m, side, trunk, body, goal, a, fine);
     for (std::size_t j = 0; j < manikin::kArmJoints; ++j) dq[j] = r.delta.value(j);
-    if (contact.length > 0) {
-      double g2 = 0;
-      for (const double g : contact.gradient) g2 += g * g;
-      if (g2 > 1e-12) {
-        double push = contact.length / g2;
-        double largest = 0;
-        for (const double g : contact.gradient) largest = std::max(largest, std::abs(push * g));
-        if (largest > kOutJointStep) push *= kOutJointStep / largest;
-        for (std::size_t j = 0; j < manikin::kArmJoints; ++j) dq[j] -= push * contact.gradient[j];
-      }
-    }
-    for (std::size_t j = 0; j < manikin::kArmJoints; ++j)
-      q.setValue(j, std::clamp(q.value(j) + dq[j], limits.lo.at(j), limits.hi.at(j)));
+    addPushOut(dq, contact);
+    moveArm(q, dq);
     // Out of what the step ran into before the arm counts as a way point (the agent's way must
     // be clear: the repulsion agent holds an arm back at every contact).
     bool node_clear = false;
@@ -133,16 +145,9 @@ std::vector<manikin::ArmAngles> wayInOf(const TaskModel& model, const bb::Dynami
       const ArmContact now = model.armContact(probe, side);
       node_clear = !now.collides();
       if (node_clear || k == kClearSteps || !(now.length > 0)) break;
-      double g2 = 0;
-      for (const double g : now.gradient) g2 += g * g;
-      if (!(g2 > 1e-12)) break;
-      double push = now.length / g2;
-      double largest = 0;
-      for (const double g : now.gradient) largest = std::max(largest, std::abs(push * g));
-      if (largest > kOutJointStep) push *= kOutJointStep / largest;
-      for (std::size_t j = 0; j < manikin::kArmJoints; ++j)
-        q.setValue(
-            j, std::clamp(q.value(j) - push * now.gradient[j], limits.lo.at(j), limits.hi.at(j)));
+      std::array<double, manikin::kArmJoints> push{};
+      addPushOut(push, now);
+      moveArm(q, push);
     }
     if (!node_clear) continue;
     double moved = 0;
@@ -157,11 +162,110 @@ std::vector<manikin::ArmAngles> wayInOf(const TaskModel& model, const bb::Dynami
   return way;
 }
 
+/// The arm of `at` moved from `from` toward `to` in straight steps of at most kWayNode rad (the
+/// joint-space distance), `from` left out and `to` included, appended to `way`; false when an
+/// arm member meets something at one of them.
+bool appendClearLeg(const TaskModel& model, const bb::DynamicState& at, manikin::Side side,
+                    const manikin::ArmAngles& from, const manikin::ArmAngles& to,
+                    std::vector<manikin::ArmAngles>& way) {
+  double d2 = 0;
+  for (std::size_t j = 0; j < manikin::kArmJoints; ++j)
+    d2 += (to.value(j) - from.value(j)) * (to.value(j) - from.value(j));
+  const int steps = std::max(1, static_cast<int>(std::ceil(std::sqrt(d2) / kWayNode)));
+  bb::DynamicState probe = at;
+  manikin::BodyPose body = bodyPose(at);
+  for (int i = 1; i <= steps; ++i) {
+    const double u = static_cast<double>(i) / steps;
+    for (std::size_t j = 0; j < manikin::kArmJoints; ++j)
+      body.armOf(side).setValue(j, (1 - u) * from.value(j) + u * to.value(j));
+    setBodyPose(probe, body);
+    if (model.armContact(probe, side).collides()) return false;
+    way.push_back(body.armOf(side));
+  }
+  return true;
+}
+
+/// The way from the resting arm to the pose's arm straight in joint space when the arm meets
+/// nothing on it, else by way of the arm raised with the elbow folded (the pose's shoulder, the
+/// elbow bent to kLiftElbow, the forearm and wrist at rest: the hand up near the body, then out)
+/// when that is clear; empty when neither is.
+std::vector<manikin::ArmAngles> directWayOf(const TaskModel& model, const bb::DynamicState& at,
+                                            manikin::Side side) {
+  const manikin::ArmAngles rest = manikin::BodyPose{}.armOf(side);
+  const manikin::ArmAngles pose = bodyPose(at).armOf(side);
+  std::vector<manikin::ArmAngles> way = {rest};
+  if (appendClearLeg(model, at, side, rest, pose, way)) return way;
+  manikin::ArmAngles lifted = rest;
+  for (std::size_t j = 0; j < 3; ++j) lifted.setValue(j, pose.value(j));
+  lifted.setValue(3, std::max(pose.value(3), kLiftElbow));
+  way = {rest};
+  if (appendClearLeg(model, at, side, rest, lifted, way) &&
+      appendClearLeg(model, at, side, lifted, pose, way))
+    return way;
+  return {};
+}
+
+/// Without an approach: the way from the resting arm to the pose's, straight in joint space when
+/// the arm meets nothing on it; else by way of the arm raised with the elbow folded (the hand up
+/// near the body, then out over what stands in front) when that is clear; else found backwards,
+/// as the way in with an approach is: from the pose's arm, steps toward the resting arm with a
+/// Newton step on the arm's collision-line length while it meets something (a forearm over a rail
+/// slides back up over it), until it is back at rest. Empty when the arm stalls on the way (the
+/// agent then goes straight, its repulsion sliding the arm).
+std::vector<manikin::ArmAngles> wayFromRest(const TaskModel& model, const bb::DynamicState& at,
+                                            manikin::Side side) {
+  const manikin::ArmAngles rest = manikin::BodyPose{}.armOf(side);
+  manikin::BodyPose body = bodyPose(at);
+  std::vector<manikin::ArmAngles> way = directWayOf(model, at, side);
+  if (!way.empty()) return way;
+  bb::DynamicState probe = at;
+  way = {body.armOf(side)};
+  double best = std::numeric_limits<double>::infinity();
+  int since_best = 0;
+  for (int step = 0; step < kOutSteps; ++step) {
+    manikin::ArmAngles& q = body.armOf(side);
+    double to_rest = 0;
+    for (std::size_t j = 0; j < manikin::kArmJoints; ++j)
+      to_rest += (rest.value(j) - q.value(j)) * (rest.value(j) - q.value(j));
+    to_rest = std::sqrt(to_rest);
+    setBodyPose(probe, body);
+    const ArmContact contact = model.armContact(probe, side);
+    if (to_rest <= kWayNode && !contact.collides()) {
+      way.push_back(rest);
+      std::reverse(way.begin(), way.end());
+      return way;
+    }
+    if (to_rest < best - 1e-3) {
+      best = to_rest;
+      since_best = 0;
+    } else if (++since_best > kBackStall) {
+      return {};
+    }
+    std::array<double, manikin::kArmJoints> dq{};
+    const double scale = std::min(1.0, kOutJointStep / std::max(to_rest, 1e-12));
+    for (std::size_t j = 0; j < manikin::kArmJoints; ++j)
+      dq[j] = scale * (rest.value(j) - q.value(j));
+    addPushOut(dq, contact);
+    moveArm(q, dq);
+    if (contact.collides()) continue;  // only clear arms are way points
+    double moved = 0;
+    for (std::size_t j = 0; j < manikin::kArmJoints; ++j)
+      moved += (q.value(j) - way.back().value(j)) * (q.value(j) - way.back().value(j));
+    if (std::sqrt(moved) >= kWayNode) way.push_back(q);
+  }
+  return {};
+}
+
 }  // namespace
+
+bool directWay(const TaskModel& model, const ReachPose& pose) {
+  if (approachOf(pose.state)) return true;
+  return !directWayOf(model, pose.state, pose.side).empty();
+}
 
 std::vector<manikin::ArmAngles> wayIn(const TaskModel& model, const ReachPose& pose) {
   const std::optional<Eigen::Vector3d> approach = approachOf(pose.state);
-  if (!approach) return {};
+  if (!approach) return wayFromRest(model, pose.state, pose.side);
   return wayInOf(model, pose.state, pose.side, reachPointOf(pose.state), *approach);
 }
 
@@ -203,6 +307,17 @@ std::optional<ReachPose> reachPoseAt(const TaskModel& model, const bb::DynamicSt
     for (std::size_t k = 0; k < side_count; ++k) {
       const manikin::Side side = sides[k];
       if ((shoulderOf(side, body) - point).norm() > m.armReach(side) + s.reach_tolerance) continue;
+      // The body but the reaching arm clear first: a few member queries save an arm solve (the
+      // search's cost) at every setting whose trunk or legs meet something.
+      bb::DynamicState probe = s;
+      setBodyPose(probe, body);
+      const ArmMembers arm_members = model.armMembers(side);
+      bool body_clear = true;
+      for (std::size_t i = 0; i < model.memberCount() && body_clear; ++i) {
+        if (std::find(arm_members.begin(), arm_members.end(), i) == arm_members.end())
+          body_clear = !model.memberCollides(probe, i);
+      }
+      if (!body_clear) continue;
       const reach::ArmSolution arm =
           reach::solveArm(m, side, trunk, body, point, approach, poseReachOptions());
       // Well within the tolerances, not at their edge: a hand that only just gets there (a
@@ -282,7 +397,7 @@ double reachSpotRadius(const manikin::Manikin& m) {
 std::vector<ReachSpot> reachSpotCandidates(const TaskModel& model, const bb::DynamicState& s,
                                            const FloorGrid& grid, const Eigen::Vector2d& start,
                                            const std::vector<Eigen::Vector2d>& banned,
-                                           double ban_radius) {
+                                           double ban_radius, const std::vector<double>& turns) {
   std::vector<ReachSpot> out;
   if (!s.reach_set) return out;
   const Eigen::Vector2d g(s.reach[0], s.reach[1]);
@@ -303,11 +418,13 @@ std::vector<ReachSpot> reachSpotCandidates(const TaskModel& model, const bb::Dyn
                       [&](const Eigen::Vector2d& b) { return (b - q).norm() <= ban_radius; }))
         continue;
       const double dist = (q - start).norm();
-      if (to.norm() > 1e-9) out.push_back({q, headingToward(to.x(), to.y()), dist});
-      // Behind the point along the approach (within 60° of its line): facing along it too, the
-      // way a hand goes into a hole square to its panel.
-      if (along && to.norm() > 1e-9 && to.normalized().dot(*along) > 0.5)
-        out.push_back({q, headingToward(along->x(), along->y()), dist});
+      for (const double turn : turns) {
+        if (to.norm() > 1e-9) out.push_back({q, headingToward(to.x(), to.y()) + turn, dist});
+        // Behind the point along the approach (within 60° of its line): facing along it too,
+        // the way a hand goes into a hole square to its panel.
+        if (along && to.norm() > 1e-9 && to.normalized().dot(*along) > 0.5)
+          out.push_back({q, headingToward(along->x(), along->y()) + turn, dist});
+      }
     }
   }
   std::sort(out.begin(), out.end(), [](const ReachSpot& a, const ReachSpot& b) {

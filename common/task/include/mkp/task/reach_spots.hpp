@@ -86,13 +86,21 @@ class ReachPoseMemo {
   std::optional<ReachPose> pose_;
 };
 
-/// With an approach: the reaching arm's way in to the pose, from outside (the hand the staging
-/// distance out along the approach line, task::approachStage, or as far as it comes out, the arm
-/// clear) to the pose's arm, found backwards by withdrawing the hand along the line out of what
-/// it reaches into, the arm sliding off the edges it meets (its collision-line gradient); arms
-/// about 0.05 rad apart in joint space, each clear. Empty without an approach, or when the arm
-/// cannot get clear. Cost: up to 600 arm steps with an arm-contact gradient each.
+/// The reaching arm's way to the pose, arms about 0.05 rad apart in joint space, each clear:
+///  - with an approach, its way in, from outside (the hand the staging distance out along the
+///    approach line, task::approachStage, or as far as it comes out, the arm clear) to the pose's
+///    arm, found backwards by withdrawing the hand along the line out of what it reaches into,
+///    the arm sliding off the edges it meets (its collision-line gradient); empty when the arm
+///    cannot get clear. Cost: up to 600 arm steps with an arm-contact gradient each;
+///  - without one, from the resting arm: straight in joint space when that is clear, else with
+///    the arm raised and the elbow folded first (the hand up near the body, then out over a rail
+///    or an edge), else found backwards from the pose's arm toward rest, sliding off what the arm
+///    meets; empty when the arm stalls on the way.
 [[nodiscard]] std::vector<manikin::ArmAngles> wayIn(const TaskModel& model, const ReachPose& pose);
+/// Without an approach, whether the arm has a way from rest to the pose of the first two kinds
+/// (straight, or raised with the elbow folded): a few dozen arm queries, no search; with an
+/// approach, true (its way in is searched only when taken).
+[[nodiscard]] bool directWay(const TaskModel& model, const ReachPose& pose);
 
 /// Farther than this from the reach point's floor point, no trunk place can reach it (a bent
 /// trunk's shoulder ahead of the hips plus a straight arm, with a margin): the radius the
@@ -108,9 +116,11 @@ struct ReachSpot {
 };
 /// The candidates within reachSpotRadius of the reach point's floor point, nearest to `start`
 /// first (then by position and heading: deterministic); the banned places (within ban_radius)
-/// left out. No geometric test: reachPoseAt says which hold.
+/// left out. Each heading turned by every one of `turns` (rad; {0}: as above). No geometric
+/// test: reachPoseAt says which hold.
 [[nodiscard]] std::vector<ReachSpot> reachSpotCandidates(
     const TaskModel& model, const bb::DynamicState& s, const FloorGrid& grid,
-    const Eigen::Vector2d& start, const std::vector<Eigen::Vector2d>& banned, double ban_radius);
+    const Eigen::Vector2d& start, const std::vector<Eigen::Vector2d>& banned, double ban_radius,
+    const std::vector<double>& turns = {0.0});
 
 }  // namespace mkp::task
