@@ -20,10 +20,11 @@
 // Near a standing spot on the blackboard (task::nearPostedSpot: the navigator's reach spot), it
 // takes the reach pose there in the current class (task::reachPoseAt, the navigator's own test):
 // the trunk flexion and pelvis drop step toward the pose's (in place of step 3), and the arm moves
-// in joint space toward the pose's arm (with an approach, along the pose's way in, task::wayIn,
-// once the hand is in its funnel), the last 5 cm by step 2. While a spot is posted the trunk
-// does not walk (the navigator walks it there). Anywhere, a hand within a quarter of the
-// tolerances stays: steps on a residual error near a straight arm only jitter.
+// in joint space along the pose's way (task::wayIn: from rest, or with an approach from outside
+// the hole once the hand is in its funnel), the last 5 cm by step 2; where the hand comes no
+// nearer for kArmStallTicks on the way, by step 2 until the spot changes (Memory). While a spot
+// is posted the trunk does not walk (the navigator walks it there). Anywhere, a hand within a
+// quarter of the tolerances stays: steps on a residual error near a straight arm only jitter.
 // The master normalizes the joints to Δ_or and the pelvis drop and the walk to Δ_pos.
 
 #include <memory>
