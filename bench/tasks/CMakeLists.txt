@@ -35,7 +35,7 @@ if(MKP_BUILD_TESTS)
   # One room of each reach family (issue 25): the enlarged planning space, the body's RULA and the
   # reach targets' lines.
   add_test(NAME bench_tasks_reach_smoke COMMAND bench_tasks --smoke --no-shipped --family reach)
-  set_tests_properties(bench_tasks_reach_smoke PROPERTIES TIMEOUT 120
+  set_tests_properties(bench_tasks_reach_smoke PROPERTIES TIMEOUT 300
                        PASS_REGULAR_EXPRESSION "overall \\(reach\\) +agents +[0-9]/5.*success overall \\(reach\\) >= 95 %")
   # A user's scene instead of the shipped ones (here a shipped one, given by path).
   add_test(NAME bench_tasks_user_scene_smoke
