@@ -48,9 +48,8 @@ constexpr double kBanRadius = 0.3;  // m, candidates this close to a banned spot
 constexpr std::size_t kMaxRouteSearches = 40;  // A* runs (and turn checks) per plan
 constexpr std::size_t kMemoPlans = 4;
 constexpr double kReachTurn = 25.0 * M_PI / 180.0;  // rad, reach spots turned from the point
-constexpr std::size_t kPostureClasses = 4;
-constexpr std::size_t kComfortChoices = 16;  // reach spots ranked by comfort together   // stand,
-                                             // stoop, squat, kneel (manikin::Posture)
+constexpr std::size_t kPostureClasses = 4;          // stand, stoop, squat, kneel (manikin::Posture)
+constexpr std::size_t kComfortChoices = 16;         // reach spots ranked by comfort together
 constexpr double kMinFacingDistance = 0.10;  // m, as attraction: nearer, u's floor part is noise
 /// What the navigator keeps between its ticks (agent::Memory, 256 bytes).
 struct NavMemory {
