@@ -241,7 +241,9 @@ TEST(bench_RandomRooms, RrtConnectReachesInAReachRoom) {
   const auto r = generateRoom(RoomFamily::kReachRail, 1);
   ASSERT_EQ(r.discard, Discard::kKept);
   const OmplBaseline base(master::initialState(r.scene), r.model);
-  const auto res = base.solve(OmplPlanner::kRrtConnect, 5.0, 1);
+  // RRT-Connect stops at its first solution (well under a second in Release); the limit is only
+  // a bound against hanging: at 5 s an ASan build on a loaded machine ran out of it.
+  const auto res = base.solve(OmplPlanner::kRrtConnect, 60.0, 1);
   ASSERT_TRUE(res.solved) << res.status;
   auto s = res.final_state;
   s.still_ticks = task::kDefaultStillTicks;
