@@ -162,6 +162,7 @@ struct NavigatorCore::Memo {
     std::int8_t rula = 0, reba = 0;
     std::int8_t narrow_view = 0;  // a view is asked and seen only through a cone below its widest
     std::int8_t way = -1;         // the arm has a direct way to the pose (task::directWay)
+    std::optional<task::ReachPose> pose;  // the pose, until `way` is known
   };
   std::map<std::array<double, 3>, std::array<ReachAt, kPostureClasses>> reach_at;
   std::unique_ptr<Narrow> narrow;  // a narrow-place search under way, for the inputs below
@@ -343,6 +344,7 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
       at.theta = k.theta;
       const auto pose = task::reachPoseAt(model, at, static_cast<manikin::Posture>(cls));
       known.holds = pose ? 1 : 0;
+      known.pose = pose;
       if (pose) {
         const task::BodyComfort comfort = task::bodyComfortOf(model.manikin(), pose->state);
         known.rula = static_cast<std::int8_t>(comfort.rula.grand);
@@ -357,18 +359,15 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
   };
   // Whether the arm has a direct way to the reach pose of class `cls` at candidate ci
   // (task::directWay: straight from rest, or raised first), memoised: the agents' arm follows it
-  // clear; without one it goes straight and may end against a rail or an edge.
+  // clear; without one it goes straight and may end against a rail or an edge. From the pose
+  // reachAt solved (kept only until this asks).
   auto wayAt = [&](std::size_t ci, int cls) {
     const Cand& k = cands[ci];
     Memo::ReachAt& known = memo_->reach_at.try_emplace({k.p.x(), k.p.y(), k.theta})
                                .first->second[static_cast<std::size_t>(cls)];
-    if (known.way < 0 && known.holds == 1) {
-      bb::DynamicState at = s;
-      at.x = k.p.x();
-      at.y = k.p.y();
-      at.theta = k.theta;
-      const auto pose = task::reachPoseAt(model, at, static_cast<manikin::Posture>(cls));
-      known.way = pose && task::directWay(model, *pose) ? 1 : 0;
+    if (known.way < 0 && known.pose) {
+      known.way = task::directWay(model, *known.pose) ? 1 : 0;
+      known.pose.reset();
     }
   };
   const int classes = static_cast<int>(kPostureClasses);

@@ -141,11 +141,15 @@ bb::Contribution ReachCore::contribution(const bb::DynamicState& s, bool by_step
         d2 += (q.value(j) - now.value(j)) * (q.value(j) - now.value(j));
       return d2;
     };
-    // The way's arm after the one nearest the arm now, or its first when none is near.
-    const auto alongWay = [&](const std::vector<manikin::ArmAngles>& way) {
+    const auto nearestOf = [&](const std::vector<manikin::ArmAngles>& way) {
       std::size_t nearest = 0;
       for (std::size_t i = 1; i < way.size(); ++i)
         if (distance(way[i]) < distance(way[nearest])) nearest = i;
+      return nearest;
+    };
+    // The way's arm after the one nearest the arm now, or its first when none is near.
+    const auto alongWay = [&](const std::vector<manikin::ArmAngles>& way) {
+      const std::size_t nearest = nearestOf(way);
       if (distance(way[nearest]) > kOnWay * kOnWay) return way.front();
       return way[std::min(nearest + 1, way.size() - 1)];
     };
@@ -164,10 +168,7 @@ bb::Contribution ReachCore::contribution(const bb::DynamicState& s, bool by_step
       const bool in_funnel = lambda >= 0 && lambda <= (p_WR - entry).dot(a) + kFunnel &&
                              off <= kFunnel && angle <= task::kApproachTolerance;
       if (in_funnel) {
-        std::size_t nearest = 0;
-        for (std::size_t i = 1; i < way.size(); ++i)
-          if (distance(way[i]) < distance(way[nearest])) nearest = i;
-        to = way[std::min(nearest + 1, way.size() - 1)];
+        to = way[std::min(nearestOf(way) + 1, way.size() - 1)];
       } else {
         goal = entry;
       }
