@@ -378,28 +378,30 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
     return r.holds == 1 && (r.narrow_view == 1) == (pass >= classes);
   };
   // The order a pass tries the candidates in, one at a time (next(ci) false at the end): as
-  // sorted; with a reach, those whose pose holds in the pass's class, nearest the manikin first,
-  // by groups of kComfortChoices, each group those with a direct way for the arm first, the most
-  // comfortable of them first (RULA grand score, then REBA: the nearest place is often the one
-  // at arm's length), then the others nearest first (without a checked way, comfort would pick
-  // the place tightest against what the arm must pass); a group bounds the poses solved before
-  // the first route is tried.
-  auto passOrder = [&](int pass) {
-    return [&, pass, scan = std::size_t{0}, group = std::vector<std::size_t>{},
+  // sorted; with a reach, those whose pose holds in the pass's class and whose arm has a way to
+  // it (`with_way`) or has none, nearest the manikin first, by groups of kComfortChoices; with a
+  // way, the most comfortable of a group first (RULA grand score, then REBA: the nearest place is
+  // often the one at arm's length); without, nearest first (without a checked way, comfort would
+  // pick the place tightest against what the arm must pass). A group bounds the poses solved
+  // before the first route is tried.
+  auto passOrder = [&](int pass, bool with_way) {
+    return [&, pass, with_way, scan = std::size_t{0}, group = std::vector<std::size_t>{},
             at = std::size_t{0}](std::size_t& ci) mutable {
       if (at == group.size()) {
         group.clear();
         at = 0;
         while (scan < cands.size() && group.size() < (reach ? kComfortChoices : 1)) {
           const std::size_t c = scan++;
-          if (!reach || inPass(c, pass)) group.push_back(c);
+          if (!reach) {
+            group.push_back(c);
+          } else if (inPass(c, pass)) {
+            wayAt(c, pass % classes);
+            if ((reachAt(c, pass % classes).way == 1) == with_way) group.push_back(c);
+          }
         }
-        if (reach) {
-          for (const std::size_t c : group) wayAt(c, pass % classes);
+        if (reach && with_way) {
           std::stable_sort(group.begin(), group.end(), [&](std::size_t x, std::size_t y) {
             const Memo::ReachAt &rx = reachAt(x, pass % classes), &ry = reachAt(y, pass % classes);
-            if (rx.way != ry.way) return rx.way > ry.way;
-            if (rx.way != 1) return false;  // no checked way: nearest first, as sorted
             return rx.rula != ry.rula ? rx.rula < ry.rula : rx.reba < ry.reba;
           });
         }
@@ -409,10 +411,15 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
       return true;
     };
   };
+  // With a reach, every pass's spots whose arm has a way to the pose before any without one: a
+  // pose the arm has no checked way to is often never taken (the arm ends against the edge of
+  // the hole or the rail it must pass), so a lower class with a way comes first.
+  const int rounds = reach ? 2 : 1;
   auto routeToCandidates = [&]() {
-    for (int pass = 0; pass < passes && !out.found; ++pass) {
+    for (int turn = 0; turn < rounds * passes && !out.found; ++turn) {
+      const int round = turn / passes, pass = turn % passes;
       searches = 0;
-      auto order = passOrder(pass);
+      auto order = passOrder(pass, !reach || round == 0);
       for (std::size_t ci = 0; order(ci);) {
         const Cand& k = cands[ci];
         if (searches >= kMaxRouteSearches) {
@@ -605,8 +612,8 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
   if (reach && !out.found) {
     std::vector<std::int32_t> goal_of(n, -1);  // cell -> the first reach spot standing there
     std::vector<Narrow::Goal> goals;
-    for (int pass = 0; pass < passes && goals.size() < kMaxNarrowGoals; ++pass) {
-      auto order = passOrder(pass);
+    for (int turn = 0; turn < rounds * passes && goals.size() < kMaxNarrowGoals; ++turn) {
+      auto order = passOrder(turn % passes, turn < passes);
       for (std::size_t ci = 0; order(ci);) {
         if (goals.size() >= kMaxNarrowGoals) break;
         const auto [gi, gj] = grid.cellOf(cands[ci].p);

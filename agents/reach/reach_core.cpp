@@ -122,11 +122,11 @@ bb::Contribution ReachCore::contribution(const bb::DynamicState& s, bool by_step
                : std::nullopt;
   // Near a spot, in joint space toward the pose's arm until the hand is within kFineReach of
   // the point: the arm takes the shape the spot was checked with, where steps on the hand's error
-  // alone end against the edge of a hole, or fold the arm the other way round. With an approach,
-  // along the pose's way in (task::wayIn) once the hand is in its funnel (on the line within
-  // kFunnel, lined up with it, no farther out than the way's outermost arm), and before that by
-  // steps on the hand's error to where that arm holds the hand. Then steps on the hand's error
-  // finish.
+  // alone end against the edge of a hole, or fold the arm the other way round: along the pose's
+  // way (task::wayIn) when it starts from rest; with an approach whose way in starts outside,
+  // along it once the hand is in its funnel (on the line within kFunnel, lined up with it, no
+  // farther out than the way's outermost arm) or the arm on it, and before that by steps on the
+  // hand's error to where that arm holds the hand. Then steps on the hand's error finish.
   const Eigen::Vector3d grasp = manikin_.armPoints_W(side, pose, body).grasp;
   std::optional<Eigen::Vector3d> goal;  // steps on the hand's error toward this, else by joints
   // Once the way has stalled (compute(), Memory), steps on the hand's error, the arm's repulsion
@@ -153,7 +153,7 @@ bb::Contribution ReachCore::contribution(const bb::DynamicState& s, bool by_step
       if (distance(way[nearest]) > kOnWay * kOnWay) return way.front();
       return way[std::min(nearest + 1, way.size() - 1)];
     };
-    if (const auto& way = spot_pose->way_in; !approach && !way.empty()) {
+    if (const auto& way = spot_pose->way_in.arms; spot_pose->way_in.from_rest) {
       to = alongWay(way);
     } else if (approach && !way.empty()) {
       const Eigen::Vector3d a = approach->normalized();
@@ -167,8 +167,11 @@ bb::Contribution ReachCore::contribution(const bb::DynamicState& s, bool by_step
           std::acos(std::clamp(manikin_.handAxis_W(side, pose, body).dot(a), -1.0, 1.0));
       const bool in_funnel = lambda >= 0 && lambda <= (p_WR - entry).dot(a) + kFunnel &&
                              off <= kFunnel && angle <= task::kApproachTolerance;
-      if (in_funnel) {
-        to = way[std::min(nearestOf(way) + 1, way.size() - 1)];
+      // On the way in joint space counts too: the way's outermost arm holds the hand off the
+      // line's direction by up to what the withdrawal's slide off the edges left.
+      const std::size_t nearest = nearestOf(way);
+      if (in_funnel || distance(way[nearest]) <= kOnWay * kOnWay) {
+        to = way[std::min(nearest + 1, way.size() - 1)];
       } else {
         goal = entry;
       }

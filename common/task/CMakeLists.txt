@@ -15,4 +15,4 @@ target_include_directories(mkp_task PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(mkp_task
   PUBLIC mkp::state mkp::collision mkp::manikin mkp::comfort mkp::scene mkp::mesh Eigen3::Eigen
-  PRIVATE mkp::options mkp::reach fmt::fmt)
+  PRIVATE mkp::options mkp::reach mkp::arm_path fmt::fmt)

@@ -167,7 +167,7 @@ TEST(agents_ReachNearASpot, BendsTowardThePoseAndDoesNotWalk) {
   // The arm in joint space to an arm of the pose's way (the hand is far from the point), the
   // way ending at the pose's arm.
   const std::uint32_t k = static_cast<std::uint32_t>(pose->side);
-  const auto way = task::wayIn(*model, *pose);
+  const auto way = task::wayIn(*model, *pose).arms;
   ASSERT_FALSE(way.empty());
   EXPECT_EQ(way.back(), task::bodyPose(pose->state).armOf(pose->side));
   bool on_way = false;
@@ -214,13 +214,24 @@ TEST(task_WayIn, ArmsClearFromOutsideToThePose) {
   const auto f = fixtures::loadShipped("reach_panel");
   const auto pose = poseAtPlannedSpot(f);
   ASSERT_TRUE(pose.has_value());
-  const auto way = task::wayIn(*f.model, *pose);
+  const task::WayIn way_in = task::wayIn(*f.model, *pose);
+  const auto& way = way_in.arms;
   ASSERT_FALSE(way.empty());
   EXPECT_EQ(way.back(), task::bodyPose(pose->state).armOf(pose->side));
+  ASSERT_TRUE(way_in.from_rest);
+  EXPECT_EQ(way.front(), manikin::BodyPose{}.armOf(pose->side));
   const Eigen::Vector3d point = task::reachPointOf(pose->state);
   const Eigen::Vector3d a = *task::approachOf(pose->state);
-  double first_out = 0;
+  double most_out = 0;
   for (std::size_t i = 0; i < way.size(); ++i) {
+    // Straight legs between the arms, no longer than the way's node spacing with a margin: an
+    // agent moving straight from arm to arm does not cut through what the search slid past.
+    if (i > 0) {
+      double d2 = 0;
+      for (std::size_t j = 0; j < manikin::kArmJoints; ++j)
+        d2 += (way[i].value(j) - way[i - 1].value(j)) * (way[i].value(j) - way[i - 1].value(j));
+      EXPECT_LE(std::sqrt(d2), 0.12) << "leg " << i;
+    }
     manikin::BodyPose b = task::bodyPose(pose->state);
     b.armOf(pose->side) = way[i];
     bb::DynamicState probe = pose->state;
@@ -229,9 +240,38 @@ TEST(task_WayIn, ArmsClearFromOutsideToThePose) {
     const double out =
         (point - f.model->manikin().armPoints_W(pose->side, task::trunkPose(probe), b).grasp)
             .dot(a);
-    if (i == 0) first_out = out;
+    most_out = std::max(most_out, out);
   }
-  EXPECT_GT(first_out, 0.1) << "the way starts with the hand out along the approach";
+  EXPECT_GT(most_out, 0.1) << "the way passes with the hand out along the approach";
+}
+
+// armClear is armContact's verdict by early-exit tests: the same on every arm of a way into a
+// hole and on arms swung through the panel round it, for both sides (the reaching hand's touch of
+// what its point lies on allowed on the reaching side only).
+TEST(task_ArmClear, AgreesWithArmContact) {
+  const auto f = fixtures::loadShipped("reach_panel");
+  const auto pose = poseAtPlannedSpot(f);
+  ASSERT_TRUE(pose.has_value());
+  const auto way = task::wayIn(*f.model, *pose).arms;
+  ASSERT_FALSE(way.empty());
+  int clear = 0, blocked = 0;
+  for (const manikin::Side side : {manikin::Side::kLeft, manikin::Side::kRight}) {
+    for (const manikin::ArmAngles& q : way) {
+      for (const double swing : {0.0, 0.6, -0.6}) {
+        manikin::BodyPose b = task::bodyPose(pose->state);
+        b.armOf(side) = q;
+        b.armOf(side).setValue(1, std::clamp(q.value(1) + swing, manikin::armLimits().lo[1],
+                                             manikin::armLimits().hi[1]));
+        bb::DynamicState probe = pose->state;
+        task::setBodyPose(probe, b);
+        const bool c = f.model->armClear(probe, side);
+        EXPECT_EQ(c, !f.model->armContact(probe, side).collides());
+        (c ? clear : blocked) += 1;
+      }
+    }
+  }
+  EXPECT_GT(clear, 0);
+  EXPECT_GT(blocked, 0) << "some arms meet the panel";
 }
 
 }  // namespace

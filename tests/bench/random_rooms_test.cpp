@@ -15,6 +15,8 @@
 #include <string>
 
 #include "mkp/master/master.hpp"
+#include "mkp/task/reach_spots.hpp"
+#include "mkp/task/viewing_spots.hpp"
 #include "ompl_baseline.hpp"
 #include "process.hpp"
 
@@ -250,6 +252,44 @@ TEST(bench_RandomRooms, RrtConnectReachesInAReachRoom) {
   const auto e = task::evaluate(*r.model, s, task::kDefaultStillTicks, false);
   EXPECT_TRUE(e.solved) << e.failed;
   EXPECT_TRUE(e.hand_at_target);
+}
+
+// A hand's-width access hole holds from a narrow band of trunk places: the reach spots facing
+// along its axis put the forearm on the line, and one of them gives the arm a clear way from rest
+// (the joint-space search where the direct ways meet the panel), each arm of it clear. In the
+// bench's first hole room the grid's places alone held two poses, neither with a way.
+TEST(bench_RandomRooms, AHoleRoomHasAReachSpotWithAWayFromRest) {
+  const auto r = generateRoom(RoomFamily::kReachHole, 20240501);
+  ASSERT_EQ(r.discard, Discard::kKept);
+  const auto s0 = master::initialState(r.scene);
+  const Eigen::Vector2d start(s0.x, s0.y), point(s0.reach[0], s0.reach[1]);
+  const auto grid = task::floorGridFor(*r.model, start, point, 0.1);
+  const Eigen::Vector3d a = *task::approachOf(s0);
+  const double along = task::headingToward(a.x(), a.y());
+  std::optional<task::ReachPose> found;
+  for (const task::ReachSpot& spot : task::reachSpotCandidates(*r.model, s0, grid, start, {}, 0)) {
+    if (std::abs(std::remainder(spot.theta - along, 2 * M_PI)) > 1e-9) continue;
+    bb::DynamicState at = s0;
+    at.x = spot.p.x();
+    at.y = spot.p.y();
+    at.theta = spot.theta;
+    for (int cls = 0; cls < 4 && !found; ++cls) {
+      auto pose = task::reachPoseAt(*r.model, at, static_cast<manikin::Posture>(cls));
+      if (pose && task::directWay(*r.model, *pose)) found = pose;
+    }
+    if (found) break;
+  }
+  ASSERT_TRUE(found.has_value());
+  const task::WayIn way = task::wayIn(*r.model, *found);
+  ASSERT_TRUE(way.from_rest);
+  EXPECT_EQ(way.arms.back(), task::bodyPose(found->state).armOf(found->side));
+  for (const manikin::ArmAngles& q : way.arms) {
+    manikin::BodyPose b = task::bodyPose(found->state);
+    b.armOf(found->side) = q;
+    bb::DynamicState probe = found->state;
+    task::setBodyPose(probe, b);
+    EXPECT_FALSE(r.model->armContact(probe, found->side).collides());
+  }
 }
 
 // ---- The fuselage family ----

@@ -6,6 +6,7 @@
 #include <limits>
 #include <numbers>
 
+#include "mkp/arm_path/arm_path.hpp"
 #include "mkp/reach/reach.hpp"
 #include "mkp/task/reach_task.hpp"
 
@@ -53,6 +54,26 @@ constexpr int kClearSteps = 5;  // pushes out of a contact per step, at most  //
 constexpr double kOutStep = 0.03;       // m farther out along the line than the hand, each step
 constexpr double kOutJointStep = 0.05;  // rad, the largest change of a joint in one step
 constexpr double kWayNode = 0.05;       // rad (joint-space distance) between the way's arms
+/// Where the shoulder stands round the elbow, for the places that put the forearm along the
+/// approach line (reachSpotCandidates): the upper arm turned from straight back along the line
+/// by these angles (rad) about the vertical, from well out to one side to the other.
+constexpr std::array kOnLineSwing = {
+    -75 * std::numbers::pi / 180, -60 * std::numbers::pi / 180, -45 * std::numbers::pi / 180,
+    -30 * std::numbers::pi / 180, -15 * std::numbers::pi / 180, 0.0,
+    15 * std::numbers::pi / 180,  30 * std::numbers::pi / 180,  45 * std::numbers::pi / 180,
+    60 * std::numbers::pi / 180,  75 * std::numbers::pi / 180};
+
+/// The body of a setting, its arms at rest, for a manikin of stature H.
+manikin::BodyPose bodyOf(const BodySetting& setting, double H) {
+  manikin::BodyPose body{};
+  body.posture = setting.posture;
+  const manikin::BodyLimits lim = manikin::bodyLimits(setting.posture);
+  body.trunk_flexion =
+      std::clamp(setting.trunk_flexion, lim.trunk_flexion_lo, lim.trunk_flexion_hi);
+  body.pelvis_drop =
+      H * (lim.pelvis_drop_lo + setting.pelvis_u * (lim.pelvis_drop_hi - lim.pelvis_drop_lo));
+  return body;
+}
 
 /// The head aimed at the target within its limits (the eye moves with the head: a few
 /// fixed-point passes; the angles are relative to the upper body, which the flexion turns).
@@ -90,6 +111,18 @@ void moveArm(manikin::ArmAngles& q, const std::array<double, manikin::kArmJoints
     q.setValue(j, std::clamp(q.value(j) + dq[j], limits.lo.at(j), limits.hi.at(j)));
 }
 
+bool appendClearLeg(const TaskModel& model, const bb::DynamicState& at, manikin::Side side,
+                    const manikin::ArmAngles& from, const manikin::ArmAngles& to,
+                    std::vector<manikin::ArmAngles>& way);
+
+/// The joint-space distance between two arms (rad).
+double armDistance(const manikin::ArmAngles& a, const manikin::ArmAngles& b) {
+  double d2 = 0;
+  for (std::size_t j = 0; j < manikin::kArmJoints; ++j)
+    d2 += (a.value(j) - b.value(j)) * (a.value(j) - b.value(j));
+  return std::sqrt(d2);
+}
+
 /// The way in for an approach, found backwards (a hand withdrawn from a hole along its axis is
 /// guided by it; one pushed in from outside must be aimed at it). From the pose's arm: first
 /// steps on the hand's error toward a point kOutStep farther out along the line than the hand,
@@ -98,7 +131,7 @@ void moveArm(manikin::ArmAngles& q, const std::array<double, manikin::kArmJoints
 /// length (its gradient in the joints, TaskModel::armContact) while the arm meets something, so
 /// that the arm slides off the edges it would cross, and pushes out of a contact before an arm
 /// counts as a way point. The arms kWayNode apart, from the outermost to the pose's; empty when
-/// the arm ends in an obstacle.
+/// the arm ends in an obstacle or a stretch crossed in contact has no clear straight leg.
 std::vector<manikin::ArmAngles> wayInOf(const TaskModel& model, const bb::DynamicState& at,
                                         manikin::Side side, const Eigen::Vector3d& point,
                                         const Eigen::Vector3d& approach) {
@@ -115,6 +148,7 @@ std::vector<manikin::ArmAngles> wayInOf(const TaskModel& model, const bb::Dynami
   double best_out = -1.0;
   int since_best = 0;
   bool clear = true;
+  bool through_contact = false;  // steps since the last way point ended in contact
   for (int step = 0; step < kOutSteps && along_line; ++step) {
     manikin::ArmAngles& q = body.armOf(side);
     setBodyPose(probe, body);
@@ -149,14 +183,25 @@ std::vector<manikin::ArmAngles> wayInOf(const TaskModel& model, const bb::Dynami
       addPushOut(push, now);
       moveArm(q, push);
     }
-    if (!node_clear) continue;
+    if (!node_clear) {
+      through_contact = true;
+      continue;
+    }
+    // Back out of a stretch the arm crossed in contact: the straight leg from the last way point
+    // must be clear, or the agent's arm, moving straight between way points, would cut through
+    // what the withdrawal slid past.
+    if (through_contact) {
+      through_contact = false;
+      if (!appendClearLeg(model, at, side, way.back(), q, way)) return {};
+      continue;
+    }
     double moved = 0;
     for (std::size_t j = 0; j < manikin::kArmJoints; ++j)
       moved += (q.value(j) - way.back().value(j)) * (q.value(j) - way.back().value(j));
     if (std::sqrt(moved) >= kWayNode) way.push_back(q);
   }
   setBodyPose(probe, body);
-  if (model.armContact(probe, side).collides()) return {};
+  if (through_contact || !model.armClear(probe, side)) return {};
   if (way.back() != body.armOf(side)) way.push_back(body.armOf(side));
   std::reverse(way.begin(), way.end());
   return way;
@@ -179,20 +224,31 @@ bool appendClearLeg(const TaskModel& model, const bb::DynamicState& at, manikin:
     for (std::size_t j = 0; j < manikin::kArmJoints; ++j)
       body.armOf(side).setValue(j, (1 - u) * from.value(j) + u * to.value(j));
     setBodyPose(probe, body);
-    if (model.armContact(probe, side).collides()) return false;
+    if (!model.armClear(probe, side)) return false;
     way.push_back(body.armOf(side));
   }
   return true;
 }
 
+std::vector<manikin::ArmAngles> directLegs(const TaskModel& model, const bb::DynamicState& at,
+                                           manikin::Side side, const manikin::ArmAngles& pose);
+std::vector<manikin::ArmAngles> backToRest(const TaskModel& model, const bb::DynamicState& at,
+                                           manikin::Side side, const manikin::ArmAngles& from);
+
 /// The way from the resting arm to the pose's arm straight in joint space when the arm meets
 /// nothing on it, else by way of the arm raised with the elbow folded (the pose's shoulder, the
 /// elbow bent to kLiftElbow, the forearm and wrist at rest: the hand up near the body, then out)
-/// when that is clear; empty when neither is.
+/// when that is clear, else a path searched in joint space (arm_path::plan, a few thousand arm
+/// queries at most); empty when none is found.
 std::vector<manikin::ArmAngles> directWayOf(const TaskModel& model, const bb::DynamicState& at,
                                             manikin::Side side) {
+  return directLegs(model, at, side, bodyPose(at).armOf(side));
+}
+
+/// directWayOf's way to `pose` (an arm of `at`'s body) instead of to `at`'s arm.
+std::vector<manikin::ArmAngles> directLegs(const TaskModel& model, const bb::DynamicState& at,
+                                           manikin::Side side, const manikin::ArmAngles& pose) {
   const manikin::ArmAngles rest = manikin::BodyPose{}.armOf(side);
-  const manikin::ArmAngles pose = bodyPose(at).armOf(side);
   std::vector<manikin::ArmAngles> way = {rest};
   if (appendClearLeg(model, at, side, rest, pose, way)) return way;
   manikin::ArmAngles lifted = rest;
@@ -202,7 +258,13 @@ std::vector<manikin::ArmAngles> directWayOf(const TaskModel& model, const bb::Dy
   if (appendClearLeg(model, at, side, rest, lifted, way) &&
       appendClearLeg(model, at, side, lifted, pose, way))
     return way;
-  return {};
+  bb::DynamicState probe = at;
+  manikin::BodyPose body = bodyPose(at);
+  return arm_path::plan(rest, pose, [&](const manikin::ArmAngles& q) {
+    body.armOf(side) = q;
+    setBodyPose(probe, body);
+    return model.armClear(probe, side);
+  });
 }
 
 /// Without an approach: the way from the resting arm to the pose's, straight in joint space when
@@ -214,14 +276,24 @@ std::vector<manikin::ArmAngles> directWayOf(const TaskModel& model, const bb::Dy
 /// agent then goes straight, its repulsion sliding the arm).
 std::vector<manikin::ArmAngles> wayFromRest(const TaskModel& model, const bb::DynamicState& at,
                                             manikin::Side side) {
-  const manikin::ArmAngles rest = manikin::BodyPose{}.armOf(side);
-  manikin::BodyPose body = bodyPose(at);
   std::vector<manikin::ArmAngles> way = directWayOf(model, at, side);
   if (!way.empty()) return way;
+  return backToRest(model, at, side, bodyPose(at).armOf(side));
+}
+
+/// The way from the resting arm to `from` (an arm of `at`'s body) found backwards: from `from`,
+/// steps toward the resting arm with a Newton step on the arm's collision-line length while it
+/// meets something, until it is back at rest; empty when it stalls.
+std::vector<manikin::ArmAngles> backToRest(const TaskModel& model, const bb::DynamicState& at,
+                                           manikin::Side side, const manikin::ArmAngles& from) {
+  const manikin::ArmAngles rest = manikin::BodyPose{}.armOf(side);
+  manikin::BodyPose body = bodyPose(at);
+  body.armOf(side) = from;
   bb::DynamicState probe = at;
-  way = {body.armOf(side)};
+  std::vector<manikin::ArmAngles> way = {from};
   double best = std::numeric_limits<double>::infinity();
   int since_best = 0;
+  bool through_contact = false;  // the arm has met something since the last way point
   for (int step = 0; step < kOutSteps; ++step) {
     manikin::ArmAngles& q = body.armOf(side);
     double to_rest = 0;
@@ -230,8 +302,20 @@ std::vector<manikin::ArmAngles> wayFromRest(const TaskModel& model, const bb::Dy
     to_rest = std::sqrt(to_rest);
     setBodyPose(probe, body);
     const ArmContact contact = model.armContact(probe, side);
+    // A clear arm is a way point once it is kWayNode from the last, or right after a stretch in
+    // contact, with the straight leg from the last way point clear (appendClearLeg).
+    if (!contact.collides()) {
+      if (through_contact) {
+        through_contact = false;
+        if (!appendClearLeg(model, at, side, way.back(), q, way)) return {};
+      } else if (step > 0 && armDistance(q, way.back()) >= kWayNode) {
+        way.push_back(q);
+      }
+    } else {
+      through_contact = true;
+    }
     if (to_rest <= kWayNode && !contact.collides()) {
-      way.push_back(rest);
+      if (!appendClearLeg(model, at, side, way.back(), rest, way)) return {};
       std::reverse(way.begin(), way.end());
       return way;
     }
@@ -247,26 +331,44 @@ std::vector<manikin::ArmAngles> wayFromRest(const TaskModel& model, const bb::Dy
       dq[j] = scale * (rest.value(j) - q.value(j));
     addPushOut(dq, contact);
     moveArm(q, dq);
-    if (contact.collides()) continue;  // only clear arms are way points
-    double moved = 0;
-    for (std::size_t j = 0; j < manikin::kArmJoints; ++j)
-      moved += (q.value(j) - way.back().value(j)) * (q.value(j) - way.back().value(j));
-    if (std::sqrt(moved) >= kWayNode) way.push_back(q);
   }
   return {};
 }
 
 }  // namespace
 
+namespace {
+
+/// With an approach: the withdrawal's way in (wayInOf) after a direct way from the resting arm
+/// to its outermost arm (directLegs); the withdrawal's alone, without that, flagged.
+WayIn approachWay(const TaskModel& model, const ReachPose& pose, const Eigen::Vector3d& approach) {
+  WayIn out;
+  out.arms = wayInOf(model, pose.state, pose.side, reachPointOf(pose.state), approach);
+  if (out.arms.empty()) return out;
+  std::vector<manikin::ArmAngles> legs = directLegs(model, pose.state, pose.side, out.arms.front());
+  if (legs.empty()) return out;
+  legs.pop_back();  // the withdrawal's outermost arm, its first
+  legs.insert(legs.end(), out.arms.begin(), out.arms.end());
+  out.arms = std::move(legs);
+  out.from_rest = true;
+  return out;
+}
+
+}  // namespace
+
 bool directWay(const TaskModel& model, const ReachPose& pose) {
-  if (approachOf(pose.state)) return true;
+  if (const std::optional<Eigen::Vector3d> approach = approachOf(pose.state))
+    return approachWay(model, pose, *approach).from_rest;
   return !directWayOf(model, pose.state, pose.side).empty();
 }
 
-std::vector<manikin::ArmAngles> wayIn(const TaskModel& model, const ReachPose& pose) {
+WayIn wayIn(const TaskModel& model, const ReachPose& pose) {
   const std::optional<Eigen::Vector3d> approach = approachOf(pose.state);
-  if (!approach) return wayFromRest(model, pose.state, pose.side);
-  return wayInOf(model, pose.state, pose.side, reachPointOf(pose.state), *approach);
+  if (approach) return approachWay(model, pose, *approach);
+  WayIn out;
+  out.arms = wayFromRest(model, pose.state, pose.side);
+  out.from_rest = !out.arms.empty();
+  return out;
 }
 
 std::span<const BodySetting> bodySettings() { return kSettings; }
@@ -297,13 +399,7 @@ std::optional<ReachPose> reachPoseAt(const TaskModel& model, const bb::DynamicSt
   for (std::size_t i = 0; i < kSettings.size(); ++i) {
     const BodySetting& setting = kSettings[i];
     if (only && setting.posture != *only) continue;
-    manikin::BodyPose body = rest;
-    body.posture = setting.posture;
-    const manikin::BodyLimits lim = manikin::bodyLimits(setting.posture);
-    body.trunk_flexion =
-        std::clamp(setting.trunk_flexion, lim.trunk_flexion_lo, lim.trunk_flexion_hi);
-    body.pelvis_drop =
-        H * (lim.pelvis_drop_lo + setting.pelvis_u * (lim.pelvis_drop_hi - lim.pelvis_drop_lo));
+    manikin::BodyPose body = bodyOf(setting, H);
     for (std::size_t k = 0; k < side_count; ++k) {
       const manikin::Side side = sides[k];
       if ((shoulderOf(side, body) - point).norm() > m.armReach(side) + s.reach_tolerance) continue;
@@ -424,6 +520,47 @@ std::vector<ReachSpot> reachSpotCandidates(const TaskModel& model, const bb::Dyn
         // the way a hand goes into a hole square to its panel.
         if (along && to.norm() > 1e-9 && to.normalized().dot(*along) > 0.5)
           out.push_back({q, headingToward(along->x(), along->y()) + turn, dist});
+      }
+    }
+  }
+  // With an approach, the places that put the forearm along the approach line, facing along it:
+  // for every body setting and side, the elbow on the line a forearm and hand from the point, the
+  // shoulder an upper arm from the elbow at its height, round the line's far side. A hole a hand's
+  // width across holds from a band of trunk places narrower than the grid's cells, which the grid
+  // alone misses.
+  if (along && approach) {
+    const manikin::Manikin& m = model.manikin();
+    const Eigen::Vector3d p = reachPointOf(s);
+    const Eigen::Vector3d a = approach->normalized();
+    for (const double turn : turns) {
+      manikin::TrunkPose origin;
+      origin.theta = headingToward(along->x(), along->y()) + turn;
+      origin.z = s.z;
+      for (const manikin::Side side : {manikin::Side::kLeft, manikin::Side::kRight}) {
+        if ((s.reach_hand == 1 && side != manikin::Side::kLeft) ||
+            (s.reach_hand == 2 && side != manikin::Side::kRight))
+          continue;
+        for (const BodySetting& setting : kSettings) {
+          const manikin::ArmPoints rest = m.armPoints_W(side, origin, bodyOf(setting, m.stature()));
+          const double upper = (rest.elbow - rest.shoulder).norm();
+          const Eigen::Vector3d elbow = p - (rest.grasp - rest.elbow).norm() * a;
+          const double dz = rest.shoulder.z() - elbow.z();
+          if (std::abs(dz) >= upper) continue;
+          const double r = std::sqrt(upper * upper - dz * dz);
+          for (const double phi : kOnLineSwing) {
+            const Eigen::Vector2d back = -*along;
+            const Eigen::Vector2d to_shoulder(std::cos(phi) * back.x() - std::sin(phi) * back.y(),
+                                              std::sin(phi) * back.x() + std::cos(phi) * back.y());
+            const Eigen::Vector2d q = elbow.head<2>() + r * to_shoulder - rest.shoulder.head<2>();
+            if ((g - q).norm() > radius || q.x() < grid.lo.x() || q.y() < grid.lo.y() ||
+                q.x() > grid.hi.x() || q.y() > grid.hi.y())
+              continue;
+            if (std::any_of(banned.begin(), banned.end(),
+                            [&](const Eigen::Vector2d& b) { return (b - q).norm() <= ban_radius; }))
+              continue;
+            out.push_back({q, origin.theta, (q - start).norm()});
+          }
+        }
       }
     }
   }

@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <mutex>
 #include <sstream>
 #include <stdexcept>
 
@@ -263,6 +264,11 @@ struct TaskModel::Impl {
   manikin::Manikin man;
   std::vector<collision::CollisionBody> bodies;
   std::vector<std::string> names;  // per obstacle, may be shorter than the obstacle count
+  // The last touchedObstacles answer and its ball (centre, radius): asked for every arm query of
+  // a reach, and a ball's collision body costs a bounding-volume tree to build.
+  std::mutex touched_mutex;
+  std::array<double, 4> touched_key{std::numeric_limits<double>::quiet_NaN()};
+  std::vector<std::uint32_t> touched;
 };
 
 namespace {
@@ -478,10 +484,20 @@ std::vector<std::uint32_t> obstaclesIn(const collision::CollisionLine& r);  // d
 std::vector<std::uint32_t> TaskModel::touchedObstacles(const bb::DynamicState& s) const {
   if (!s.reach_set) return {};
   const double r = s.reach_tolerance + kTouchMargin + 0.5 * impl_->man.handLength();
+  const Eigen::Vector3d centre = reachPointOf(s);
+  const std::array<double, 4> key{centre.x(), centre.y(), centre.z(), r};
+  {
+    const std::lock_guard lock(impl_->touched_mutex);
+    if (impl_->touched_key == key) return impl_->touched;
+  }
   const collision::CollisionBody ball(mesh::makeSphere(r, 1));
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.translation() = reachPointOf(s);
-  return obstaclesIn(collision::collisionLine(impl_->env, ball, X));
+  X.translation() = centre;
+  std::vector<std::uint32_t> touched = obstaclesIn(collision::collisionLine(impl_->env, ball, X));
+  const std::lock_guard lock(impl_->touched_mutex);
+  impl_->touched_key = key;
+  impl_->touched = touched;
+  return touched;
 }
 
 namespace {
@@ -559,6 +575,12 @@ ArmContact TaskModel::armContact(const bb::DynamicState& s, manikin::Side side) 
     out.gradient[j] = (length(plus).first - length(minus).first) / (2 * kStep);
   }
   return out;
+}
+
+bool TaskModel::armClear(const bb::DynamicState& s, manikin::Side side) const {
+  for (const std::size_t i : armMembers(side))
+    if (memberCollides(s, i)) return false;
+  return true;
 }
 
 std::vector<std::string> TaskModel::collidingMembers(const bb::DynamicState& s) const {

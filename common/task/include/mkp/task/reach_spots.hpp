@@ -41,12 +41,18 @@ struct BodySetting {
 /// Every setting tried, most comfortable first (the file comment).
 [[nodiscard]] std::span<const BodySetting> bodySettings();
 
+/// The reaching arm's way to a reach pose (wayIn).
+struct WayIn {
+  std::vector<manikin::ArmAngles> arms;  // about 0.05 rad apart in joint space, each clear
+  bool from_rest = false;                // arms.front() is the resting arm
+};
+
 struct ReachPose {
   bb::DynamicState state{};  // the pose: the trunk as asked, the body, the arm on the point
   std::size_t setting = 0;   // its index in bodySettings()
   manikin::Side side = manikin::Side::kRight;
   /// wayIn(), when asked for (ReachPoseMemo::at).
-  std::vector<manikin::ArmAngles> way_in;
+  WayIn way_in;
   [[nodiscard]] manikin::Posture posture() const { return task::bodyPose(state).posture; }
 };
 
@@ -86,20 +92,24 @@ class ReachPoseMemo {
   std::optional<ReachPose> pose_;
 };
 
-/// The reaching arm's way to the pose, arms about 0.05 rad apart in joint space, each clear:
+/// The reaching arm's way to the pose, arms about 0.05 rad apart in joint space, each clear, and
+/// the straight legs between them clear where the search slid past an edge:
 ///  - with an approach, its way in, from outside (the hand the staging distance out along the
 ///    approach line, task::approachStage, or as far as it comes out, the arm clear) to the pose's
 ///    arm, found backwards by withdrawing the hand along the line out of what it reaches into,
 ///    the arm sliding off the edges it meets (its collision-line gradient); empty when the arm
-///    cannot get clear. Cost: up to 600 arm steps with an arm-contact gradient each;
+///    cannot get clear. It starts from rest (`from_rest`) when the resting arm has a way of the
+///    two direct kinds below to its outermost arm; else it starts outside, and the arm must be
+///    brought there otherwise. Cost: up to 600 arm steps with an arm-contact gradient each;
 ///  - without one, from the resting arm: straight in joint space when that is clear, else with
 ///    the arm raised and the elbow folded first (the hand up near the body, then out over a rail
 ///    or an edge), else found backwards from the pose's arm toward rest, sliding off what the arm
 ///    meets; empty when the arm stalls on the way.
-[[nodiscard]] std::vector<manikin::ArmAngles> wayIn(const TaskModel& model, const ReachPose& pose);
+[[nodiscard]] WayIn wayIn(const TaskModel& model, const ReachPose& pose);
 /// Without an approach, whether the arm has a way from rest to the pose of the first two kinds
 /// (straight, or raised with the elbow folded): a few dozen arm queries, no search; with an
-/// approach, true (its way in is searched only when taken).
+/// approach, whether its way in exists from rest (the withdrawal along the line, a few hundred
+/// arm queries at most, then the direct way to its outermost arm).
 [[nodiscard]] bool directWay(const TaskModel& model, const ReachPose& pose);
 
 /// Farther than this from the reach point's floor point, no trunk place can reach it (a bent

@@ -270,6 +270,9 @@ class TaskModel {
   [[nodiscard]] ArmMembers armMembers(manikin::Side side) const;
   /// One arm's collision and its gradient in the arm's joints (ArmContact).
   [[nodiscard]] ArmContact armContact(const bb::DynamicState& s, manikin::Side side) const;
+  /// armContact(s, side).collides() == false, by early-exit member tests (memberCollides): the
+  /// test of a way's arms, without the contact's length and gradient.
+  [[nodiscard]] bool armClear(const bb::DynamicState& s, manikin::Side side) const;
   /// The obstacles the reach point lies on or in: those a ball round it meets, of the reach's
   /// tolerance plus kTouchMargin plus half a hand length (the fingers reach past the palm centre:
   /// a hand round a connector also touches its mount), ascending; empty without a reach. The
