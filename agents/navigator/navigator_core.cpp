@@ -50,6 +50,8 @@ constexpr std::size_t kMemoPlans = 4;
 constexpr double kReachTurn = 25.0 * M_PI / 180.0;  // rad, reach spots turned from the point
 constexpr std::size_t kPostureClasses = 4;          // stand, stoop, squat, kneel (manikin::Posture)
 constexpr std::size_t kComfortChoices = 16;         // reach spots ranked by comfort together
+constexpr double kSlotStep = 0.05;                  // m, the checks of a side step out of a slot
+constexpr double kSlotLength = 1.5;                 // m, the longest side step out of a slot
 constexpr double kMinFacingDistance = 0.10;  // m, as attraction: nearer, u's floor part is noise
 /// What the navigator keeps between its ticks (agent::Memory, 256 bytes).
 struct NavMemory {
@@ -411,6 +413,30 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
       return true;
     };
   };
+  // Where the body standing at a spot at heading theta steps straight out of the slot it may
+  // stand in: sideways either way, then backwards, every kSlotStep up to kSlotLength, the real
+  // body free at that heading all along, to the first point whose cell the rotation envelope
+  // clears (there the body can turn onto the step). Nearest direction first; none when every
+  // step meets something first.
+  auto slotMouths = [&](const Eigen::Vector2d& spot, double theta) {
+    std::vector<Eigen::Vector2d> mouths;
+    for (const double side : {M_PI / 2, -M_PI / 2, M_PI}) {
+      const Eigen::Vector2d u(-std::sin(theta + side), std::cos(theta + side));
+      for (double t = kSlotStep; t <= kSlotLength + 1e-9; t += kSlotStep) {
+        const Eigen::Vector2d q = spot + t * u;
+        if (q.x() < grid.lo.x() || q.y() < grid.lo.y() || q.x() > grid.hi.x() ||
+            q.y() > grid.hi.y())
+          break;
+        out.cells_checked += 1;
+        if (!realFree(q, theta)) break;
+        if (const auto [i, j] = grid.cellOf(q); envelopeFree(i, j)) {
+          mouths.push_back(q);
+          break;
+        }
+      }
+    }
+    return mouths;
+  };
   // With a reach, every pass's spots whose arm has a way to the pose before any without one: a
   // pose the arm has no checked way to is often never taken (the arm ends against the edge of
   // the hole or the rail it must pass), so a lower class with a way comes first.
@@ -431,136 +457,169 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
         out.spots_tested += 1;
         if (!reach && !seesFrom(ci, pass == 0)) continue;
         if (pass == 0) wide_ok[ci] = 1;
-        const std::pair<int, int> spot_cell = grid.cellOf(k.p);
-        const int ti = spot_cell.first, tj = spot_cell.second;
-        if (any_failed) {  // a failed search has explored the whole start component
-          bool near = false;
+        // Whether a failed search has explored round cell (ti, tj): it has explored the whole
+        // start component, so a goal away from it is not searched again.
+        auto nearExplored = [&](int ti, int tj) {
+          if (!any_failed) return true;
           const int r = static_cast<int>(std::ceil(kNearRadius / c));
-          for (int dj = -r; dj <= r && !near; ++dj)
-            for (int di = -r; di <= r && !near; ++di) {
+          for (int dj = -r; dj <= r; ++dj)
+            for (int di = -r; di <= r; ++di) {
               const int i = ti + di, j = tj + dj;
-              near = i >= 0 && j >= 0 && i < nx && j < ny && closed_any[grid.index(i, j)];
+              if (i >= 0 && j >= 0 && i < nx && j < ny && closed_any[grid.index(i, j)]) return true;
             }
-          if (!near) continue;
-        }
-        searches += 1;
-        // A* with lazily evaluated cells.
-        auto traversable = [&](int i, int j) {
-          if ((i == si && j == sj) || (i == ti && j == tj)) return true;
-          if (envelopeFree(i, j)) return true;
-          const Eigen::Vector2d q = grid.centre(i, j);
-          const bool by_start = (q - start).norm() <= kNearRadius;
-          const bool by_spot = (q - k.p).norm() <= kNearRadius;
-          if (!by_start && !by_spot) return false;
-          const Eigen::Vector2d to = g - q;
-          const bool facing = by_spot && to.norm() > 1e-9;
-          auto& f = (facing ? real_free_facing : real_free_as_start)[grid.index(i, j)];
-          if (f < 0) {
-            f = realFree(q, facing ? task::headingToward(to.x(), to.y()) : s.theta) ? 1 : 0;
-            out.cells_checked += 1;
-          }
-          return f == 1;
+          return false;
         };
-        std::vector<float> cost(n, std::numeric_limits<float>::infinity());
-        std::vector<std::int32_t> parent(n, -1);
-        std::vector<std::int8_t> closed(n, 0);
-        using Item = std::pair<float, std::int32_t>;
-        std::priority_queue<Item, std::vector<Item>, std::greater<>> open;
-        const Eigen::Vector2d goal = grid.centre(ti, tj);
-        auto heuristic = [&](int i, int j) {
-          return static_cast<float>((grid.centre(i, j) - goal).norm());
-        };
-        cost[grid.index(si, sj)] = 0;
-        open.emplace(heuristic(si, sj), static_cast<std::int32_t>(grid.index(si, sj)));
-        bool reached = false;
-        std::size_t expansions = 0;
-        while (!open.empty() && expansions < options_.max_expansions) {
-          const auto [f, id] = open.top();
-          open.pop();
-          const auto u = static_cast<std::size_t>(id);
-          if (closed[u]) continue;
-          closed[u] = 1;
-          closed_any[u] = 1;
-          ++expansions;
-          const int ui = static_cast<int>(u % static_cast<std::size_t>(nx));
-          const int uj = static_cast<int>(u / static_cast<std::size_t>(nx));
-          if (ui == ti && uj == tj) {
-            reached = true;
-            break;
-          }
-          for (int dj = -1; dj <= 1; ++dj) {
-            for (int di = -1; di <= 1; ++di) {
-              if (!di && !dj) continue;
-              const int vi = ui + di, vj = uj + dj;
-              if (vi < 0 || vj < 0 || vi >= nx || vj >= ny) continue;
-              const std::size_t v = grid.index(vi, vj);
-              if (closed[v] || !traversable(vi, vj)) continue;
-              // A diagonal step needs both side cells too (no corner cutting).
-              if (di && dj && (!traversable(ui + di, uj) || !traversable(ui, uj + dj))) continue;
-              const float step = static_cast<float>(c * ((di && dj) ? M_SQRT2 : 1.0));
-              if (cost[u] + step < cost[v]) {
-                cost[v] = cost[u] + step;
-                parent[v] = static_cast<std::int32_t>(u);
-                open.emplace(cost[v] + kHeuristicWeight * heuristic(vi, vj),
-                             static_cast<std::int32_t>(v));
+        // The route's corners from the start to goal_p (the goal's cell left out), by A* over the
+        // envelope's grid and the real body's cells near the start and the goal; none when no
+        // path is found.
+        auto searchTo =
+            [&](const Eigen::Vector2d& goal_p) -> std::optional<std::vector<Eigen::Vector2d>> {
+          const std::pair<int, int> goal_cell = grid.cellOf(goal_p);
+          const int ti = goal_cell.first, tj = goal_cell.second;
+          searches += 1;
+          // A* with lazily evaluated cells.
+          auto traversable = [&](int i, int j) {
+            if ((i == si && j == sj) || (i == ti && j == tj)) return true;
+            if (envelopeFree(i, j)) return true;
+            const Eigen::Vector2d q = grid.centre(i, j);
+            const bool by_start = (q - start).norm() <= kNearRadius;
+            const bool by_spot = (q - goal_p).norm() <= kNearRadius;
+            if (!by_start && !by_spot) return false;
+            const Eigen::Vector2d to = g - q;
+            const bool facing = by_spot && to.norm() > 1e-9;
+            auto& f = (facing ? real_free_facing : real_free_as_start)[grid.index(i, j)];
+            if (f < 0) {
+              f = realFree(q, facing ? task::headingToward(to.x(), to.y()) : s.theta) ? 1 : 0;
+              out.cells_checked += 1;
+            }
+            return f == 1;
+          };
+          std::vector<float> cost(n, std::numeric_limits<float>::infinity());
+          std::vector<std::int32_t> parent(n, -1);
+          std::vector<std::int8_t> closed(n, 0);
+          using Item = std::pair<float, std::int32_t>;
+          std::priority_queue<Item, std::vector<Item>, std::greater<>> open;
+          const Eigen::Vector2d goal = grid.centre(ti, tj);
+          auto heuristic = [&](int i, int j) {
+            return static_cast<float>((grid.centre(i, j) - goal).norm());
+          };
+          cost[grid.index(si, sj)] = 0;
+          open.emplace(heuristic(si, sj), static_cast<std::int32_t>(grid.index(si, sj)));
+          bool reached = false;
+          std::size_t expansions = 0;
+          while (!open.empty() && expansions < options_.max_expansions) {
+            const auto [f, id] = open.top();
+            open.pop();
+            const auto u = static_cast<std::size_t>(id);
+            if (closed[u]) continue;
+            closed[u] = 1;
+            closed_any[u] = 1;
+            ++expansions;
+            const int ui = static_cast<int>(u % static_cast<std::size_t>(nx));
+            const int uj = static_cast<int>(u / static_cast<std::size_t>(nx));
+            if (ui == ti && uj == tj) {
+              reached = true;
+              break;
+            }
+            for (int dj = -1; dj <= 1; ++dj) {
+              for (int di = -1; di <= 1; ++di) {
+                if (!di && !dj) continue;
+                const int vi = ui + di, vj = uj + dj;
+                if (vi < 0 || vj < 0 || vi >= nx || vj >= ny) continue;
+                const std::size_t v = grid.index(vi, vj);
+                if (closed[v] || !traversable(vi, vj)) continue;
+                // A diagonal step needs both side cells too (no corner cutting).
+                if (di && dj && (!traversable(ui + di, uj) || !traversable(ui, uj + dj))) continue;
+                const float step = static_cast<float>(c * ((di && dj) ? M_SQRT2 : 1.0));
+                if (cost[u] + step < cost[v]) {
+                  cost[v] = cost[u] + step;
+                  parent[v] = static_cast<std::int32_t>(u);
+                  open.emplace(cost[v] + kHeuristicWeight * heuristic(vi, vj),
+                               static_cast<std::int32_t>(v));
+                }
               }
             }
           }
-        }
-        if (!reached) {
-          any_failed = true;
-          continue;
-        }
-        // The cell path, then straight cuts through traversable cells.
-        std::vector<std::pair<int, int>> path;
-        for (auto v = static_cast<std::int32_t>(grid.index(ti, tj)); v >= 0;
-             v = parent[static_cast<std::size_t>(v)]) {
-          path.emplace_back(
-              static_cast<int>(static_cast<std::size_t>(v) % static_cast<std::size_t>(nx)),
-              static_cast<int>(static_cast<std::size_t>(v) / static_cast<std::size_t>(nx)));
-        }
-        std::reverse(path.begin(), path.end());
-        auto clearLine = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-          const int steps = 1 + static_cast<int>((b - a).norm() / (0.5 * c));
-          for (int k2 = 1; k2 < steps; ++k2) {
-            const auto [i, j] = grid.cellOf(a + (b - a) * (static_cast<double>(k2) / steps));
-            if (!traversable(i, j)) return false;
+          if (!reached) {
+            any_failed = true;
+            return std::nullopt;
           }
-          return true;
+          // The cell path, then straight cuts through traversable cells.
+          std::vector<std::pair<int, int>> path;
+          for (auto v = static_cast<std::int32_t>(grid.index(ti, tj)); v >= 0;
+               v = parent[static_cast<std::size_t>(v)]) {
+            path.emplace_back(
+                static_cast<int>(static_cast<std::size_t>(v) % static_cast<std::size_t>(nx)),
+                static_cast<int>(static_cast<std::size_t>(v) / static_cast<std::size_t>(nx)));
+          }
+          std::reverse(path.begin(), path.end());
+          auto clearLine = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+            const int steps = 1 + static_cast<int>((b - a).norm() / (0.5 * c));
+            for (int k2 = 1; k2 < steps; ++k2) {
+              const auto [i, j] = grid.cellOf(a + (b - a) * (static_cast<double>(k2) / steps));
+              if (!traversable(i, j)) return false;
+            }
+            return true;
+          };
+          std::vector<Eigen::Vector2d> corners;
+          Eigen::Vector2d from = start;
+          std::size_t at = 0;
+          while (at + 1 < path.size()) {
+            std::size_t best = at + 1;
+            for (std::size_t j = path.size() - 1; j > at + 1; --j) {
+              if (clearLine(from, grid.centre(path[j].first, path[j].second))) {
+                best = j;
+                break;
+              }
+            }
+            at = best;
+            from = grid.centre(path[at].first, path[at].second);
+            corners.push_back(from);
+          }
+          if (!corners.empty()) corners.pop_back();  // the last corner is the goal's cell
+          if (corners.size() > bb::kMaxWaypoints) corners.resize(bb::kMaxWaypoints);
+          return corners;
         };
-        std::vector<Eigen::Vector2d> corners;
-        Eigen::Vector2d from = start;
-        std::size_t at = 0;
-        while (at + 1 < path.size()) {
-          std::size_t best = at + 1;
-          for (std::size_t j = path.size() - 1; j > at + 1; --j) {
-            if (clearLine(from, grid.centre(path[j].first, path[j].second))) {
-              best = j;
+        std::optional<std::vector<Eigen::Vector2d>> found_corners;
+        std::optional<Eigen::Vector2d> via;  // a slot's mouth, walked to before the side step
+        if (const auto [ti, tj] = grid.cellOf(k.p); nearExplored(ti, tj))
+          found_corners = searchTo(k.p);
+        // A reach spot in a slot (between a rail and a machine, say) that no route enters facing
+        // along it: a straight step out of it at the spot's heading, sideways or back, to where
+        // the body can turn round, and a route to there.
+        if (!found_corners && reach) {
+          for (const Eigen::Vector2d& mouth : slotMouths(k.p, k.theta)) {
+            if (searches >= kMaxRouteSearches) break;
+            if (const auto [mi, mj] = grid.cellOf(mouth); !nearExplored(mi, mj)) continue;
+            found_corners = searchTo(mouth);
+            if (found_corners && found_corners->size() < bb::kMaxWaypoints) {
+              via = mouth;
               break;
             }
+            found_corners.reset();
           }
-          at = best;
-          from = grid.centre(path[at].first, path[at].second);
-          corners.push_back(from);
         }
-        if (!corners.empty()) corners.pop_back();  // the last corner is the spot's cell
-        if (corners.size() > bb::kMaxWaypoints) corners.resize(bb::kMaxWaypoints);
+        if (!found_corners) continue;
+        std::vector<Eigen::Vector2d> corners = std::move(*found_corners);
         // The manikin arrives heading along the last leg and must then turn to face the target:
         // the real body must be free all along that turn (else repulsion undoes the turn in
-        // contact, every tick, and the posture is never reached).
+        // contact, every tick, and the posture is never reached). Into a slot, the turn is at its
+        // mouth, and the side step from there keeps the spot's heading (checked by slotMouths).
         {
+          const Eigen::Vector2d turn_at = via ? *via : k.p;
           const Eigen::Vector2d last = corners.empty() ? start : corners.back();
-          const Eigen::Vector2d leg = k.p - last;
+          const Eigen::Vector2d leg = turn_at - last;
           const double arrive = leg.norm() > 1e-6 ? task::headingToward(leg.x(), leg.y()) : s.theta;
           const double turn = std::remainder(k.theta - arrive, 2 * M_PI);
           const int steps = 1 + static_cast<int>(std::abs(turn) / kTurnCheck);
           bool free_turn = true;
           for (int q = 0; q < steps && free_turn; ++q) {
-            free_turn = realFree(k.p, arrive + turn * q / steps);
+            free_turn = realFree(turn_at, arrive + turn * q / steps);
             out.cells_checked += 1;
           }
           if (!free_turn) continue;
         }
+        if (via) corners.push_back(*via);
         out.found = true;
         out.spot = k.p;
         out.route = std::move(corners);

@@ -27,7 +27,14 @@
 //     class when a reach pose of that class does there (task::reachPoseAt: the arm solved onto the
 //     point, no member in an obstacle, the target seen when also asked). The spot is posted with
 //     the heading it was found at; the posture and reach agents take the pose there once the
-//     trunk is near it. The narrow-place search (3.) serves the viewing spots only.
+//     trunk is near it. The spots whose arm has a way to the pose (task::directWay) come first,
+//     every class, before those without; with an approach the candidates also include the trunk
+//     places that put the forearm along the approach line. A reach spot that no route reaches
+//     may stand in a slot (between a rail and a machine): its mouth is sought by stepping
+//     straight out of it at the spot's heading, sideways or back, the real body free, to the
+//     first cell the rotation envelope clears; the route goes there, the body turns, and the last
+//     leg is that side step (the spot's heading is kept on it). The narrow-place search (3.)
+//     takes reach spots too, after the direct routes.
 //  2. Route. A* over a floor grid (8-connected, `cell` metres) from the trunk to the spot. A cell
 //     is free when an envelope of the body is collision-free there: the solid of revolution
 //     swept by the manikin turning about its trunk axis (its radius at every height, 5 cm

@@ -50,6 +50,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -223,8 +224,17 @@ json finalBody(const task::TaskModel& model, const bb::DynamicState& s) {
           {"failing_besides_still", e.failed}};
 }
 
-Attempt runAgents(const scene::Scene& sc, const std::shared_ptr<const task::TaskModel>& model,
-                  const Options& o, int repeats) {
+/// A run that threw: a failure whose note names the error, so that one bad state does not end a
+/// benchmark of hundreds of rooms (the note reaches the JSON and the room's line).
+Attempt failedWith(const char* method, const std::exception& e) {
+  Attempt a;
+  a.note = fmt::format("error in {}: {}", method, e.what());
+  fmt::print(stderr, "bench_tasks: {}\n", a.note);
+  return a;
+}
+
+Attempt runAgentsOnce(const scene::Scene& sc, const std::shared_ptr<const task::TaskModel>& model,
+                      const Options& o, int repeats) {
   Attempt a;
   std::vector<double> times;
   for (int k = 0; k < repeats; ++k) {
@@ -248,8 +258,17 @@ Attempt runAgents(const scene::Scene& sc, const std::shared_ptr<const task::Task
   return a;
 }
 
-Attempt runOmpl(const bench::OmplBaseline& b, const task::TaskModel& model, bench::OmplPlanner p,
-                double limit, std::uint32_t seed) {
+Attempt runAgents(const scene::Scene& sc, const std::shared_ptr<const task::TaskModel>& model,
+                  const Options& o, int repeats) {
+  try {
+    return runAgentsOnce(sc, model, o, repeats);
+  } catch (const std::exception& e) {
+    return failedWith("the agents", e);
+  }
+}
+
+Attempt runOmplOnce(const bench::OmplBaseline& b, const task::TaskModel& model,
+                    bench::OmplPlanner p, double limit, std::uint32_t seed) {
   const auto r = b.solve(p, limit, seed);
   Attempt a;
   a.solved = r.solved;
@@ -263,6 +282,15 @@ Attempt runOmpl(const bench::OmplBaseline& b, const task::TaskModel& model, benc
   }
   a.note = r.status;
   return a;
+}
+
+Attempt runOmpl(const bench::OmplBaseline& b, const task::TaskModel& model, bench::OmplPlanner p,
+                double limit, std::uint32_t seed) {
+  try {
+    return runOmplOnce(b, model, p, limit, seed);
+  } catch (const std::exception& e) {
+    return failedWith(p == bench::OmplPlanner::kRrtConnect ? "RRT-Connect" : "RRT*", e);
+  }
 }
 
 /// The three planner runs of one query.

@@ -17,6 +17,7 @@
 #include "mkp/master/master.hpp"
 #include "mkp/task/reach_spots.hpp"
 #include "mkp/task/viewing_spots.hpp"
+#include "navigator_core.hpp"
 #include "ompl_baseline.hpp"
 #include "process.hpp"
 
@@ -290,6 +291,42 @@ TEST(bench_RandomRooms, AHoleRoomHasAReachSpotWithAWayFromRest) {
     task::setBodyPose(probe, b);
     EXPECT_FALSE(r.model->armContact(probe, found->side).collides());
   }
+}
+
+// A valve behind a guard rail that only a body standing between the rail and the machine
+// reaches (the bench's rail room 20240508: 1.57 m tall, the valve at 1.67 m, 0.47 m behind the
+// rail): the navigator's route ends at the mouth of that slot, where the body can turn, and the
+// last leg is a straight side step at the spot's heading with the upright body free all along it
+// up to the spot, where the reach pose (its trunk bent away from the rail) holds. Without the
+// slot's mouth no route reached any of its reach spots.
+TEST(bench_RandomRooms, TheNavigatorSideStepsIntoASlotBehindARail) {
+  const auto r = generateRoom(RoomFamily::kReachRail, 20240508);
+  ASSERT_EQ(r.discard, Discard::kKept);
+  const auto s0 = master::initialState(r.scene);
+  const agents::NavigatorCore navigator(r.model);
+  auto plan = navigator.plan(s0);
+  for (int parts = 0; plan.pending && parts < 1000; ++parts) plan = navigator.plan(s0);
+  ASSERT_TRUE(plan.found) << plan.why;
+  ASSERT_TRUE(plan.spot_heading.has_value());
+  ASSERT_FALSE(plan.route.empty());
+  const Eigen::Vector2d mouth = plan.route.back();
+  EXPECT_GT((plan.spot - mouth).norm(), 0.2) << "a step, not a corner by the spot";
+  const Eigen::Vector2d step = plan.spot - mouth;
+  const Eigen::Vector2d facing(-std::sin(*plan.spot_heading), std::cos(*plan.spot_heading));
+  EXPECT_LT(std::abs(step.normalized().dot(facing)), 0.1) << "sideways";
+  for (int k = 0; k < 20; ++k) {
+    bb::DynamicState at = s0;
+    at.x = mouth.x() + step.x() * k / 20;
+    at.y = mouth.y() + step.y() * k / 20;
+    at.theta = *plan.spot_heading;
+    at.alpha = at.beta = at.theta_b = 0;
+    EXPECT_TRUE(r.model->collisionFree(at)) << "step " << k;
+  }
+  bb::DynamicState at = s0;
+  at.x = plan.spot.x();
+  at.y = plan.spot.y();
+  at.theta = *plan.spot_heading;
+  EXPECT_TRUE(task::reachPoseAt(*r.model, at).has_value());
 }
 
 // ---- The fuselage family ----
