@@ -56,6 +56,11 @@ TEST(arm_path_Plan, GoesRoundWhatBlocksTheStraightMotion) {
     }
   }
   EXPECT_TRUE(went_round);
+  // Shortcut, not RRT-Connect's zigzag: within half again the shortest way round (up to the gap,
+  // across, down again: about 2.3 rad).
+  double length = 0;
+  for (std::size_t i = 1; i < path.size(); ++i) length += distance(path[i - 1], path[i]);
+  EXPECT_LT(length, 1.5 * 2.3) << length;
 }
 
 TEST(arm_path_Plan, TheSameQueryFindsTheSamePath) {

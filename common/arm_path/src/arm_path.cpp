@@ -7,6 +7,7 @@
 #include <ompl/geometric/planners/rrt/RRTConnect.h>
 #include <ompl/util/Console.h>
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -51,6 +52,20 @@ bool clearMotion(const ArmAngles& a, const ArmAngles& b, const Clear& clear, dou
   return true;
 }
 
+constexpr int kShortcutPasses = 4;
+
+/// The arms `spacing` apart or less along the straight motions between `corners`.
+std::vector<ArmAngles> resampled(const std::vector<ArmAngles>& corners, double spacing) {
+  std::vector<ArmAngles> path = {corners.front()};
+  for (std::size_t i = 1; i < corners.size(); ++i) {
+    const int steps =
+        std::max(1, static_cast<int>(std::ceil(distance(corners[i - 1], corners[i]) / spacing)));
+    for (int k = 1; k <= steps; ++k)
+      path.push_back(lerp(corners[i - 1], corners[i], static_cast<double>(k) / steps));
+  }
+  return path;
+}
+
 /// A seed from the query's bits: the same query, the same search.
 std::uint_fast32_t seedOf(const ArmAngles& from, const ArmAngles& to) {
   std::uint64_t h = 1469598103934665603ULL;  // FNV-1a over the joint values' bits
@@ -67,13 +82,8 @@ std::uint_fast32_t seedOf(const ArmAngles& from, const ArmAngles& to) {
 std::vector<ArmAngles> plan(const ArmAngles& from, const ArmAngles& to, const Clear& clear,
                             const Options& options) {
   if (!clear(from) || !clear(to)) return {};
-  if (clearMotion(from, to, clear, options.resolution)) {
-    std::vector<ArmAngles> straight = {from};
-    const int steps =
-        std::max(1, static_cast<int>(std::ceil(distance(from, to) / options.spacing)));
-    for (int i = 1; i <= steps; ++i) straight.push_back(lerp(from, to, double(i) / steps));
-    return straight;
-  }
+  if (clearMotion(from, to, clear, options.resolution))
+    return resampled({from, to}, options.spacing);
   ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
   const manikin::ArmLimits& limits = manikin::armLimits();
   auto space = std::make_shared<ob::RealVectorStateSpace>(kArmJoints);
@@ -128,13 +138,55 @@ std::vector<ArmAngles> plan(const ArmAngles& from, const ArmAngles& to, const Cl
     kept.push_back(found[next]);
     at = next;
   }
-  std::vector<ArmAngles> path = {from};
-  for (std::size_t i = 1; i < kept.size(); ++i) {
-    const int steps =
-        std::max(1, static_cast<int>(std::ceil(distance(kept[i - 1], kept[i]) / options.spacing)));
-    for (int k = 1; k <= steps; ++k) path.push_back(lerp(kept[i - 1], kept[i], double(k) / steps));
+  // RRT-Connect's corners are where its trees happened to grow: cutting from points between
+  // them shortens the path again (an arm that goes the long way round a rail keeps the
+  // navigator's stall watchdog waiting, and it gives up on the spot). A few passes of the path
+  // resampled, each arm joined to the farthest one ahead it sees straight (the distance ahead
+  // doubled while the motion stays clear, then bisected).
+  std::vector<ArmAngles> path = resampled(kept, options.spacing);
+  for (int pass = 0; pass < kShortcutPasses; ++pass) {
+    std::vector<ArmAngles> cut = {path.front()};
+    for (std::size_t at = 0; at + 1 < path.size();) {
+      std::size_t next = at + 1, blocked = path.size();
+      for (std::size_t ahead = 2;; ahead *= 2) {
+        const std::size_t j = std::min(at + ahead, path.size() - 1);
+        if (!clearMotion(path[at], path[j], clear, options.resolution)) {
+          blocked = j;
+          break;
+        }
+        next = j;
+        if (j == path.size() - 1) break;
+      }
+      while (blocked - next > 1) {  // the farthest clear one between, by bisection
+        const std::size_t j = next + (blocked - next) / 2;
+        (clearMotion(path[at], path[j], clear, options.resolution) ? next : blocked) = j;
+      }
+      cut.push_back(path[next]);
+      at = next;
+    }
+    path = resampled(cut, options.spacing);
   }
-  return path;
+  // The joints the obstacles did not constrain still wander as the trees grew: each joint in
+  // turn straightened over the whole path, then its halves, quarters and eighths, where the arms
+  // stay clear and the motions between them too.
+  for (std::size_t joint = 0; joint < kArmJoints; ++joint) {
+    for (std::size_t parts = 1; parts <= 8; parts *= 2) {
+      const std::size_t n = path.size() - 1;
+      for (std::size_t p = 0; p < parts; ++p) {
+        const std::size_t a = n * p / parts, b = n * (p + 1) / parts;
+        if (b <= a + 1) continue;
+        std::vector<ArmAngles> straightened(path.begin() + a, path.begin() + b + 1);
+        const double va = path[a].value(joint), vb = path[b].value(joint);
+        for (std::size_t i = 1; i + 1 < straightened.size(); ++i)
+          straightened[i].setValue(joint, va + (vb - va) * i / (straightened.size() - 1));
+        bool ok = true;
+        for (std::size_t i = 1; i < straightened.size() && ok; ++i)
+          ok = clearMotion(straightened[i - 1], straightened[i], clear, options.resolution);
+        if (ok) std::copy(straightened.begin(), straightened.end(), path.begin() + a);
+      }
+    }
+  }
+  return resampled(path, options.spacing);
 }
 
 }  // namespace mkp::arm_path
