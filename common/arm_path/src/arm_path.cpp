@@ -144,6 +144,7 @@ std::vector<ArmAngles> plan(const ArmAngles& from, const ArmAngles& to, const Cl
   // resampled, each arm joined to the farthest one ahead it sees straight (the distance ahead
   // doubled while the motion stays clear, then bisected).
   std::vector<ArmAngles> path = resampled(kept, options.spacing);
+  if (!options.shorten) return path;
   for (int pass = 0; pass < kShortcutPasses; ++pass) {
     std::vector<ArmAngles> cut = {path.front()};
     for (std::size_t at = 0; at + 1 < path.size();) {

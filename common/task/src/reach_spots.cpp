@@ -231,7 +231,8 @@ bool appendClearLeg(const TaskModel& model, const bb::DynamicState& at, manikin:
 }
 
 std::vector<manikin::ArmAngles> directLegs(const TaskModel& model, const bb::DynamicState& at,
-                                           manikin::Side side, const manikin::ArmAngles& pose);
+                                           manikin::Side side, const manikin::ArmAngles& pose,
+                                           bool followed);
 std::vector<manikin::ArmAngles> backToRest(const TaskModel& model, const bb::DynamicState& at,
                                            manikin::Side side, const manikin::ArmAngles& from);
 
@@ -239,15 +240,17 @@ std::vector<manikin::ArmAngles> backToRest(const TaskModel& model, const bb::Dyn
 /// nothing on it, else by way of the arm raised with the elbow folded (the pose's shoulder, the
 /// elbow bent to kLiftElbow, the forearm and wrist at rest: the hand up near the body, then out)
 /// when that is clear, else a path searched in joint space (arm_path::plan, a few thousand arm
-/// queries at most); empty when none is found.
+/// queries at most); empty when none is found. `followed`: the arm will follow the way, so a
+/// searched one is shortened (else only its existence matters).
 std::vector<manikin::ArmAngles> directWayOf(const TaskModel& model, const bb::DynamicState& at,
-                                            manikin::Side side) {
-  return directLegs(model, at, side, bodyPose(at).armOf(side));
+                                            manikin::Side side, bool followed) {
+  return directLegs(model, at, side, bodyPose(at).armOf(side), followed);
 }
 
 /// directWayOf's way to `pose` (an arm of `at`'s body) instead of to `at`'s arm.
 std::vector<manikin::ArmAngles> directLegs(const TaskModel& model, const bb::DynamicState& at,
-                                           manikin::Side side, const manikin::ArmAngles& pose) {
+                                           manikin::Side side, const manikin::ArmAngles& pose,
+                                           bool followed) {
   const manikin::ArmAngles rest = manikin::BodyPose{}.armOf(side);
   std::vector<manikin::ArmAngles> way = {rest};
   if (appendClearLeg(model, at, side, rest, pose, way)) return way;
@@ -260,11 +263,16 @@ std::vector<manikin::ArmAngles> directLegs(const TaskModel& model, const bb::Dyn
     return way;
   bb::DynamicState probe = at;
   manikin::BodyPose body = bodyPose(at);
-  return arm_path::plan(rest, pose, [&](const manikin::ArmAngles& q) {
-    body.armOf(side) = q;
-    setBodyPose(probe, body);
-    return model.armClear(probe, side);
-  });
+  arm_path::Options options;
+  options.shorten = followed;
+  return arm_path::plan(
+      rest, pose,
+      [&](const manikin::ArmAngles& q) {
+        body.armOf(side) = q;
+        setBodyPose(probe, body);
+        return model.armClear(probe, side);
+      },
+      options);
 }
 
 /// Without an approach: the way from the resting arm to the pose's, straight in joint space when
@@ -276,7 +284,7 @@ std::vector<manikin::ArmAngles> directLegs(const TaskModel& model, const bb::Dyn
 /// agent then goes straight, its repulsion sliding the arm).
 std::vector<manikin::ArmAngles> wayFromRest(const TaskModel& model, const bb::DynamicState& at,
                                             manikin::Side side) {
-  std::vector<manikin::ArmAngles> way = directWayOf(model, at, side);
+  std::vector<manikin::ArmAngles> way = directWayOf(model, at, side, /*followed=*/true);
   if (!way.empty()) return way;
   return backToRest(model, at, side, bodyPose(at).armOf(side));
 }
@@ -341,11 +349,13 @@ namespace {
 
 /// With an approach: the withdrawal's way in (wayInOf) after a direct way from the resting arm
 /// to its outermost arm (directLegs); the withdrawal's alone, without that, flagged.
-WayIn approachWay(const TaskModel& model, const ReachPose& pose, const Eigen::Vector3d& approach) {
+WayIn approachWay(const TaskModel& model, const ReachPose& pose, const Eigen::Vector3d& approach,
+                  bool followed) {
   WayIn out;
   out.arms = wayInOf(model, pose.state, pose.side, reachPointOf(pose.state), approach);
   if (out.arms.empty()) return out;
-  std::vector<manikin::ArmAngles> legs = directLegs(model, pose.state, pose.side, out.arms.front());
+  std::vector<manikin::ArmAngles> legs =
+      directLegs(model, pose.state, pose.side, out.arms.front(), followed);
   if (legs.empty()) return out;
   legs.pop_back();  // the withdrawal's outermost arm, its first
   legs.insert(legs.end(), out.arms.begin(), out.arms.end());
@@ -358,13 +368,13 @@ WayIn approachWay(const TaskModel& model, const ReachPose& pose, const Eigen::Ve
 
 bool directWay(const TaskModel& model, const ReachPose& pose) {
   if (const std::optional<Eigen::Vector3d> approach = approachOf(pose.state))
-    return approachWay(model, pose, *approach).from_rest;
-  return !directWayOf(model, pose.state, pose.side).empty();
+    return approachWay(model, pose, *approach, /*followed=*/false).from_rest;
+  return !directWayOf(model, pose.state, pose.side, /*followed=*/false).empty();
 }
 
 WayIn wayIn(const TaskModel& model, const ReachPose& pose) {
   const std::optional<Eigen::Vector3d> approach = approachOf(pose.state);
-  if (approach) return approachWay(model, pose, *approach);
+  if (approach) return approachWay(model, pose, *approach, /*followed=*/true);
   WayIn out;
   out.arms = wayFromRest(model, pose.state, pose.side);
   out.from_rest = !out.arms.empty();

@@ -19,6 +19,9 @@ struct Options {
   std::size_t max_checks = 3000;  // validity checks before the search gives up
   double resolution = 0.03;       // rad (joint-space distance) between the checks along a motion
   double spacing = 0.05;          // rad between the arms of the path returned
+  /// Shorten the path found (passes of shortcuts, each joint straightened: several thousand
+  /// checks more); false where only whether a path exists matters.
+  bool shorten = true;
 };
 
 /// Whether an arm is clear (the caller's collision test; the joint limits are held already).
