@@ -185,6 +185,16 @@ bb::Contribution ReachCore::contribution(const bb::DynamicState& s, bool by_step
   } else {
     goal = p_WR;
   }
+  // The other arm as the pose has it (at rest): before the spot was posted the nearer hand may
+  // have started toward the point, and a hand left half raised meets the rail or the panel the
+  // pose was checked clear of.
+  if (spot_pose) {
+    const std::uint32_t other = 1 - k;
+    const manikin::BodyPose pose_body = task::bodyPose(spot_pose->state);
+    const manikin::ArmAngles want = pose_body.armOf(static_cast<manikin::Side>(other));
+    for (std::uint32_t j = 0; j < bb::kArmJointCount; ++j)
+      c.v[bb::armDof(other, j)] = want.value(j) - s.arm[other][j];
+  }
   // The hand well within the tolerance (and the approach's): it stays (steps on a residual error
   // near a straight arm's singularity only jitter, and the task asks no more).
   const task::HandReach there = task::handReach(manikin_, s);

@@ -185,6 +185,27 @@ TEST(agents_ReachNearASpot, BendsTowardThePoseAndDoesNotWalk) {
   EXPECT_EQ(far.v[bb::kY], 0.0);
 }
 
+// Before the spot was posted the nearer hand may have started toward the point; near the spot the
+// other arm goes back to the pose's (at rest), which the pose was checked clear with: a hand left
+// half raised met the rail of a bench room (reach_rail 20240551) and the run never settled.
+TEST(agents_ReachNearASpot, TheOtherArmGoesBackToThePoses) {
+  const auto model = openRoom();
+  ReachCore reach(model);
+  bb::DynamicState s = withSpotHere(reachingFrom({0.1, 0.55, 0.6}));
+  const auto pose = task::reachPoseAt(*model, task::atSpot(s));
+  ASSERT_TRUE(pose.has_value());
+  s.posture = static_cast<std::uint32_t>(pose->posture());
+  const std::uint32_t other = 1 - static_cast<std::uint32_t>(pose->side);
+  s.arm[other][0] = 0.8;  // half raised
+  s.arm[other][3] = 1.0;
+  const bb::Contribution c = reach.contribution(s);
+  const manikin::ArmAngles want =
+      task::bodyPose(pose->state).armOf(static_cast<manikin::Side>(other));
+  EXPECT_EQ(want, manikin::BodyPose{}.armOf(static_cast<manikin::Side>(other)));
+  for (std::uint32_t j = 0; j < bb::kArmJointCount; ++j)
+    EXPECT_NEAR(c.v[bb::armDof(other, j)], want.value(j) - s.arm[other][j], 1e-12) << j;
+}
+
 TEST(agents_ReachNearASpot, AWayThatStallsGivesWayToStepsOnTheHand) {
   const auto model = openRoom();
   ReachCore reach(model);
