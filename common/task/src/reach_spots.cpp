@@ -112,7 +112,7 @@ void moveArm(manikin::ArmAngles& q, const std::array<double, manikin::kArmJoints
 }
 
 bool appendClearLeg(const TaskModel& model, const bb::DynamicState& at, manikin::Side side,
-                    const manikin::ArmAngles& from, const manikin::ArmAngles& to,
+                    manikin::ArmAngles from, manikin::ArmAngles to,
                     std::vector<manikin::ArmAngles>& way);
 
 /// The joint-space distance between two arms (rad).
@@ -209,9 +209,10 @@ std::vector<manikin::ArmAngles> wayInOf(const TaskModel& model, const bb::Dynami
 
 /// The arm of `at` moved from `from` toward `to` in straight steps of at most kWayNode rad (the
 /// joint-space distance), `from` left out and `to` included, appended to `way`; false when an
-/// arm member meets something at one of them.
+/// arm member meets something at one of them. By value: callers pass way.back(), which the
+/// appending moves.
 bool appendClearLeg(const TaskModel& model, const bb::DynamicState& at, manikin::Side side,
-                    const manikin::ArmAngles& from, const manikin::ArmAngles& to,
+                    manikin::ArmAngles from, manikin::ArmAngles to,
                     std::vector<manikin::ArmAngles>& way) {
   double d2 = 0;
   for (std::size_t j = 0; j < manikin::kArmJoints; ++j)
