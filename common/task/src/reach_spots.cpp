@@ -195,10 +195,7 @@ std::vector<manikin::ArmAngles> wayInOf(const TaskModel& model, const bb::Dynami
       if (!appendClearLeg(model, at, side, way.back(), q, way)) return {};
       continue;
     }
-    double moved = 0;
-    for (std::size_t j = 0; j < manikin::kArmJoints; ++j)
-      moved += (q.value(j) - way.back().value(j)) * (q.value(j) - way.back().value(j));
-    if (std::sqrt(moved) >= kWayNode) way.push_back(q);
+    if (armDistance(q, way.back()) >= kWayNode) way.push_back(q);
   }
   setBodyPose(probe, body);
   if (through_contact || !model.armClear(probe, side)) return {};
@@ -214,10 +211,7 @@ std::vector<manikin::ArmAngles> wayInOf(const TaskModel& model, const bb::Dynami
 bool appendClearLeg(const TaskModel& model, const bb::DynamicState& at, manikin::Side side,
                     manikin::ArmAngles from, manikin::ArmAngles to,
                     std::vector<manikin::ArmAngles>& way) {
-  double d2 = 0;
-  for (std::size_t j = 0; j < manikin::kArmJoints; ++j)
-    d2 += (to.value(j) - from.value(j)) * (to.value(j) - from.value(j));
-  const int steps = std::max(1, static_cast<int>(std::ceil(std::sqrt(d2) / kWayNode)));
+  const int steps = std::max(1, static_cast<int>(std::ceil(armDistance(from, to) / kWayNode)));
   bb::DynamicState probe = at;
   manikin::BodyPose body = bodyPose(at);
   for (int i = 1; i <= steps; ++i) {
