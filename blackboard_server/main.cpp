@@ -111,7 +111,10 @@ static int run(int argc, char** argv) {
     cfg.quiet = quiet;
     cfg.resume = resume;
     if (model_cache != "off") cfg.model_cache = model_cache;
-    auto scene = mkp::scene::loadScene(scene_file);
+    // Mesh files' bodies are cached beside the collision models (and not at all with "off").
+    mkp::scene::LoadOptions load;
+    load.mesh_cache = cfg.model_cache;
+    auto scene = mkp::scene::loadScene(scene_file, load);
     // STEP loads (parts, triangles, cache, time) go to the log, not to the summary on stdout.
     for (const auto& note : scene.notes) fmt::print(stderr, "blackboard_server: {}\n", note);
     if (!agents_file.empty()) cfg.agents = mkp::server::loadAgentSet(agents_file, selfDir());

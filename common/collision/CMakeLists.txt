@@ -2,6 +2,7 @@
 # flat model (shareable between processes) and FCL trees of the members.
 add_library(mkp_collision
   src/triangle_intersection.cpp
+  src/floor_hull.cpp
   src/environment_model.cpp
   src/collision_geometry.cpp
   src/collision_line.cpp

@@ -8,4 +8,4 @@ target_include_directories(mkp_scene PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(mkp_scene
   PUBLIC mkp::mesh mkp::json_reader
-  PRIVATE mkp::cad nlohmann_json::nlohmann_json fmt::fmt mkp::options)
+  PRIVATE mkp::cad mkp::mesh_cache nlohmann_json::nlohmann_json fmt::fmt mkp::options)

@@ -12,6 +12,7 @@
 #include <random>
 
 #include "mkp/collision/collision_line.hpp"
+#include "mkp/collision/floor_hull.hpp"
 #include "mkp/collision/triangle_intersection.hpp"
 #include "mkp/mesh/tri_mesh.hpp"
 
@@ -46,7 +47,8 @@ Clutter clutter(int refine) {
   add(mesh::transformed(mesh::makeSphere(0.4, 2 + refine),
                         Isometry3d(Eigen::Translation3d(1.5, 0.3, 0.5))),
       true);
-  mesh::TriMesh sheet = mesh::refined(boxAt(Vector3d(2.0, 0.02, 1.0), Vector3d(0.5, -1.0, 0.5)), refine);
+  mesh::TriMesh sheet =
+      mesh::refined(boxAt(Vector3d(2.0, 0.02, 1.0), Vector3d(0.5, -1.0, 0.5)), refine);
   sheet.triangles.resize(sheet.triangles.size() / 2);  // half a box: open
   add(sheet, false);
   add(boxAt(Vector3d(3.0, 3.0, 0.05), Vector3d(0.5, 0.0, -0.025)), true);
@@ -86,8 +88,8 @@ Brute bruteForce(const Clutter& c, const mesh::TriMesh& body_M, const Isometry3d
       const Triangle3 E = triangleOf(c.mesh, j);
       if (const auto seg = intersectTriangles(B, E); seg && seg->length() > 0.0)
         b.length += seg->length();
-      b.touches = b.touches || fcl::detail::Intersect<double>::intersect_Triangle(
-                                   B[0], B[1], B[2], E[0], E[1], E[2]);
+      b.touches = b.touches || fcl::detail::Intersect<double>::intersect_Triangle(B[0], B[1], B[2],
+                                                                                  E[0], E[1], E[2]);
       Vector3d P, Q;
       b.distance = std::min(b.distance, fcl::detail::TriangleDistance<double>::triDistance(
                                             B[0], B[1], B[2], E[0], E[1], E[2], P, Q));
@@ -115,7 +117,7 @@ TEST(collision_Model, AViewOfTheBytesAnswersAsTheBuilderAndAsBruteForce) {
                             : trial % 10 == 0 ? Vector3d(1.5, 0.3, 0.5)
                                               : Vector3d(x(rng), y(rng), z(rng));
     const Isometry3d X = Eigen::Translation3d(centre + (trial % 10 == 0 ? 0.05 : 0.0) *
-                                                            Vector3d(x(rng), y(rng), z(rng))) *
+                                                           Vector3d(x(rng), y(rng), z(rng))) *
                          Eigen::AngleAxisd(a(rng), Vector3d(0.3, 1.0, 0.2).normalized());
     const Brute brute = bruteForce(c, capsule, X);
     for (const CollisionEnvironment* env : {&built, &view}) {
@@ -202,7 +204,8 @@ TEST(collision_Model, ParallelAndSequentialBuildsAreValidAndAgree) {
   b.write(sb);
   EXPECT_EQ(checkModel(sa, ModelCheck::kDeep), "");
   EXPECT_EQ(checkModel(sb, ModelCheck::kDeep), "");
-  const auto ea = CollisionEnvironment::view(sa, nullptr), eb = CollisionEnvironment::view(sb, nullptr);
+  const auto ea = CollisionEnvironment::view(sa, nullptr),
+             eb = CollisionEnvironment::view(sb, nullptr);
   const CollisionBody body(mesh::makeCapsule(0.1, 0.5, 10, 5));
   std::mt19937 rng(2);
   std::uniform_real_distribution<double> x(-1.0, 2.5), y(-1.5, 1.5), z(-0.2, 1.5);
@@ -249,8 +252,8 @@ TEST(collision_Model, DamagedOrForeignBytesAreRefusedWithOneLine) {
     Mapped m = copyOf(model);
     ModelHeader h;
     std::memcpy(&h, m.bytes.data(), sizeof(h));
-    auto* nodes = reinterpret_cast<ModelNode*>(reinterpret_cast<std::byte*>(m.words.get()) +
-                                               h.nodes.offset);
+    auto* nodes =
+        reinterpret_cast<ModelNode*>(reinterpret_cast<std::byte*>(m.words.get()) + h.nodes.offset);
     ASSERT_EQ(nodes[0].count, 0u);
     nodes[0].first = 0;
     h.payload_hash = hashBytes(m.bytes.data() + sizeof(h), m.bytes.size() - sizeof(h));
@@ -284,6 +287,39 @@ TEST(collision_Model, TheMeshComesBackFromTheModelObstacleByObstacle) {
   EXPECT_THROW((void)env.vertex(env.vertexCount()), std::out_of_range);
   EXPECT_THROW((void)env.triangle(env.triangleCount()), std::out_of_range);
   EXPECT_THROW((void)env.obstacleTriangles(env.obstacleCount()), std::out_of_range);
+}
+
+// The stored hull against the hull of every corner (no octagon filter), and a damaged hull table
+// refused by the deep check.
+TEST(collision_Model, EveryObstaclesFloorHullIsStoredInTheModel) {
+  const Clutter c = clutter(0);
+  const CollisionEnvironment env(c.mesh, c.obstacle, c.solid);
+  std::size_t hulls = 0;
+  for (std::size_t k = 0; k < env.obstacleCount(); ++k) {
+    std::vector<Eigen::Vector2d> corners;
+    for (std::size_t t = 0; t < c.obstacle.size(); ++t)
+      if (c.obstacle[t] == k)
+        for (auto v : c.mesh.triangles[t])
+          corners.emplace_back(c.mesh.vertices[v].x(), c.mesh.vertices[v].y());
+    const auto expected = convexHull(corners);
+    const auto got = env.obstacleFootprint(k);
+    ASSERT_EQ(got.size(), expected.size()) << "obstacle " << k;
+    for (std::size_t i = 0; i < got.size(); ++i) EXPECT_EQ(got[i], expected[i]) << "obstacle " << k;
+    if (got.size() >= 3) ++hulls;
+  }
+  EXPECT_GE(hulls, 2u);
+  EXPECT_THROW((void)env.obstacleFootprint(env.obstacleCount()), std::out_of_range);
+
+  const auto model = env.model();
+  Mapped m = copyOf(model);
+  ModelHeader h;
+  std::memcpy(&h, m.bytes.data(), sizeof(h));
+  auto* first = reinterpret_cast<std::uint32_t*>(reinterpret_cast<std::byte*>(m.words.get()) +
+                                                 h.footprint_first.offset);
+  std::swap(first[1], first[2]);
+  h.payload_hash = hashBytes(m.bytes.data() + sizeof(h), m.bytes.size() - sizeof(h));
+  std::memcpy(m.words.get(), &h, sizeof(h));
+  EXPECT_THAT(checkModel(m.bytes, ModelCheck::kDeep), HasSubstr("floor hull"));
 }
 
 TEST(collision_Model, TheGeometryHashFollowsEveryInput) {

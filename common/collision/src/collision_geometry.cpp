@@ -183,7 +183,9 @@ bool rayHitsNode(const ModelNode& n, const Eigen::Vector3d& o, const Eigen::Vect
   double t_min = 0.0;
   double t_max = std::numeric_limits<double>::infinity();
   for (int i = 0; i < 3; ++i) {
-    const double pad = 1e-9 * (std::abs(static_cast<double>(n.hi[i])) + std::abs(static_cast<double>(n.lo[i]))) + 1e-12;
+    const double pad =
+        1e-9 * (std::abs(static_cast<double>(n.hi[i])) + std::abs(static_cast<double>(n.lo[i]))) +
+        1e-12;
     const double lo = n.lo[i] - pad, hi = n.hi[i] + pad;
     if (std::abs(d[i]) < 1e-300) {
       if (o[i] < lo || o[i] > hi) return false;
@@ -306,6 +308,8 @@ EnvironmentImpl::EnvironmentImpl(std::span<const std::byte> b, std::shared_ptr<c
   obstacle_triangles = sectionOf<std::uint32_t>(bytes, header.obstacle_triangles);
   obstacle_all_first = sectionOf<std::uint32_t>(bytes, header.obstacle_all_first);
   obstacle_all_triangles = sectionOf<std::uint32_t>(bytes, header.obstacle_all_triangles);
+  footprint_first = sectionOf<std::uint32_t>(bytes, header.footprint_first);
+  footprint_points = sectionOf<ModelPoint2>(bytes, header.footprint_points);
   obstacle_count = static_cast<std::uint32_t>(header.obstacle_count);
   const auto obstacles = sectionOf<ModelObstacle>(bytes, header.obstacles);
   obstacle_box.reserve(obstacle_count);
@@ -404,6 +408,17 @@ Eigen::AlignedBox3d CollisionEnvironment::obstacleBox(std::size_t k) const {
                             " out of range");
   }
   return impl_->obstacle_box[k];
+}
+
+std::vector<Eigen::Vector2d> CollisionEnvironment::obstacleFootprint(std::size_t k) const {
+  if (k >= impl_->obstacle_count) {
+    throw std::out_of_range("CollisionEnvironment::obstacleFootprint: obstacle " +
+                            std::to_string(k) + " out of range");
+  }
+  std::vector<Eigen::Vector2d> hull;
+  for (std::uint32_t i = impl_->footprint_first[k]; i < impl_->footprint_first[k + 1]; ++i)
+    hull.emplace_back(impl_->footprint_points[i].p[0], impl_->footprint_points[i].p[1]);
+  return hull;
 }
 
 Eigen::AlignedBox3d CollisionEnvironment::box() const {

@@ -7,8 +7,8 @@
 
 #include <Eigen/Geometry>
 #include <array>
-#include <cstdint>
 #include <cmath>
+#include <cstdint>
 #include <memory>
 #include <span>
 #include <vector>
@@ -61,6 +61,9 @@ struct EnvironmentImpl {
   // Every triangle of obstacle k: obstacle_all_triangles[obstacle_all_first[k] .. [k + 1]).
   std::span<const std::uint32_t> obstacle_all_first;
   std::span<const std::uint32_t> obstacle_all_triangles;
+  // Obstacle k's floor hull: footprint_points[footprint_first[k] .. [k + 1]).
+  std::span<const std::uint32_t> footprint_first;
+  std::span<const ModelPoint2> footprint_points;
 
   /// A view of `bytes` (already checked by checkModel).
   EnvironmentImpl(std::span<const std::byte> bytes, std::shared_ptr<const void> owner);

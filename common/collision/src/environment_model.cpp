@@ -11,10 +11,12 @@
 #include <thread>
 
 #include "collision_impl.hpp"
+#include "mkp/collision/floor_hull.hpp"
 
 namespace mkp::collision {
 
-static_assert(std::is_trivially_copyable_v<ModelObstacle> && std::is_trivially_copyable_v<ModelVertex>);
+static_assert(std::is_trivially_copyable_v<ModelObstacle> &&
+              std::is_trivially_copyable_v<ModelVertex>);
 
 std::uint64_t hashBytes(const void* data, std::size_t size, std::uint64_t seed) {
   // Two independent lanes of a multiply-xorshift over 8-byte words (about 4 GB/s here), folded
@@ -213,7 +215,8 @@ class TreeBuilder {
     constexpr std::size_t kWorthAThread = 1u << 15;
     if (depth <= 0 || e - b < kWorthAThread) return build(b, e, report);
     const std::size_t m = split(b, e);
-    auto left_job = std::async(std::launch::async, [&] { return buildParallel(b, m, depth - 1, {}); });
+    auto left_job =
+        std::async(std::launch::async, [&] { return buildParallel(b, m, depth - 1, {}); });
     std::vector<ModelNode> right = buildParallel(m, e, depth - 1, report);
     std::vector<ModelNode> left = left_job.get();
     // [root, left root, right root, the rest of left, the rest of right]: children adjacent.
@@ -226,8 +229,7 @@ class TreeBuilder {
       if (n.count == 0) out[at].first = index(n.first);
     };
     for (std::uint32_t i = 0; i < left.size(); ++i) place(left[i], leftIndex(i), leftIndex);
-    for (std::uint32_t i = 0; i < right.size(); ++i)
-      place(right[i], rightIndex(i), rightIndex);
+    for (std::uint32_t i = 0; i < right.size(); ++i) place(right[i], rightIndex(i), rightIndex);
     ModelNode& root = out[0];
     for (int k = 0; k < 3; ++k) {
       root.lo[k] = std::min(left[0].lo[k], right[0].lo[k]);
@@ -265,8 +267,7 @@ std::uint64_t geometryHash(const mesh::TriMesh& mesh_W,
 
 ModelBuild::ModelBuild(const mesh::TriMesh& mesh_W,
                        std::span<const std::uint32_t> obstacle_of_triangle,
-                       std::span<const std::uint8_t> bounds_solid,
-                       const ModelBuildOptions& options)
+                       std::span<const std::uint8_t> bounds_solid, const ModelBuildOptions& options)
     : mesh_(&mesh_W), obstacle_of_triangle_(obstacle_of_triangle) {
   detail::validateMesh(mesh_W, "CollisionEnvironment");
   const std::size_t nt = mesh_W.triangles.size();
@@ -289,9 +290,9 @@ ModelBuild::ModelBuild(const mesh::TriMesh& mesh_W,
   if (max_obstacle == std::numeric_limits<std::uint32_t>::max()) {
     throw std::invalid_argument("CollisionEnvironment: obstacle index 4294967295 is reserved");
   }
-  const std::uint64_t geometry_hash =
-      options.geometry_hash ? *options.geometry_hash
-                            : hashInputs(mesh_W, obstacle_of_triangle, bounds_solid);
+  const std::uint64_t geometry_hash = options.geometry_hash
+                                          ? *options.geometry_hash
+                                          : hashInputs(mesh_W, obstacle_of_triangle, bounds_solid);
   bounds_solid_.resize(nt);
   for (std::size_t i = 0; i < nt; ++i)
     bounds_solid_[i] = bounds_solid.empty() || bounds_solid[i] != 0 ? 1 : 0;
@@ -338,6 +339,17 @@ ModelBuild::ModelBuild(const mesh::TriMesh& mesh_W,
       obstacle_all_triangles_[next[obstacle_of_triangle[i]]++] = static_cast<std::uint32_t>(i);
   }
 
+  // Every obstacle's floor hull.
+  footprint_first_.assign(1, 0);
+  for (std::uint32_t k = 0; k < obstacle_count; ++k) {
+    const std::span<const std::uint32_t> own(
+        obstacle_all_triangles_.data() + obstacle_all_first_[k],
+        obstacle_all_first_[k + 1] - obstacle_all_first_[k]);
+    for (const Eigen::Vector2d& p : floorHull(mesh_W.vertices, mesh_W.triangles, own))
+      footprint_points_.push_back(ModelPoint2{{p.x(), p.y()}});
+    footprint_first_.push_back(static_cast<std::uint32_t>(footprint_points_.size()));
+  }
+
   // The tree: triangle boxes (float, outward), then the top-down build.
   std::vector<Box> tri_box(nt);
   for (std::size_t i = 0; i < nt; ++i) {
@@ -376,6 +388,7 @@ ModelBuild::ModelBuild(const mesh::TriMesh& mesh_W,
   h.node_count = nodes_.size();
   h.obstacle_count = obstacle_count;
   h.solid_triangle_count = obstacle_triangles_.size();
+  h.footprint_point_count = footprint_points_.size();
   std::size_t at = aligned(sizeof(ModelHeader));
   auto section = [&](ModelSection& s, std::size_t bytes) {
     s.offset = at;
@@ -393,6 +406,8 @@ ModelBuild::ModelBuild(const mesh::TriMesh& mesh_W,
   section(h.obstacle_triangles, obstacle_triangles_.size() * sizeof(std::uint32_t));
   section(h.obstacle_all_first, (obstacle_count + 1) * sizeof(std::uint32_t));
   section(h.obstacle_all_triangles, nt * sizeof(std::uint32_t));
+  section(h.footprint_first, (obstacle_count + 1) * sizeof(std::uint32_t));
+  section(h.footprint_points, footprint_points_.size() * sizeof(ModelPoint2));
   h.total_bytes = at;
 }
 
@@ -421,6 +436,8 @@ void ModelBuild::write(std::span<std::byte> out) const {
   put(header_.obstacle_triangles, obstacle_triangles_.data());
   put(header_.obstacle_all_first, obstacle_all_first_.data());
   put(header_.obstacle_all_triangles, obstacle_all_triangles_.data());
+  put(header_.footprint_first, footprint_first_.data());
+  put(header_.footprint_points, footprint_points_.data());
   ModelHeader h = header_;
   h.payload_hash = hashBytes(base + sizeof(ModelHeader), out.size() - sizeof(ModelHeader));
   std::memcpy(base, &h, sizeof(h));
@@ -446,6 +463,8 @@ std::string checkSections(const ModelHeader& h, std::size_t size) {
       {"obstacle_triangles", h.obstacle_triangles, h.solid_triangle_count, 4},
       {"obstacle_all_first", h.obstacle_all_first, h.obstacle_count + 1, 4},
       {"obstacle_all_triangles", h.obstacle_all_triangles, h.triangle_count, 4},
+      {"footprint_first", h.footprint_first, h.obstacle_count + 1, 4},
+      {"footprint_points", h.footprint_points, h.footprint_point_count, sizeof(ModelPoint2)},
   };
   for (const auto& e : expected) {
     if (e.count > (1ULL << 40) || e.s.bytes != e.count * e.element) {
@@ -472,7 +491,8 @@ std::string checkModel(std::span<const std::byte> bytes, ModelCheck depth) {
   if (bytes.size() < sizeof(ModelHeader)) {
     return "model of " + std::to_string(bytes.size()) + " bytes is shorter than its header";
   }
-  if (reinterpret_cast<std::uintptr_t>(bytes.data()) % kAlign != 0) return "model not 8-byte aligned";
+  if (reinterpret_cast<std::uintptr_t>(bytes.data()) % kAlign != 0)
+    return "model not 8-byte aligned";
   ModelHeader h;
   std::memcpy(&h, bytes.data(), sizeof(h));
   if (h.magic != kModelMagic) return "not a collision model (bad magic)";
@@ -490,7 +510,7 @@ std::string checkModel(std::span<const std::byte> bytes, ModelCheck depth) {
   }
   if (h.triangle_count >= (1ULL << 31) || h.vertex_count >= (1ULL << 32) ||
       h.node_count >= (1ULL << 32) || h.obstacle_count >= (1ULL << 32) - 1 ||
-      h.solid_triangle_count > h.triangle_count) {
+      h.solid_triangle_count > h.triangle_count || h.footprint_point_count >= (1ULL << 32)) {
     return "collision model counts out of range";
   }
   if (auto bad = checkSections(h, bytes.size()); !bad.empty()) return bad;
@@ -503,13 +523,15 @@ std::string checkModel(std::span<const std::byte> bytes, ModelCheck depth) {
   const auto* vertices = at<ModelVertex>(bytes, h.vertices);
   for (std::uint64_t i = 0; i < h.vertex_count; ++i)
     for (double c : vertices[i].p)
-      if (!std::isfinite(c)) return "collision model vertex " + std::to_string(i) + " is not finite";
+      if (!std::isfinite(c))
+        return "collision model vertex " + std::to_string(i) + " is not finite";
   const auto* triangles = at<ModelTriangle>(bytes, h.triangles);
   const auto* obstacle = at<std::uint32_t>(bytes, h.obstacle_of_triangle);
   const auto* solid = at<std::uint8_t>(bytes, h.bounds_solid);
   for (std::uint64_t i = 0; i < h.triangle_count; ++i) {
     for (std::uint32_t v : triangles[i].v)
-      if (v >= h.vertex_count) return "collision model triangle " + std::to_string(i) + " out of range";
+      if (v >= h.vertex_count)
+        return "collision model triangle " + std::to_string(i) + " out of range";
     if (obstacle[i] >= h.obstacle_count || solid[i] > 1)
       return "collision model triangle " + std::to_string(i) + " has a bad obstacle or flag";
   }
@@ -523,7 +545,8 @@ std::string checkModel(std::span<const std::byte> bytes, ModelCheck depth) {
     if (n.count == 0) {
       if (n.first <= i || n.first + 1ULL >= h.node_count)
         return "collision model node " + std::to_string(i) + " has children out of order";
-    } else if (n.count > kLeafTriangles || n.first + static_cast<std::uint64_t>(n.count) > h.triangle_count) {
+    } else if (n.count > kLeafTriangles ||
+               n.first + static_cast<std::uint64_t>(n.count) > h.triangle_count) {
       return "collision model leaf " + std::to_string(i) + " out of range";
     } else {
       for (std::uint32_t k = n.first; k < n.first + n.count; ++k) {
@@ -555,6 +578,16 @@ std::string checkModel(std::span<const std::byte> bytes, ModelCheck depth) {
       if (all[i] >= h.triangle_count || obstacle[all[i]] != k)
         return "collision model obstacle " + std::to_string(k) + " lists a triangle not its own";
   }
+  const auto* hull_first = at<std::uint32_t>(bytes, h.footprint_first);
+  const auto* hull = at<ModelPoint2>(bytes, h.footprint_points);
+  if (hull_first[0] != 0 || hull_first[h.obstacle_count] != h.footprint_point_count) {
+    return "collision model floor hulls do not add up";
+  }
+  for (std::uint64_t k = 0; k < h.obstacle_count; ++k)
+    if (hull_first[k + 1] < hull_first[k]) return "collision model floor hulls out of order";
+  for (std::uint64_t i = 0; i < h.footprint_point_count; ++i)
+    for (double c : hull[i].p)
+      if (!std::isfinite(c)) return "collision model floor hull point is not finite";
   return {};
 }
 

@@ -7,10 +7,10 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
-#include <algorithm>
 #include <random>
 #include <vector>
 
@@ -25,15 +25,21 @@ constexpr const char* kSuffix = ".mkpenv";
 // ".<entry name>.<pid>.<random>.tmp": whose builder it was, so a later store() knows when it is
 // safe to remove.
 bool ownerGone(const std::string& name) {
-  const auto first = name.find(kSuffix);
-  if (name.empty() || name[0] != '.' || first == std::string::npos || !name.ends_with(".tmp")) {
-    return false;
-  }
-  const auto pid_at = first + std::strlen(kSuffix) + 1;
-  const auto pid_end = name.find('.', pid_at);
-  if (pid_end == std::string::npos) return false;
-  const long pid = std::strtol(name.substr(pid_at, pid_end - pid_at).c_str(), nullptr, 10);
+  if (name.size() < 6 || name[0] != '.' || !name.ends_with(".tmp")) return false;
+  const std::string stem = name.substr(0, name.size() - 4);
+  const auto random_at = stem.rfind('.');
+  if (random_at == std::string::npos || random_at == 0) return false;
+  const auto pid_at = stem.rfind('.', random_at - 1);
+  if (pid_at == std::string::npos || pid_at == 0) return false;
+  const long pid =
+      std::strtol(stem.substr(pid_at + 1, random_at - pid_at - 1).c_str(), nullptr, 10);
   return pid > 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH;
+}
+
+// An entry of the cache: a collision model or a loaded mesh file (mkp/mesh_cache).
+bool isEntry(const std::string& name) {
+  return !name.empty() && name[0] != '.' &&
+         (name.ends_with(kSuffix) || name.ends_with(".mkpparts"));
 }
 
 void removeOrphans(const fs::path& dir) {
@@ -58,7 +64,7 @@ void pruneToSize(const fs::path& dir, const fs::path& keep, std::uint64_t max_by
   std::error_code ec;
   for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
     const std::string n = it->path().filename().string();
-    if (n.empty() || n[0] == '.' || !n.ends_with(kSuffix)) continue;
+    if (!isEntry(n)) continue;
     std::error_code e1, e2;
     const auto bytes = fs::file_size(it->path(), e1);
     const auto used = fs::last_write_time(it->path(), e2);
@@ -113,7 +119,8 @@ std::optional<Mapped> find(const fs::path& dir, std::uint64_t hash, std::string&
   const fs::path file = fileFor(dir, hash);
   const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) {
-    if (errno != ENOENT) note = fmt::format("cannot open {}: {}", file.string(), std::strerror(errno));
+    if (errno != ENOENT)
+      note = fmt::format("cannot open {}: {}", file.string(), std::strerror(errno));
     return std::nullopt;
   }
   struct stat st {};
@@ -131,7 +138,8 @@ std::optional<Mapped> find(const fs::path& dir, std::uint64_t hash, std::string&
     note = fmt::format("cannot map {}: {}", file.string(), std::strerror(errno));
     return std::nullopt;
   }
-  std::shared_ptr<const void> mapping(p, [size](const void* q) { ::munmap(const_cast<void*>(q), size); });
+  std::shared_ptr<const void> mapping(
+      p, [size](const void* q) { ::munmap(const_cast<void*>(q), size); });
   const std::span<const std::byte> bytes(static_cast<const std::byte*>(p), size);
   std::string bad = collision::checkModel(bytes, collision::ModelCheck::kDeep);
   if (bad.empty()) {
@@ -151,8 +159,9 @@ std::optional<Mapped> find(const fs::path& dir, std::uint64_t hash, std::string&
   return Mapped{bytes, std::move(mapping), file};
 }
 
-bool store(const fs::path& dir, std::uint64_t hash, std::span<const std::byte> model,
-           std::string& note, std::uint64_t max_bytes) {
+bool storeEntry(const fs::path& dir, const std::string& name,
+                std::span<const std::span<const std::byte>> pieces, std::string& note,
+                std::uint64_t max_bytes) {
   note.clear();
   if (dir.empty()) return false;
   std::error_code ec;
@@ -162,22 +171,28 @@ bool store(const fs::path& dir, std::uint64_t hash, std::span<const std::byte> m
     return false;
   }
   removeOrphans(dir);
-  const fs::path file = fileFor(dir, hash);
-  const fs::path tmp = dir / fmt::format(".{}.{}.{}.tmp", file.filename().string(), ::getpid(),
-                                         std::random_device{}());
+  const fs::path file = dir / name;
+  const fs::path tmp = dir / fmt::format(".{}.{}.{}.tmp", name, ::getpid(), std::random_device{}());
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
   if (fd < 0) {
     note = fmt::format("cannot write in {}: {}", dir.string(), std::strerror(errno));
     return false;
   }
-  std::size_t done = 0;
-  while (done < model.size()) {
-    const ssize_t n = ::write(fd, model.data() + done, model.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) break;
-    done += static_cast<std::size_t>(n);
+  bool written = true;
+  for (const auto piece : pieces) {
+    std::size_t done = 0;
+    while (done < piece.size()) {
+      const ssize_t n = ::write(fd, piece.data() + done, piece.size() - done);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) break;
+      done += static_cast<std::size_t>(n);
+    }
+    if (done != piece.size()) {
+      written = false;
+      break;
+    }
   }
-  const bool written = done == model.size() && ::fsync(fd) == 0;
+  written = written && ::fsync(fd) == 0;
   const int write_errno = errno;
   ::close(fd);
   if (!written) {
@@ -193,6 +208,12 @@ bool store(const fs::path& dir, std::uint64_t hash, std::span<const std::byte> m
   }
   pruneToSize(dir, file, max_bytes);
   return true;
+}
+
+bool store(const fs::path& dir, std::uint64_t hash, std::span<const std::byte> model,
+           std::string& note, std::uint64_t max_bytes) {
+  const std::span<const std::byte> pieces[] = {model};
+  return storeEntry(dir, fileFor(dir, hash).filename().string(), pieces, note, max_bytes);
 }
 
 }  // namespace mkp::model_cache

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "mkp/cad/step_file.hpp"
+#include "mkp/mesh_cache/mesh_cache.hpp"
 
 namespace mkp::scene {
 namespace {
@@ -129,7 +130,10 @@ std::string reachNote(const ReachTask& r, bool part_point, bool see_target) {
 /// (the strict reader is common/json_reader's).
 class Loader : public json_reader::Reader {
  public:
-  explicit Loader(fs::path file) : Reader(file.string(), raiseSceneError), file_(std::move(file)) {}
+  Loader(fs::path file, fs::path mesh_cache)
+      : Reader(file.string(), raiseSceneError),
+        file_(std::move(file)),
+        mesh_cache_(std::move(mesh_cache)) {}
 
   template <int N>
   Eigen::Matrix<double, N, 1> vec(const json& v, const std::string& path) const {
@@ -328,30 +332,52 @@ class Loader : public json_reader::Reader {
                                   const fs::path& file, const std::string& name,
                                   const std::string& prefix, const Eigen::Isometry3d& X_WO) {
     const double scale = v.contains("scale") ? positive(v["scale"], child(path, "scale")) : 1.0;
-    std::vector<mesh::MeshPart> parts;
+    std::vector<mesh_cache::LoadedPart> loaded;
+    mesh_cache::LoadInfo info;
     try {
-      parts = mesh::loadMeshParts(file, scale);
+      loaded = mesh_cache::loadParts(file, scale, mesh_cache_, &info);
     } catch (const mesh::MeshError& e) {
       fail(gpath, e.what());
     }
+    if (!info.note.empty()) notes_.push_back(info.note);
+    std::vector<mesh::MeshPart> parts;
+    parts.reserve(loaded.size());
+    for (auto& l : loaded) parts.push_back(std::move(l.part));
     std::size_t triangles = 0;
-    std::vector<Obstacle> out = partObstacles(v, path, parts, "mesh", prefix, X_WO, triangles);
+    std::vector<std::size_t> kept;
+    std::vector<Obstacle> out =
+        partObstacles(v, path, parts, "mesh", prefix, X_WO, triangles, &kept);
+    // The classification came with the bodies (made in the file's frame, so a cached one is the
+    // same): kept unless the scene overrides it.
+    for (std::size_t k = 0; k < out.size(); ++k) {
+      mesh_cache::LoadedPart& l = loaded[kept[k]];
+      out[k].shell_kind = l.shell_kind;
+      out[k].shells = std::move(l.shells);
+      out[k].bounds_solid = std::move(l.bounds_solid);
+    }
     if (parts.size() == 1) {
       out[0].name = name;
     } else {
       notes_.push_back(fmt::format("{}: {} of {} parts, {} triangles", file.string(), out.size(),
                                    parts.size(), triangles));
     }
+    if (info.cache_hit || triangles >= mesh_cache::kMinCachedTriangles) {
+      notes_.push_back(fmt::format("{}: {} triangles {} in {:.2f} s", file.string(), triangles,
+                                   info.cache_hit ? "from the mesh cache" : "read and classified",
+                                   info.seconds));
+    }
     return out;
   }
 
   /// One obstacle per part of a STEP or mesh file that the obstacle's `parts` filter keeps (every
   /// part without one), named "<prefix><part name>", posed by X_WO; adds their triangles to
-  /// `triangles`. A filter that leaves nothing is an error.
+  /// `triangles`, and the index of each kept part to `kept` when given. A filter that leaves
+  /// nothing is an error.
   std::vector<Obstacle> partObstacles(const json& v, const std::string& path,
                                       const std::vector<mesh::MeshPart>& parts, const char* kind,
                                       const std::string& prefix, const Eigen::Isometry3d& X_WO,
-                                      std::size_t& triangles) const {
+                                      std::size_t& triangles,
+                                      std::vector<std::size_t>* kept = nullptr) const {
     std::vector<std::string> keep, drop;
     if (const json* filter = optional(v, "parts")) {
       const std::string ppath = child(path, "parts");
@@ -361,7 +387,8 @@ class Loader : public json_reader::Reader {
       drop = patterns(*filter, "drop", ppath, parts);
     }
     std::vector<Obstacle> out;
-    for (const auto& part : parts) {
+    for (std::size_t index = 0; index < parts.size(); ++index) {
+      const mesh::MeshPart& part = parts[index];
       auto any = [&](const std::vector<std::string>& pats) {
         return std::any_of(pats.begin(), pats.end(),
                            [&](const std::string& p) { return partMatches(p, part); });
@@ -373,6 +400,7 @@ class Loader : public json_reader::Reader {
       ob.mesh_W = mesh::transformed(part.mesh, X_WO);
       triangles += ob.mesh_W.triangles.size();
       out.push_back(std::move(ob));
+      if (kept) kept->push_back(index);
     }
     if (out.empty()) fail(child(path, "parts"), "every part is left out");
     return out;
@@ -511,7 +539,8 @@ class Loader : public json_reader::Reader {
                                              ob.name, it->second));
         }
         ob.solid = solid;
-        classify(ob);
+        // A mesh file's bodies come classified (mesh_cache::loadParts); an override redoes it.
+        if (solid || ob.bounds_solid.size() != ob.mesh_W.triangles.size()) classify(ob);
         if (ob.shell_kind != mesh::ShellKind::kSolid || ob.solid) not_solid.push_back(&ob);
       }
       noteShells(not_solid, p);
@@ -575,6 +604,7 @@ class Loader : public json_reader::Reader {
 
  private:
   fs::path file_;
+  fs::path mesh_cache_;  // empty: none
   std::vector<std::string> notes_;
 };
 
@@ -612,7 +642,9 @@ ManikinParams readManikin(const json_reader::Reader& rd, const json_reader::json
   return m;
 }
 
-Scene loadScene(const std::filesystem::path& path) { return Loader(path).load(); }
+Scene loadScene(const std::filesystem::path& path, const LoadOptions& options) {
+  return Loader(path, options.mesh_cache ? *options.mesh_cache : mesh_cache::defaultDir()).load();
+}
 
 std::string_view toString(Hand hand) {
   switch (hand) {

@@ -136,85 +136,6 @@ std::vector<Eigen::Vector3d> coneVertices(const Eigen::Vector3d& p_WE, const Eig
 }
 
 namespace {
-// Andrew's monotone chain over points (sorted, duplicates dropped, in place).
-std::vector<Eigen::Vector2d> convexHull(std::vector<Eigen::Vector2d> pts) {
-  auto less = [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
-  };
-  std::sort(pts.begin(), pts.end(), less);
-  pts.erase(std::unique(pts.begin(), pts.end()), pts.end());
-  if (pts.size() < 3) return pts;
-  auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
-  };
-  std::vector<Eigen::Vector2d> hull(2 * pts.size());
-  std::size_t k = 0;
-  for (const auto& p : pts) {  // lower chain
-    while (k >= 2 && cross(hull[k - 2], hull[k - 1], p) <= 0) --k;
-    hull[k++] = p;
-  }
-  for (std::size_t i = pts.size() - 1, lower = k + 1; i-- > 0;) {  // upper chain
-    while (k >= lower && cross(hull[k - 2], hull[k - 1], pts[i]) <= 0) --k;
-    hull[k++] = pts[i];
-  }
-  hull.resize(k - 1);
-  return hull;
-}
-
-// The hull of the floor projections of the triangles' vertices. A part of millions of triangles
-// would cost a sort of all its corners: the eight extreme points (along the axes and diagonals)
-// span an octagon of points of the set, and a point inside it cannot be a hull vertex (Akl and
-// Toussaint's heuristic), so only the points outside it are kept and sorted.
-std::vector<Eigen::Vector2d> footprintHull(const collision::CollisionEnvironment& env,
-                                           std::span<const std::uint32_t> triangles) {
-  auto corners = [&](auto&& visit) {
-    for (auto t : triangles) {
-      for (auto v : env.triangle(t)) {
-        const Eigen::Vector3d p = env.vertex(v);
-        visit(Eigen::Vector2d(p.x(), p.y()));
-      }
-    }
-  };
-  const std::array<Eigen::Vector2d, 8> dirs{Eigen::Vector2d(1, 0),  Eigen::Vector2d(1, 1),
-                                            Eigen::Vector2d(0, 1),  Eigen::Vector2d(-1, 1),
-                                            Eigen::Vector2d(-1, 0), Eigen::Vector2d(-1, -1),
-                                            Eigen::Vector2d(0, -1), Eigen::Vector2d(1, -1)};
-  if (triangles.empty()) return {};
-  std::array<Eigen::Vector2d, 8> extreme;
-  extreme.fill(Eigen::Vector2d::Zero());
-  std::array<double, 8> best;
-  best.fill(-std::numeric_limits<double>::infinity());
-  corners([&](const Eigen::Vector2d& p) {
-    for (std::size_t k = 0; k < 8; ++k) {
-      const double d = dirs[k].dot(p);
-      if (d > best[k]) {
-        best[k] = d;
-        extreme[k] = p;
-      }
-    }
-  });
-  const std::vector<Eigen::Vector2d> octagon =
-      convexHull(std::vector<Eigen::Vector2d>(extreme.begin(), extreme.end()));
-  // A point inside the octagon or on one of its edges is no hull vertex (convexHull drops
-  // collinear points too): the sides of a box-shaped part all project onto its footprint's edges.
-  auto withinOctagon = [&](const Eigen::Vector2d& p) {
-    if (octagon.size() < 3) return false;
-    for (std::size_t i = 0; i < octagon.size(); ++i) {
-      const Eigen::Vector2d& a = octagon[i];
-      const Eigen::Vector2d& b = octagon[(i + 1) % octagon.size()];
-      if ((b.x() - a.x()) * (p.y() - a.y()) - (b.y() - a.y()) * (p.x() - a.x()) < 0) return false;
-    }
-    return true;
-  };
-  std::vector<Eigen::Vector2d> kept(octagon.begin(), octagon.end());
-  corners([&](const Eigen::Vector2d& p) {
-    if (!withinOctagon(p)) kept.push_back(p);
-  });
-  return convexHull(std::move(kept));
-}
-}  // namespace
-
-namespace {
 /// A trunk-carried member's collision mesh with everything below z_T = kSupportTolerance raised
 /// to it (the soles become flat there), so that a floor, platform or panel whose top face lies
 /// at the soles is support, not collision, while the side of a step higher than the tolerance
@@ -249,9 +170,10 @@ struct TaskModel::Impl {
         env(*shared),
         man(p.stature),
         names(std::move(names)) {
+    // Computed with the model (once a session): a part of millions of triangles is not read here.
     footprints.reserve(env.obstacleCount());
     for (std::size_t o = 0; o < env.obstacleCount(); ++o)
-      footprints.push_back(footprintHull(env, env.obstacleTriangles(o)));
+      footprints.push_back(env.obstacleFootprint(o));
     bodies.reserve(man.members().size());
     for (const auto& m : man.members()) bodies.emplace_back(supportedMesh(m));
   }

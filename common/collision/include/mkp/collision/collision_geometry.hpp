@@ -76,6 +76,9 @@ class CollisionEnvironment {
   /// Every triangle of obstacle k, ascending; its box (empty when it has none); the box of all.
   [[nodiscard]] std::span<const std::uint32_t> obstacleTriangles(std::size_t k) const;
   [[nodiscard]] Eigen::AlignedBox3d obstacleBox(std::size_t k) const;
+  /// Obstacle k's floor hull (floorHull of its triangles, stored in the model): counter-clockwise,
+  /// empty when it has no triangles.
+  [[nodiscard]] std::vector<Eigen::Vector2d> obstacleFootprint(std::size_t k) const;
   [[nodiscard]] Eigen::AlignedBox3d box() const;
   /// The model's bytes (to write it to a segment or a file) and the hash of its inputs.
   [[nodiscard]] std::span<const std::byte> model() const;

@@ -32,7 +32,9 @@ inline constexpr std::uint64_t kModelMagic = 0x444d564e45504b4dULL;  // "MKPENVM
 // 1: AABB tree (float bounds rounded outward), leaves of up to 4 triangles, double vertices.
 // 2: every obstacle's triangles (not only those bounding a solid), so that no process needs a
 //    mesh of its own beside the model.
-inline constexpr std::uint32_t kModelVersion = 2;
+// 3: every obstacle's floor hull (mkp/collision/floor_hull.hpp), so that no process reads a
+//    whole mesh to find it when it starts.
+inline constexpr std::uint32_t kModelVersion = 3;
 inline constexpr std::uint32_t kLeafTriangles = 4;
 
 struct ModelSection {
@@ -50,6 +52,10 @@ struct ModelHeader {
   std::uint64_t vertex_count, triangle_count, node_count, obstacle_count, solid_triangle_count;
   ModelSection vertices, triangles, obstacle_of_triangle, bounds_solid, nodes, leaf_triangles,
       obstacles, obstacle_first, obstacle_triangles, obstacle_all_first, obstacle_all_triangles;
+  // Obstacle k's floor hull: footprint_points[footprint_first[k] .. footprint_first[k + 1]).
+  std::uint64_t footprint_point_count;
+  ModelSection footprint_first, footprint_points;
+  std::uint64_t reserved[3];  // zero
 };
 
 struct ModelVertex {
@@ -57,6 +63,9 @@ struct ModelVertex {
 };
 struct ModelTriangle {
   std::uint32_t v[3];
+};
+struct ModelPoint2 {
+  double p[2];
 };
 /// A box of the tree. Inner node (count == 0): children at `first` and `first + 1`. Leaf:
 /// leaf_triangles[first .. first + count) are its triangles.
@@ -74,9 +83,10 @@ struct ModelObstacle {
   double probe[3];
 };
 
-static_assert(std::is_trivially_copyable_v<ModelHeader> && sizeof(ModelHeader) == 256);
+static_assert(std::is_trivially_copyable_v<ModelHeader> && sizeof(ModelHeader) == 320);
 static_assert(std::is_trivially_copyable_v<ModelNode> && sizeof(ModelNode) == 32);
-static_assert(sizeof(ModelVertex) == 24 && sizeof(ModelTriangle) == 12);
+static_assert(sizeof(ModelVertex) == 24 && sizeof(ModelTriangle) == 12 &&
+              sizeof(ModelPoint2) == 16);
 static_assert(sizeof(ModelObstacle) == 120);
 
 struct ModelBuildOptions {
@@ -97,7 +107,8 @@ class ModelBuild {
   /// `bounds_solid[i]` whether it bounds a solid (empty: every triangle does). Throws
   /// std::invalid_argument as CollisionEnvironment's constructor documents.
   ModelBuild(const mesh::TriMesh& mesh_W, std::span<const std::uint32_t> obstacle_of_triangle,
-             std::span<const std::uint8_t> bounds_solid = {}, const ModelBuildOptions& options = {});
+             std::span<const std::uint8_t> bounds_solid = {},
+             const ModelBuildOptions& options = {});
 
   /// Bytes write() fills.
   [[nodiscard]] std::size_t bytes() const { return header_.total_bytes; }
@@ -115,6 +126,8 @@ class ModelBuild {
   std::vector<ModelObstacle> obstacles_;
   std::vector<std::uint32_t> obstacle_first_, obstacle_triangles_;
   std::vector<std::uint32_t> obstacle_all_first_, obstacle_all_triangles_;
+  std::vector<std::uint32_t> footprint_first_;
+  std::vector<ModelPoint2> footprint_points_;
 };
 
 /// The content hash of a model's inputs, as ModelBuild stores it (a cache key).

@@ -50,4 +50,11 @@ struct Mapped {
 bool store(const std::filesystem::path& dir, std::uint64_t hash, std::span<const std::byte> model,
            std::string& note, std::uint64_t max_bytes = defaultMaxBytes());
 
+/// store()'s atomic write and size limit for any entry of the folder: `name` (ending in
+/// ".mkpenv" or ".mkpparts", the entries the size limit counts) holds `pieces` one after the
+/// other. The loaded mesh files of mkp/mesh_cache share the folder and its limit.
+bool storeEntry(const std::filesystem::path& dir, const std::string& name,
+                std::span<const std::span<const std::byte>> pieces, std::string& note,
+                std::uint64_t max_bytes = defaultMaxBytes());
+
 }  // namespace mkp::model_cache

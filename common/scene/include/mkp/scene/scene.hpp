@@ -198,8 +198,14 @@ ReachTask readReach(const json_reader::Reader& rd, const json_reader::json& v,
 /// approach when there is one, part when there is one): for writers of scene files.
 [[nodiscard]] json_reader::json reachJson(const ReachTask& task);
 
+struct LoadOptions {
+  /// Where mesh files' bodies are cached once loaded (mkp/mesh_cache): nullopt takes
+  /// mesh_cache::defaultDir(), an empty path none.
+  std::optional<std::filesystem::path> mesh_cache;
+};
+
 /// Reads and validates a scene file. Throws SceneError (one line naming file and field).
-Scene loadScene(const std::filesystem::path& path);
+Scene loadScene(const std::filesystem::path& path, const LoadOptions& options = {});
 
 /// The scene format's manikin object (stature, start, head_limits_deg), checked by the scene's
 /// rules with `rd`'s errors (the study reader checks its manikins with it). Fields left out keep
