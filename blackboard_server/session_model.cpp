@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstring>
 #include <memory>
@@ -53,8 +54,18 @@ SessionModel sessionModel(const scene::Scene& scene, const std::filesystem::path
     image.bytes = held->cached->bytes.size();
     log(fmt::format("collision model of {} triangles mapped from the cache {} in {:.2f} s",
                     in.mesh_W.triangles.size(), held->cached->file.string(), secondsSince(start)));
+    // The cached model needs no inputs: the merged mesh goes before the segment is made.
+    held->inputs = {};
     image.write = [held](std::span<std::byte> out) {
-      std::memcpy(out.data(), held->cached->bytes.data(), out.size());
+      // A chunk at a time, each dropped from this process once copied (the page cache keeps
+      // the file): the mapping never stands resident beside the segment.
+      constexpr std::size_t kChunk = std::size_t{8} << 20;
+      const std::span<const std::byte> from = held->cached->bytes;
+      for (std::size_t at = 0; at < out.size(); at += kChunk) {
+        const std::size_t n = std::min(kChunk, out.size() - at);
+        std::memcpy(out.data() + at, from.data() + at, n);
+        model_cache::release(from.subspan(at, n));
+      }
       held->cached.reset();
     };
     return out;
@@ -73,7 +84,8 @@ SessionModel sessionModel(const scene::Scene& scene, const std::filesystem::path
     said = true;
     const double t = secondsSince(start);
     const double left = f > 0.0 ? t * (1.0 - f) / f : 0.0;
-    log(fmt::format("building the collision model of {} triangles: {:.0f} %, {:.1f} s, about "
+    log(
+        fmt::format("building the collision model of {} triangles: {:.0f} %, {:.1f} s, about "
                     "{:.1f} s left",
                     n, 100.0 * f, t, left));
     last_fraction = f;
@@ -81,7 +93,8 @@ SessionModel sessionModel(const scene::Scene& scene, const std::filesystem::path
   };
   held->build.emplace(in.mesh_W, in.obstacle_of_triangle, in.bounds_solid, options);
   image.bytes = held->build->bytes();
-  log(fmt::format("collision model of {} triangles built in {:.2f} s ({:.1f} MB, {:.0f} bytes a "
+  log(
+      fmt::format("collision model of {} triangles built in {:.2f} s ({:.1f} MB, {:.0f} bytes a "
                   "triangle)",
                   n, secondsSince(start), static_cast<double>(image.bytes) / 1e6,
                   static_cast<double>(image.bytes) / static_cast<double>(n)));

@@ -29,25 +29,27 @@ SceneLayout layoutFor(std::size_t n_obstacles, std::size_t n_vertices, std::size
 }
 
 void writeScene(void* base, StaticScene& out, const SceneImage& image) {
-  const SceneLayout l =
-      layoutFor(image.obstacles.size(), image.vertices.size(), image.triangles.size());
+  const SceneLayout l = layoutFor(image.obstacles.size(), image.vertex_count, image.triangle_count);
   out = image.params;
   out.obstacle_count = static_cast<std::uint32_t>(image.obstacles.size());
-  out.vertex_count = image.vertices.size();
-  out.triangle_count = image.triangles.size();
+  out.vertex_count = image.vertex_count;
+  out.triangle_count = image.triangle_count;
   out.obstacles_offset = l.obstacles;
   out.vertices_offset = l.vertices;
   out.triangles_offset = l.triangles;
   auto* bytes = static_cast<char*>(base);
-  const auto copyAt = [bytes](std::size_t offset, const auto& records) {
-    // An empty vector may hold a null data(): memcpy's arguments must not be null, even for 0.
-    if (!records.empty()) {
-      std::memcpy(bytes + offset, records.data(), records.size() * sizeof(records[0]));
-    }
-  };
-  copyAt(l.obstacles, image.obstacles);
-  copyAt(l.vertices, image.vertices);
-  copyAt(l.triangles, image.triangles);
+  // An empty vector may hold a null data(): memcpy's arguments must not be null, even for 0.
+  if (!image.obstacles.empty()) {
+    std::memcpy(bytes + l.obstacles, image.obstacles.data(),
+                image.obstacles.size() * sizeof(ObstacleRecord));
+  }
+  if (image.vertex_count + image.triangle_count == 0) return;
+  if (!image.write_meshes) {
+    throw BlackboardError(ErrorCode::kLayoutMismatch,
+                          "scene image has triangles but nothing to write them");
+  }
+  image.write_meshes({reinterpret_cast<SceneVertex*>(bytes + l.vertices), image.vertex_count},
+                     {reinterpret_cast<SceneTriangle*>(bytes + l.triangles), image.triangle_count});
 }
 
 void checkVersion(std::uint32_t theirs, const std::string& session) {
@@ -89,7 +91,7 @@ SceneView::SceneView(const void* base, const StaticScene& scene) : scene_(&scene
 }
 
 std::size_t stateSegmentSize(const SceneImage& image) {
-  return layoutFor(image.obstacles.size(), image.vertices.size(), image.triangles.size()).total;
+  return layoutFor(image.obstacles.size(), image.vertex_count, image.triangle_count).total;
 }
 
 bool serverAlive(const StateHeader& state, std::uint64_t stale_after_ns) {

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cstring>
+#include <memory>
 #include <optional>
 #include <string>
 
@@ -39,46 +40,47 @@ SceneImage sceneImage(const scene::Scene& s) {
   out.viewing_min = s.viewing_min;
   out.viewing_max = s.viewing_max;
 
-  std::size_t nv = 0, nt = 0;
-  for (const auto& o : s.obstacles) {
-    nv += o.mesh_W.vertices.size();
-    nt += o.mesh_W.triangles.size();
-  }
+  // Classification an obstacle lacks (a scene built in code) is computed once, here, and kept
+  // for the writer: the segment always carries the result.
+  auto computed = std::make_shared<std::vector<std::vector<std::uint8_t>>>(s.obstacles.size());
   image.obstacles.resize(s.obstacles.size());
-  image.vertices.reserve(nv);
-  image.triangles.reserve(nt);
   for (std::size_t i = 0; i < s.obstacles.size(); ++i) {
     const auto& o = s.obstacles[i];
     ObstacleRecord& r = image.obstacles[i];
     copyName(r.name, o.name.c_str());
     copyName(r.kind, o.kind.c_str());
-    r.first_triangle = image.triangles.size();
+    r.first_triangle = image.triangle_count;
     r.triangle_count = o.mesh_W.triangles.size();
-    r.first_vertex = image.vertices.size();
+    r.first_vertex = image.vertex_count;
     r.vertex_count = o.mesh_W.vertices.size();
-    // A scene built in code may not be classified yet: the segment always carries the result.
-    std::vector<std::uint8_t> computed;
-    const std::vector<std::uint8_t>* bounds_solid = &o.bounds_solid;
+    image.vertex_count += r.vertex_count;
+    image.triangle_count += r.triangle_count;
     std::optional<mesh::ShellKind> shell_kind = o.shell_kind;
     if (o.bounds_solid.size() != o.mesh_W.triangles.size()) {
       auto shells = scene::shellsOf(o);
       shell_kind = shells.overall();
-      computed = std::move(shells.bounds_solid);
-      bounds_solid = &computed;
+      (*computed)[i] = std::move(shells.bounds_solid);
     }
     r.shell_kind = shell_kind ? static_cast<std::uint8_t>(*shell_kind) : kMixedShells;
     r.solid_override = !o.solid ? 0 : (*o.solid ? 1 : 2);
-    const auto base_vertex = static_cast<std::uint32_t>(image.vertices.size());
-    for (const auto& p : o.mesh_W.vertices)
-      image.vertices.push_back(SceneVertex{{p.x(), p.y(), p.z()}});
-    for (std::size_t k = 0; k < o.mesh_W.triangles.size(); ++k) {
-      const auto& t = o.mesh_W.triangles[k];
-      image.triangles.push_back(
-          SceneTriangle{{t[0] + base_vertex, t[1] + base_vertex, t[2] + base_vertex},
-                        static_cast<std::uint32_t>(i),
-                        (*bounds_solid)[k] ? kTriangleBoundsSolid : 0u});
-    }
   }
+  image.write_meshes = [&s, computed](std::span<SceneVertex> vertices,
+                                      std::span<SceneTriangle> triangles) {
+    std::size_t v_at = 0, t_at = 0;
+    for (std::size_t i = 0; i < s.obstacles.size(); ++i) {
+      const auto& o = s.obstacles[i];
+      const auto& bounds_solid = (*computed)[i].empty() ? o.bounds_solid : (*computed)[i];
+      const auto base_vertex = static_cast<std::uint32_t>(v_at);
+      for (const auto& p : o.mesh_W.vertices) vertices[v_at++] = SceneVertex{{p.x(), p.y(), p.z()}};
+      for (std::size_t k = 0; k < o.mesh_W.triangles.size(); ++k) {
+        const auto& t = o.mesh_W.triangles[k];
+        triangles[t_at++] =
+            SceneTriangle{{t[0] + base_vertex, t[1] + base_vertex, t[2] + base_vertex},
+                          static_cast<std::uint32_t>(i),
+                          bounds_solid[k] ? kTriangleBoundsSolid : 0u};
+      }
+    }
+  };
   return image;
 }
 

@@ -156,7 +156,18 @@ std::optional<Mapped> find(const fs::path& dir, std::uint64_t hash, std::string&
   // Used now: the size limit removes the least recently used entries first.
   std::error_code touched;
   fs::last_write_time(file, fs::file_time_type::clock::now(), touched);
+  release(bytes);
   return Mapped{bytes, std::move(mapping), file};
+}
+
+void release(std::span<const std::byte> bytes) {
+  // madvise wants a page-aligned start; the partial pages at either end stay.
+  const auto page = static_cast<std::uintptr_t>(::sysconf(_SC_PAGESIZE));
+  const auto begin = reinterpret_cast<std::uintptr_t>(bytes.data());
+  const std::uintptr_t first = (begin + page - 1) / page * page;
+  const std::uintptr_t last = (begin + bytes.size()) / page * page;
+  // Advice only: a refusal leaves the pages resident, which is merely what it was.
+  if (last > first) (void)::madvise(reinterpret_cast<void*>(first), last - first, MADV_DONTNEED);
 }
 
 bool storeEntry(const fs::path& dir, const std::string& name,

@@ -258,7 +258,8 @@ class Analysis {
               "there",
               k.p.x(), k.p.y());
           c.pose = at;
-          c.checked = solvesIn(scene_, at);
+          // The scene is unchanged: the session's model answers without a copy of it.
+          c.checked = evaluate(model_, at, 0, false).solved;
           if (c.checked) out_.changes.push_back(c);
         }
       }
@@ -430,8 +431,7 @@ class Analysis {
     const Eigen::Vector3d d = E - G;  // from the target toward the eye
     for (auto t : model_.obstacleTriangles(part)) {
       const auto tri = env.triangle(t);
-      const Eigen::Vector3d a = env.vertex(tri[0]), b = env.vertex(tri[1]),
-                            c = env.vertex(tri[2]);
+      const Eigen::Vector3d a = env.vertex(tri[0]), b = env.vertex(tri[1]), c = env.vertex(tri[2]);
       const Eigen::Vector3d e1 = b - a, e2 = c - a, p = d.cross(e2);
       const double det = e1.dot(p);
       if (std::abs(det) < 1e-14) continue;

@@ -31,13 +31,18 @@ class SceneView {
 };
 
 /// The static scene as the state segment stores it: the parameters (create() fills the counts and
-/// offsets), the obstacle records, and all obstacles' vertices and triangles, each triangle with
-/// its obstacle's index. mkp/board_scene builds one from a scene and reads a scene back.
+/// offsets), the obstacle records, and what writes all obstacles' vertices and triangles (each
+/// triangle with its obstacle's index) straight into the segment, so that a mock-up of millions
+/// of triangles is never copied twice on its way there. mkp/board_scene builds one from a scene
+/// (its writer reads that scene: create() the segment while the scene lives) and reads a scene
+/// back.
 struct SceneImage {
   StaticScene params{};
   std::vector<ObstacleRecord> obstacles;
-  std::vector<SceneVertex> vertices;
-  std::vector<SceneTriangle> triangles;
+  std::uint64_t vertex_count = 0;
+  std::uint64_t triangle_count = 0;
+  /// Fills spans of vertex_count vertices and triangle_count triangles; unset when both are 0.
+  std::function<void(std::span<SceneVertex>, std::span<SceneTriangle>)> write_meshes;
 };
 
 /// The session's collision model, as the server hands it to create(): its size, its geometry

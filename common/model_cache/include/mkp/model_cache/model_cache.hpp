@@ -43,6 +43,11 @@ struct Mapped {
 [[nodiscard]] std::optional<Mapped> find(const std::filesystem::path& dir, std::uint64_t hash,
                                          std::string& note);
 
+/// Drops the pages of `bytes`, a part of a Mapped, from this process's resident memory (the
+/// file stays in the page cache and reads back on the next touch). find() releases the whole
+/// mapping once it is checked, so a mapped model costs memory only while it is read.
+void release(std::span<const std::byte> bytes);
+
 /// Writes `model` as the entry of `hash` atomically. False, and note says why, when it cannot
 /// (a cache never fails a load). Removes the temporaries of builders that are gone, then the
 /// least recently used entries while the folder's entries exceed `max_bytes` (the new one is
