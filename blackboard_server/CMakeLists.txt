@@ -16,7 +16,7 @@ target_link_libraries(mkp_server_core
           mkp::options)
 
 add_executable(blackboard_server main.cpp)
-target_link_libraries(blackboard_server PRIVATE mkp_server_core mkp::model_cache mkp::gltf_export
+target_link_libraries(blackboard_server PRIVATE mkp_server_core mkp::scene_file mkp::model_cache mkp::gltf_export
   mkp::process_main CLI11::CLI11 fmt::fmt mkp::options)
 mkp_executable(blackboard_server)
 

@@ -13,6 +13,7 @@
 #include "mkp/gltf_export/gltf_export.hpp"
 #include "mkp/model_cache/model_cache.hpp"
 #include "mkp/process_main/process_main.hpp"
+#include "mkp/scene/scene_file.hpp"
 #include "server.hpp"
 #include "solve_factory.hpp"
 

@@ -16,10 +16,10 @@ function(mkp_fuzzer name)
 endfunction()
 
 mkp_fuzzer(scene)
-target_link_libraries(fuzz_scene PRIVATE mkp::scene mkp::options)
+target_link_libraries(fuzz_scene PRIVATE mkp::scene_file mkp::options)
 
 mkp_fuzzer(mesh)
-target_link_libraries(fuzz_mesh PRIVATE mkp::mesh mkp::cad mkp::options)
+target_link_libraries(fuzz_mesh PRIVATE mkp::mesh_file mkp::cad mkp::options)
 
 # The server's reader as the server compiles it (mkp_server_core would drag in the whole server).
 mkp_fuzzer(agent_set ${PROJECT_SOURCE_DIR}/blackboard_server/agent_set.cpp)

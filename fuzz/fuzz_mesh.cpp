@@ -10,6 +10,7 @@
 
 #include "fuzz_support.hpp"
 #include "mkp/cad/step_file.hpp"
+#include "mkp/mesh/mesh_file.hpp"
 #include "mkp/mesh/tri_mesh.hpp"
 
 namespace {

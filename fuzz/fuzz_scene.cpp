@@ -7,6 +7,7 @@
 
 #include "fuzz_support.hpp"
 #include "mkp/scene/scene.hpp"
+#include "mkp/scene/scene_file.hpp"
 
 namespace {
 

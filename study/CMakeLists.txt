@@ -7,7 +7,7 @@ target_include_directories(mkp_study_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(mkp_study_core
   PUBLIC nlohmann_json::nlohmann_json mkp::json_reader
-  PRIVATE mkp::scene fmt::fmt mkp::options)
+  PRIVATE mkp::scene_file fmt::fmt mkp::options)
 
 add_executable(mkp_study src/main.cpp src/runner.cpp src/mpi_runner.cpp src/pictures.cpp)
 target_link_libraries(mkp_study PRIVATE mkp_study_core MPI::MPI_CXX CLI11::CLI11 fmt::fmt

@@ -1,7 +1,7 @@
 # The navigator's cost: time to its first proposal (the plan from the start pose) on the shipped
 # scenes and on halls of growing size.
 add_executable(bench_navigator bench_navigator.cpp)
-target_link_libraries(bench_navigator PRIVATE mkp::navigator_core mkp::master mkp::scene mkp::mesh
+target_link_libraries(bench_navigator PRIVATE mkp::navigator_core mkp::master mkp::scene_file mkp::mesh
                                               fmt::fmt mkp::options)
 target_compile_definitions(bench_navigator PRIVATE MKP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 mkp_executable(bench_navigator)

@@ -16,6 +16,7 @@
 
 #include "mkp/master/master.hpp"
 #include "mkp/scene/scene.hpp"
+#include "mkp/scene/scene_file.hpp"
 #include "navigator_core.hpp"
 
 namespace {

@@ -33,6 +33,7 @@
 #include <vector>
 
 #include "bench_process.hpp"
+#include "mkp/mesh/mesh_file.hpp"
 #include "scale_scene.hpp"
 #include "session_probe.hpp"
 

@@ -2,7 +2,7 @@
 # its environment refined to ~100k triangles). A plain program printing a table; --smoke runs a
 # few iterations for ctest.
 add_executable(bench_system bench_system.cpp)
-target_link_libraries(bench_system PRIVATE mkp::agents_in_process mkp::bench_process mkp::task mkp::scene fmt::fmt mkp::options)
+target_link_libraries(bench_system PRIVATE mkp::agents_in_process mkp::bench_process mkp::task mkp::scene_file fmt::fmt mkp::options)
 target_compile_definitions(bench_system PRIVATE MKP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 mkp_executable(bench_system)
 # The lockstep rows run the real server and agent processes.

@@ -22,6 +22,7 @@
 #include "head_orientation_core.hpp"
 #include "in_process_run.hpp"
 #include "mkp/master/master.hpp"
+#include "mkp/scene/scene_file.hpp"
 #include "repulsion_core.hpp"
 #include "visibility_core.hpp"
 

@@ -21,12 +21,12 @@ target_link_libraries(mkp_ompl_baseline PUBLIC mkp::task PRIVATE mkp::reach ${MK
 add_library(mkp_random_rooms STATIC random_rooms.cpp)
 add_library(mkp::random_rooms ALIAS mkp_random_rooms)
 target_include_directories(mkp_random_rooms PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mkp_random_rooms PUBLIC mkp::task mkp::master mkp::scene mkp::mesh
+target_link_libraries(mkp_random_rooms PUBLIC mkp::task mkp::master mkp::scene_file mkp::mesh_file mkp::mesh
                                        PRIVATE mkp::ompl_baseline nlohmann_json::nlohmann_json fmt::fmt mkp::options)
 
 add_executable(bench_tasks bench_tasks.cpp)
 target_link_libraries(bench_tasks PRIVATE mkp::ompl_baseline mkp::random_rooms mkp::agents_in_process mkp::task
-                                          mkp::scene nlohmann_json::nlohmann_json fmt::fmt CLI11::CLI11 mkp::options)
+                                          mkp::scene_file nlohmann_json::nlohmann_json fmt::fmt CLI11::CLI11 mkp::options)
 target_compile_definitions(bench_tasks PRIVATE MKP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 mkp_executable(bench_tasks)
 if(MKP_BUILD_TESTS)

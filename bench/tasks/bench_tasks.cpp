@@ -63,6 +63,7 @@
 #include "in_process_run.hpp"
 #include "mkp/master/master.hpp"
 #include "mkp/scene/scene.hpp"
+#include "mkp/scene/scene_file.hpp"
 #include "mkp/task/body_comfort.hpp"
 #include "ompl_baseline.hpp"
 #include "random_rooms.hpp"

@@ -12,7 +12,9 @@
 #include <vector>
 
 #include "mkp/master/master.hpp"
+#include "mkp/mesh/mesh_file.hpp"
 #include "mkp/mesh/tri_mesh.hpp"
+#include "mkp/scene/scene_file.hpp"
 #include "ompl_baseline.hpp"
 
 namespace mkp::bench {

@@ -7,6 +7,6 @@ target_link_libraries(mkp_report
   PRIVATE nlohmann_json::nlohmann_json fmt::fmt mkp::options)
 
 add_executable(mkp_topview src/mkp_topview.cpp)
-target_link_libraries(mkp_topview PRIVATE mkp_report mkp::process_main CLI11::CLI11 fmt::fmt
+target_link_libraries(mkp_topview PRIVATE mkp_report mkp::scene_file mkp::process_main CLI11::CLI11 fmt::fmt
   mkp::options)
 mkp_executable(mkp_topview)

@@ -17,6 +17,7 @@
 #include <sstream>
 
 #include "mkp/scene/scene.hpp"
+#include "mkp/scene/scene_file.hpp"
 
 namespace mkp::study {
 namespace {

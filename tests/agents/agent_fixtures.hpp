@@ -8,6 +8,7 @@
 #include "mkp/blackboard/layout.hpp"
 #include "mkp/master/master.hpp"
 #include "mkp/scene/scene.hpp"
+#include "mkp/scene/scene_file.hpp"
 #include "mkp/task/task_model.hpp"
 #include "process.hpp"
 

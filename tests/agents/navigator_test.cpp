@@ -5,6 +5,7 @@
 
 #include "agent_fixtures.hpp"
 #include "in_process_run.hpp"
+#include "mkp/scene/scene_file.hpp"
 #include "navigator_core.hpp"
 
 namespace mkp::agents {

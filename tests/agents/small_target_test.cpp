@@ -11,6 +11,7 @@
 
 #include "mkp/master/master.hpp"
 #include "mkp/scene/scene.hpp"
+#include "mkp/scene/scene_file.hpp"
 #include "mkp/task/task_model.hpp"
 #include "process.hpp"
 #include "step_fixtures.hpp"

@@ -11,6 +11,7 @@
 
 #include "agent_fixtures.hpp"
 #include "mkp/master/master.hpp"
+#include "mkp/scene/scene_file.hpp"
 
 namespace mkp::task {
 namespace {

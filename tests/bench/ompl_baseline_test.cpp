@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "mkp/master/master.hpp"
+#include "mkp/scene/scene_file.hpp"
 #include "process.hpp"
 
 namespace mkp::bench {

@@ -15,6 +15,7 @@
 #include <string>
 
 #include "mkp/master/master.hpp"
+#include "mkp/scene/scene_file.hpp"
 #include "mkp/task/reach_spots.hpp"
 #include "mkp/task/viewing_spots.hpp"
 #include "navigator_core.hpp"

@@ -2,5 +2,5 @@
 # and with three.js's GLTFLoader under node (skipped without viewer/node_modules).
 mkp_gtest(gltf_export_test
   SOURCES gltf_export_test.cpp
-  LIBS mkp::gltf_export mkp::task mkp::scene mkp::manikin mkp::mesh mkp_test_support
+  LIBS mkp::gltf_export mkp::task mkp::scene_file mkp::manikin mkp::mesh mkp_test_support
     assimp::assimp nlohmann_json::nlohmann_json)

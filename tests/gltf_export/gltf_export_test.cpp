@@ -13,6 +13,7 @@
 
 #include "gltf_reader.hpp"
 #include "mkp/mesh/tri_mesh.hpp"
+#include "mkp/scene/scene_file.hpp"
 #include "mkp/task/task_model.hpp"
 #include "process.hpp"
 

@@ -5,4 +5,4 @@ target_link_libraries(mkp_mesh_fixtures PRIVATE nlohmann_json::nlohmann_json mkp
 
 mkp_gtest(mesh_test
   SOURCES tri_mesh_test.cpp mesh_file_test.cpp shells_test.cpp
-  LIBS mkp::mesh mkp_test_support mkp_mesh_fixtures)
+  LIBS mkp::mesh_file mkp_test_support mkp_mesh_fixtures)

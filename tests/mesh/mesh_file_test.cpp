@@ -2,6 +2,8 @@
 // loadMeshParts: one part per body of OBJ, glTF 2.0 (.gltf, .glb) and FBX files, their names,
 // transforms and welding, and single-body files giving loadMeshFile's mesh.
 
+#include "mkp/mesh/mesh_file.hpp"
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 

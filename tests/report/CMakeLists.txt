@@ -2,4 +2,4 @@
 # its arms and bend, the reach point marked.
 mkp_gtest(topview_test
   SOURCES topview_test.cpp
-  LIBS mkp::report mkp::scene mkp::manikin mkp_test_support)
+  LIBS mkp::report mkp::scene_file mkp::manikin mkp_test_support)

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "mkp/manikin/manikin.hpp"
+#include "mkp/scene/scene_file.hpp"
 #include "process.hpp"
 
 namespace mkp::report {

@@ -13,7 +13,9 @@
 #include <string>
 
 #include "mesh_fixtures.hpp"
+#include "mkp/mesh/mesh_file.hpp"
 #include "mkp/scene/scene.hpp"
+#include "mkp/scene/scene_file.hpp"
 
 namespace mkp::scene {
 namespace {

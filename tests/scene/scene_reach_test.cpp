@@ -11,6 +11,7 @@
 
 #include "bracket_nut_obstacles.hpp"
 #include "mkp/scene/scene.hpp"
+#include "mkp/scene/scene_file.hpp"
 #include "process.hpp"
 
 namespace mkp::scene {

@@ -8,6 +8,7 @@
 #include <numeric>
 
 #include "mkp/scene/scene.hpp"
+#include "mkp/scene/scene_file.hpp"
 #include "process.hpp"
 #include "shell_meshes.hpp"
 

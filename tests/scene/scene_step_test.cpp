@@ -12,6 +12,7 @@
 #include <string>
 
 #include "mkp/scene/scene.hpp"
+#include "mkp/scene/scene_file.hpp"
 #include "step_fixtures.hpp"
 
 namespace mkp::scene {

@@ -12,6 +12,8 @@
 #include <random>
 #include <string>
 
+#include "mkp/scene/scene_file.hpp"
+
 namespace mkp::scene {
 namespace {
 

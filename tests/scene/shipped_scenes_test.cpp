@@ -9,7 +9,9 @@
 #include <string>
 #include <vector>
 
+#include "mkp/mesh/mesh_file.hpp"
 #include "mkp/scene/scene.hpp"
+#include "mkp/scene/scene_file.hpp"
 
 namespace mkp::scene {
 namespace {

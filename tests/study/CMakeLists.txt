@@ -5,7 +5,7 @@
 mkp_gtest(study_tests
   TIMEOUT 480
   SOURCES study_test.cpp
-  LIBS mkp::study mkp::scene mkp_test_support nlohmann_json::nlohmann_json assimp::assimp)
+  LIBS mkp::study mkp::scene_file mkp_test_support nlohmann_json::nlohmann_json assimp::assimp)
 add_dependencies(study_tests mkp_study blackboard_server mkp_topview attraction repulsion
   head_orientation visibility)
 

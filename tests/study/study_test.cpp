@@ -17,6 +17,7 @@
 
 #include "gltf_reader.hpp"
 #include "mkp/scene/scene.hpp"
+#include "mkp/scene/scene_file.hpp"
 #include "mkp/study/study_file.hpp"
 #include "process.hpp"
 

@@ -10,6 +10,7 @@
 
 #include "gltf_reader.hpp"
 #include "mkp/scene/scene.hpp"
+#include "mkp/scene/scene_file.hpp"
 #include "process.hpp"
 
 namespace mkp::testing {

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "in_process_run.hpp"
+#include "mkp/scene/scene_file.hpp"
 #include "process.hpp"
 
 namespace mkp::testing {

@@ -7,7 +7,7 @@ target_link_libraries(mkp_viewer_test_support PUBLIC mkp_test_support nlohmann_j
 
 mkp_gtest(viewer_core_tests
   SOURCES viewer_core_test.cpp
-  LIBS mkp::viewer_core mkp::viewer_server mkp::master mkp::scene mkp_test_support)
+  LIBS mkp::viewer_core mkp::viewer_server mkp::master mkp::scene_file mkp_test_support)
 
 mkp_gtest(viewer_server_tests
   SOURCES viewer_server_test.cpp ${PROJECT_SOURCE_DIR}/tests/runtime/session.cpp

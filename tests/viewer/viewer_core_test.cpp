@@ -9,6 +9,7 @@
 #include "mkp/board_scene/board_scene.hpp"
 #include "mkp/master/master.hpp"
 #include "mkp/scene/scene.hpp"
+#include "mkp/scene/scene_file.hpp"
 #include "mkp/viewer/commands.hpp"
 #include "mkp/viewer/scene_codec.hpp"
 #include "mkp/viewer/state_frame.hpp"

@@ -1,5 +1,7 @@
 // Mesh file loading through assimp (kept out of the public header).
 
+#include "mkp/mesh/mesh_file.hpp"
+
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 #include <fmt/format.h>

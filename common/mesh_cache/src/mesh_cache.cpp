@@ -14,6 +14,7 @@
 #include <type_traits>
 
 #include "mkp/collision/environment_model.hpp"
+#include "mkp/mesh/mesh_file.hpp"
 #include "mkp/model_cache/model_cache.hpp"
 
 namespace mkp::mesh_cache {

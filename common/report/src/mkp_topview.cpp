@@ -8,6 +8,7 @@
 
 #include "mkp/process_main/process_main.hpp"
 #include "mkp/report/topview.hpp"
+#include "mkp/scene/scene_file.hpp"
 
 namespace {
 int run(int argc, char** argv) {

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "mkp/mesh/mesh_file.hpp"
 #include "mkp/mesh/shells.hpp"
 #include "mkp/mesh/tri_mesh.hpp"
 

@@ -116,7 +116,8 @@ inline constexpr double kDefaultViewingMax = 2.0;  // m
 
 // ---- Reach tasks: a hand reaches a point, within a tolerance, optionally pointing along an
 // approach direction (which point of the hand is the reach agent's, with the manikin's arms).
-// The scene, the study and the control commands read them with the same rules (readReach).
+// The scene, the study and the control commands read them with the same rules (readReach,
+// mkp/scene/scene_file.hpp).
 inline constexpr double kDefaultReachTolerance = 0.02;  // m
 inline constexpr double kMaxReachTolerance = 0.5;       // m: beyond, it is no reach of a point
 
@@ -187,30 +188,8 @@ struct PartTarget {
 inline constexpr double kMinPartTargetRadius = 0.002;  // m
 [[nodiscard]] double partTargetRadius(const Obstacle& part);
 
-/// The scene format's reach object (xyz, hand, tolerance, approach, part), checked with `rd`'s
-/// errors at JSON path `path` (the study reader checks its targets' reaches with it). `part`
-/// names one of `obstacles` as the target's part does; without xyz, the point is the target's
-/// rule (targetOnPart). The approach is normalised.
-ReachTask readReach(const json_reader::Reader& rd, const json_reader::json& v,
-                    const std::string& path, const std::vector<Obstacle>& obstacles);
-
 /// The reach object that readReach reads back as `task` (xyz, hand, tolerance, the normalised
 /// approach when there is one, part when there is one): for writers of scene files.
 [[nodiscard]] json_reader::json reachJson(const ReachTask& task);
-
-struct LoadOptions {
-  /// Where mesh files' bodies are cached once loaded (mkp/mesh_cache): nullopt takes
-  /// mesh_cache::defaultDir(), an empty path none.
-  std::optional<std::filesystem::path> mesh_cache;
-};
-
-/// Reads and validates a scene file. Throws SceneError (one line naming file and field).
-Scene loadScene(const std::filesystem::path& path, const LoadOptions& options = {});
-
-/// The scene format's manikin object (stature, start, head_limits_deg), checked by the scene's
-/// rules with `rd`'s errors (the study reader checks its manikins with it). Fields left out keep
-/// `base`'s values; `named`: a "name" key is allowed too (left to the caller).
-ManikinParams readManikin(const json_reader::Reader& rd, const json_reader::json& v,
-                          const std::string& path, ManikinParams base = {}, bool named = false);
 
 }  // namespace mkp::scene
