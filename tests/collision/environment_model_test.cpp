@@ -322,6 +322,60 @@ TEST(collision_Model, EveryObstaclesFloorHullIsStoredInTheModel) {
   EXPECT_THAT(checkModel(m.bytes, ModelCheck::kDeep), HasSubstr("floor hull"));
 }
 
+TEST(collision_Model, SlabQueriesFindEveryTriangleThatBruteForceFinds) {
+  // Every triangle whose vertices reach each slab lies in a leaf whose box does: the query
+  // must report it (a superset is allowed), for planes (lo == hi), thick slabs and pairs.
+  const Clutter c = clutter(2);
+  const CollisionEnvironment env(c.mesh, c.obstacle, c.solid);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::size_t found_total = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    std::vector<Slab> slabs;
+    for (int k = 0; k < 1 + trial % 2; ++k) {
+      const Vector3d axis = Vector3d(u(rng), u(rng), u(rng)).normalized();
+      const double at = axis.dot(Vector3d(0.5 + 0.8 * u(rng), 0.8 * u(rng), 0.5 + 0.5 * u(rng)));
+      const double width = trial % 3 == 0 ? 0.0 : 0.05 * (1.0 + u(rng));
+      slabs.push_back({axis, at, at + width});
+    }
+    std::vector<char> reported(c.mesh.triangles.size(), 0);
+    std::size_t calls = 0;
+    env.forEachTriangleInSlabs(slabs, [&](std::uint32_t t) {
+      EXPECT_LT(t, reported.size());
+      EXPECT_EQ(reported[t], 0) << "triangle " << t << " reported twice";
+      reported[t] = 1;
+      ++calls;
+      return false;
+    });
+    for (std::size_t t = 0; t < c.mesh.triangles.size(); ++t) {
+      bool reaches = true;
+      for (const Slab& sl : slabs) {
+        double lo = 1e300, hi = -1e300;
+        for (auto v : c.mesh.triangles[t]) {
+          lo = std::min(lo, sl.axis.dot(c.mesh.vertices[v]));
+          hi = std::max(hi, sl.axis.dot(c.mesh.vertices[v]));
+        }
+        reaches = reaches && hi >= sl.lo && lo <= sl.hi;
+      }
+      if (reaches) {
+        EXPECT_EQ(reported[t], 1) << "trial " << trial << ": triangle " << t << " missed";
+        ++found_total;
+      }
+    }
+    // A plane through the clutter meets a curve of it, not its whole area.
+    if (trial % 3 == 0 && slabs.size() == 1) {
+      EXPECT_LT(calls, c.mesh.triangles.size() / 2);
+    }
+  }
+  EXPECT_GT(found_total, 100u);  // the slabs do pass through the clutter
+  // The callback stops the descent.
+  std::size_t seen = 0;
+  const Slab all{Vector3d::UnitZ(), -10.0, 10.0};
+  EXPECT_TRUE(env.forEachTriangleInSlabs(std::span<const Slab>(&all, 1),
+                                         [&](std::uint32_t) { return ++seen == 3; }));
+  EXPECT_EQ(seen, 3u);
+}
+
 TEST(collision_Model, TheGeometryHashFollowsEveryInput) {
   const Clutter c = clutter(0);
   const auto base = geometryHash(c.mesh, c.obstacle, c.solid);

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "collision_impl.hpp"
+#include "pair_traversal.hpp"
 
 namespace mkp::collision {
 namespace detail {
@@ -426,6 +427,25 @@ Eigen::AlignedBox3d CollisionEnvironment::box() const {
   for (const auto& b : impl_->obstacle_box)
     if (!b.isEmpty()) all.extend(b);
   return all;
+}
+
+bool CollisionEnvironment::forEachTriangleInSlabs(
+    std::span<const Slab> slabs, const std::function<bool(std::uint32_t)>& f) const {
+  const auto& env = *impl_;
+  return detail::forEachLeafNodeWhere(
+      env,
+      [&](const Eigen::Vector3d& c, const Eigen::Vector3d& h) {
+        for (const Slab& s : slabs) {
+          const double mid = s.axis.dot(c), reach = s.axis.cwiseAbs().dot(h);
+          if (mid + reach < s.lo || mid - reach > s.hi) return false;
+        }
+        return true;
+      },
+      [&](const ModelNode& node) {
+        for (std::uint32_t k = 0; k < node.count; ++k)
+          if (f(env.leaf_triangles[node.first + k])) return true;
+        return false;
+      });
 }
 
 std::uint32_t CollisionEnvironment::obstacleOfTriangle(std::size_t triangle) const {

@@ -117,12 +117,11 @@ bool forEachOverlappingLeafPair(const EnvironmentImpl& env, const Bvh& body,
   return false;
 }
 
-/// Calls leaf(env_triangle) for every triangle of an environment leaf whose box overlaps the box
-/// with axes R (columns), centre `centre` and half extents `half`, all in world frame. leaf
-/// returns true to stop the descent; returns true when a leaf stopped it.
-template <class Leaf>
-bool forEachLeafInBox(const EnvironmentImpl& env, const Eigen::Matrix3d& R,
-                      const Eigen::Vector3d& centre, const Eigen::Vector3d& half, Leaf&& leaf) {
+/// Descends the environment's tree into every node whose box `meets(centre, half)` and calls
+/// leaf(node) for each such leaf node; leaf returns true to stop the descent. Returns true when
+/// a leaf stopped it.
+template <class Meets, class Leaf>
+bool forEachLeafNodeWhere(const EnvironmentImpl& env, Meets&& meets, Leaf&& leaf) {
   if (env.nodes.empty()) return false;
   thread_local std::vector<std::uint32_t> stack;
   stack.assign(1, 0);
@@ -132,20 +131,37 @@ bool forEachLeafInBox(const EnvironmentImpl& env, const Eigen::Matrix3d& R,
     stack.pop_back();
     const ModelNode& node = env.nodes[id];
     nodeBox(node, c, h);
-    if (fcl::obbDisjoint(R, Eigen::Vector3d(centre - c), h, half)) continue;
+    if (!meets(c, h)) continue;
     if (node.count == 0) {
       stack.push_back(node.first + 1);
       stack.push_back(node.first);
       continue;
     }
-    const unsigned planes =
-        leafPlanesReached(env, node, (1u << kLeafTriangles) - 1, R, centre, half);
-    for (std::uint32_t k = 0; k < node.count; ++k) {
-      if (!(planes & (1u << k))) continue;
-      if (leaf(static_cast<int>(env.leaf_triangles[node.first + k]))) return true;
-    }
+    if (leaf(node)) return true;
   }
   return false;
+}
+
+/// Calls leaf(env_triangle) for every triangle of an environment leaf whose box overlaps the box
+/// with axes R (columns), centre `centre` and half extents `half`, all in world frame. leaf
+/// returns true to stop the descent; returns true when a leaf stopped it.
+template <class Leaf>
+bool forEachLeafInBox(const EnvironmentImpl& env, const Eigen::Matrix3d& R,
+                      const Eigen::Vector3d& centre, const Eigen::Vector3d& half, Leaf&& leaf) {
+  return forEachLeafNodeWhere(
+      env,
+      [&](const Eigen::Vector3d& c, const Eigen::Vector3d& h) {
+        return !fcl::obbDisjoint(R, Eigen::Vector3d(centre - c), h, half);
+      },
+      [&](const ModelNode& node) {
+        const unsigned planes =
+            leafPlanesReached(env, node, (1u << kLeafTriangles) - 1, R, centre, half);
+        for (std::uint32_t k = 0; k < node.count; ++k) {
+          if (!(planes & (1u << k))) continue;
+          if (leaf(static_cast<int>(env.leaf_triangles[node.first + k]))) return true;
+        }
+        return false;
+      });
 }
 
 }  // namespace mkp::collision::detail

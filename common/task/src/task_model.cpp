@@ -620,52 +620,58 @@ LateralShadow lateralShadow(const TaskModel& model, const Eigen::Vector3d& p_WE,
   // triangle wholly on one side of it cannot reach the line, whatever the clipping.
   // (A zero normal, E straight above G, skips nothing.)
   const Eigen::Vector3d split = lat.cross(p_WE - p_WG);
+  std::vector<std::uint32_t> occluders = obstacles;
+  std::sort(occluders.begin(), occluders.end());
+  const double front = cE + 1e-4, back = cG - 1e-4;
+  // Only the triangles that reach the splitting plane between the eye and the target count: the
+  // tree finds them along the plane's cut through the surfaces, where a scan of the occluders'
+  // triangles grew with the mock-up's size (53 ms an activation at 3 M triangles).
+  const collision::Slab slabs[] = {{split, split.dot(p_WG), split.dot(p_WG)}, {n, front, back}};
   SmallPolygon poly;
-  for (std::uint32_t o : obstacles) {
-    if (o >= model.obstacleCount()) continue;
-    for (std::uint32_t t : model.obstacleTriangles(o)) {
-      const auto tri = env.triangle(t);
-      const Eigen::Vector3d v0 = env.vertex(tri[0]);
-      const Eigen::Vector3d v1 = env.vertex(tri[1]);
-      const Eigen::Vector3d v2 = env.vertex(tri[2]);
-      const double s0 = split.dot(v0 - p_WG), s1 = split.dot(v1 - p_WG), s2 = split.dot(v2 - p_WG);
-      if ((s0 > 0 && s1 > 0 && s2 > 0) || (s0 < 0 && s1 < 0 && s2 < 0)) continue;
-      const double front = cE + 1e-4, back = cG - 1e-4;
-      poly.p[0] = v0;
-      poly.p[1] = v1;
-      poly.p[2] = v2;
-      poly.n = 3;
-      clipAgainst(poly, n, front);  // in front of the eye
-      if (poly.n < 3) continue;
-      clipAgainst(poly, -n, -back);  // before the target
-      if (poly.n < 3) continue;
-      // Central projection from G onto the plane n.x = cE, in (lateral, z) coordinates.
-      double lo = 1e300, hi = -1e300;
-      const std::size_t m = poly.n;
-      std::array<Eigen::Vector2d, 5> q;
-      for (std::size_t i = 0; i < m; ++i) {
-        const Eigen::Vector3d d = poly.p[i] - p_WG;
-        const double tpar = (cE - cG) / n.dot(d);
-        const Eigen::Vector3d p = p_WG + tpar * d - p_WE;
-        q[i] = Eigen::Vector2d(lat.dot(p), p.z());
-      }
-      // Cut the convex polygon q by the line z = 0 (eye height).
-      for (std::size_t i = 0; i < m; ++i) {
-        const Eigen::Vector2d& a = q[i];
-        const Eigen::Vector2d& b = q[(i + 1) % m];
-        if (a.y() == 0) {
-          lo = std::min(lo, a.x());
-          hi = std::max(hi, a.x());
-        }
-        if ((a.y() < 0 && b.y() > 0) || (a.y() > 0 && b.y() < 0)) {
-          const double x = a.x() + (b.x() - a.x()) * (-a.y() / (b.y() - a.y()));
-          lo = std::min(lo, x);
-          hi = std::max(hi, x);
-        }
-      }
-      if (lo <= hi) intervals.emplace_back(lo, hi);
+  env.forEachTriangleInSlabs(slabs, [&](std::uint32_t t) {
+    if (!std::binary_search(occluders.begin(), occluders.end(), env.obstacleOfTriangle(t)))
+      return false;
+    const auto tri = env.triangle(t);
+    const Eigen::Vector3d v0 = env.vertex(tri[0]);
+    const Eigen::Vector3d v1 = env.vertex(tri[1]);
+    const Eigen::Vector3d v2 = env.vertex(tri[2]);
+    const double s0 = split.dot(v0 - p_WG), s1 = split.dot(v1 - p_WG), s2 = split.dot(v2 - p_WG);
+    if ((s0 > 0 && s1 > 0 && s2 > 0) || (s0 < 0 && s1 < 0 && s2 < 0)) return false;
+    poly.p[0] = v0;
+    poly.p[1] = v1;
+    poly.p[2] = v2;
+    poly.n = 3;
+    clipAgainst(poly, n, front);  // in front of the eye
+    if (poly.n < 3) return false;
+    clipAgainst(poly, -n, -back);  // before the target
+    if (poly.n < 3) return false;
+    // Central projection from G onto the plane n.x = cE, in (lateral, z) coordinates.
+    double lo = 1e300, hi = -1e300;
+    const std::size_t m = poly.n;
+    std::array<Eigen::Vector2d, 5> q;
+    for (std::size_t i = 0; i < m; ++i) {
+      const Eigen::Vector3d d = poly.p[i] - p_WG;
+      const double tpar = (cE - cG) / n.dot(d);
+      const Eigen::Vector3d p = p_WG + tpar * d - p_WE;
+      q[i] = Eigen::Vector2d(lat.dot(p), p.z());
     }
-  }
+    // Cut the convex polygon q by the line z = 0 (eye height).
+    for (std::size_t i = 0; i < m; ++i) {
+      const Eigen::Vector2d& a = q[i];
+      const Eigen::Vector2d& b = q[(i + 1) % m];
+      if (a.y() == 0) {
+        lo = std::min(lo, a.x());
+        hi = std::max(hi, a.x());
+      }
+      if ((a.y() < 0 && b.y() > 0) || (a.y() > 0 && b.y() < 0)) {
+        const double x = a.x() + (b.x() - a.x()) * (-a.y() / (b.y() - a.y()));
+        lo = std::min(lo, x);
+        hi = std::max(hi, x);
+      }
+    }
+    if (lo <= hi) intervals.emplace_back(lo, hi);
+    return false;
+  });
   if (intervals.empty()) return out;
   std::sort(intervals.begin(), intervals.end());
   // Merge and find the component containing 0.

@@ -17,6 +17,7 @@
 #include <Eigen/Geometry>
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <span>
 #include <vector>
@@ -40,6 +41,13 @@ struct BodyImpl;
 /// duct or a hollow lining would otherwise contain everything inside it). Every triangle takes
 /// part in the crossing tests, so a member crossing a skin still collides, and an obstacle of any
 /// kind lying wholly inside a member is still found.
+/// The points x with lo <= axis . x <= hi (a plane when lo == hi): a region a query can
+/// descend the environment's tree with (CollisionEnvironment::forEachTriangleInSlabs).
+struct Slab {
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();
+  double lo = 0.0, hi = 0.0;
+};
+
 class CollisionEnvironment {
  public:
   /// Builds the model in memory of its own (ModelBuild). `obstacle_of_triangle[i]` is the
@@ -89,6 +97,12 @@ class CollisionEnvironment {
   /// Indices of the obstacles whose solid encloses p_WQ (ray parity over the triangles that bound
   /// a solid, majority of three rays, BVH-accelerated: O(log n + hits)).
   [[nodiscard]] std::vector<std::uint32_t> obstaclesContaining(const Eigen::Vector3d& p_WQ) const;
+  /// Calls `f(triangle)` for the triangles of every leaf of the tree whose box meets all
+  /// `slabs` (a superset of the triangles that do: the caller tests each), in no set order,
+  /// until `f` returns true; returns whether it did. A thin slab meets the surfaces along a
+  /// curve: O(log n + k) where a scan of an obstacle's triangles is O(n).
+  bool forEachTriangleInSlabs(std::span<const Slab> slabs,
+                              const std::function<bool(std::uint32_t)>& f) const;
 
   /// Implementation access for the queries in this library; not for users.
   [[nodiscard]] const detail::EnvironmentImpl& impl() const { return *impl_; }
