@@ -61,6 +61,7 @@ struct Options {
   double timeout_s = 900;
   std::string tmp;
   bool compare_formats = false;
+  bool keep = false;
 };
 
 std::vector<std::size_t> parseSizes(const std::string& list) {
@@ -86,6 +87,7 @@ std::string label(std::size_t n) { return fmt::format("{:g} M", static_cast<doub
 /// The temporary folder of the run, removed however the program ends (but SIGKILL).
 struct TempDir {
   fs::path path;
+  bool keep = false;
   explicit TempDir(const std::string& parent) {
     const fs::path base = parent.empty() ? fs::temp_directory_path() : fs::path(parent);
     std::string tmpl = (base / "bench_scale_XXXXXX").string();
@@ -95,6 +97,7 @@ struct TempDir {
     path = tmpl;
   }
   ~TempDir() {
+    if (keep) return;
     std::error_code ec;
     fs::remove_all(path, ec);
   }
@@ -342,6 +345,7 @@ int run(const Options& o) {
       o.smoke ? std::vector<std::size_t>{100000} : parseSizes(o.sizes);
   const MeshFormat format = parseFormat(o.format);
   TempDir tmp(o.tmp);
+  tmp.keep = o.keep;
   if (o.compare_formats) return compareFormats(sizes, tmp.path);
 
   // The binaries as the other benchmarks and scripts find them: $MKP_BIN_DIR, else beside us.
@@ -430,7 +434,12 @@ int run(const Options& o) {
     printSize(s, agents);
     std::fflush(stdout);
     results.push_back(std::move(s));
-    fs::remove_all(dir, ec);  // the mesh and its cached model: GBs at 10 M
+    if (o.keep) {
+      fmt::print("  kept: {} (solve.json, contact.json, the mesh, the caches, the reports)\n",
+                 dir.string());
+    } else {
+      fs::remove_all(dir, ec);  // the mesh and its cached model: GBs at 10 M
+    }
   }
   if (g_interrupted) {
     fmt::print(stderr, "bench_scale: interrupted; the sessions were stopped\n");
@@ -507,6 +516,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--tmp", o.tmp,
                  "Folder for the temporary meshes and caches (default $TMPDIR or /tmp)");
+  app.add_flag("--keep", o.keep,
+               "Keep each size's folder (scenes, mesh, caches, reports) to rerun a session by hand");
   app.add_flag("--compare-formats", o.compare_formats,
                "Time the mesh loader on glb, STL and OBJ at --sizes instead of the sessions");
   try {

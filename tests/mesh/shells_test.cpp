@@ -5,6 +5,7 @@
 
 #include <numbers>
 #include <numeric>
+#include <random>
 
 #include "mkp/mesh/tri_mesh.hpp"
 #include "shell_meshes.hpp"
@@ -99,6 +100,32 @@ TEST(mesh_Shells, ATriangleSoupIsWeldedBeforeItIsClassified) {
   const auto unwelded = classifyShells(soup, 1e-12);
   EXPECT_EQ(unwelded.component_kind.size(), 12u);
   EXPECT_EQ(unwelded.overall(), ShellKind::kSurface);
+}
+
+TEST(mesh_Shells, WeldingFindsCopiesAcrossEveryCellFace) {
+  // A refined box as a soup, each facet's vertices moved by up to 0.45 tol in a random direction:
+  // every corner's copies lie within 0.9 tol of each other, and many corners sit on the welding
+  // grid's cell faces (coordinates on multiples of 0.05 m, tol 1e-4 m), so a copy is often in a
+  // neighbouring cell. Missing one would split or open the box.
+  const double tol = 1e-4;
+  const TriMesh box = refined(makeBox(Vector3d(1.6, 1.0, 1.2)), 3);
+  std::mt19937 rng(11);
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::uniform_real_distribution<double> u(0.0, 0.45 * tol);
+  TriMesh soup;
+  for (const auto& t : box.triangles) {
+    const auto base = static_cast<std::uint32_t>(soup.vertices.size());
+    for (int k = 0; k < 3; ++k) {
+      const Vector3d dir = Vector3d(g(rng), g(rng), g(rng)).normalized();
+      soup.vertices.push_back(box.vertices[t[k]] + u(rng) * dir);
+    }
+    soup.triangles.push_back({base, base + 1, base + 2});
+  }
+  const auto c = classifyShells(soup, tol);
+  ASSERT_EQ(c.component_kind.size(), 1u);
+  EXPECT_EQ(c.overall(), ShellKind::kSolid);
+  EXPECT_EQ(c.degenerate_triangles, 0u);
+  EXPECT_EQ(c.duplicate_triangles, 0u);
 }
 
 TEST(mesh_Shells, ComponentsOfOneMeshAreClassifiedApart) {

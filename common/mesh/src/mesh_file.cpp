@@ -7,8 +7,11 @@
 #include <fmt/format.h>
 
 #include <assimp/Importer.hpp>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <set>
 #include <string>
@@ -74,19 +77,60 @@ const aiScene& readScene(const std::filesystem::path& path, double scale,
   return *scene;
 }
 
+/// Exact-position welding across faces and sub-meshes: assimp keeps vertices apart when their
+/// normals differ (every STL facet carries its own), which would leave a closed solid open. An
+/// open-addressing table over the vertices' bits (a tree map spent a large file's load in cache
+/// misses); vertices keep the order of their first use.
+class VertexWelder {
+ public:
+  explicit VertexWelder(TriMesh& mesh) : mesh_(mesh) { slots_.assign(1024, kEmpty); }
+  Index weld(const Eigen::Vector3d& q) {
+    // + 0.0 makes -0 and +0 one position, as comparing them does.
+    const Eigen::Vector3d p(q.x() + 0.0, q.y() + 0.0, q.z() + 0.0);
+    const std::size_t mask = slots_.size() - 1;
+    for (std::size_t i = hash(p) & mask;; i = (i + 1) & mask) {
+      const Index v = slots_[i];
+      if (v == kEmpty) {
+        const auto added = static_cast<Index>(mesh_.vertices.size());
+        mesh_.vertices.push_back(p);
+        slots_[i] = added;
+        if (2 * mesh_.vertices.size() > slots_.size()) grow();
+        return added;
+      }
+      if (mesh_.vertices[v] == p) return v;
+    }
+  }
+
+ private:
+  static constexpr Index kEmpty = std::numeric_limits<Index>::max();
+  static std::size_t hash(const Eigen::Vector3d& p) {
+    std::uint64_t h = 1469598103934665603ull;
+    for (int k = 0; k < 3; ++k) h = (h ^ std::bit_cast<std::uint64_t>(p[k])) * 1099511628211ull;
+    return static_cast<std::size_t>(h ^ (h >> 31));
+  }
+  void grow() {
+    std::vector<Index> old(slots_.size() * 2, kEmpty);
+    old.swap(slots_);
+    const std::size_t mask = slots_.size() - 1;
+    for (Index v = 0; v < mesh_.vertices.size(); ++v) {
+      std::size_t i = hash(mesh_.vertices[v]) & mask;
+      while (slots_[i] != kEmpty) i = (i + 1) & mask;
+      slots_[i] = v;
+    }
+  }
+  TriMesh& mesh_;
+  std::vector<Index> slots_;
+};
+
 struct Collected {
   TriMesh mesh;
   std::size_t triangle_faces = 0;  // triangles seen in the file, degenerate or not
-  // Exact-position welding across faces and sub-meshes: assimp keeps vertices apart when their
-  // normals differ (every STL facet carries its own), which would leave a closed solid open.
-  std::map<std::array<double, 3>, Index> index_of;
+  VertexWelder welder{mesh};       // refers to `mesh`: a Collected stays where it was made
 
-  Index weld(const Eigen::Vector3d& p) {
-    const auto [it, inserted] =
-        index_of.try_emplace({p.x(), p.y(), p.z()}, static_cast<Index>(mesh.vertices.size()));
-    if (inserted) mesh.vertices.push_back(p);
-    return it->second;
-  }
+  Collected() = default;
+  Collected(const Collected&) = delete;
+  Collected& operator=(const Collected&) = delete;
+  Index weld(const Eigen::Vector3d& p) { return welder.weld(p); }
 };
 
 /// The triangles of one node's meshes, placed by X_WN (the node in the file's frame).
@@ -257,7 +301,7 @@ TriMesh loadMeshFile(const std::filesystem::path& path, double scale) {
   Collected out;
   collect(scene, *scene.mRootNode, Eigen::Affine3d::Identity(), scale, out);
   checkNotEmpty(path, out.triangle_faces, !out.mesh.triangles.empty());
-  return out.mesh;
+  return std::move(out.mesh);
 }
 
 std::vector<MeshPart> loadMeshParts(const std::filesystem::path& path, double scale) {

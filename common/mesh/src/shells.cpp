@@ -7,59 +7,125 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
-#include <unordered_map>
 
 namespace mkp::mesh {
 namespace {
 
 using Index = std::uint32_t;
 
-/// Welds vertices closer than `tol` (a hash grid of cells `tol` wide; a vertex joins the first
-/// earlier representative within `tol` in the 27 cells around it). Returns the representative
-/// of every vertex.
-std::vector<Index> weldVertices(const std::vector<Eigen::Vector3d>& vertices, double tol) {
-  struct CellHash {
-    std::size_t operator()(const std::array<std::int64_t, 3>& c) const {
-      std::uint64_t h = 1469598103934665603ull;
-      for (const std::int64_t v : c) h = (h ^ static_cast<std::uint64_t>(v)) * 1099511628211ull;
-      return static_cast<std::size_t>(h);
+constexpr Index kNone = std::numeric_limits<Index>::max();
+
+/// The welding grid's cells that hold a representative, each with its representatives in the
+/// order they came: open addressing over a flat array and one link per vertex, where a node-based
+/// map with a vector per cell spent most of a large mesh's classification in the allocator.
+class CellLists {
+ public:
+  using Cell = std::array<std::int64_t, 3>;
+  explicit CellLists(std::size_t vertices) : next_(vertices, kNone) {
+    std::size_t capacity = 16;
+    while (capacity < vertices + vertices / 2) capacity *= 2;
+    slots_.assign(capacity, Slot{});
+    mask_ = capacity - 1;
+  }
+  /// The first representative of `cell`, kNone when it has none; next(r) walks the rest.
+  [[nodiscard]] Index first(const Cell& cell) const {
+    for (std::size_t i = hash(cell) & mask_;; i = (i + 1) & mask_) {
+      const Slot& s = slots_[i];
+      if (s.head == kNone) return kNone;
+      if (s.cell[0] == cell[0] && s.cell[1] == cell[1] && s.cell[2] == cell[2]) return s.head;
     }
+  }
+  [[nodiscard]] Index next(Index r) const { return next_[r]; }
+  void add(const Cell& cell, Index v) {
+    for (std::size_t i = hash(cell) & mask_;; i = (i + 1) & mask_) {
+      Slot& s = slots_[i];
+      if (s.head == kNone) {
+        s = Slot{cell, v, v};
+        return;
+      }
+      if (s.cell[0] == cell[0] && s.cell[1] == cell[1] && s.cell[2] == cell[2]) {
+        next_[s.tail] = v;
+        s.tail = v;
+        return;
+      }
+    }
+  }
+
+ private:
+  struct Slot {
+    Cell cell{};
+    Index head = kNone, tail = kNone;
   };
-  std::unordered_map<std::array<std::int64_t, 3>, std::vector<Index>, CellHash> grid;
-  grid.reserve(vertices.size());
+  static std::size_t hash(const Cell& c) {
+    std::uint64_t h = 1469598103934665603ull;
+    for (const std::int64_t v : c) h = (h ^ static_cast<std::uint64_t>(v)) * 1099511628211ull;
+    return static_cast<std::size_t>(h ^ (h >> 29));
+  }
+  std::vector<Slot> slots_;
+  std::vector<Index> next_;
+  std::size_t mask_ = 0;
+};
+
+/// Welds vertices closer than `tol`: a vertex joins the first earlier representative within
+/// `tol` found in the cells around it (a hash grid). Returns the representative of every vertex.
+std::vector<Index> weldVertices(const std::vector<Eigen::Vector3d>& vertices, double tol) {
+  // Cells twice `tol` wide: a point within `tol` of p lies, on each axis, in p's cell or in the
+  // neighbour on the side of p's nearer face, so 8 cells are read where cells `tol` wide need 27
+  // (each a cache miss on a large mesh).
+  CellLists grid(vertices.size());
   std::vector<Index> rep(vertices.size());
-  const double inv = 1.0 / tol;
+  const double inv = 0.5 / tol;
   const double tol2 = tol * tol;
   for (std::size_t i = 0; i < vertices.size(); ++i) {
     const Eigen::Vector3d& p = vertices[i];
-    // Clamped before the cast: a coordinate far beyond the grid's range (1e300 m in a fuzzed
-    // file) must not overflow it; such vertices share the outermost cells, still compared exactly.
-    auto at = [inv](double v) {
-      return static_cast<std::int64_t>(std::clamp(std::floor(v * inv), -4e18, 4e18));
-    };
-    const std::array<std::int64_t, 3> cell{at(p.x()), at(p.y()), at(p.z())};
+    CellLists::Cell cell{}, side{};
+    for (int k = 0; k < 3; ++k) {
+      // Clamped before the cast: a coordinate far beyond the grid's range (1e300 m in a fuzzed
+      // file) must not overflow it; such vertices share the outermost cells, compared exactly.
+      const double scaled = p[k] * inv;
+      const double c = std::clamp(std::floor(scaled), -4e18, 4e18);
+      cell[static_cast<std::size_t>(k)] = static_cast<std::int64_t>(c);
+      side[static_cast<std::size_t>(k)] = scaled - c < 0.5 ? -1 : 1;
+    }
     bool found = false;
-    for (std::int64_t dx = -1; dx <= 1 && !found; ++dx) {
-      for (std::int64_t dy = -1; dy <= 1 && !found; ++dy) {
-        for (std::int64_t dz = -1; dz <= 1 && !found; ++dz) {
-          const auto it = grid.find({cell[0] + dx, cell[1] + dy, cell[2] + dz});
-          if (it == grid.end()) continue;
-          for (const Index r : it->second) {
-            if ((vertices[r] - p).squaredNorm() <= tol2) {
-              rep[i] = r;
-              found = true;
-              break;
-            }
-          }
+    for (int corner = 0; corner < 8 && !found; ++corner) {
+      const CellLists::Cell at{cell[0] + ((corner & 1) ? side[0] : 0),
+                               cell[1] + ((corner & 2) ? side[1] : 0),
+                               cell[2] + ((corner & 4) ? side[2] : 0)};
+      for (Index r = grid.first(at); r != kNone; r = grid.next(r)) {
+        if ((vertices[r] - p).squaredNorm() <= tol2) {
+          rep[i] = r;
+          found = true;
+          break;
         }
       }
     }
     if (!found) {
       rep[i] = static_cast<Index>(i);
-      grid[cell].push_back(static_cast<Index>(i));
+      grid.add(cell, static_cast<Index>(i));
     }
   }
   return rep;
+}
+
+/// Sorts `items` by `bucketOf(item)` (below `buckets`), then within each bucket by operator<:
+/// the order of one std::sort when the bucket is the leading part of the order. A counting pass
+/// is O(n) where a comparison sort of millions of edges was a quarter of a large mesh's
+/// classification; the buckets left to sort hold a few items each.
+template <class T, class BucketOf>
+void bucketSort(std::vector<T>& items, std::size_t buckets, BucketOf bucketOf) {
+  std::vector<std::size_t> start(buckets + 1, 0);
+  for (const T& x : items) ++start[bucketOf(x) + 1];
+  for (std::size_t b = 0; b < buckets; ++b) start[b + 1] += start[b];
+  std::vector<T> sorted(items.size());
+  std::vector<std::size_t> at(start.begin(), start.end() - 1);
+  for (const T& x : items) sorted[at[bucketOf(x)]++] = x;
+  for (std::size_t b = 0; b < buckets; ++b) {
+    if (start[b + 1] - start[b] > 1)
+      std::sort(sorted.begin() + static_cast<std::ptrdiff_t>(start[b]),
+                sorted.begin() + static_cast<std::ptrdiff_t>(start[b + 1]));
+  }
+  items = std::move(sorted);
 }
 
 struct UnionFind {
@@ -122,7 +188,7 @@ Topology topologyOf(const TriMesh& mesh, double tol) {
       std::sort(key.begin(), key.end());
       sorted.emplace_back(key, static_cast<Index>(t));
     }
-    std::sort(sorted.begin(), sorted.end());
+    bucketSort(sorted, mesh.vertices.size(), [](const auto& e) { return e.first[0]; });
     // Equal keys sort by triangle index: the earliest of a run keeps counting.
     std::size_t run = 0;
     for (std::size_t i = 1; i < sorted.size(); ++i) {
@@ -151,7 +217,7 @@ Topology topologyOf(const TriMesh& mesh, double tol) {
       edges.push_back({(std::uint64_t{lo} << 32) | hi, static_cast<Index>(t), a == lo});
     }
   }
-  std::sort(edges.begin(), edges.end());
+  bucketSort(edges, mesh.vertices.size(), [](const Edge& e) { return e.key >> 32; });
   for (std::size_t i = 0; i < edges.size();) {
     std::size_t j = i + 1;
     for (; j < edges.size() && edges[j].key == edges[i].key; ++j)
