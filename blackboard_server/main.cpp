@@ -79,8 +79,8 @@ static int run(int argc, char** argv) {
          "Solve predicate: auto (the task predicate), none (never), still:K (still for K ticks)")
       ->capture_default_str();
   app.add_option("--model-cache", model_cache,
-                 "Folder of the collision-model cache, keyed by the geometry's hash (\"off\": "
-                 "none; default $MKP_MODEL_CACHE, else $XDG_CACHE_HOME/mkp/models or "
+                 "Folder of the collision-model and mesh-file caches, keyed by the content's hash "
+                 "(\"off\": none; default $MKP_MODEL_CACHE, else $XDG_CACHE_HOME/mkp/models or "
                  "~/.cache/mkp/models)")
       ->capture_default_str();
   app.add_flag("--no-spawn", no_spawn,
