@@ -3,7 +3,7 @@
 # CMakeLists.txt with ONE call:
 #
 #   mkp_agent(NAME CLASS <C++ class> [ORDER n] [RATE n] [PAUSED] [NOT_DEFAULT] [VERSION v]
-#             [DESCRIPTION "text for --help"] [LIBS extra libraries])
+#             [DESCRIPTION "text for --help"] [LIBS extra libraries] [SOURCES more .cpp files])
 #
 # From that call the build makes the core library mkp::NAME_core, the process NAME in build/bin
 # (a generated main around mkp::runtime::runAgent), and, for every agent not marked NOT_DEFAULT:
@@ -13,7 +13,7 @@
 set(MKP_AGENTS_DIR ${CMAKE_CURRENT_SOURCE_DIR} CACHE INTERNAL "")
 
 function(mkp_agent name)
-  cmake_parse_arguments(A "PAUSED;NOT_DEFAULT" "CLASS;ORDER;RATE;VERSION;DESCRIPTION" "LIBS" ${ARGN})
+  cmake_parse_arguments(A "PAUSED;NOT_DEFAULT" "CLASS;ORDER;RATE;VERSION;DESCRIPTION" "LIBS;SOURCES" ${ARGN})
   if(NOT A_CLASS)
     message(FATAL_ERROR "mkp_agent(${name}): CLASS is required")
   endif()
@@ -25,7 +25,7 @@ function(mkp_agent name)
       set(A_${key} ${value})
     endif()
   endforeach()
-  add_library(mkp_${name}_core STATIC ${name}_core.cpp)
+  add_library(mkp_${name}_core STATIC ${name}_core.cpp ${A_SOURCES})
   add_library(mkp::${name}_core ALIAS mkp_${name}_core)
   target_include_directories(mkp_${name}_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(mkp_${name}_core PUBLIC mkp::agent mkp::task ${A_LIBS} PRIVATE mkp::options)
