@@ -128,10 +128,13 @@ static int run(int argc, char** argv) {
     }
     // Before the run: a path it could not write is bad input, not a failure after the solve.
     if (!cfg.gltf.empty()) mkp::gltf_export::checkWritable(cfg.gltf);
-    mkp::server::Server server(std::move(cfg), std::move(scene), std::move(check));
+    // Before the server makes its segments (with the model, seconds for a large mock-up): a
+    // signal from then on ends the run through its cleanup, where the default action left the
+    // segments in /dev/shm. During the scene's load there is nothing to clean up yet.
     std::signal(SIGINT, onSignal);
     std::signal(SIGTERM, onSignal);
     std::signal(SIGPIPE, SIG_IGN);
+    mkp::server::Server server(std::move(cfg), std::move(scene), std::move(check));
     return server.run();
   } catch (const std::exception& e) {
     fmt::print(stderr, "blackboard_server: {}\n", e.what());

@@ -4,10 +4,13 @@
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 
+#include <array>
+#include <csignal>
 #include <fstream>
 #include <iomanip>
 #include <sstream>
 
+#include "mkp/board_scene/board_scene.hpp"
 #include "session.hpp"
 
 namespace mkp::testing {
@@ -62,6 +65,86 @@ TEST_F(ModelSegment, EveryAgentMapsTheServersModelAndNothingIsLeftBehind) {
   EXPECT_FALSE(fs::exists(segment)) << "the model segment outlived its server";
   EXPECT_NE(s.serverErr().find("collision model of 12 triangles built"), std::string::npos)
       << s.serverErr();
+}
+
+TEST_F(ModelSegment, AnyClientMapsTheSessionsModelAsAnEnvironment) {
+  // What the agents' shell and the viewer's sampler both call: the model segment viewed in
+  // place, the server's triangles and hash, and the obstacles' boxes there without any mesh.
+  Session s(dir, {{"a", 1, {}}}, {"--max-ticks", "0", "--solve", "none", "--model-cache", "off"});
+  ASSERT_TRUE(s.waitAttached({"a"})) << s.serverErr();
+  const bb::StaticScene params = s.board().sceneView().params();
+  const auto env = bb::sessionEnvironment(s.board());
+  ASSERT_NE(env, nullptr);
+  EXPECT_EQ(env->triangleCount(), params.triangle_count);
+  EXPECT_EQ(env->geometryHash(), params.model_hash);
+  EXPECT_EQ(env->obstacleCount(), params.obstacle_count);
+  EXPECT_EQ(env->model().size(), params.model_bytes);
+  ASSERT_EQ(s.ctl({"stop"}).code, 0);
+  ASSERT_EQ(s.waitEnd(), 1) << s.serverErr();
+}
+
+// A binary STL of a box whose faces are n x n grids of squares (12 n^2 triangles).
+void writeGridBox(const fs::path& file, int n) {
+  std::ofstream out(file, std::ios::binary);
+  const char header[80] = "model_segment_test grid box";
+  out.write(header, sizeof(header));
+  const auto count = static_cast<std::uint32_t>(12 * n * n);
+  out.write(reinterpret_cast<const char*>(&count), 4);
+  auto facet = [&](const std::array<std::array<float, 3>, 3>& v) {
+    const float zero[3] = {0, 0, 0};
+    out.write(reinterpret_cast<const char*>(zero), sizeof(zero));
+    for (const auto& p : v) out.write(reinterpret_cast<const char*>(p.data()), 12);
+    const std::uint16_t attribute = 0;
+    out.write(reinterpret_cast<const char*>(&attribute), 2);
+  };
+  // Face `axis` at `side` (0 or 1) of the unit cube, wound outward.
+  for (int axis = 0; axis < 3; ++axis) {
+    for (int side = 0; side < 2; ++side) {
+      const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+      for (int i = 0; i < n; ++i) {
+        for (int j = 0; j < n; ++j) {
+          auto at = [&](int a, int b) {
+            std::array<float, 3> p{};
+            p[static_cast<std::size_t>(axis)] = static_cast<float>(side);
+            p[static_cast<std::size_t>(u)] = static_cast<float>(a) / static_cast<float>(n);
+            p[static_cast<std::size_t>(v)] = static_cast<float>(b) / static_cast<float>(n);
+            return p;
+          };
+          const auto p00 = at(i, j), p10 = at(i + 1, j), p11 = at(i + 1, j + 1), p01 = at(i, j + 1);
+          if (side == 1) {
+            facet({p00, p10, p11});
+            facet({p00, p11, p01});
+          } else {
+            facet({p00, p11, p10});
+            facet({p00, p01, p11});
+          }
+        }
+      }
+    }
+  }
+}
+
+TEST_F(ModelSegment, ASignalWhileTheSegmentsAreMadeLeavesNothingBehind) {
+  // A mesh large enough that the segments take a while to make and fill; SIGTERM as soon as the
+  // first of them (the model's) is there. The server must end through its cleanup.
+  writeGridBox(dir.path() / "box.stl", 160);  // 307,200 triangles
+  std::ofstream(dir.path() / "scene.json") << R"({"name": "signal_during_setup",
+    "obstacles": [{"name": "box", "mesh": "box.stl", "pose": {"xyz": [2.0, 0.0, 0.0]}}],
+    "target": {"xyz": [4.0, 0.0, 1.0]}})";
+  const std::string session = uniqueSession("sigsetup");
+  const Child c =
+      spawn({(binDir() / "blackboard_server").string(), "--scene", path("scene.json"), "--session",
+             session, "--max-ticks", "0", "--solve", "none", "--quiet", "--model-cache", "off"},
+            dir.path(), "server");
+  const fs::path model = "/dev/shm/" + bb::modelSegmentName(session);
+  const bool seen = eventually([&] { return fs::exists(model); }, 60s);
+  kill(c.pid, SIGTERM);
+  const auto code = waitExit(c.pid, 60s);
+  if (!code) killAndReap(c.pid);
+  ASSERT_TRUE(seen) << readFile(c.err);
+  ASSERT_TRUE(code.has_value()) << "the server did not stop";
+  EXPECT_LT(*code, 128) << "killed by the signal, not ended by it: " << readFile(c.err);
+  EXPECT_TRUE(shmLeftovers(session).empty());
 }
 
 TEST_F(ModelSegment, AnAgentSwappedInMapsTheSameModel) {

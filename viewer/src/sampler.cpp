@@ -159,8 +159,11 @@ struct Sampler::Impl {
     const bb::SceneView scene = board->sceneView();
     std::shared_ptr<const task::TaskModel> model;
     try {
-      model =
-          std::make_shared<const task::TaskModel>(task::TaskModel::fromScene(bb::sceneOf(scene)));
+      // The session's model, mapped, when there is one: no tree of the mock-up is built here.
+      const auto environment = bb::sessionEnvironment(*board);
+      model = std::make_shared<const task::TaskModel>(task::TaskModel::fromScene(
+          bb::sceneOf(scene, environment ? bb::SceneMeshes::kWithout : bb::SceneMeshes::kWith),
+          environment));
     } catch (const std::exception& e) {
       log(fmt::format(
           "no collision model for this scene ({}): members and cone are drawn unchecked",

@@ -24,29 +24,6 @@ namespace mkp::runtime {
 
 namespace {
 
-// The session's collision model, mapped read-only from the server's model segment: no agent
-// builds a tree of the environment. Null when the session has none (a scene without triangles).
-std::shared_ptr<const collision::CollisionEnvironment> sharedEnvironment(
-    const bb::ClientBlackboard& board) {
-  const bb::StaticScene& params = board.sceneView().params();
-  if (params.model_bytes == 0) return nullptr;
-  auto segment = std::make_shared<bb::Segment>(board.openModel());
-  const std::span<const std::byte> bytes(static_cast<const std::byte*>(segment->data()),
-                                         segment->size());
-  try {
-    auto env = std::make_shared<const collision::CollisionEnvironment>(
-        collision::CollisionEnvironment::view(bytes, segment));
-    if (env->geometryHash() != params.model_hash) {
-      throw std::invalid_argument("it is the model of another scene");
-    }
-    return env;
-  } catch (const std::invalid_argument& e) {
-    throw bb::BlackboardError(bb::ErrorCode::kLayoutMismatch,
-                              fmt::format("the collision model /dev/shm/{}: {}",
-                                          bb::modelSegmentName(board.session()), e.what()));
-  }
-}
-
 volatile std::sig_atomic_t g_terminate = 0;
 void onTerminate(int) { g_terminate = 1; }
 
@@ -323,7 +300,7 @@ int runAgent(int argc, char** argv, const agent::Info& info, const agent::Factor
       try {
         // With the session's model mapped, the scene comes without its meshes: the model holds
         // them once for every process.
-        auto environment = sharedEnvironment(*bb);
+        auto environment = bb::sessionEnvironment(*bb);
         const scene::Scene scene = bb::sceneOf(
             bb->sceneView(), environment ? bb::SceneMeshes::kWithout : bb::SceneMeshes::kWith);
         agent = factory(agent::Context{scene, opt.extra, opt.session, opt.slot, environment});

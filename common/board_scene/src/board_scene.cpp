@@ -146,6 +146,27 @@ scene::Scene sceneOf(const SceneView& view, SceneMeshes meshes) {
   return s;
 }
 
+std::shared_ptr<const collision::CollisionEnvironment> sessionEnvironment(
+    const ClientBlackboard& board) {
+  const StaticScene& params = board.sceneView().params();
+  if (params.model_bytes == 0) return nullptr;
+  auto segment = std::make_shared<Segment>(board.openModel());
+  const std::span<const std::byte> bytes(static_cast<const std::byte*>(segment->data()),
+                                         segment->size());
+  try {
+    auto env = std::make_shared<const collision::CollisionEnvironment>(
+        collision::CollisionEnvironment::view(bytes, segment));
+    if (env->geometryHash() != params.model_hash) {
+      throw std::invalid_argument("it is the model of another scene");
+    }
+    return env;
+  } catch (const std::invalid_argument& e) {
+    throw BlackboardError(ErrorCode::kLayoutMismatch,
+                          fmt::format("the collision model /dev/shm/{}: {}",
+                                      modelSegmentName(board.session()), e.what()));
+  }
+}
+
 mesh::TriMesh environmentOf(const SceneView& view,
                             std::vector<std::uint32_t>* obstacle_of_triangle) {
   mesh::TriMesh m;

@@ -3,9 +3,11 @@
 // segment; agents, the viewer and the solve check read sceneOf(view).
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "mkp/blackboard/blackboard.hpp"
+#include "mkp/collision/collision_geometry.hpp"
 #include "mkp/mesh/tri_mesh.hpp"
 #include "mkp/scene/scene.hpp"
 
@@ -26,6 +28,14 @@ enum class SceneMeshes {
 /// targets live in the dynamic state and are left at their defaults. Throws BlackboardError
 /// (kLayoutMismatch) on inconsistent records.
 [[nodiscard]] scene::Scene sceneOf(const SceneView& view, SceneMeshes meshes = SceneMeshes::kWith);
+
+/// The session's collision model (the model segment) as an environment viewed in place, kept
+/// alive by the mapping it holds; null when the session has none (model_bytes 0). Every process
+/// that needs the environment's geometry (agents, the viewer's sampler) maps this instead of
+/// building a tree of its own. Throws BlackboardError (kLayoutMismatch) when the segment holds no
+/// model or the model of another scene.
+[[nodiscard]] std::shared_ptr<const collision::CollisionEnvironment> sessionEnvironment(
+    const ClientBlackboard& board);
 
 /// All obstacles merged in one world-frame mesh, with the obstacle index of each triangle.
 [[nodiscard]] mesh::TriMesh environmentOf(const SceneView& view,
