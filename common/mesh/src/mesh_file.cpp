@@ -60,9 +60,11 @@ const aiScene& readScene(const std::filesystem::path& path, double scale,
                               aiPrimitiveType_POINT | aiPrimitiveType_LINE);
   // Coordinates are taken as written (our world is z up); no Collada up-axis rotation.
   importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);
+  // No aiProcess_JoinIdenticalVertices: the exact-position weld below joins the copies a facet
+  // format keeps (and the classification welds within its tolerance), and on a 3 M-triangle glb
+  // assimp's joining took 1.3 s and 880 MB of the import's 1.5 s and 1.1 GB.
   const aiScene* scene =
-      importer.ReadFile(path.string(), aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
-                                           aiProcess_SortByPType);
+      importer.ReadFile(path.string(), aiProcess_Triangulate | aiProcess_SortByPType);
   if (scene == nullptr) {
     const std::string why = oneLine(importer.GetErrorString());
     // SortByPType removed every point/line mesh: the file holds no surface at all.

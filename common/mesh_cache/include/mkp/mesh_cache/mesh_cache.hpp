@@ -24,7 +24,8 @@
 namespace mkp::mesh_cache {
 
 inline constexpr std::uint64_t kMagic = 0x5354524150504b4dULL;  // "MKPPARTS"
-inline constexpr std::uint32_t kVersion = 1;
+// 2: mesh files read without assimp's vertex joining (the exact weld alone).
+inline constexpr std::uint32_t kVersion = 2;
 
 /// One body with its classification (mesh::classifyShells of `part.mesh`).
 struct LoadedPart {
