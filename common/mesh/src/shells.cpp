@@ -108,24 +108,26 @@ std::vector<Index> weldVertices(const std::vector<Eigen::Vector3d>& vertices, do
   return rep;
 }
 
-/// Sorts `items` by `bucketOf(item)` (below `buckets`), then within each bucket by operator<:
-/// the order of one std::sort when the bucket is the leading part of the order. A counting pass
-/// is O(n) where a comparison sort of millions of edges was a quarter of a large mesh's
-/// classification; the buckets left to sort hold a few items each.
-template <class T, class BucketOf>
-void bucketSort(std::vector<T>& items, std::size_t buckets, BucketOf bucketOf) {
-  std::vector<std::size_t> start(buckets + 1, 0);
-  for (const T& x : items) ++start[bucketOf(x) + 1];
-  for (std::size_t b = 0; b < buckets; ++b) start[b + 1] += start[b];
-  std::vector<T> sorted(items.size());
-  std::vector<std::size_t> at(start.begin(), start.end() - 1);
-  for (const T& x : items) sorted[at[bucketOf(x)]++] = x;
-  for (std::size_t b = 0; b < buckets; ++b) {
-    if (start[b + 1] - start[b] > 1)
-      std::sort(sorted.begin() + static_cast<std::ptrdiff_t>(start[b]),
-                sorted.begin() + static_cast<std::ptrdiff_t>(start[b + 1]));
+/// The items `emit(visit)` gives (it calls visit(bucket, item) for each, and is called twice: a
+/// count, then a fill), grouped by bucket (below `buckets`) in bucket order, then sorted within
+/// each bucket by operator<: the order of one std::sort when the bucket is the leading part of
+/// the order. The counting passes are O(n) where a comparison sort of millions of edges was a
+/// quarter of a large mesh's classification, and the items are written once, in place: no copy
+/// of them stands beside them (30 M edges at 10 M triangles).
+template <class T, class Emit>
+std::vector<T> groupedAndSorted(std::size_t buckets, Emit emit) {
+  std::vector<std::size_t> next(buckets + 1, 0);
+  emit([&](std::size_t bucket, const T&) { ++next[bucket + 1]; });
+  for (std::size_t k = 0; k < buckets; ++k) next[k + 1] += next[k];
+  std::vector<T> items(next[buckets]);
+  const std::vector<std::size_t> start(next.begin(), next.end());
+  emit([&](std::size_t bucket, const T& x) { items[next[bucket]++] = x; });
+  for (std::size_t k = 0; k < buckets; ++k) {
+    if (start[k + 1] - start[k] > 1)
+      std::sort(items.begin() + static_cast<std::ptrdiff_t>(start[k]),
+                items.begin() + static_cast<std::ptrdiff_t>(start[k + 1]));
   }
-  items = std::move(sorted);
+  return items;
 }
 
 struct UnionFind {
@@ -180,15 +182,16 @@ Topology topologyOf(const TriMesh& mesh, double tol) {
   }
   UnionFind uf(n);
   {  // Duplicates: the same welded vertex set. The first keeps counting; the others join it.
-    std::vector<std::pair<std::array<Index, 3>, Index>> sorted;
-    sorted.reserve(n);
-    for (std::size_t t = 0; t < n; ++t) {
-      if (!topo.counts[t]) continue;
-      auto key = welded[t];
-      std::sort(key.begin(), key.end());
-      sorted.emplace_back(key, static_cast<Index>(t));
-    }
-    bucketSort(sorted, mesh.vertices.size(), [](const auto& e) { return e.first[0]; });
+    using Keyed = std::pair<std::array<Index, 3>, Index>;  // sorted welded vertices, triangle
+    const std::vector<Keyed> sorted =
+        groupedAndSorted<Keyed>(mesh.vertices.size(), [&](auto&& visit) {
+          for (std::size_t t = 0; t < n; ++t) {
+            if (!topo.counts[t]) continue;
+            auto key = welded[t];
+            std::sort(key.begin(), key.end());
+            visit(key[0], Keyed{key, static_cast<Index>(t)});
+          }
+        });
     // Equal keys sort by triangle index: the earliest of a run keeps counting.
     std::size_t run = 0;
     for (std::size_t i = 1; i < sorted.size(); ++i) {
@@ -201,27 +204,33 @@ Topology topologyOf(const TriMesh& mesh, double tol) {
       ++topo.duplicates;
     }
   }
+  // 12 bytes an edge use: its welded ends, smaller first, and its triangle with, in the low bit,
+  // whether the triangle runs it from the smaller end to the larger.
   struct Edge {
-    std::uint64_t key;
-    Index triangle;
-    bool forward;  // traversed from the smaller vertex index to the larger
-    bool operator<(const Edge& o) const { return key < o.key; }
+    Index lo, hi, triangle_dir;
+    [[nodiscard]] Index triangle() const { return triangle_dir >> 1; }
+    [[nodiscard]] bool forward() const { return (triangle_dir & 1u) != 0; }
+    [[nodiscard]] bool sameAs(const Edge& o) const { return lo == o.lo && hi == o.hi; }
+    bool operator<(const Edge& o) const { return lo != o.lo ? lo < o.lo : hi < o.hi; }
   };
-  std::vector<Edge> edges;
-  edges.reserve(3 * n);
-  for (std::size_t t = 0; t < n; ++t) {
-    if (!topo.counts[t]) continue;
-    for (int k = 0; k < 3; ++k) {
-      const Index a = welded[t][k], b = welded[t][(k + 1) % 3];
-      const Index lo = std::min(a, b), hi = std::max(a, b);
-      edges.push_back({(std::uint64_t{lo} << 32) | hi, static_cast<Index>(t), a == lo});
-    }
+  if (n > (std::numeric_limits<Index>::max() >> 1)) {
+    throw MeshError(fmt::format("a mesh of {} triangles is beyond the classification's {}", n,
+                                std::numeric_limits<Index>::max() >> 1));
   }
-  bucketSort(edges, mesh.vertices.size(), [](const Edge& e) { return e.key >> 32; });
+  const std::vector<Edge> edges = groupedAndSorted<Edge>(mesh.vertices.size(), [&](auto&& visit) {
+    for (std::size_t t = 0; t < n; ++t) {
+      if (!topo.counts[t]) continue;
+      for (int k = 0; k < 3; ++k) {
+        const Index a = welded[t][k], b = welded[t][(k + 1) % 3];
+        const Index lo = std::min(a, b), hi = std::max(a, b);
+        visit(lo, Edge{lo, hi, static_cast<Index>(2 * t + (a == lo ? 1 : 0))});
+      }
+    }
+  });
   for (std::size_t i = 0; i < edges.size();) {
     std::size_t j = i + 1;
-    for (; j < edges.size() && edges[j].key == edges[i].key; ++j)
-      uf.unite(edges[i].triangle, edges[j].triangle);
+    for (; j < edges.size() && edges[j].sameAs(edges[i]); ++j)
+      uf.unite(edges[i].triangle(), edges[j].triangle());
     i = j;
   }
   // Dense component ids in order of first triangle.
@@ -243,9 +252,9 @@ Topology topologyOf(const TriMesh& mesh, double tol) {
   for (std::size_t i = 0; i < edges.size();) {
     std::size_t j = i;
     std::size_t forward = 0;
-    for (; j < edges.size() && edges[j].key == edges[i].key; ++j) forward += edges[j].forward;
+    for (; j < edges.size() && edges[j].sameAs(edges[i]); ++j) forward += edges[j].forward();
     const std::size_t uses = j - i;
-    const Index c = topo.component_of_triangle[edges[i].triangle];
+    const Index c = topo.component_of_triangle[edges[i].triangle()];
     if (uses % 2 == 1) topo.closed[c] = false;
     if (2 * forward != uses) topo.oriented[c] = false;
     i = j;
