@@ -106,8 +106,8 @@ void crossingLine(const EnvironmentImpl& env, const PosedBody& body, const Query
                   CollisionLine& out, Eigen::Matrix3Xd* G) {
   out.length_per_obstacle.assign(env.obstacle_count, 0.0);
   const std::size_t max_pairs = std::max<std::size_t>(options.max_pairs, 1);
-  out.truncated = detail::forEachOverlappingLeafPair(
-      env, *body.bvh, body.X_WM, [&](int env_id, int body_id) {
+  out.truncated =
+      detail::forEachOverlappingLeafPair(env, *body.bvh, body.X_WM, [&](int env_id, int body_id) {
         const auto body_tri = static_cast<std::size_t>(body_id);
         const auto env_tri = static_cast<std::size_t>(env_id);
         const auto seg = intersectTriangles(body.triangle(body_tri), env.triangle(env_tri));
@@ -223,11 +223,21 @@ bool anyCrossingSmall(const EnvironmentImpl& env, const mesh::TriMesh& body_W) {
   if (nb == 0 || body_W.vertices.empty() || env.nodes.empty()) return false;
   std::array<Triangle3, kSmallBody> tri;
   std::array<Eigen::AlignedBox3d, kSmallBody> box;
+  // Each body triangle's plane (normal, offset) and a margin well above the roundings of the
+  // triangle test's own side computation: an environment triangle clearly on one side of the
+  // plane cannot cross, and most near a fine mesh's surface are (the cone's box holds a patch of
+  // it; a crossing is a band along the plane's cut).
+  std::array<Eigen::Vector3d, kSmallBody> normal;
+  std::array<double, kSmallBody> offset{}, margin{};
   for (std::size_t i = 0; i < nb; ++i) {
     const auto& t = body_W.triangles[i];
     tri[i] = {body_W.vertices[t[0]], body_W.vertices[t[1]], body_W.vertices[t[2]]};
     box[i] = Eigen::AlignedBox3d(tri[i][0]);
     box[i].extend(tri[i][1]).extend(tri[i][2]);
+    normal[i] = (tri[i][1] - tri[i][0]).cross(tri[i][2] - tri[i][0]);
+    offset[i] = normal[i].dot(tri[i][0]);
+    margin[i] = 1e-9 * normal[i].norm() *
+                (1.0 + box[i].max().cwiseAbs().maxCoeff() + box[i].min().cwiseAbs().maxCoeff());
   }
   // The body's oriented box: axes R (columns), centre, half extents.
   const Eigen::Vector3d& first = body_W.vertices.front();
@@ -257,6 +267,11 @@ bool anyCrossingSmall(const EnvironmentImpl& env, const mesh::TriMesh& body_W) {
     leaf_box.extend(E[1]).extend(E[2]);
     for (std::size_t i = 0; i < nb; ++i) {
       if (!box[i].intersects(leaf_box)) continue;
+      const double s0 = normal[i].dot(E[0]) - offset[i], s1 = normal[i].dot(E[1]) - offset[i],
+                   s2 = normal[i].dot(E[2]) - offset[i];
+      const double m = margin[i] * (1.0 + leaf_box.max().cwiseAbs().maxCoeff() +
+                                    leaf_box.min().cwiseAbs().maxCoeff());
+      if ((s0 > m && s1 > m && s2 > m) || (s0 < -m && s1 < -m && s2 < -m)) continue;
       const auto seg = intersectTriangles(tri[i], E);
       if (seg && seg->length() > 0.0) return true;
     }
@@ -357,8 +372,8 @@ NearestPair nearestPair(const EnvironmentImpl& env, const PosedBody& body, doubl
         const std::uint32_t env_tri = env.leaf_triangles[k];
         const Triangle3 E = env.triangle(env_tri);
         Eigen::Vector3d P, Q;
-        const double d = fcl::detail::TriangleDistance<double>::triDistance(
-            B[0], B[1], B[2], E[0], E[1], E[2], P, Q);
+        const double d = fcl::detail::TriangleDistance<double>::triDistance(B[0], B[1], B[2], E[0],
+                                                                            E[1], E[2], P, Q);
         if (d < best.distance) {
           best.distance = d;
           best.p_WB = P;
@@ -527,12 +542,12 @@ bool collides(const CollisionEnvironment& env, const CollisionBody& body,
   const detail::BodyImpl& b = body.impl();
   const PosedBody posed(b.bvh.get(), X_WM, b.mesh_M, &b.box_M);
   // FCL's triangle test, as fcl::collide runs it: touching and coplanar contact count.
-  const bool crossing = detail::forEachOverlappingLeafPair(
-      env.impl(), *b.bvh, X_WM, [&](int env_id, int body_id) {
+  const bool crossing =
+      detail::forEachOverlappingLeafPair(env.impl(), *b.bvh, X_WM, [&](int env_id, int body_id) {
         const Triangle3 B = posed.triangle(static_cast<std::size_t>(body_id));
         const Triangle3 E = env.impl().triangle(static_cast<std::size_t>(env_id));
         return fcl::detail::Intersect<double>::intersect_Triangle(B[0], B[1], B[2], E[0], E[1],
-                                                                   E[2]);
+                                                                  E[2]);
       });
   if (crossing) return true;
   return detect_containment && containmentPossible(env.impl(), b, X_WM) &&
