@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <optional>
 
 #include "agent_fixtures.hpp"
 #include "mkp/master/master.hpp"
@@ -138,6 +139,19 @@ bb::DynamicState withSpotHere(bb::DynamicState s) {
   return s;
 }
 
+/// A manikin standing at its posted spot before a point 0.6 m up (a stooped reach in the open
+/// room), already in the class of the reach pose found there; and that pose (none: no pose).
+struct AtSpot {
+  bb::DynamicState s;
+  std::optional<task::ReachPose> pose;
+};
+AtSpot stoopingAtSpot(const task::TaskModel& model) {
+  AtSpot at{withSpotHere(reachingFrom({0.1, 0.55, 0.6})), std::nullopt};
+  at.pose = task::reachPoseAt(model, task::atSpot(at.s));
+  if (at.pose) at.s.posture = static_cast<std::uint32_t>(at.pose->posture());
+  return at;
+}
+
 TEST(agents_PostureNearASpot, ProposesTheClassOfTheReachPoseThere) {
   const auto model = openRoom();
   PostureCore posture(model);
@@ -152,11 +166,9 @@ TEST(agents_PostureNearASpot, ProposesTheClassOfTheReachPoseThere) {
 TEST(agents_ReachNearASpot, BendsTowardThePoseAndDoesNotWalk) {
   const auto model = openRoom();
   ReachCore reach(model);
-  bb::DynamicState s = withSpotHere(reachingFrom({0.1, 0.55, 0.6}));
-  const auto pose = task::reachPoseAt(*model, task::atSpot(s));
+  auto [s, pose] = stoopingAtSpot(*model);
   ASSERT_TRUE(pose.has_value());
   ASSERT_GT(pose->state.trunk_flexion, 0.0) << "a bent body";
-  s.posture = static_cast<std::uint32_t>(pose->posture());
   const bb::Contribution c = reach.contribution(s);
   EXPECT_EQ(c.v[bb::kX], 0.0);
   EXPECT_EQ(c.v[bb::kY], 0.0);
@@ -191,10 +203,8 @@ TEST(agents_ReachNearASpot, BendsTowardThePoseAndDoesNotWalk) {
 TEST(agents_ReachNearASpot, TheOtherArmGoesBackToThePoses) {
   const auto model = openRoom();
   ReachCore reach(model);
-  bb::DynamicState s = withSpotHere(reachingFrom({0.1, 0.55, 0.6}));
-  const auto pose = task::reachPoseAt(*model, task::atSpot(s));
+  auto [s, pose] = stoopingAtSpot(*model);
   ASSERT_TRUE(pose.has_value());
-  s.posture = static_cast<std::uint32_t>(pose->posture());
   const std::uint32_t other = 1 - static_cast<std::uint32_t>(pose->side);
   s.arm[other][0] = 0.8;  // half raised
   s.arm[other][3] = 1.0;
@@ -209,10 +219,8 @@ TEST(agents_ReachNearASpot, TheOtherArmGoesBackToThePoses) {
 TEST(agents_ReachNearASpot, AWayThatStallsGivesWayToStepsOnTheHand) {
   const auto model = openRoom();
   ReachCore reach(model);
-  bb::DynamicState s = withSpotHere(reachingFrom({0.1, 0.55, 0.6}));
-  const auto pose = task::reachPoseAt(*model, task::atSpot(s));
+  auto [s, pose] = stoopingAtSpot(*model);
   ASSERT_TRUE(pose.has_value());
-  s.posture = static_cast<std::uint32_t>(pose->posture());
   agent::Memory memory{};
   // The hand held where it is (the state does not move): no progress for kArmStallTicks.
   for (std::uint64_t t = 0; t <= ReachCore::kArmStallTicks + 1; ++t) {
