@@ -68,6 +68,19 @@ Mapped copyOf(std::span<const std::byte> model) {
   return m;
 }
 
+// A copy of `model` after `edit(header, bytes)`, its payload hash made to match again: damage that
+// only the deep check's index tests can see.
+template <class Edit>
+Mapped resealed(std::span<const std::byte> model, Edit edit) {
+  Mapped m = copyOf(model);
+  ModelHeader h;
+  std::memcpy(&h, m.bytes.data(), sizeof(h));
+  edit(h, reinterpret_cast<std::byte*>(m.words.get()));
+  h.payload_hash = hashBytes(m.bytes.data() + sizeof(h), m.bytes.size() - sizeof(h));
+  std::memcpy(m.words.get(), &h, sizeof(h));
+  return m;
+}
+
 Triangle3 triangleOf(const mesh::TriMesh& m, std::size_t i) {
   const auto& t = m.triangles[i];
   return {m.vertices[t[0]], m.vertices[t[1]], m.vertices[t[2]]};
@@ -249,15 +262,13 @@ TEST(collision_Model, DamagedOrForeignBytesAreRefusedWithOneLine) {
     EXPECT_THAT(checkModel(z.first(16), ModelCheck::kHeader), HasSubstr("shorter"));
   }
   {  // a node pointing back up the tree, its payload hash made to match: the index checks see it
-    Mapped m = copyOf(model);
-    ModelHeader h;
-    std::memcpy(&h, m.bytes.data(), sizeof(h));
-    auto* nodes =
-        reinterpret_cast<ModelNode*>(reinterpret_cast<std::byte*>(m.words.get()) + h.nodes.offset);
-    ASSERT_EQ(nodes[0].count, 0u);
-    nodes[0].first = 0;
-    h.payload_hash = hashBytes(m.bytes.data() + sizeof(h), m.bytes.size() - sizeof(h));
-    std::memcpy(m.words.get(), &h, sizeof(h));
+    std::uint32_t root_count = 1;
+    const Mapped m = resealed(model, [&](const ModelHeader& h, std::byte* bytes) {
+      auto* nodes = reinterpret_cast<ModelNode*>(bytes + h.nodes.offset);
+      root_count = nodes[0].count;
+      nodes[0].first = 0;
+    });
+    ASSERT_EQ(root_count, 0u);
     EXPECT_THAT(checkModel(m.bytes, ModelCheck::kDeep), HasSubstr("children out of order"));
   }
 }
@@ -310,15 +321,10 @@ TEST(collision_Model, EveryObstaclesFloorHullIsStoredInTheModel) {
   EXPECT_GE(hulls, 2u);
   EXPECT_THROW((void)env.obstacleFootprint(env.obstacleCount()), std::out_of_range);
 
-  const auto model = env.model();
-  Mapped m = copyOf(model);
-  ModelHeader h;
-  std::memcpy(&h, m.bytes.data(), sizeof(h));
-  auto* first = reinterpret_cast<std::uint32_t*>(reinterpret_cast<std::byte*>(m.words.get()) +
-                                                 h.footprint_first.offset);
-  std::swap(first[1], first[2]);
-  h.payload_hash = hashBytes(m.bytes.data() + sizeof(h), m.bytes.size() - sizeof(h));
-  std::memcpy(m.words.get(), &h, sizeof(h));
+  const Mapped m = resealed(env.model(), [](const ModelHeader& h, std::byte* bytes) {
+    auto* first = reinterpret_cast<std::uint32_t*>(bytes + h.footprint_first.offset);
+    std::swap(first[1], first[2]);
+  });
   EXPECT_THAT(checkModel(m.bytes, ModelCheck::kDeep), HasSubstr("floor hull"));
 }
 
