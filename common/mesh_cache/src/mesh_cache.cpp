@@ -85,7 +85,9 @@ std::optional<std::uint64_t> fileKey(const fs::path& file, double scale) {
   return collision::hashBytes(ext.data(), ext.size(), h);
 }
 
-std::string entryName(std::uint64_t key) { return fmt::format("{:016x}.mkpparts", key); }
+std::string entryName(std::uint64_t key) {
+  return fmt::format("{:016x}{}", key, model_cache::kMeshPartsSuffix);
+}
 
 // Reads an entry into parts; an empty string when it is whole and its own, else why not.
 class EntryReader {
@@ -261,9 +263,7 @@ std::vector<LoadedPart> loadParts(const fs::path& file, double scale, const fs::
     const std::string why = readEntry(entry, key, parts);
     if (why.empty() && !parts.empty()) {
       out.cache_hit = true;
-      // Used now: the folder's size limit removes the least recently used entries first.
-      std::error_code touched;
-      fs::last_write_time(entry, fs::file_time_type::clock::now(), touched);
+      model_cache::markUsed(entry);
       out.seconds = std::chrono::duration<double>(Clock::now() - start).count();
       return parts;
     }

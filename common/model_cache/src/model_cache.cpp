@@ -20,7 +20,6 @@ namespace mkp::model_cache {
 namespace fs = std::filesystem;
 
 namespace {
-constexpr const char* kSuffix = ".mkpenv";
 
 // ".<entry name>.<pid>.<random>.tmp": whose builder it was, so a later store() knows when it is
 // safe to remove.
@@ -39,7 +38,7 @@ bool ownerGone(const std::string& name) {
 // An entry of the cache: a collision model or a loaded mesh file (mkp/mesh_cache).
 bool isEntry(const std::string& name) {
   return !name.empty() && name[0] != '.' &&
-         (name.ends_with(kSuffix) || name.ends_with(".mkpparts"));
+         (name.ends_with(kModelSuffix) || name.ends_with(kMeshPartsSuffix));
 }
 
 void removeOrphans(const fs::path& dir) {
@@ -110,7 +109,7 @@ fs::path defaultDir() {
 }
 
 fs::path fileFor(const fs::path& dir, std::uint64_t hash) {
-  return dir / fmt::format("{:016x}{}", hash, kSuffix);
+  return dir / fmt::format("{:016x}{}", hash, kModelSuffix);
 }
 
 std::optional<Mapped> find(const fs::path& dir, std::uint64_t hash, std::string& note) {
@@ -153,11 +152,14 @@ std::optional<Mapped> find(const fs::path& dir, std::uint64_t hash, std::string&
     fs::remove(file, ec);
     return std::nullopt;
   }
-  // Used now: the size limit removes the least recently used entries first.
-  std::error_code touched;
-  fs::last_write_time(file, fs::file_time_type::clock::now(), touched);
+  markUsed(file);
   release(bytes);
   return Mapped{bytes, std::move(mapping), file};
+}
+
+void markUsed(const fs::path& entry) {
+  std::error_code ec;  // a folder we may not write in keeps the old time: only the order suffers
+  fs::last_write_time(entry, fs::file_time_type::clock::now(), ec);
 }
 
 void release(std::span<const std::byte> bytes) {

@@ -17,6 +17,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 
 namespace mkp::model_cache {
 
@@ -27,6 +28,14 @@ namespace mkp::model_cache {
 /// The cache's size limit: $MKP_MODEL_CACHE_MAX_GB (a number of GB) when set, else 8 GB (a
 /// 10 M-triangle model is about 0.6 GB).
 [[nodiscard]] std::uint64_t defaultMaxBytes();
+
+/// The suffixes of the folder's entries, the files its size limit counts: collision models, and
+/// the loaded bodies of mesh files (mkp/mesh_cache).
+inline constexpr std::string_view kModelSuffix = ".mkpenv";
+inline constexpr std::string_view kMeshPartsSuffix = ".mkpparts";
+
+/// Marks an entry used now: the size limit removes the least recently used entries first.
+void markUsed(const std::filesystem::path& entry);
 
 /// The file that holds (or would hold) the model of `hash` in `dir`.
 [[nodiscard]] std::filesystem::path fileFor(const std::filesystem::path& dir, std::uint64_t hash);
