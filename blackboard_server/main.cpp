@@ -1,5 +1,6 @@
 // blackboard_server: owns a session's blackboard and runs the master tick loop.
 #include <fmt/format.h>
+#include <malloc.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -31,6 +32,11 @@ fs::path selfDir() {
 }  // namespace
 
 static int run(int argc, char** argv) {
+  // A mock-up's big arrays (the meshes as merged, the model's build) are freed as they are
+  // copied into the segments: with a fixed threshold each gets a mapping of its own, given back
+  // when freed. glibc's default threshold rises to 32 MB after the first such free, and later
+  // arrays below it stay in the heap until the end of the build (+50 MB at 3 M triangles).
+  mallopt(M_MMAP_THRESHOLD, 1 << 20);
   CLI::App app{
       "blackboard_server: the master process of a manikin-positioning session. It loads a scene "
       "into a shared-memory blackboard, starts the agent set, runs the tick loop (agent i acts "

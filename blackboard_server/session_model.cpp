@@ -91,7 +91,11 @@ SessionModel sessionModel(const scene::Scene& scene, const std::filesystem::path
     last_fraction = f;
     last_line = Clock::now();
   };
-  held->build.emplace(in.mesh_W, in.obstacle_of_triangle, in.bounds_solid, options);
+  // The build takes the merged mesh: it is gone before any segment is made, and moveInto()
+  // frees the build's arrays as the segment fills.
+  held->build.emplace(std::move(held->inputs.mesh_W), std::move(held->inputs.obstacle_of_triangle),
+                      held->inputs.bounds_solid, options);
+  held->inputs = {};
   image.bytes = held->build->bytes();
   log(
       fmt::format("collision model of {} triangles built in {:.2f} s ({:.1f} MB, {:.0f} bytes a "
@@ -99,7 +103,7 @@ SessionModel sessionModel(const scene::Scene& scene, const std::filesystem::path
                   n, secondsSince(start), static_cast<double>(image.bytes) / 1e6,
                   static_cast<double>(image.bytes) / static_cast<double>(n)));
   image.write = [held](std::span<std::byte> bytes) {
-    held->build->write(bytes);
+    std::move(*held->build).moveInto(bytes);
     held->build.reset();
   };
   out.built = true;

@@ -229,6 +229,27 @@ TEST(collision_Model, ParallelAndSequentialBuildsAreValidAndAgree) {
   }
 }
 
+TEST(collision_Model, MovingTheBuildIntoABufferWritesWhatACopyWrites) {
+  const Clutter c = clutter(1);
+  const ModelBuild kept(c.mesh, c.obstacle, c.solid);
+  ModelBuild moved(c.mesh, c.obstacle, c.solid);
+  ASSERT_EQ(kept.bytes(), moved.bytes());
+  // The buffers hold other bytes first: every byte of the model is written, gaps included.
+  std::vector<std::uint64_t> wa((kept.bytes() + 7) / 8, ~0ULL),
+      wb((kept.bytes() + 7) / 8, 0x5a5a5a5a5a5a5a5aULL);
+  const std::span<std::byte> sa(reinterpret_cast<std::byte*>(wa.data()), kept.bytes());
+  const std::span<std::byte> sb(reinterpret_cast<std::byte*>(wb.data()), kept.bytes());
+  kept.write(sa);
+  std::move(moved).moveInto(sb);
+  EXPECT_TRUE(std::equal(sa.begin(), sa.end(), sb.begin()));
+  EXPECT_EQ(checkModel(sb, ModelCheck::kDeep), "");
+  // The copy's bytes are what a fresh zeroed buffer gets.
+  std::vector<std::uint64_t> wz((kept.bytes() + 7) / 8, 0ULL);
+  const std::span<std::byte> sz(reinterpret_cast<std::byte*>(wz.data()), kept.bytes());
+  kept.write(sz);
+  EXPECT_TRUE(std::equal(sa.begin(), sa.end(), sz.begin()));
+}
+
 TEST(collision_Model, DamagedOrForeignBytesAreRefusedWithOneLine) {
   const Clutter c = clutter(0);
   const CollisionEnvironment env(c.mesh, c.obstacle, c.solid);

@@ -331,11 +331,11 @@ CollisionEnvironment::CollisionEnvironment(std::unique_ptr<detail::EnvironmentIm
 CollisionEnvironment::CollisionEnvironment(const mesh::TriMesh& mesh_W,
                                            std::vector<std::uint32_t> obstacle_of_triangle,
                                            std::vector<std::uint8_t> bounds_solid) {
-  const ModelBuild build(mesh_W, obstacle_of_triangle, bounds_solid);
+  ModelBuild build(mesh_W, std::move(obstacle_of_triangle), bounds_solid);
   // Owned storage of 8-byte words: the model's sections are 8-byte aligned.
   auto words = std::shared_ptr<std::uint64_t[]>(new std::uint64_t[(build.bytes() + 7) / 8]);
   const std::span<std::byte> bytes(reinterpret_cast<std::byte*>(words.get()), build.bytes());
-  build.write(bytes);
+  std::move(build).moveInto(bytes);
   impl_ = std::make_unique<detail::EnvironmentImpl>(bytes, std::move(words));
 }
 

@@ -265,10 +265,11 @@ std::uint64_t geometryHash(const mesh::TriMesh& mesh_W,
   return hashInputs(mesh_W, obstacle_of_triangle, bounds_solid);
 }
 
-ModelBuild::ModelBuild(const mesh::TriMesh& mesh_W,
-                       std::span<const std::uint32_t> obstacle_of_triangle,
+ModelBuild::ModelBuild(mesh::TriMesh mesh_in, std::vector<std::uint32_t> obstacle_in,
                        std::span<const std::uint8_t> bounds_solid, const ModelBuildOptions& options)
-    : mesh_(&mesh_W), obstacle_of_triangle_(obstacle_of_triangle) {
+    : mesh_(std::move(mesh_in)), obstacle_of_triangle_(std::move(obstacle_in)) {
+  const mesh::TriMesh& mesh_W = mesh_;
+  const std::span<const std::uint32_t> obstacle_of_triangle = obstacle_of_triangle_;
   detail::validateMesh(mesh_W, "CollisionEnvironment");
   const std::size_t nt = mesh_W.triangles.size();
   if (obstacle_of_triangle.size() != nt) {
@@ -411,34 +412,49 @@ ModelBuild::ModelBuild(const mesh::TriMesh& mesh_W,
   h.total_bytes = at;
 }
 
-void ModelBuild::write(std::span<std::byte> out) const {
-  if (out.size() != header_.total_bytes) {
+void ModelBuild::write(std::span<std::byte> out) const { writeSections(*this, out); }
+
+void ModelBuild::moveInto(std::span<std::byte> out) && { writeSections(*this, out); }
+
+template <class Self>
+void ModelBuild::writeSections(Self& self, std::span<std::byte> out) {
+  const ModelHeader& header = self.header_;
+  if (out.size() != header.total_bytes) {
     throw std::invalid_argument("ModelBuild::write: buffer of " + std::to_string(out.size()) +
-                                " bytes for a model of " + std::to_string(header_.total_bytes));
+                                " bytes for a model of " + std::to_string(header.total_bytes));
   }
   if (reinterpret_cast<std::uintptr_t>(out.data()) % kAlign != 0) {
     throw std::invalid_argument("ModelBuild::write: buffer not 8-byte aligned");
   }
-  std::memset(out.data(), 0, out.size());
   std::byte* base = out.data();
-  auto put = [&](const ModelSection& s, const void* data) {
-    if (s.bytes > 0) std::memcpy(base + s.offset, data, s.bytes);
+  // Only the gaps are zeroed: zeroing the whole buffer first would make all of it resident
+  // while the build still is.
+  std::size_t end = 0;
+  auto put = [&](const ModelSection& s, auto& array) {
+    std::memset(base + end, 0, s.offset - end);
+    if (s.bytes > 0) std::memcpy(base + s.offset, array.data(), s.bytes);
+    end = s.offset + s.bytes;
+    if constexpr (!std::is_const_v<Self>) {
+      array.clear();
+      array.shrink_to_fit();
+    }
   };
   // Eigen::Vector3d and std::array<uint32_t, 3> are laid out as ModelVertex and ModelTriangle.
-  put(header_.vertices, mesh_->vertices.data());
-  put(header_.triangles, mesh_->triangles.data());
-  put(header_.obstacle_of_triangle, obstacle_of_triangle_.data());
-  put(header_.bounds_solid, bounds_solid_.data());
-  put(header_.nodes, nodes_.data());
-  put(header_.leaf_triangles, leaf_triangles_.data());
-  put(header_.obstacles, obstacles_.data());
-  put(header_.obstacle_first, obstacle_first_.data());
-  put(header_.obstacle_triangles, obstacle_triangles_.data());
-  put(header_.obstacle_all_first, obstacle_all_first_.data());
-  put(header_.obstacle_all_triangles, obstacle_all_triangles_.data());
-  put(header_.footprint_first, footprint_first_.data());
-  put(header_.footprint_points, footprint_points_.data());
-  ModelHeader h = header_;
+  put(header.vertices, self.mesh_.vertices);
+  put(header.triangles, self.mesh_.triangles);
+  put(header.obstacle_of_triangle, self.obstacle_of_triangle_);
+  put(header.bounds_solid, self.bounds_solid_);
+  put(header.nodes, self.nodes_);
+  put(header.leaf_triangles, self.leaf_triangles_);
+  put(header.obstacles, self.obstacles_);
+  put(header.obstacle_first, self.obstacle_first_);
+  put(header.obstacle_triangles, self.obstacle_triangles_);
+  put(header.obstacle_all_first, self.obstacle_all_first_);
+  put(header.obstacle_all_triangles, self.obstacle_all_triangles_);
+  put(header.footprint_first, self.footprint_first_);
+  put(header.footprint_points, self.footprint_points_);
+  std::memset(base + end, 0, out.size() - end);
+  ModelHeader h = header;
   h.payload_hash = hashBytes(base + sizeof(ModelHeader), out.size() - sizeof(ModelHeader));
   std::memcpy(base, &h, sizeof(h));
 }

@@ -100,13 +100,14 @@ struct ModelBuildOptions {
 };
 
 /// A model built in memory, ready to be written where it will live (a shared-memory segment, a
-/// file, a buffer). It refers to the mesh and obstacle indices it was given: they must outlive it.
+/// file, a buffer). It owns the mesh and obstacle indices it was given: a caller that moves them
+/// in, and writes with moveInto(), never holds the inputs, the build and the model at once.
 class ModelBuild {
  public:
   /// `obstacle_of_triangle[i]` is triangle i's obstacle (indices 0..max, gaps allowed);
   /// `bounds_solid[i]` whether it bounds a solid (empty: every triangle does). Throws
   /// std::invalid_argument as CollisionEnvironment's constructor documents.
-  ModelBuild(const mesh::TriMesh& mesh_W, std::span<const std::uint32_t> obstacle_of_triangle,
+  ModelBuild(mesh::TriMesh mesh_W, std::vector<std::uint32_t> obstacle_of_triangle,
              std::span<const std::uint8_t> bounds_solid = {},
              const ModelBuildOptions& options = {});
 
@@ -115,11 +116,17 @@ class ModelBuild {
   [[nodiscard]] std::uint64_t geometryHash() const { return header_.geometry_hash; }
   /// Writes the model into `out` (bytes() long, 8-byte aligned).
   void write(std::span<std::byte> out) const;
+  /// As write(), freeing each of the build's arrays once copied, so that the build and the
+  /// written model are never both resident; the build is empty afterwards.
+  void moveInto(std::span<std::byte> out) &&;
 
  private:
+  template <class Self>
+  static void writeSections(Self& self, std::span<std::byte> out);
+
   ModelHeader header_{};
-  const mesh::TriMesh* mesh_;
-  std::span<const std::uint32_t> obstacle_of_triangle_;
+  mesh::TriMesh mesh_;
+  std::vector<std::uint32_t> obstacle_of_triangle_;
   std::vector<std::uint8_t> bounds_solid_;
   std::vector<ModelNode> nodes_;
   std::vector<std::uint32_t> leaf_triangles_;
