@@ -5,4 +5,4 @@ add_library(mkp::board_scene ALIAS mkp_board_scene)
 target_include_directories(mkp_board_scene PUBLIC include)
 target_link_libraries(mkp_board_scene
   PUBLIC mkp::blackboard mkp::scene mkp::mesh mkp::collision
-  PRIVATE fmt::fmt mkp::options)
+  PRIVATE mkp::task fmt::fmt mkp::options)

@@ -30,32 +30,68 @@ TEST(blackboard_Session, NamesAreValidated) {
 TEST(blackboard_Session, SegmentsAreOwnerOnlyAndRemovedWithTheServer) {
   const std::string session = testing::uniqueSession("seg");
   {
-    auto server = ServerBlackboard::create(session, sceneImage(tinyScene()));
-    struct stat st {};
-    ASSERT_EQ(stat(("/dev/shm/" + stateSegmentName(session)).c_str(), &st), 0);
-    EXPECT_EQ(st.st_mode & 0777, 0600u);
-    ASSERT_EQ(stat(("/dev/shm/" + mboxSegmentName(session)).c_str(), &st), 0);
-    EXPECT_EQ(st.st_mode & 0777, 0600u);
-    EXPECT_EQ(testing::shmLeftovers(session).size(), 2u);
+    auto server = createSession(session);
+    for (const std::string& name :
+         {stateSegmentName(session), mboxSegmentName(session), modelSegmentName(session)}) {
+      struct stat st {};
+      ASSERT_EQ(stat(("/dev/shm/" + name).c_str(), &st), 0) << name;
+      EXPECT_EQ(st.st_mode & 0777, 0600u) << name;
+    }
+    EXPECT_EQ(testing::shmLeftovers(session).size(), 3u);
   }
   EXPECT_TRUE(testing::shmLeftovers(session).empty());
 }
 
 TEST(blackboard_Session, SceneIsCopiedIntoSharedMemory) {
   const std::string session = testing::uniqueSession("scene");
-  auto server = ServerBlackboard::create(session, sceneImage(tinyScene()));
+  auto server = createSession(session);
   atomicRef(server.state().ready).store(1);
   const auto client = ClientBlackboard::open(session);
   const SceneView view = client.sceneView();
   ASSERT_EQ(view.obstacles().size(), 1u);
   EXPECT_EQ(fixedString(view.obstacles()[0].name), "box");
-  EXPECT_EQ(view.triangles().size(), 12u);
-  EXPECT_EQ(view.vertices().size(), 8u);
-  std::vector<std::uint32_t> owner;
-  const mesh::TriMesh env = environmentOf(view, &owner);
-  EXPECT_EQ(env.triangles.size(), 12u);
-  EXPECT_EQ(owner, std::vector<std::uint32_t>(12, 0));
+  EXPECT_EQ(view.params().triangle_count, 12u);
+  EXPECT_EQ(view.params().vertex_count, 8u);
   EXPECT_DOUBLE_EQ(view.params().cone_max, 0.1);
+  // The meshes are the model segment's, once: the scene read back with them is the scene.
+  const auto model = sessionEnvironment(client);
+  ASSERT_NE(model, nullptr);
+  const scene::Scene back = sceneOf(view, model.get());
+  ASSERT_EQ(back.obstacles.size(), 1u);
+  EXPECT_EQ(back.obstacles[0].mesh_W.triangles, tinyScene().obstacles[0].mesh_W.triangles);
+  EXPECT_EQ(back.obstacles[0].mesh_W.vertices, tinyScene().obstacles[0].mesh_W.vertices);
+  EXPECT_TRUE(sceneOf(view).obstacles[0].mesh_W.empty());
+}
+
+// The state segment holds no triangles: a scene that has some needs its model beside it, and a
+// model of another scene is refused where a scene is read back with it.
+TEST(blackboard_Session, AScenesMeshesComeOnlyWithItsModel) {
+  const std::string session = testing::uniqueSession("nomodel");
+  try {
+    (void)ServerBlackboard::create(session, sceneImage(tinyScene()));
+    FAIL();
+  } catch (const BlackboardError& e) {
+    EXPECT_EQ(e.code(), ErrorCode::kLayoutMismatch);
+    EXPECT_NE(std::string(e.what()).find("12 triangles needs its model"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_TRUE(testing::shmLeftovers(session).empty());
+  auto server = createSession(session);
+  atomicRef(server.state().ready).store(1);
+  const auto client = ClientBlackboard::open(session);
+  mesh::TriMesh boxes = mesh::makeBox(Eigen::Vector3d(1, 1, 1));
+  mesh::append(boxes, mesh::makeBox(Eigen::Vector3d(2, 2, 2)));
+  std::vector<std::uint32_t> owner(12, 0);
+  owner.resize(24, 1);
+  const collision::CollisionEnvironment two_model(boxes, owner);
+  try {
+    (void)sceneOf(client.sceneView(), &two_model);
+    FAIL();
+  } catch (const BlackboardError& e) {
+    EXPECT_EQ(e.code(), ErrorCode::kLayoutMismatch);
+    EXPECT_NE(std::string(e.what()).find("the model has 24 triangles"), std::string::npos)
+        << e.what();
+  }
 }
 
 // What containment sees of each obstacle reaches the agents as the server found it: per triangle
@@ -84,10 +120,11 @@ TEST(blackboard_Session, TheSolidSurfaceHollowClassificationIsCopiedIntoSharedMe
   sc.target_part = "skin";
 
   const std::string session = testing::uniqueSession("shells");
-  auto server = ServerBlackboard::create(session, sceneImage(sc));
+  auto server = createSession(session, sc);
   atomicRef(server.state().ready).store(1);
   const auto client = ClientBlackboard::open(session);
-  const scene::Scene back = sceneOf(client.sceneView());
+  const auto model = sessionEnvironment(client);
+  const scene::Scene back = sceneOf(client.sceneView(), model.get());
   ASSERT_EQ(back.obstacles.size(), 4u);
   EXPECT_EQ(back.target_part, "skin");
   EXPECT_EQ(back.obstacles[0].shell_kind, mesh::ShellKind::kSolid);
@@ -114,15 +151,15 @@ TEST(blackboard_Session, ClientWithoutServerGetsAClearError) {
 
 TEST(blackboard_Session, SecondServerOnALiveSessionIsRefused) {
   const std::string session = testing::uniqueSession("live");
-  auto first = ServerBlackboard::create(session, sceneImage(tinyScene()));
+  auto first = createSession(session);
   try {
-    (void)ServerBlackboard::create(session, sceneImage(tinyScene()));
+    (void)createSession(session);
     FAIL();
   } catch (const BlackboardError& e) {
     EXPECT_EQ(e.code(), ErrorCode::kSessionLive);
     EXPECT_NE(std::string(e.what()).find("is live"), std::string::npos);
   }
-  EXPECT_EQ(testing::shmLeftovers(session).size(), 2u);  // the first one's segments are untouched
+  EXPECT_EQ(testing::shmLeftovers(session).size(), 3u);  // the first one's segments are untouched
 }
 
 TEST(blackboard_Session, StaleSessionIsCleanedByANewServer) {
@@ -139,7 +176,7 @@ TEST(blackboard_Session, StaleSessionIsCleanedByANewServer) {
   }
   ASSERT_EQ(testing::shmLeftovers(session).size(), 2u);
   {
-    auto server = ServerBlackboard::create(session, sceneImage(tinyScene()));
+    auto server = createSession(session);
     EXPECT_EQ(server.state().server_pid, getpid());
   }
   EXPECT_TRUE(testing::shmLeftovers(session).empty());

@@ -9,8 +9,8 @@
 #include <chrono>
 
 #include "mkp/blackboard/blackboard.hpp"
-#include "mkp/board_scene/board_scene.hpp"
 #include "mkp/blackboard/sync.hpp"
+#include "mkp/board_scene/board_scene.hpp"
 #include "process.hpp"
 #include "tiny_scene.hpp"
 
@@ -49,7 +49,7 @@ bool consistent(const DynamicState& s) {
 
 TEST(blackboard_Snapshot, ReaderInAnotherProcessNeverSeesATornState) {
   const std::string session = testing::uniqueSession("torn");
-  auto server = ServerBlackboard::create(session, sceneImage(tinyScene()));
+  auto server = createSession(session);
   server.publishState(stateFor(0));
   atomicRef(server.state().ready).store(1);
 
@@ -91,7 +91,7 @@ TEST(blackboard_Snapshot, TryReadFailsWhileAWriteIsInProgress) {
 
 TEST(blackboard_Robust, MutexOfAKilledHolderIsRecovered) {
   const std::string session = testing::uniqueSession("robust");
-  auto server = ServerBlackboard::create(session, sceneImage(tinyScene()));
+  auto server = createSession(session);
   auto& m = server.mbox();
   int pipefd[2];
   ASSERT_EQ(pipe(pipefd), 0);

@@ -1,5 +1,9 @@
 #pragma once
 // The smallest valid scene for blackboard tests: one unit box, a target, default limits.
+#include <string>
+
+#include "mkp/blackboard/blackboard.hpp"
+#include "mkp/board_scene/board_scene.hpp"
 #include "mkp/mesh/tri_mesh.hpp"
 #include "mkp/scene/scene.hpp"
 
@@ -18,6 +22,12 @@ inline scene::Scene tinyScene() {
   s.deltas = {0.01, 0.01};
   s.manikin.head_limits = scene::defaultHeadLimits();
   return s;
+}
+
+// A session's segments for a scene, as the server makes them (state, mailboxes, model).
+inline ServerBlackboard createSession(const std::string& session,
+                                      const scene::Scene& scene = tinyScene()) {
+  return ServerBlackboard::create(session, sceneImage(scene), modelImage(scene));
 }
 
 }  // namespace mkp::bb

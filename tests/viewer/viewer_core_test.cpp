@@ -93,18 +93,24 @@ class viewer_Scene : public ::testing::Test {
   void SetUp() override {
     session_ = testing::uniqueSession("vw");
     scene_ = scene::loadScene(testing::sourceDir() / "scenes/aircraft_trap.json");
-    board_.emplace(bb::ServerBlackboard::create(session_, bb::sceneImage(scene_)));
+    board_.emplace(
+        bb::ServerBlackboard::create(session_, bb::sceneImage(scene_), bb::modelImage(scene_)));
+    model_ = collision::CollisionEnvironment::view(board_->model(), nullptr);
   }
-  void TearDown() override { board_.reset(); }
+  void TearDown() override {
+    model_.reset();
+    board_.reset();
+  }
   std::string session_;
   scene::Scene scene_;
   std::optional<bb::ServerBlackboard> board_;
+  std::optional<collision::CollisionEnvironment> model_;  // the session's, viewed in place
 };
 
 TEST_F(viewer_Scene, BinarySceneRoundTripsWithAlignedBlocks) {
   const auto view = board_->sceneView();
   const manikin::Manikin man(view.params().stature);
-  const std::string bin = encodeScene(view, man, session_, 3);
+  const std::string bin = encodeScene(view, &*model_, man, session_, 3);
   ASSERT_EQ(std::memcmp(bin.data(), "MKPS", 4), 0);
   const auto d = decodeScene(bin);
   ASSERT_EQ(d.meshes.size(), view.obstacles().size() + man.members().size());
@@ -114,7 +120,7 @@ TEST_F(viewer_Scene, BinarySceneRoundTripsWithAlignedBlocks) {
     EXPECT_EQ(d.meshes[i].triangles, view.obstacles()[i].triangle_count);
     triangles += d.meshes[i].triangles;
   }
-  EXPECT_EQ(triangles, view.triangles().size());
+  EXPECT_EQ(triangles, view.params().triangle_count);
   for (const auto& m : d.meshes) {
     EXPECT_EQ(m.positions_offset % 4, 0U);
     EXPECT_EQ(m.indices_offset % 4, 0U);
@@ -140,7 +146,7 @@ TEST_F(viewer_Scene, BinarySceneRoundTripsWithAlignedBlocks) {
 
 TEST_F(viewer_Scene, StateFrameCarriesPoseConeCollisionsComfortAndAgents) {
   const auto view = board_->sceneView();
-  const auto model = task::TaskModel::fromScene(bb::sceneOf(view));
+  const auto model = task::TaskModel::fromScene(bb::sceneOf(view, &*model_));
   bb::DynamicState s = master::initialState(scene_);
   s.alpha = 0.3;
   s.waypoint_count = 1;
@@ -188,7 +194,7 @@ TEST_F(viewer_Scene, StateFrameCarriesPoseConeCollisionsComfortAndAgents) {
 // forearm) and nothing else; the frame carries the posture and, with a reach, its point.
 TEST_F(viewer_Scene, BentArmMovesTheHandMemberAndTheFrameCarriesTheReach) {
   const auto view = board_->sceneView();
-  const auto model = task::TaskModel::fromScene(bb::sceneOf(view));
+  const auto model = task::TaskModel::fromScene(bb::sceneOf(view, &*model_));
   const manikin::Manikin& man = model.manikin();
   const bb::DynamicState rest = master::initialState(scene_);
   bb::DynamicState bent = rest;

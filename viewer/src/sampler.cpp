@@ -158,12 +158,13 @@ struct Sampler::Impl {
     server_pid = board->state().server_pid;
     const bb::SceneView scene = board->sceneView();
     std::shared_ptr<const task::TaskModel> model;
+    std::shared_ptr<const collision::CollisionEnvironment> environment;
     try {
-      // The session's model, mapped, when there is one: no tree of the mock-up is built here.
-      const auto environment = bb::sessionEnvironment(*board);
-      model = std::make_shared<const task::TaskModel>(task::TaskModel::fromScene(
-          bb::sceneOf(scene, environment ? bb::SceneMeshes::kWithout : bb::SceneMeshes::kWith),
-          environment));
+      // The session's model, mapped, when there is one: no tree of the mock-up is built here,
+      // and the obstacles drawn are its triangles.
+      environment = bb::sessionEnvironment(*board);
+      model = std::make_shared<const task::TaskModel>(
+          task::TaskModel::fromScene(bb::sceneOf(scene), environment));
     } catch (const std::exception& e) {
       log(fmt::format(
           "no collision model for this scene ({}): members and cone are drawn unchecked",
@@ -183,7 +184,7 @@ struct Sampler::Impl {
       attached = true;
       scene_name = std::string(bb::fixedString(scene.params().name));
     }
-    server.publishScene(encodeScene(scene, *manikin, options.session, gen));
+    server.publishScene(encodeScene(scene, environment.get(), *manikin, options.session, gen));
     log(fmt::format("attached to session '{}' (server pid {}, scene '{}', generation {})",
                     options.session, server_pid, scene_name, gen));
   }

@@ -47,11 +47,12 @@ std::uint32_t count32(std::size_t n, const char* what) {
 
 }  // namespace
 
-std::string encodeScene(const bb::SceneView& scene, const manikin::Manikin& manikin,
-                        const std::string& session, std::uint64_t generation) {
+std::string encodeScene(const bb::SceneView& scene, const collision::CollisionEnvironment* meshes,
+                        const manikin::Manikin& manikin, const std::string& session,
+                        std::uint64_t generation) {
   const auto& p = scene.params();
-  const auto verts = scene.vertices();
-  const auto tris = scene.triangles();
+  const std::size_t vertex_count = meshes ? meshes->vertexCount() : 0;
+  const std::size_t triangle_count = meshes ? meshes->triangleCount() : 0;
 
   // One block per obstacle, its vertices re-indexed locally (the segment shares one vertex array).
   std::vector<Block> blocks;
@@ -63,17 +64,18 @@ std::string encodeScene(const bb::SceneView& scene, const manikin::Manikin& mani
     Block b;
     std::unordered_map<std::uint32_t, std::uint32_t> local;
     const std::uint64_t end =
-        std::min<std::uint64_t>(ob.first_triangle + ob.triangle_count, tris.size());
+        std::min<std::uint64_t>(ob.first_triangle + ob.triangle_count, triangle_count);
     for (std::uint64_t t = ob.first_triangle; t < end; ++t) {
-      for (std::uint32_t g : tris[t].v) {
-        if (g >= verts.size())
+      for (std::uint32_t g : meshes->triangle(t)) {
+        if (g >= vertex_count)
           throw std::invalid_argument("scene triangle indexes a missing vertex");
         auto [it, fresh] = local.try_emplace(g, static_cast<std::uint32_t>(local.size()));
         if (fresh) {
+          const Eigen::Vector3d q = meshes->vertex(g);
           for (int k = 0; k < 3; ++k) {
-            b.positions.push_back(static_cast<float>(verts[g].p[k]));
-            lo[k] = std::min(lo[k], verts[g].p[k]);
-            hi[k] = std::max(hi[k], verts[g].p[k]);
+            b.positions.push_back(static_cast<float>(q[k]));
+            lo[k] = std::min(lo[k], q[k]);
+            hi[k] = std::max(hi[k], q[k]);
           }
         }
         b.indices.push_back(it->second);
@@ -94,7 +96,7 @@ std::string encodeScene(const bb::SceneView& scene, const manikin::Manikin& mani
                        {"triangles", count32(m.mesh_M.triangles.size(), "triangles")}});
     blocks.push_back(std::move(b));
   }
-  if (scene.obstacles().empty()) {
+  if (!(lo[0] <= hi[0])) {  // nothing drawn: no obstacles, or none with its geometry
     for (int k = 0; k < 3; ++k) lo[k] = hi[k] = 0.0;
   }
 

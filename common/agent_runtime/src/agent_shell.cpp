@@ -298,11 +298,10 @@ int runAgent(int argc, char** argv, const agent::Info& info, const agent::Factor
       // built from its own scene.
       std::unique_ptr<const agent::Agent> agent;
       try {
-        // With the session's model mapped, the scene comes without its meshes: the model holds
-        // them once for every process.
+        // The scene comes without its meshes: the session's model, mapped, holds them once for
+        // every process.
         auto environment = bb::sessionEnvironment(*bb);
-        const scene::Scene scene = bb::sceneOf(
-            bb->sceneView(), environment ? bb::SceneMeshes::kWithout : bb::SceneMeshes::kWith);
+        const scene::Scene scene = bb::sceneOf(bb->sceneView());
         agent = factory(agent::Context{scene, opt.extra, opt.session, opt.slot, environment});
       } catch (const std::invalid_argument& e) {
         fmt::print(stderr, "{}: {}\n", who, e.what());

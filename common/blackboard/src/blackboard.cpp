@@ -15,41 +15,23 @@ namespace {
 
 std::size_t alignUp(std::size_t n, std::size_t a) { return (n + a - 1) / a * a; }
 
-struct SceneLayout {
-  std::size_t obstacles, vertices, triangles, total;
-};
-
-SceneLayout layoutFor(std::size_t n_obstacles, std::size_t n_vertices, std::size_t n_triangles) {
-  SceneLayout l{};
-  l.obstacles = alignUp(sizeof(StateHeader), kCacheLine);
-  l.vertices = alignUp(l.obstacles + n_obstacles * sizeof(ObstacleRecord), kCacheLine);
-  l.triangles = alignUp(l.vertices + n_vertices * sizeof(SceneVertex), kCacheLine);
-  l.total = alignUp(l.triangles + n_triangles * sizeof(SceneTriangle), 4096);
-  return l;
+// The static scene's records after the header; the whole segment in pages.
+std::size_t obstaclesOffset() { return alignUp(sizeof(StateHeader), kCacheLine); }
+std::size_t stateBytes(std::size_t n_obstacles) {
+  return alignUp(obstaclesOffset() + n_obstacles * sizeof(ObstacleRecord), 4096);
 }
 
 void writeScene(void* base, StaticScene& out, const SceneImage& image) {
-  const SceneLayout l = layoutFor(image.obstacles.size(), image.vertex_count, image.triangle_count);
   out = image.params;
   out.obstacle_count = static_cast<std::uint32_t>(image.obstacles.size());
   out.vertex_count = image.vertex_count;
   out.triangle_count = image.triangle_count;
-  out.obstacles_offset = l.obstacles;
-  out.vertices_offset = l.vertices;
-  out.triangles_offset = l.triangles;
-  auto* bytes = static_cast<char*>(base);
+  out.obstacles_offset = obstaclesOffset();
   // An empty vector may hold a null data(): memcpy's arguments must not be null, even for 0.
   if (!image.obstacles.empty()) {
-    std::memcpy(bytes + l.obstacles, image.obstacles.data(),
+    std::memcpy(static_cast<char*>(base) + out.obstacles_offset, image.obstacles.data(),
                 image.obstacles.size() * sizeof(ObstacleRecord));
   }
-  if (image.vertex_count + image.triangle_count == 0) return;
-  if (!image.write_meshes) {
-    throw BlackboardError(ErrorCode::kLayoutMismatch,
-                          "scene image has triangles but nothing to write them");
-  }
-  image.write_meshes({reinterpret_cast<SceneVertex*>(bytes + l.vertices), image.vertex_count},
-                     {reinterpret_cast<SceneTriangle*>(bytes + l.triangles), image.triangle_count});
 }
 
 void checkVersion(std::uint32_t theirs, const std::string& session) {
@@ -84,15 +66,9 @@ SceneView::SceneView(const void* base, const StaticScene& scene) : scene_(&scene
   const auto* bytes = static_cast<const char*>(base);
   obstacles_ = {reinterpret_cast<const ObstacleRecord*>(bytes + scene.obstacles_offset),
                 scene.obstacle_count};
-  vertices_ = {reinterpret_cast<const SceneVertex*>(bytes + scene.vertices_offset),
-               static_cast<std::size_t>(scene.vertex_count)};
-  triangles_ = {reinterpret_cast<const SceneTriangle*>(bytes + scene.triangles_offset),
-                static_cast<std::size_t>(scene.triangle_count)};
 }
 
-std::size_t stateSegmentSize(const SceneImage& image) {
-  return layoutFor(image.obstacles.size(), image.vertex_count, image.triangle_count).total;
-}
+std::size_t stateSegmentSize(const SceneImage& image) { return stateBytes(image.obstacles.size()); }
 
 bool serverAlive(const StateHeader& state, std::uint64_t stale_after_ns) {
   const auto pid = atomicRef(state.server_pid).load(std::memory_order_acquire);
@@ -140,6 +116,11 @@ void ServerBlackboard::ensureSessionFree(const std::string& session) {
 
 ServerBlackboard ServerBlackboard::create(const std::string& session, const SceneImage& scene,
                                           const ModelImage& model) {
+  if (scene.triangle_count > 0 && model.bytes == 0) {
+    throw BlackboardError(ErrorCode::kLayoutMismatch,
+                          fmt::format("session '{}': a scene of {} triangles needs its model",
+                                      session, scene.triangle_count));
+  }
   ensureSessionFree(session);  // validates the name, removes a stale state segment
   const std::string state_name = stateSegmentName(session);
   const std::string mbox_name = mboxSegmentName(session);

@@ -8,6 +8,8 @@
 #include <string>
 
 #include "mkp/blackboard/sync.hpp"
+#include "mkp/collision/environment_model.hpp"
+#include "mkp/task/task_model.hpp"
 
 namespace mkp::bb {
 
@@ -40,9 +42,6 @@ SceneImage sceneImage(const scene::Scene& s) {
   out.viewing_min = s.viewing_min;
   out.viewing_max = s.viewing_max;
 
-  // Classification an obstacle lacks (a scene built in code) is computed once, here, and kept
-  // for the writer: the segment always carries the result.
-  auto computed = std::make_shared<std::vector<std::vector<std::uint8_t>>>(s.obstacles.size());
   image.obstacles.resize(s.obstacles.size());
   for (std::size_t i = 0; i < s.obstacles.size(); ++i) {
     const auto& o = s.obstacles[i];
@@ -55,36 +54,30 @@ SceneImage sceneImage(const scene::Scene& s) {
     r.vertex_count = o.mesh_W.vertices.size();
     image.vertex_count += r.vertex_count;
     image.triangle_count += r.triangle_count;
+    // An obstacle not classified yet (a scene built in code) is classified as the model's
+    // inputs classify it (task::TaskModel::environmentInputs).
     std::optional<mesh::ShellKind> shell_kind = o.shell_kind;
-    if (o.bounds_solid.size() != o.mesh_W.triangles.size()) {
-      auto shells = scene::shellsOf(o);
-      shell_kind = shells.overall();
-      (*computed)[i] = std::move(shells.bounds_solid);
-    }
+    if (o.bounds_solid.size() != o.mesh_W.triangles.size())
+      shell_kind = scene::shellsOf(o).overall();
     r.shell_kind = shell_kind ? static_cast<std::uint8_t>(*shell_kind) : kMixedShells;
     r.solid_override = !o.solid ? 0 : (*o.solid ? 1 : 2);
   }
-  image.write_meshes = [&s, computed](std::span<SceneVertex> vertices,
-                                      std::span<SceneTriangle> triangles) {
-    std::size_t v_at = 0, t_at = 0;
-    for (std::size_t i = 0; i < s.obstacles.size(); ++i) {
-      const auto& o = s.obstacles[i];
-      const auto& bounds_solid = (*computed)[i].empty() ? o.bounds_solid : (*computed)[i];
-      const auto base_vertex = static_cast<std::uint32_t>(v_at);
-      for (const auto& p : o.mesh_W.vertices) vertices[v_at++] = SceneVertex{{p.x(), p.y(), p.z()}};
-      for (std::size_t k = 0; k < o.mesh_W.triangles.size(); ++k) {
-        const auto& t = o.mesh_W.triangles[k];
-        triangles[t_at++] =
-            SceneTriangle{{t[0] + base_vertex, t[1] + base_vertex, t[2] + base_vertex},
-                          static_cast<std::uint32_t>(i),
-                          bounds_solid[k] ? kTriangleBoundsSolid : 0u};
-      }
-    }
-  };
   return image;
 }
 
-scene::Scene sceneOf(const SceneView& view, SceneMeshes meshes) {
+ModelImage modelImage(const scene::Scene& scene) {
+  auto in = task::TaskModel::environmentInputs(scene);
+  if (in.mesh_W.triangles.empty()) return {};
+  auto build = std::make_shared<collision::ModelBuild>(
+      std::move(in.mesh_W), std::move(in.obstacle_of_triangle), in.bounds_solid);
+  ModelImage image;
+  image.bytes = build->bytes();
+  image.hash = build->geometryHash();
+  image.write = [build](std::span<std::byte> out) { build->write(out); };
+  return image;
+}
+
+scene::Scene sceneOf(const SceneView& view, const collision::CollisionEnvironment* meshes) {
   const StaticScene& p = view.params();
   scene::Scene s;
   s.name = std::string(fixedString(p.name));
@@ -103,11 +96,17 @@ scene::Scene sceneOf(const SceneView& view, SceneMeshes meshes) {
   s.standing_distance = p.standing_distance;
   s.viewing_min = p.viewing_min;
   s.viewing_max = p.viewing_max;
-  const auto vertices = view.vertices();
-  const auto triangles = view.triangles();
+  if (meshes &&
+      (meshes->triangleCount() != p.triangle_count || meshes->vertexCount() != p.vertex_count)) {
+    throw BlackboardError(
+        ErrorCode::kLayoutMismatch,
+        fmt::format("the model has {} triangles and {} vertices, the scene {} and {}",
+                    meshes->triangleCount(), meshes->vertexCount(), p.triangle_count,
+                    p.vertex_count));
+  }
   for (const auto& r : view.obstacles()) {
-    if (r.first_vertex + r.vertex_count > vertices.size() ||
-        r.first_triangle + r.triangle_count > triangles.size()) {
+    if (r.first_vertex + r.vertex_count > p.vertex_count ||
+        r.first_triangle + r.triangle_count > p.triangle_count) {
       throw BlackboardError(
           ErrorCode::kLayoutMismatch,
           fmt::format("obstacle '{}' lies outside the scene arrays", fixedString(r.name)));
@@ -118,28 +117,28 @@ scene::Scene sceneOf(const SceneView& view, SceneMeshes meshes) {
     if (r.shell_kind <= static_cast<std::uint8_t>(mesh::ShellKind::kHollow))
       o.shell_kind = static_cast<mesh::ShellKind>(r.shell_kind);
     if (r.solid_override != 0) o.solid = r.solid_override == 1;
-    if (meshes == SceneMeshes::kWithout) {
+    if (!meshes) {
       s.obstacles.push_back(std::move(o));
       continue;
     }
     o.mesh_W.vertices.reserve(r.vertex_count);
-    for (std::uint64_t v = 0; v < r.vertex_count; ++v) {
-      const auto& q = vertices[r.first_vertex + v].p;
-      o.mesh_W.vertices.emplace_back(q[0], q[1], q[2]);
-    }
+    for (std::uint64_t v = 0; v < r.vertex_count; ++v)
+      o.mesh_W.vertices.push_back(meshes->vertex(r.first_vertex + v));
     o.mesh_W.triangles.reserve(r.triangle_count);
     const auto base = static_cast<std::uint32_t>(r.first_vertex);
+    const auto index = static_cast<std::uint32_t>(s.obstacles.size());
     for (std::uint64_t t = 0; t < r.triangle_count; ++t) {
-      const auto& v = triangles[r.first_triangle + t].v;
-      if (v[0] < base || v[1] < base || v[2] < base || v[0] - base >= r.vertex_count ||
-          v[1] - base >= r.vertex_count || v[2] - base >= r.vertex_count) {
-        throw BlackboardError(
-            ErrorCode::kLayoutMismatch,
-            fmt::format("obstacle '{}' has a triangle outside its vertices", fixedString(r.name)));
+      const std::size_t at = r.first_triangle + t;
+      const auto v = meshes->triangle(at);
+      if (meshes->obstacleOfTriangle(at) != index || v[0] < base || v[1] < base || v[2] < base ||
+          v[0] - base >= r.vertex_count || v[1] - base >= r.vertex_count ||
+          v[2] - base >= r.vertex_count) {
+        throw BlackboardError(ErrorCode::kLayoutMismatch,
+                              fmt::format("obstacle '{}' has a triangle of the model outside it",
+                                          fixedString(r.name)));
       }
       o.mesh_W.triangles.push_back({v[0] - base, v[1] - base, v[2] - base});
-      o.bounds_solid.push_back(
-          (triangles[r.first_triangle + t].flags & kTriangleBoundsSolid) != 0 ? 1 : 0);
+      o.bounds_solid.push_back(meshes->boundsSolid(at) ? 1 : 0);
     }
     s.obstacles.push_back(std::move(o));
   }
@@ -165,20 +164,6 @@ std::shared_ptr<const collision::CollisionEnvironment> sessionEnvironment(
                           fmt::format("the collision model /dev/shm/{}: {}",
                                       modelSegmentName(board.session()), e.what()));
   }
-}
-
-mesh::TriMesh environmentOf(const SceneView& view,
-                            std::vector<std::uint32_t>* obstacle_of_triangle) {
-  mesh::TriMesh m;
-  m.vertices.reserve(view.vertices().size());
-  for (const auto& v : view.vertices()) m.vertices.emplace_back(v.p[0], v.p[1], v.p[2]);
-  m.triangles.reserve(view.triangles().size());
-  if (obstacle_of_triangle) obstacle_of_triangle->clear();
-  for (const auto& t : view.triangles()) {
-    m.triangles.push_back({t.v[0], t.v[1], t.v[2]});
-    if (obstacle_of_triangle) obstacle_of_triangle->push_back(t.obstacle);
-  }
-  return m;
 }
 
 }  // namespace mkp::bb

@@ -23,6 +23,7 @@
 #include <string_view>
 
 #include "mkp/blackboard/blackboard.hpp"
+#include "mkp/collision/collision_geometry.hpp"
 #include "mkp/manikin/manikin.hpp"
 
 namespace mkp::viewer {
@@ -30,10 +31,14 @@ namespace mkp::viewer {
 inline constexpr std::uint32_t kSceneFormatVersion = 1;
 inline constexpr char kSceneMagic[4] = {'M', 'K', 'P', 'S'};
 
-/// Encodes the scene of a session and the manikin's members. `generation` numbers the servers
-/// the viewer has attached to (the page rebuilds its scene when it changes).
-[[nodiscard]] std::string encodeScene(const bb::SceneView& scene, const manikin::Manikin& manikin,
-                                      const std::string& session, std::uint64_t generation);
+/// Encodes the scene of a session and the manikin's members. The obstacles' triangles are the
+/// session's model's (`meshes`; null: every obstacle is sent without its geometry).
+/// `generation` numbers the servers the viewer has attached to (the page rebuilds its scene when
+/// it changes).
+[[nodiscard]] std::string encodeScene(const bb::SceneView& scene,
+                                      const collision::CollisionEnvironment* meshes,
+                                      const manikin::Manikin& manikin, const std::string& session,
+                                      std::uint64_t generation);
 
 /// The decoded header and byte offsets of each block (for tests and tools).
 struct DecodedMesh {

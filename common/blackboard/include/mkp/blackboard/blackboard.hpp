@@ -20,29 +20,21 @@ class SceneView {
   SceneView(const void* base, const StaticScene& scene);
   [[nodiscard]] const StaticScene& params() const { return *scene_; }
   [[nodiscard]] std::span<const ObstacleRecord> obstacles() const { return obstacles_; }
-  [[nodiscard]] std::span<const SceneVertex> vertices() const { return vertices_; }
-  [[nodiscard]] std::span<const SceneTriangle> triangles() const { return triangles_; }
 
  private:
   const StaticScene* scene_;
   std::span<const ObstacleRecord> obstacles_;
-  std::span<const SceneVertex> vertices_;
-  std::span<const SceneTriangle> triangles_;
 };
 
 /// The static scene as the state segment stores it: the parameters (create() fills the counts and
-/// offsets), the obstacle records, and what writes all obstacles' vertices and triangles (each
-/// triangle with its obstacle's index) straight into the segment, so that a mock-up of millions
-/// of triangles is never copied twice on its way there. mkp/board_scene builds one from a scene
-/// (its writer reads that scene: create() the segment while the scene lives) and reads a scene
-/// back.
+/// offsets) and the obstacle records. The vertices and triangles are the model's (ModelImage):
+/// a mock-up of millions of triangles is held once in shared memory, not once per segment.
+/// mkp/board_scene builds both from a scene and reads a scene back.
 struct SceneImage {
   StaticScene params{};
   std::vector<ObstacleRecord> obstacles;
   std::uint64_t vertex_count = 0;
   std::uint64_t triangle_count = 0;
-  /// Fills spans of vertex_count vertices and triangle_count triangles; unset when both are 0.
-  std::function<void(std::span<SceneVertex>, std::span<SceneTriangle>)> write_meshes;
 };
 
 /// The session's collision model, as the server hands it to create(): its size, its geometry
@@ -62,7 +54,8 @@ class ServerBlackboard {
   /// Creates the session's segments. A stale session (its server gone or silent for 2 s) is
   /// cleaned up first; a live one throws kSessionLive. The model segment is written before the
   /// state is published, so an agent that sees the state finds the model; without a model
-  /// (model.bytes == 0) there is no model segment.
+  /// (model.bytes == 0) there is no model segment, and the scene may have no triangles
+  /// (kLayoutMismatch otherwise: the model holds the scene's meshes).
   static ServerBlackboard create(const std::string& session, const SceneImage& scene,
                                  const ModelImage& model = {});
   /// create()'s first step on its own: throws kSessionLive when the session's server is alive,

@@ -35,7 +35,9 @@ inline constexpr std::uint64_t kMboxMagic = 0x4d4b504d424f5845ULL;   // "MKPMBOX
 // 7: the body (trunk flexion, pelvis drop, the arms' joints, the posture class) and the task's
 //    parts (see the target, reach a point with a hand) in the state; 24 contribution components;
 //    posture proposals; commands of eight arguments (a reach: point, tolerance, hand, approach).
-inline constexpr std::uint32_t kLayoutVersion = 7;
+// 8: the meshes live in the model segment only: the state segment keeps the obstacle records
+//    (their ranges index the model's vertices and triangles) and no copy of the triangles.
+inline constexpr std::uint32_t kLayoutVersion = 8;
 
 inline constexpr std::size_t kMaxAgents = 16;    // logical agents (registry entries)
 inline constexpr std::size_t kMaxChannels = 32;  // attached processes (a swap briefly needs two)
@@ -114,24 +116,14 @@ struct ObstacleRecord {
   char kind[16];
   std::uint64_t first_triangle;
   std::uint64_t triangle_count;
-  std::uint64_t first_vertex;  // the obstacle's vertices are contiguous, so its mesh comes back
-  std::uint64_t vertex_count;  // exactly as it was written (see bb::sceneOf)
+  std::uint64_t first_vertex;  // the obstacle's vertices are contiguous in the model's array,
+  std::uint64_t vertex_count;  // so its mesh comes back exactly as it was read (bb::sceneOf)
   // What containment sees of it (mkp::mesh::ShellKind: 0 solid, 1 surface, 2 hollow; 255 its
   // components differ), and the scene's override (0 none, 1 "solid": true, 2 false).
   std::uint8_t shell_kind;
   std::uint8_t solid_override;
   std::uint8_t pad[6];
 };
-
-struct SceneVertex {
-  double p[3];
-};
-struct SceneTriangle {
-  std::uint32_t v[3];
-  std::uint32_t obstacle;
-  std::uint32_t flags;  // kTriangleBoundsSolid: the triangle takes part in containment
-};
-inline constexpr std::uint32_t kTriangleBoundsSolid = 1;
 
 /// The static scene, written once before the segment is published.
 struct StaticScene {
@@ -146,10 +138,11 @@ struct StaticScene {
   std::uint32_t obstacle_count;
   double standing_distance;
   double viewing_min, viewing_max;  // the task's eye-target viewing distance (m)
+  // The scene's vertices and triangles, all in the model segment (its mesh, in obstacle order).
   std::uint64_t vertex_count, triangle_count;
-  std::uint64_t obstacles_offset, vertices_offset, triangles_offset;  // from the segment base
+  std::uint64_t obstacles_offset;  // from the segment base
   // The collision model segment (mkp/collision/environment_model.hpp), built once by the server
-  // and mapped read-only by every agent: its size and its geometry hash.
+  // and mapped read-only by every agent and viewer: its size and its geometry hash.
   std::uint64_t model_bytes;
   std::uint64_t model_hash;
 };
@@ -271,8 +264,6 @@ MKP_SHM_TYPE(ChannelWake);
 MKP_SHM_TYPE(ChannelAnswer);
 MKP_SHM_TYPE(CommandResult);
 MKP_SHM_TYPE(ObstacleRecord);
-MKP_SHM_TYPE(SceneVertex);
-MKP_SHM_TYPE(SceneTriangle);
 MKP_SHM_TYPE(StaticScene);
 MKP_SHM_TYPE(DoubleBuffered<DynamicState>);
 MKP_SHM_TYPE(DoubleBuffered<Registry>);
@@ -293,7 +284,7 @@ static_assert(sizeof(MailboxPost) % 8 == 0 && alignof(MailboxPost) >= 8);
 // kLayoutVersion (the pins below name the version they were measured at, so the compiler stops
 // whoever changes a type without deciding about the version).
 #define MKP_SHM_PIN(T, size, align)                                                  \
-  static_assert(kLayoutVersion == 7 && sizeof(T) == (size) && alignof(T) == (align), \
+  static_assert(kLayoutVersion == 8 && sizeof(T) == (size) && alignof(T) == (align), \
                 #T ": size or alignment changed; bump kLayoutVersion and update this pin")
 MKP_SHM_PIN(Contribution, 192, 8);
 MKP_SHM_PIN(DynamicState, 1152, 8);
@@ -303,9 +294,7 @@ MKP_SHM_PIN(ChannelWake, 64, 64);
 MKP_SHM_PIN(ChannelAnswer, 256, 64);
 MKP_SHM_PIN(CommandResult, 256, 64);
 MKP_SHM_PIN(ObstacleRecord, 184, 8);
-MKP_SHM_PIN(SceneVertex, 24, 8);
-MKP_SHM_PIN(SceneTriangle, 20, 4);
-MKP_SHM_PIN(StaticScene, 640, 8);
+MKP_SHM_PIN(StaticScene, 624, 8);
 MKP_SHM_PIN(DoubleBuffered<DynamicState>, 2328, 8);
 MKP_SHM_PIN(DoubleBuffered<Registry>, 12840, 8);
 MKP_SHM_PIN(StateHeader, 34496, 64);

@@ -1,6 +1,7 @@
 #pragma once
-// A scene as the state segment stores it, and back: the server writes sceneImage(scene) into the
-// segment; agents, the viewer and the solve check read sceneOf(view).
+// A scene as the session's segments store it, and back: the server writes sceneImage(scene) into
+// the state segment and its model into the model segment; agents and the viewer read
+// sceneOf(view, model).
 
 #include <cstdint>
 #include <memory>
@@ -13,21 +14,22 @@
 
 namespace mkp::bb {
 
-/// The segment's image of a scene: parameters, obstacle records, world-frame vertices and
-/// triangles (vertex indices global, each triangle with its obstacle's index).
+/// The state segment's image of a scene: parameters and obstacle records (each with its ranges of
+/// the model's vertices and triangles, in obstacle order, as the model's inputs merge them).
 [[nodiscard]] SceneImage sceneImage(const scene::Scene& scene);
 
-enum class SceneMeshes {
-  kWith,     ///< every obstacle with its world mesh and solid flags
-  kWithout,  ///< names, kinds and classification only: for a process that maps the session's
-             ///< collision model, which holds the mesh once for everyone
-};
+/// The scene's collision model, built in memory (no cache, no progress): what create() needs
+/// beside sceneImage() for a scene with triangles. The server builds its own (with its cache).
+[[nodiscard]] ModelImage modelImage(const scene::Scene& scene);
 
-/// The static scene as the scene library's value (obstacles with their world meshes, manikin,
-/// cone range, task parameters): exactly what the server wrote. Target, Δ values and intermediate
+/// The static scene as the scene library's value (obstacles, manikin, cone range, task
+/// parameters): exactly what the server wrote. With `meshes` (the session's model, see
+/// sessionEnvironment), every obstacle comes with its world mesh and solid flags as the model
+/// holds them; without, names, kinds and classification only. Target, Δ values and intermediate
 /// targets live in the dynamic state and are left at their defaults. Throws BlackboardError
-/// (kLayoutMismatch) on inconsistent records.
-[[nodiscard]] scene::Scene sceneOf(const SceneView& view, SceneMeshes meshes = SceneMeshes::kWith);
+/// (kLayoutMismatch) on inconsistent records or a model that is not the scene's.
+[[nodiscard]] scene::Scene sceneOf(const SceneView& view,
+                                   const collision::CollisionEnvironment* meshes = nullptr);
 
 /// The session's collision model (the model segment) as an environment viewed in place, kept
 /// alive by the mapping it holds; null when the session has none (model_bytes 0). Every process
@@ -36,9 +38,5 @@ enum class SceneMeshes {
 /// model or the model of another scene.
 [[nodiscard]] std::shared_ptr<const collision::CollisionEnvironment> sessionEnvironment(
     const ClientBlackboard& board);
-
-/// All obstacles merged in one world-frame mesh, with the obstacle index of each triangle.
-[[nodiscard]] mesh::TriMesh environmentOf(const SceneView& view,
-                                          std::vector<std::uint32_t>* obstacle_of_triangle);
 
 }  // namespace mkp::bb
