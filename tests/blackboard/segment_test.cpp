@@ -139,6 +139,23 @@ TEST(blackboard_Session, TheSolidSurfaceHollowClassificationIsCopiedIntoSharedMe
   EXPECT_EQ(back.obstacles[3].bounds_solid, std::vector<std::uint8_t>(12, 0));
 }
 
+// A segment larger than /dev/shm's free space is refused with one line before anything is
+// written (writing it would end in SIGBUS halfway), and leaves nothing behind.
+TEST(blackboard_Session, ASegmentLargerThanDevShmIsRefusedUpFront) {
+  const std::string session = testing::uniqueSession("huge");
+  const std::string name = modelSegmentName(session);
+  try {
+    (void)Segment::create(name, std::size_t{1} << 50);  // 1 PB
+    FAIL();
+  } catch (const BlackboardError& e) {
+    EXPECT_EQ(e.code(), ErrorCode::kSystem);
+    EXPECT_NE(std::string(e.what()).find("it needs 1125899906.8 MB and /dev/shm has"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_FALSE(Segment::exists(name));
+}
+
 TEST(blackboard_Session, ClientWithoutServerGetsAClearError) {
   try {
     (void)ClientBlackboard::open(testing::uniqueSession("nobody"));

@@ -1,5 +1,8 @@
 #include "mkp/blackboard/segment.hpp"
 
+#include <fmt/format.h>
+#include <sys/statvfs.h>
+
 #include <algorithm>
 #include <boost/interprocess/mapped_region.hpp>
 #include <boost/interprocess/shared_memory_object.hpp>
@@ -59,6 +62,20 @@ Segment Segment::create(const std::string& name, std::size_t size) {
     bip::permissions owner_only(0600);
     impl->shm =
         bip::shared_memory_object(bip::create_only, name.c_str(), bip::read_write, owner_only);
+    // A segment's pages are taken as they are written; a full /dev/shm would then kill the
+    // writer with SIGBUS halfway: refuse up front, with what is needed and what is free.
+    struct statvfs fs {};
+    if (::statvfs("/dev/shm", &fs) == 0 &&
+        static_cast<double>(fs.f_bavail) * static_cast<double>(fs.f_frsize) <
+            static_cast<double>(size)) {
+      remove(name);
+      throw BlackboardError(
+          ErrorCode::kSystem,
+          fmt::format("cannot create shared memory segment /dev/shm/{}: it needs {:.1f} MB and "
+                      "/dev/shm has {:.1f} MB free",
+                      name, static_cast<double>(size) / 1e6,
+                      static_cast<double>(fs.f_bavail) * static_cast<double>(fs.f_frsize) / 1e6));
+    }
     impl->shm.truncate(static_cast<bip::offset_t>(size));
     impl->region = bip::mapped_region(impl->shm, bip::read_write);
   } catch (const bip::interprocess_exception& e) {
@@ -67,7 +84,9 @@ Segment Segment::create(const std::string& name, std::size_t size) {
                                                                           : ErrorCode::kSystem,
                           "cannot create shared memory segment /dev/shm/" + name + ": " + e.what());
   }
-  std::memset(impl->region.get_address(), 0, impl->region.get_size());
+  // No zeroing: the object is new (create_only), so the kernel gives it zero pages, each taken
+  // only when written. Zeroing it here made the whole model resident while the arrays it is
+  // written from still were (+170 MB at 3 M triangles).
   Segment seg(std::move(impl));
   seg.remove_on_destroy_ = true;
   return seg;

@@ -209,38 +209,64 @@ class TreeBuilder {
     return nodes;
   }
 
-  // As build(), the top `depth` levels split between threads.
-  std::vector<ModelNode> buildParallel(std::size_t b, std::size_t e, int depth,
-                                       const std::function<void()>& report) const {
-    constexpr std::size_t kWorthAThread = 1u << 15;
-    if (depth <= 0 || e - b < kWorthAThread) return build(b, e, report);
-    const std::size_t m = split(b, e);
-    auto left_job =
-        std::async(std::launch::async, [&] { return buildParallel(b, m, depth - 1, {}); });
-    std::vector<ModelNode> right = buildParallel(m, e, depth - 1, report);
-    std::vector<ModelNode> left = left_job.get();
-    // [root, left root, right root, the rest of left, the rest of right]: children adjacent.
-    const auto nl = static_cast<std::uint32_t>(left.size());
-    auto leftIndex = [&](std::uint32_t i) { return i == 0 ? 1u : i + 2; };
-    auto rightIndex = [&](std::uint32_t i) { return i == 0 ? 2u : i + nl + 1; };
-    std::vector<ModelNode> out(left.size() + right.size() + 1);
-    auto place = [&](const ModelNode& n, std::uint32_t at, auto&& index) {
-      out[at] = n;
-      if (n.count == 0) out[at].first = index(n.first);
-    };
-    for (std::uint32_t i = 0; i < left.size(); ++i) place(left[i], leftIndex(i), leftIndex);
-    for (std::uint32_t i = 0; i < right.size(); ++i) place(right[i], rightIndex(i), rightIndex);
-    ModelNode& root = out[0];
-    for (int k = 0; k < 3; ++k) {
-      root.lo[k] = std::min(left[0].lo[k], right[0].lo[k]);
-      root.hi[k] = std::max(left[0].hi[k], right[0].hi[k]);
+  // As build(), the top `depth` levels split between threads: each thread builds one part
+  // (its own array), and the parts are stitched where the model is written. Merging them into
+  // one array doubled the nodes' memory at the end of the build.
+  detail::TreeParts buildParallel(std::size_t b, std::size_t e, int depth,
+                                  const std::function<void()>& report) const {
+    detail::TreeParts tree;
+    tree.top.resize(1);
+    std::vector<std::pair<std::size_t, std::size_t>> ranges;  // of each part
+    splitTop(b, e, depth, 0, tree, ranges);
+    // Every part but the first on a thread of its own; the first here, with the progress.
+    std::vector<std::future<std::vector<ModelNode>>> jobs;
+    for (std::size_t k = 1; k < ranges.size(); ++k) {
+      jobs.push_back(std::async(std::launch::async,
+                                [this, r = ranges[k]] { return build(r.first, r.second, {}); }));
     }
-    root.first = 1;
-    root.count = 0;
-    return out;
+    tree.parts[0].nodes = build(ranges[0].first, ranges[0].second, report);
+    for (std::size_t k = 1; k < ranges.size(); ++k) tree.parts[k].nodes = jobs[k - 1].get();
+    // Final places: each part's other nodes after the top, in part order.
+    auto at = static_cast<std::uint32_t>(tree.top.size());
+    for (auto& part : tree.parts) {
+      part.offset = at;
+      at += static_cast<std::uint32_t>(part.nodes.size() - 1);
+      ModelNode root = part.nodes[0];
+      if (root.count == 0) root.first = part.offset + root.first - 1;
+      tree.top[part.slot] = root;
+    }
+    // The top's own boxes, children before parents (a child's slot is above its parent's).
+    for (std::size_t i = tree.top.size(); i-- > 0;) {
+      ModelNode& n = tree.top[i];
+      if (n.count != 0 || n.first >= tree.top.size()) continue;  // a leaf, or a part's root
+      const ModelNode &l = tree.top[n.first], &r = tree.top[n.first + 1];
+      for (int k = 0; k < 3; ++k) {
+        n.lo[k] = std::min(l.lo[k], r.lo[k]);
+        n.hi[k] = std::max(l.hi[k], r.hi[k]);
+      }
+    }
+    return tree;
   }
 
  private:
+  // The top levels over [b, e), their root at top[slot]: split while `depth` lasts, then a part.
+  void splitTop(std::size_t b, std::size_t e, int depth, std::uint32_t slot,
+                detail::TreeParts& tree,
+                std::vector<std::pair<std::size_t, std::size_t>>& ranges) const {
+    constexpr std::size_t kWorthAThread = 1u << 15;
+    if (depth <= 0 || e - b < kWorthAThread) {
+      tree.parts.push_back({slot, 0, {}});
+      ranges.emplace_back(b, e);
+      return;
+    }
+    const std::size_t m = split(b, e);
+    const auto c = static_cast<std::uint32_t>(tree.top.size());
+    tree.top[slot].first = c;
+    tree.top[slot].count = 0;
+    tree.top.resize(tree.top.size() + 2);
+    splitTop(b, m, depth - 1, c, tree, ranges);
+    splitTop(m, e, depth - 1, c + 1, tree, ranges);
+  }
   [[nodiscard]] std::array<float, 3> centre(std::uint32_t t) const {
     const Box& b = box_[t];
     return {0.5f * (b.lo[0] + b.hi[0]), 0.5f * (b.lo[1] + b.hi[1]), 0.5f * (b.lo[2] + b.hi[2])};
@@ -400,7 +426,7 @@ ModelBuild::ModelBuild(mesh::TriMesh mesh_in, std::vector<std::uint32_t> obstacl
   section(h.triangles, nt * sizeof(ModelTriangle));
   section(h.obstacle_of_triangle, nt * sizeof(std::uint32_t));
   section(h.bounds_solid, nt);
-  section(h.nodes, nodes_.size() * sizeof(ModelNode));
+  section(h.nodes, h.node_count * sizeof(ModelNode));
   section(h.leaf_triangles, nt * sizeof(std::uint32_t));
   section(h.obstacles, obstacle_count * sizeof(ModelObstacle));
   section(h.obstacle_first, (obstacle_count + 1) * sizeof(std::uint32_t));
@@ -410,6 +436,12 @@ ModelBuild::ModelBuild(mesh::TriMesh mesh_in, std::vector<std::uint32_t> obstacl
   section(h.footprint_first, (obstacle_count + 1) * sizeof(std::uint32_t));
   section(h.footprint_points, footprint_points_.size() * sizeof(ModelPoint2));
   h.total_bytes = at;
+}
+
+std::size_t detail::TreeParts::size() const {
+  std::size_t n = top.size();
+  for (const auto& p : parts) n += p.nodes.size() - 1;
+  return n;
 }
 
 void ModelBuild::write(std::span<std::byte> out) const { writeSections(*this, out); }
@@ -444,7 +476,27 @@ void ModelBuild::writeSections(Self& self, std::span<std::byte> out) {
   put(header.triangles, self.mesh_.triangles);
   put(header.obstacle_of_triangle, self.obstacle_of_triangle_);
   put(header.bounds_solid, self.bounds_solid_);
-  put(header.nodes, self.nodes_);
+  {
+    // The tree's parts, stitched: the top, then each part's nodes after its root, their
+    // children's indices moved to where the part lands.
+    const ModelSection& s = header.nodes;
+    std::memset(base + end, 0, s.offset - end);
+    auto* out_nodes = reinterpret_cast<ModelNode*>(base + s.offset);
+    auto& tree = self.nodes_;
+    std::copy(tree.top.begin(), tree.top.end(), out_nodes);
+    for (auto& part : tree.parts) {
+      for (std::size_t i = 1; i < part.nodes.size(); ++i) {
+        ModelNode n = part.nodes[i];
+        if (n.count == 0) n.first = part.offset + n.first - 1;
+        out_nodes[part.offset + i - 1] = n;
+      }
+      if constexpr (!std::is_const_v<Self>) {
+        part.nodes.clear();
+        part.nodes.shrink_to_fit();
+      }
+    }
+    end = s.offset + s.bytes;
+  }
   put(header.leaf_triangles, self.leaf_triangles_);
   put(header.obstacles, self.obstacles_);
   put(header.obstacle_first, self.obstacle_first_);

@@ -99,6 +99,21 @@ struct ModelBuildOptions {
   std::optional<std::uint64_t> geometry_hash;
 };
 
+namespace detail {
+/// The tree as the building threads left it, stitched where it is written (no merged copy): the
+/// top levels, where each part's root has its slot, then each part's other nodes in turn.
+struct TreeParts {
+  std::vector<ModelNode> top;
+  struct Part {
+    std::uint32_t slot = 0;        // the part's root is top[slot]
+    std::uint32_t offset = 0;      // where its node 1 lands in the written array
+    std::vector<ModelNode> nodes;  // its root at 0, child indices its own
+  };
+  std::vector<Part> parts;
+  [[nodiscard]] std::size_t size() const;
+};
+}  // namespace detail
+
 /// A model built in memory, ready to be written where it will live (a shared-memory segment, a
 /// file, a buffer). It owns the mesh and obstacle indices it was given: a caller that moves them
 /// in, and writes with moveInto(), never holds the inputs, the build and the model at once.
@@ -128,7 +143,7 @@ class ModelBuild {
   mesh::TriMesh mesh_;
   std::vector<std::uint32_t> obstacle_of_triangle_;
   std::vector<std::uint8_t> bounds_solid_;
-  std::vector<ModelNode> nodes_;
+  detail::TreeParts nodes_;
   std::vector<std::uint32_t> leaf_triangles_;
   std::vector<ModelObstacle> obstacles_;
   std::vector<std::uint32_t> obstacle_first_, obstacle_triangles_;
