@@ -38,13 +38,14 @@ SessionModel sessionModel(const scene::Scene& scene, const std::filesystem::path
     std::optional<model_cache::Mapped> cached;
   };
   auto held = std::make_shared<Held>();
-  held->inputs = task::TaskModel::environmentInputs(scene);
-  const auto& in = held->inputs;
-  if (in.mesh_W.triangles.empty()) return {};
-  SessionModel out;
   const auto start = Clock::now();
-  const std::uint64_t hash =
-      collision::geometryHash(in.mesh_W, in.obstacle_of_triangle, in.bounds_solid);
+  // The key without the merged mesh: a cached model needs no inputs at all (a merged copy of
+  // the meshes beside the scene and the mapped file was the warm session's peak).
+  const auto key = task::TaskModel::environmentHash(scene);
+  const std::uint64_t hash = key.first;
+  const std::size_t n = key.second;
+  if (n == 0) return {};
+  SessionModel out;
   std::string note;
   held->cached = model_cache::find(cache_dir, hash, note);
   if (!note.empty()) log(note);
@@ -52,10 +53,8 @@ SessionModel sessionModel(const scene::Scene& scene, const std::filesystem::path
   image.hash = hash;
   if (held->cached) {
     image.bytes = held->cached->bytes.size();
-    log(fmt::format("collision model of {} triangles mapped from the cache {} in {:.2f} s",
-                    in.mesh_W.triangles.size(), held->cached->file.string(), secondsSince(start)));
-    // The cached model needs no inputs: the merged mesh goes before the segment is made.
-    held->inputs = {};
+    log(fmt::format("collision model of {} triangles mapped from the cache {} in {:.2f} s", n,
+                    held->cached->file.string(), secondsSince(start)));
     image.write = [held](std::span<std::byte> out) {
       // A chunk at a time, each dropped from this process once copied (the page cache keeps
       // the file): the mapping never stands resident beside the segment.
@@ -70,8 +69,8 @@ SessionModel sessionModel(const scene::Scene& scene, const std::filesystem::path
     };
     return out;
   }
+  held->inputs = task::TaskModel::environmentInputs(scene);
   // Progress: a line at most every second and every 10 %, with the time left.
-  const std::size_t n = in.mesh_W.triangles.size();
   collision::ModelBuildOptions options;
   options.geometry_hash = hash;
   double last_fraction = 0.0;

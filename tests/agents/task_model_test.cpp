@@ -6,6 +6,8 @@
 #include <cmath>
 
 #include "agent_fixtures.hpp"
+#include "mkp/collision/environment_model.hpp"
+#include "mkp/mesh/tri_mesh.hpp"
 
 namespace mkp::task {
 namespace {
@@ -14,6 +16,26 @@ constexpr double kDeg = M_PI / 180.0;
 
 agents::fixtures::ShippedScene load(const std::string& name) {
   return agents::fixtures::loadShipped(name);
+}
+
+// A session finds its cached model by this key before it merges anything: it must be the hash
+// of the merged inputs the model was built from, obstacles classified on load or not.
+TEST(task_Model, TheEnvironmentsKeyIsTheHashOfItsMergedInputs) {
+  scene::Scene sc = load("aircraft_trap").scene;
+  scene::Obstacle in_code;  // unclassified: both ways classify it
+  in_code.name = "lining";
+  in_code.mesh_W = mesh::makeBox(Eigen::Vector3d(3, 3, 3));
+  sc.obstacles.push_back(in_code);
+  scene::Obstacle empty;
+  empty.name = "nothing";
+  sc.obstacles.insert(sc.obstacles.begin() + 1, empty);
+  const auto in = TaskModel::environmentInputs(sc);
+  const auto [key, triangles] = TaskModel::environmentHash(sc);
+  EXPECT_EQ(triangles, in.mesh_W.triangles.size());
+  EXPECT_EQ(key, collision::geometryHash(in.mesh_W, in.obstacle_of_triangle, in.bounds_solid));
+  sc.obstacles.back().mesh_W.vertices[0].x() += 1e-6;
+  EXPECT_NE(TaskModel::environmentHash(sc).first, key);
+  EXPECT_EQ(TaskModel::environmentHash(scene::Scene{}).second, 0u);
 }
 
 // One source of defaults: a TaskParams built in code is the task of a scene that gives nothing.

@@ -403,6 +403,46 @@ TEST(collision_Model, SlabQueriesFindEveryTriangleThatBruteForceFinds) {
   EXPECT_EQ(seen, 3u);
 }
 
+// The streamed hash is the one-shot hash whatever the pieces (a key computed an obstacle at a
+// time must find the entry a merged mesh wrote).
+TEST(collision_Model, AHashFedInPiecesIsTheHashOfTheWhole) {
+  std::mt19937 rng(5);
+  std::vector<unsigned char> bytes(1000);
+  for (auto& b : bytes) b = static_cast<unsigned char>(rng());
+  std::uniform_int_distribution<std::size_t> cut(0, 40);
+  for (const std::size_t size : {0u, 1u, 7u, 8u, 15u, 16u, 17u, 24u, 999u, 1000u}) {
+    for (int trial = 0; trial < 20; ++trial) {
+      StreamHash h(17);
+      for (std::size_t at = 0; at < size;) {
+        const std::size_t n = std::min(size - at, cut(rng));
+        h.update(bytes.data() + at, n);
+        at += n;
+      }
+      ASSERT_EQ(h.finish(), hashBytes(bytes.data(), size, 17)) << size << " trial " << trial;
+    }
+  }
+  // Obstacle by obstacle: the hash of the merged inputs, with solid flags and without.
+  const Clutter c = clutter(0);
+  ASSERT_GT(c.obstacle.back(), 0u);
+  for (const bool with_flags : {true, false}) {
+    GeometryHasher g;
+    g.vertices(std::span(c.mesh.vertices).first(10));
+    g.vertices(std::span(c.mesh.vertices).subspan(10));
+    g.triangles(std::span(c.mesh.triangles).first(5), 0);
+    // The pieces' own indices, as an obstacle's mesh holds them: offset by first_vertex.
+    std::vector<std::array<std::uint32_t, 3>> rest(c.mesh.triangles.begin() + 5,
+                                                   c.mesh.triangles.end());
+    for (auto& t : rest)
+      for (auto& v : t) v -= 3;
+    g.triangles(rest, 3);
+    for (std::size_t i = 0; i < c.obstacle.size(); ++i) g.obstacle(c.obstacle[i], 1);
+    if (with_flags) g.boundsSolid(c.solid);
+    EXPECT_EQ(g.finish(),
+              geometryHash(c.mesh, c.obstacle,
+                           with_flags ? std::span(c.solid) : std::span<const std::uint8_t>()));
+  }
+}
+
 TEST(collision_Model, TheGeometryHashFollowsEveryInput) {
   const Clutter c = clutter(0);
   const auto base = geometryHash(c.mesh, c.obstacle, c.solid);

@@ -258,6 +258,29 @@ TaskModel::EnvironmentInputs TaskModel::environmentInputs(const scene::Scene& sc
   return in;
 }
 
+std::pair<std::uint64_t, std::size_t> TaskModel::environmentHash(const scene::Scene& scene) {
+  // The same pieces, in the same order, as environmentInputs() merges them.
+  collision::GeometryHasher h;
+  for (const auto& o : scene.obstacles) h.vertices(o.mesh_W.vertices);
+  std::uint32_t first_vertex = 0;
+  std::size_t triangles = 0;
+  for (const auto& o : scene.obstacles) {
+    h.triangles(o.mesh_W.triangles, first_vertex);
+    first_vertex += static_cast<std::uint32_t>(o.mesh_W.vertices.size());
+    triangles += o.mesh_W.triangles.size();
+  }
+  for (std::size_t i = 0; i < scene.obstacles.size(); ++i)
+    h.obstacle(static_cast<std::uint32_t>(i), scene.obstacles[i].mesh_W.triangles.size());
+  for (const auto& o : scene.obstacles) {
+    if (o.bounds_solid.size() == o.mesh_W.triangles.size()) {
+      h.boundsSolid(o.bounds_solid);
+    } else {
+      h.boundsSolid(scene::shellsOf(o).bounds_solid);
+    }
+  }
+  return {h.finish(), triangles};
+}
+
 TaskModel TaskModel::fromScene(const scene::Scene& scene,
                                std::shared_ptr<const collision::CollisionEnvironment> environment) {
   if (environment) {

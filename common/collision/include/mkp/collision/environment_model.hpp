@@ -161,6 +161,42 @@ class ModelBuild {
 [[nodiscard]] std::uint64_t hashBytes(const void* data, std::size_t size,
                                       std::uint64_t seed = 0x9e3779b97f4a7c15ULL);
 
+/// hashBytes fed in pieces: the same value as one call over the pieces put end to end.
+class StreamHash {
+ public:
+  explicit StreamHash(std::uint64_t seed = 0x9e3779b97f4a7c15ULL);
+  void update(const void* data, std::size_t size);
+  [[nodiscard]] std::uint64_t finish() const;
+
+ private:
+  std::uint64_t a_, b_;
+  std::uint64_t total_ = 0;
+  unsigned char carry_[16] = {};
+  std::size_t held_ = 0;
+};
+
+/// geometryHash() of inputs given an obstacle at a time, without the merged copy of the meshes
+/// (a cache lookup of a mock-up of millions of triangles). Each phase over every obstacle in
+/// turn, in this order: vertices, then triangles (`first_vertex`: the obstacle's first vertex in
+/// the merged array), then each triangle's obstacle, then the solid flags; then finish().
+class GeometryHasher {
+ public:
+  void vertices(std::span<const Eigen::Vector3d> vertices);
+  void triangles(std::span<const std::array<std::uint32_t, 3>> triangles,
+                 std::uint32_t first_vertex);
+  void obstacle(std::uint32_t obstacle, std::size_t triangle_count);
+  void boundsSolid(std::span<const std::uint8_t> bounds_solid);
+  [[nodiscard]] std::uint64_t finish();
+
+ private:
+  enum class Phase { kVertices, kTriangles, kObstacles, kBoundsSolid };
+  void enter(Phase phase);
+  Phase phase_ = Phase::kVertices;
+  StreamHash hash_;
+  std::uint64_t triangles_ = 0;
+  std::uint64_t bounds_fed_ = 0;
+};
+
 enum class ModelCheck {
   kHeader,  ///< magic, version, sizes and sections: O(1), for a block our own server wrote
   kDeep,    ///< also every index and the payload hash: O(n), for a block read from disk

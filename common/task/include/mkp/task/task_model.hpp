@@ -234,6 +234,10 @@ class TaskModel {
     std::vector<std::string> names;
   };
   [[nodiscard]] static EnvironmentInputs environmentInputs(const scene::Scene& scene);
+  /// collision::geometryHash of environmentInputs(scene), without merging the meshes: the key
+  /// a session looks its model up by. Also the triangle count (0: no environment).
+  [[nodiscard]] static std::pair<std::uint64_t, std::size_t> environmentHash(
+      const scene::Scene& scene);
   /// Parameters of a scene file, without the environment (for tests and tools).
   [[nodiscard]] static TaskParams paramsOf(const scene::Scene& scene);
 
