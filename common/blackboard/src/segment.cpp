@@ -7,6 +7,7 @@
 #include <boost/interprocess/mapped_region.hpp>
 #include <boost/interprocess/shared_memory_object.hpp>
 #include <cstring>
+#include <limits>
 
 namespace mkp::bb {
 
@@ -65,16 +66,17 @@ Segment Segment::create(const std::string& name, std::size_t size) {
     // A segment's pages are taken as they are written; a full /dev/shm would then kill the
     // writer with SIGBUS halfway: refuse up front, with what is needed and what is free.
     struct statvfs fs {};
-    if (::statvfs("/dev/shm", &fs) == 0 &&
-        static_cast<double>(fs.f_bavail) * static_cast<double>(fs.f_frsize) <
-            static_cast<double>(size)) {
+    const double free_bytes =
+        ::statvfs("/dev/shm", &fs) == 0
+            ? static_cast<double>(fs.f_bavail) * static_cast<double>(fs.f_frsize)
+            : std::numeric_limits<double>::infinity();
+    if (free_bytes < static_cast<double>(size)) {
       remove(name);
       throw BlackboardError(
           ErrorCode::kSystem,
           fmt::format("cannot create shared memory segment /dev/shm/{}: it needs {:.1f} MB and "
                       "/dev/shm has {:.1f} MB free",
-                      name, static_cast<double>(size) / 1e6,
-                      static_cast<double>(fs.f_bavail) * static_cast<double>(fs.f_frsize) / 1e6));
+                      name, static_cast<double>(size) / 1e6, free_bytes / 1e6));
     }
     impl->shm.truncate(static_cast<bip::offset_t>(size));
     impl->region = bip::mapped_region(impl->shm, bip::read_write);

@@ -105,12 +105,16 @@ void GeometryHasher::triangles(std::span<const std::array<std::uint32_t, 3>> tri
   triangles_ += triangles.size();
 }
 
-void GeometryHasher::obstacle(std::uint32_t obstacle, std::size_t triangle_count) {
+void GeometryHasher::obstacles(std::span<const std::uint32_t> obstacle_of_triangle) {
   enter(Phase::kObstacles);
+  hash_.update(obstacle_of_triangle.data(), obstacle_of_triangle.size() * 4);
+}
+
+void GeometryHasher::obstacle(std::uint32_t obstacle, std::size_t triangle_count) {
   std::array<std::uint32_t, 256> ids;
   ids.fill(obstacle);
   for (std::size_t at = 0; at < triangle_count; at += ids.size())
-    hash_.update(ids.data(), std::min(ids.size(), triangle_count - at) * 4);
+    obstacles(std::span(ids).first(std::min(ids.size(), triangle_count - at)));
 }
 
 void GeometryHasher::boundsSolid(std::span<const std::uint8_t> bounds_solid) {
@@ -133,15 +137,12 @@ std::size_t aligned(std::size_t n) { return (n + kAlign - 1) / kAlign * kAlign; 
 
 std::uint64_t hashInputs(const mesh::TriMesh& m, std::span<const std::uint32_t> obstacle,
                          std::span<const std::uint8_t> bounds_solid) {
-  static_assert(sizeof(Eigen::Vector3d) == 24 && sizeof(m.triangles[0]) == 12);
-  std::uint64_t h = hashBytes(m.vertices.data(), m.vertices.size() * sizeof(Eigen::Vector3d));
-  h = hashBytes(m.triangles.data(), m.triangles.size() * 12, h);
-  h = hashBytes(obstacle.data(), obstacle.size() * 4, h);
-  if (bounds_solid.empty()) {
-    const std::uint64_t all = m.triangles.size();
-    return hashBytes(&all, sizeof(all), h);
-  }
-  return hashBytes(bounds_solid.data(), bounds_solid.size(), h);
+  GeometryHasher h;
+  h.vertices(m.vertices);
+  h.triangles(m.triangles, 0);
+  h.obstacles(obstacle);
+  h.boundsSolid(bounds_solid);
+  return h.finish();
 }
 
 // Float bounds that hold the double ones: every box of the tree holds its triangles exactly.

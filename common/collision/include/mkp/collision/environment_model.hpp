@@ -184,6 +184,8 @@ class GeometryHasher {
   void vertices(std::span<const Eigen::Vector3d> vertices);
   void triangles(std::span<const std::array<std::uint32_t, 3>> triangles,
                  std::uint32_t first_vertex);
+  void obstacles(std::span<const std::uint32_t> obstacle_of_triangle);
+  /// As obstacles() for `triangle_count` triangles all of `obstacle`.
   void obstacle(std::uint32_t obstacle, std::size_t triangle_count);
   void boundsSolid(std::span<const std::uint8_t> bounds_solid);
   [[nodiscard]] std::uint64_t finish();
