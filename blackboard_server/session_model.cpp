@@ -2,9 +2,7 @@
 
 #include <fmt/format.h>
 
-#include <algorithm>
 #include <chrono>
-#include <cstring>
 #include <memory>
 #include <optional>
 
@@ -55,18 +53,11 @@ SessionModel sessionModel(const scene::Scene& scene, const std::filesystem::path
     image.bytes = held->cached->bytes.size();
     log(fmt::format("collision model of {} triangles mapped from the cache {} in {:.2f} s", n,
                     held->cached->file.string(), secondsSince(start)));
-    image.write = [held](std::span<std::byte> out) {
-      // A chunk at a time, each dropped from this process once copied (the page cache keeps
-      // the file): the mapping never stands resident beside the segment.
-      constexpr std::size_t kChunk = std::size_t{8} << 20;
-      const std::span<const std::byte> from = held->cached->bytes;
-      for (std::size_t at = 0; at < out.size(); at += kChunk) {
-        const std::size_t n = std::min(kChunk, out.size() - at);
-        std::memcpy(out.data() + at, from.data() + at, n);
-        model_cache::release(from.subspan(at, n));
-      }
-      held->cached.reset();
-    };
+    // No copy: the session maps the checked file itself (a 578 MB model at 10 M triangles
+    // took 0.5-0.8 s to copy into a segment before any agent could start).
+    image.mapped = held->cached->bytes;
+    image.file_fd = held->cached->fd;
+    image.keep = held;
     return out;
   }
   held->inputs = task::TaskModel::environmentInputs(scene);

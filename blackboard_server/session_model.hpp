@@ -1,8 +1,9 @@
 #pragma once
 // The session's collision model of the scene's environment: loaded from the disk cache when an
 // entry for the same geometry is there, else built on the machine's cores (with progress in the
-// log) and stored for the next session. The server writes it into the model segment once; every
-// agent maps it read-only (mkp/collision/environment_model.hpp).
+// log) and stored for the next session. A built model is written into the model segment once;
+// a cached one is not copied: the session maps the checked file. Every agent maps it read-only
+// (mkp/collision/environment_model.hpp).
 
 #include <cstddef>
 #include <cstdint>

@@ -196,5 +196,35 @@ TEST_F(ModelSegment, TheNextSessionMapsTheCachedModelAndADamagedOneIsRebuilt) {
   EXPECT_NE(fourth.find("mapped from the cache"), std::string::npos) << fourth;
 }
 
+TEST_F(ModelSegment, AWarmSessionMapsTheCachedFileEvenOnceItsEntryIsGone) {
+  {  // the cold session builds and stores the model
+    Session s(dir, {{"a", 1, {"--log-model", path("cold.log")}}}, serverArgs());
+    ASSERT_EQ(s.waitEnd(), 1) << s.serverErr();
+  }
+  ASSERT_EQ(cacheFiles().size(), 1u);
+  const fs::path v2 = dir.path() / "probe_agent_v2";
+  fs::copy_file(binDir() / "probe_agent", v2);
+  fs::permissions(v2, fs::perms::owner_all);
+  Session s(dir, {{"a", 1, {"--log-model", path("warm.log")}}},
+            {"--max-ticks", "0", "--solve", "none", "--model-cache", path("cache")});
+  ASSERT_TRUE(s.waitAttached({"a"})) << s.serverErr();
+  EXPECT_NE(s.serverErr().find("mapped from the cache"), std::string::npos) << s.serverErr();
+  // No copy in shared memory: the session's model is the cache's file.
+  EXPECT_FALSE(fs::exists("/dev/shm/" + bb::modelSegmentName(s.name())));
+  EXPECT_GE(s.board().sceneView().params().model_file_fd, 0);
+  // The entry removed (a size limit, a user clearing the cache): a swapped-in agent still maps
+  // the file the server checked, through the server's descriptor.
+  fs::remove(cacheFiles().front());
+  const auto r = s.ctl({"swap", "a", v2.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  ASSERT_TRUE(eventually([&] { return s.agent("a")->generation == 2; }, 10s));
+  ASSERT_EQ(s.ctl({"stop"}).code, 0);
+  ASSERT_EQ(s.waitEnd(), 1) << s.serverErr();
+  const auto cold = lines("cold.log");
+  ASSERT_EQ(cold.size(), 1u);
+  EXPECT_EQ(lines("warm.log"), (std::vector<std::string>{cold[0], cold[0]}));
+  EXPECT_TRUE(shmLeftovers(s.name()).empty());
+}
+
 }  // namespace
 }  // namespace mkp::testing

@@ -443,8 +443,10 @@ TEST_F(Runtime, AgentsLeaveWhenTheServerDiesAndANewServerCleansUp) {
   std::string session;
   std::vector<pid_t> agents;
   {
+    // No model cache: the model is a segment of its own (a cached one is the cache's file).
     Session s(dir, {{"a", 1, {"--contrib", "0.001,0,0,0,0,0,0,0"}}, {"b", 3, {}}},
-              {"--mode", "realtime", "--hz", "200", "--max-ticks", "0", "--solve", "none"});
+              {"--mode", "realtime", "--hz", "200", "--max-ticks", "0", "--solve", "none",
+               "--model-cache", "off"});
     ASSERT_TRUE(s.waitAttached({"a", "b"})) << s.serverErr();
     session = s.name();
     agents = {s.agent("a")->pid, s.agent("b")->pid};

@@ -11,6 +11,7 @@
 #include <climits>
 #include <csignal>
 #include <cstdlib>
+#include <limits>
 #include <optional>
 #include <thread>
 
@@ -279,6 +280,12 @@ int runAgent(int argc, char** argv, const agent::Info& info, const agent::Factor
     while (!bb) {
       try {
         bb.emplace(bb::ClientBlackboard::open(opt.session));
+        // A killed server's segments stay until the next server cleans them up: no session.
+        if (!bb->serverAlive(std::numeric_limits<std::uint64_t>::max())) {
+          bb.reset();
+          throw bb::BlackboardError(bb::ErrorCode::kNoSession,
+                                    fmt::format("the server of session '{}' is gone", opt.session));
+        }
       } catch (const bb::BlackboardError& e) {
         const bool starting =
             e.code() == bb::ErrorCode::kStarting && bb::monotonicNs() < starting_deadline;
@@ -328,6 +335,7 @@ int runAgent(int argc, char** argv, const agent::Info& info, const agent::Factor
                opt.session);
     opt.successor = false;
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    if (g_terminate) return 0;
   }
 }
 

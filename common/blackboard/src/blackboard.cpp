@@ -80,11 +80,13 @@ bool serverAlive(const StateHeader& state, std::uint64_t stale_after_ns) {
 }
 
 ServerBlackboard::ServerBlackboard(std::string session, Segment state, Segment mbox,
-                                   std::optional<Segment> model)
+                                   std::optional<Segment> model, const ModelImage& image)
     : session_(std::move(session)),
       state_seg_(std::move(state)),
       mbox_seg_(std::move(mbox)),
       model_seg_(std::move(model)),
+      model_file_(image.file_fd >= 0 ? image.mapped : std::span<const std::byte>{}),
+      model_keep_(image.file_fd >= 0 ? image.keep : nullptr),
       state_(static_cast<StateHeader*>(state_seg_.data())),
       mbox_(static_cast<MboxHeader*>(mbox_seg_.data())) {}
 
@@ -128,9 +130,14 @@ ServerBlackboard ServerBlackboard::create(const std::string& session, const Scen
   Segment::remove(mbox_name);
   Segment::remove(model_name);
 
+  if (model.file_fd >= 0 && (model.mapped.size() != model.bytes || !model.keep)) {
+    throw BlackboardError(ErrorCode::kLayoutMismatch,
+                          fmt::format("session '{}': the mapped model has {} bytes, not {}",
+                                      session, model.mapped.size(), model.bytes));
+  }
   // The model first: the state's publication is what tells agents the session is there.
   std::optional<Segment> model_seg;
-  if (model.bytes > 0) {
+  if (model.bytes > 0 && model.file_fd < 0) {
     model_seg.emplace(Segment::create(model_name, model.bytes));
     model.write(std::span<std::byte>(static_cast<std::byte*>(model_seg->data()), model.bytes));
   }
@@ -156,18 +163,20 @@ ServerBlackboard ServerBlackboard::create(const std::string& session, const Scen
   writeScene(h, h->scene, scene);
   h->scene.model_bytes = model.bytes;
   h->scene.model_hash = model.hash;
+  h->scene.model_file_fd = model.file_fd;
   Registry empty{};
   for (auto& a : empty.agents) {
     a.channel = kMaxChannels;
     a.successor_channel = kMaxChannels;
   }
   publish(h->registry, empty);
-  ServerBlackboard bb(session, std::move(state_seg), std::move(mbox_seg), std::move(model_seg));
+  ServerBlackboard bb(session, std::move(state_seg), std::move(mbox_seg), std::move(model_seg),
+                      model);
   return bb;
 }
 
 std::span<const std::byte> ServerBlackboard::model() const {
-  if (!model_seg_) return {};
+  if (!model_seg_) return model_file_;
   return {static_cast<const std::byte*>(model_seg_->data()), model_seg_->size()};
 }
 
@@ -230,11 +239,22 @@ Segment ClientBlackboard::openModel() const {
     throw BlackboardError(ErrorCode::kNoSession,
                           fmt::format("session '{}' has no collision model segment", session_));
   }
-  Segment seg = Segment::open(modelSegmentName(session_), Segment::Access::kReadOnly);
+  // A cached model is the server's open file, whatever has become of its name since; it goes
+  // with its server (a killed one leaves a state segment whose model cannot be mapped).
+  const std::int32_t fd = state_->scene.model_file_fd;
+  const pid_t pid = state_->server_pid;
+  if (fd >= 0 && (pid <= 0 || (kill(pid, 0) != 0 && errno == ESRCH))) {
+    throw BlackboardError(ErrorCode::kNoSession,
+                          fmt::format("the server of session '{}' (pid {}) is gone, and the "
+                                      "collision model it mapped with it",
+                                      session_, pid));
+  }
+  Segment seg = fd >= 0 ? Segment::mapFile(fmt::format("/proc/{}/fd/{}", pid, fd))
+                        : Segment::open(modelSegmentName(session_), Segment::Access::kReadOnly);
   if (seg.size() != bytes) {
     throw BlackboardError(ErrorCode::kLayoutMismatch,
-                          fmt::format("/dev/shm/{} has {} bytes, the session's scene says {}",
-                                      modelSegmentName(session_), seg.size(), bytes));
+                          fmt::format("{} has {} bytes, the session's scene says {}", seg.where(),
+                                      seg.size(), bytes));
   }
   return seg;
 }

@@ -4,6 +4,7 @@
 #include <sys/statvfs.h>
 
 #include <algorithm>
+#include <boost/interprocess/file_mapping.hpp>
 #include <boost/interprocess/mapped_region.hpp>
 #include <boost/interprocess/shared_memory_object.hpp>
 #include <cstring>
@@ -37,7 +38,9 @@ std::string modelSegmentName(const std::string& session) { return "mkp." + sessi
 
 struct Segment::Impl {
   std::string name;
+  bool is_file = false;
   bip::shared_memory_object shm;
+  bip::file_mapping file;
   bip::mapped_region region;
 };
 
@@ -109,6 +112,21 @@ Segment Segment::open(const std::string& name, Access access) {
   return Segment(std::move(impl));
 }
 
+Segment Segment::mapFile(const std::string& path) {
+  auto impl = std::make_unique<Impl>();
+  impl->name = path;
+  impl->is_file = true;
+  try {
+    impl->file = bip::file_mapping(path.c_str(), bip::read_only);
+    impl->region = bip::mapped_region(impl->file, bip::read_only);
+  } catch (const bip::interprocess_exception& e) {
+    const bool absent = e.get_error_code() == bip::not_found_error;
+    throw BlackboardError(absent ? ErrorCode::kNoSession : ErrorCode::kSystem,
+                          "cannot map " + path + ": " + e.what());
+  }
+  return Segment(std::move(impl));
+}
+
 bool Segment::exists(const std::string& name) {
   try {
     bip::shared_memory_object shm(bip::open_only, name.c_str(), bip::read_only);
@@ -123,5 +141,8 @@ void Segment::remove(const std::string& name) { bip::shared_memory_object::remov
 void* Segment::data() const { return impl_->region.get_address(); }
 std::size_t Segment::size() const { return impl_->region.get_size(); }
 const std::string& Segment::name() const { return impl_->name; }
+std::string Segment::where() const {
+  return impl_->is_file ? impl_->name : "/dev/shm/" + impl_->name;
+}
 
 }  // namespace mkp::bb

@@ -161,8 +161,7 @@ std::shared_ptr<const collision::CollisionEnvironment> sessionEnvironment(
     return env;
   } catch (const std::invalid_argument& e) {
     throw BlackboardError(ErrorCode::kLayoutMismatch,
-                          fmt::format("the collision model /dev/shm/{}: {}",
-                                      modelSegmentName(board.session()), e.what()));
+                          fmt::format("the collision model {}: {}", segment->where(), e.what()));
   }
 }
 

@@ -131,14 +131,18 @@ std::optional<Mapped> find(const fs::path& dir, std::uint64_t hash, std::string&
     return std::nullopt;
   }
   const auto size = static_cast<std::size_t>(st.st_size);
-  void* p = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE, fd, 0);
-  ::close(fd);
+  void* p = ::mmap(nullptr, size, PROT_READ, MAP_SHARED, fd, 0);
   if (p == MAP_FAILED) {
     note = fmt::format("cannot map {}: {}", file.string(), std::strerror(errno));
+    ::close(fd);
     return std::nullopt;
   }
-  std::shared_ptr<const void> mapping(
-      p, [size](const void* q) { ::munmap(const_cast<void*>(q), size); });
+  // The descriptor stays open with the mapping: it is the file that was checked, whatever
+  // later happens to its name (another session's rename, the size limit's removal).
+  std::shared_ptr<const void> mapping(p, [size, fd](const void* q) {
+    ::munmap(const_cast<void*>(q), size);
+    ::close(fd);
+  });
   const std::span<const std::byte> bytes(static_cast<const std::byte*>(p), size);
   std::string bad = collision::checkModel(bytes, collision::ModelCheck::kDeep);
   if (bad.empty()) {
@@ -154,7 +158,7 @@ std::optional<Mapped> find(const fs::path& dir, std::uint64_t hash, std::string&
   }
   markUsed(file);
   release(bytes);
-  return Mapped{bytes, std::move(mapping), file};
+  return Mapped{bytes, std::move(mapping), file, fd};
 }
 
 void markUsed(const fs::path& entry) {

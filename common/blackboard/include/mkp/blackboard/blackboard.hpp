@@ -4,6 +4,7 @@
 
 #include <cstddef>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -38,11 +39,18 @@ struct SceneImage {
 };
 
 /// The session's collision model, as the server hands it to create(): its size, its geometry
-/// hash, and what writes it into the segment (bytes long, zeroed, page-aligned).
+/// hash, and either what writes it into a new segment (bytes long, zeroed, page-aligned), or,
+/// for a model this process has mapped from a file (the disk cache's), that mapping and the
+/// descriptor it holds open. A mapped model gets no segment: clients map the same file as
+/// /proc/<server pid>/fd/<file_fd>, so a warm start copies nothing and its pages are the page
+/// cache's (clean, evictable) rather than /dev/shm's.
 struct ModelImage {
   std::uint64_t bytes = 0;
   std::uint64_t hash = 0;
   std::function<void(std::span<std::byte>)> write;
+  std::span<const std::byte> mapped;
+  std::shared_ptr<const void> keep;  // keeps `mapped` and `file_fd` valid
+  int file_fd = -1;
 };
 
 /// Bytes the state segment needs for this scene.
@@ -67,7 +75,7 @@ class ServerBlackboard {
   [[nodiscard]] MboxHeader& mbox() { return *mbox_; }
   [[nodiscard]] SceneView sceneView() const;
   [[nodiscard]] const std::string& session() const { return session_; }
-  /// The model segment's bytes (empty without a model).
+  /// The model's bytes, in its segment or its mapped file (empty without a model).
   [[nodiscard]] std::span<const std::byte> model() const;
 
   void publishState(const DynamicState& s);
@@ -75,10 +83,13 @@ class ServerBlackboard {
   void heartbeat();
 
  private:
-  ServerBlackboard(std::string session, Segment state, Segment mbox, std::optional<Segment> model);
+  ServerBlackboard(std::string session, Segment state, Segment mbox, std::optional<Segment> model,
+                   const ModelImage& image);
   std::string session_;
   Segment state_seg_, mbox_seg_;
   std::optional<Segment> model_seg_;
+  std::span<const std::byte> model_file_;
+  std::shared_ptr<const void> model_keep_;
   StateHeader* state_;
   MboxHeader* mbox_;
 };

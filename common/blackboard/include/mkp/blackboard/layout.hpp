@@ -37,7 +37,9 @@ inline constexpr std::uint64_t kMboxMagic = 0x4d4b504d424f5845ULL;   // "MKPMBOX
 //    posture proposals; commands of eight arguments (a reach: point, tolerance, hand, approach).
 // 8: the meshes live in the model segment only: the state segment keeps the obstacle records
 //    (their ranges index the model's vertices and triangles) and no copy of the triangles.
-inline constexpr std::uint32_t kLayoutVersion = 8;
+// 9: a model mapped from the disk cache gets no segment: the static scene holds the server's
+//    descriptor of its file (clients map /proc/<server pid>/fd/<n>).
+inline constexpr std::uint32_t kLayoutVersion = 9;
 
 inline constexpr std::size_t kMaxAgents = 16;    // logical agents (registry entries)
 inline constexpr std::size_t kMaxChannels = 32;  // attached processes (a swap briefly needs two)
@@ -145,6 +147,10 @@ struct StaticScene {
   // and mapped read-only by every agent and viewer: its size and its geometry hash.
   std::uint64_t model_bytes;
   std::uint64_t model_hash;
+  // -1: the model is the segment mkp.<session>.model; else the server's open descriptor of the
+  // cached model file it mapped (no segment: clients map /proc/<server_pid>/fd/<model_file_fd>).
+  std::int32_t model_file_fd;
+  std::uint32_t pad_model;
 };
 
 struct alignas(kCacheLine) StateHeader {
@@ -284,7 +290,7 @@ static_assert(sizeof(MailboxPost) % 8 == 0 && alignof(MailboxPost) >= 8);
 // kLayoutVersion (the pins below name the version they were measured at, so the compiler stops
 // whoever changes a type without deciding about the version).
 #define MKP_SHM_PIN(T, size, align)                                                  \
-  static_assert(kLayoutVersion == 8 && sizeof(T) == (size) && alignof(T) == (align), \
+  static_assert(kLayoutVersion == 9 && sizeof(T) == (size) && alignof(T) == (align), \
                 #T ": size or alignment changed; bump kLayoutVersion and update this pin")
 MKP_SHM_PIN(Contribution, 192, 8);
 MKP_SHM_PIN(DynamicState, 1152, 8);
@@ -294,7 +300,7 @@ MKP_SHM_PIN(ChannelWake, 64, 64);
 MKP_SHM_PIN(ChannelAnswer, 256, 64);
 MKP_SHM_PIN(CommandResult, 256, 64);
 MKP_SHM_PIN(ObstacleRecord, 184, 8);
-MKP_SHM_PIN(StaticScene, 624, 8);
+MKP_SHM_PIN(StaticScene, 632, 8);
 MKP_SHM_PIN(DoubleBuffered<DynamicState>, 2328, 8);
 MKP_SHM_PIN(DoubleBuffered<Registry>, 12840, 8);
 MKP_SHM_PIN(StateHeader, 34496, 64);

@@ -46,6 +46,8 @@ class Segment {
   static Segment create(const std::string& name, std::size_t size);
   /// Opens an existing segment; throws kNoSession when absent.
   static Segment open(const std::string& name, Access access);
+  /// Maps a file read-only (a cached collision model); throws kNoSession when absent.
+  static Segment mapFile(const std::string& path);
   static bool exists(const std::string& name);
   /// Removes the name (mappings stay valid until unmapped). No error when absent.
   static void remove(const std::string& name);
@@ -59,6 +61,8 @@ class Segment {
   [[nodiscard]] void* data() const;
   [[nodiscard]] std::size_t size() const;
   [[nodiscard]] const std::string& name() const;
+  /// Where it is, for messages: "/dev/shm/<name>", or the file's path.
+  [[nodiscard]] std::string where() const;
   /// When set, the destructor also removes the name (the server owns its segments).
   void setRemoveOnDestroy(bool remove) { remove_on_destroy_ = remove; }
 

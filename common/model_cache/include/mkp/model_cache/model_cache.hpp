@@ -40,11 +40,14 @@ void markUsed(const std::filesystem::path& entry);
 /// The file that holds (or would hold) the model of `hash` in `dir`.
 [[nodiscard]] std::filesystem::path fileFor(const std::filesystem::path& dir, std::uint64_t hash);
 
-/// A cached model mapped read-only; `mapping` keeps `bytes` alive.
+/// A cached model mapped read-only (shared: its pages are the page cache's); `mapping` keeps
+/// `bytes` alive and `fd`, the file it was read from, open. Other processes of the same user
+/// map that very file as /proc/<pid>/fd/<fd>, even once its name is replaced or removed.
 struct Mapped {
   std::span<const std::byte> bytes;
   std::shared_ptr<const void> mapping;
   std::filesystem::path file;
+  int fd = -1;
 };
 
 /// The model of `hash` from `dir`, checked in full. nullopt when there is none (note empty) or
