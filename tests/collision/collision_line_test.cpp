@@ -557,6 +557,31 @@ TEST(collision_Line, SmallBodiesWithoutATreeAgreeWithTheFullQuery) {
   EXPECT_GT(inside, 5);
 }
 
+// A small body prunes the descent by those of its face planes that have the whole body on one
+// side; in one that is not convex (here two cones apart, a V) some do not and must not prune:
+// the same answers as the full query, on a finely meshed block whose leaves lie all round.
+TEST(collision_Line, SmallBodiesThatAreNotConvexAgreeWithTheFullQuery) {
+  const auto env = CollisionEnvironment::fromObstacles(
+      {mesh::refined(boxAt(Vector3d(1.2, 1.2, 1.2), Vector3d(0.0, 0, 0)), 4)});
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> c(-1.0, 1.0), len(0.1, 0.8);
+  int yes = 0, no = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const Vector3d apex(c(rng), c(rng), c(rng));
+    auto body = mesh::makeFacetedCone(
+        apex, apex + len(rng) * Vector3d(c(rng), c(rng), c(rng)).normalized(), 0.1, 6);
+    mesh::append(
+        body, mesh::makeFacetedCone(
+                  apex, apex + len(rng) * Vector3d(c(rng), c(rng), c(rng)).normalized(), 0.1, 6));
+    ASSERT_LE(body.triangles.size(), 64U);
+    const auto full = collisionLineGeneral(env, body, {});
+    EXPECT_EQ(lineCollides(env, body, false), full.length > 0.0) << "trial " << trial;
+    (full.length > 0.0 ? yes : no) += 1;
+  }
+  EXPECT_GT(yes, 20);
+  EXPECT_GT(no, 20);
+}
+
 // collides() skips containment where no obstacle's box could hold the body nor the body's box an
 // obstacle's: the same answers as the collision line, clear, crossing and contained either way.
 TEST(collision_Line, BooleanCollidesAgreesWithTheCollisionLine) {

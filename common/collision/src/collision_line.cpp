@@ -261,22 +261,57 @@ bool anyCrossingSmall(const EnvironmentImpl& env, const mesh::TriMesh& body_W) {
       1e-9 * (1.0 + local.max().cwiseAbs().maxCoeff() + local.min().cwiseAbs().maxCoeff());
   const Eigen::Vector3d half = 0.5 * local.sizes() + Eigen::Vector3d::Constant(pad);
   const Eigen::Vector3d centre = R * local.center();
-  return detail::forEachLeafInBox(env, R, centre, half, [&](int leaf) {
-    const Triangle3 E = env.triangle(static_cast<std::size_t>(leaf));
-    Eigen::AlignedBox3d leaf_box(E[0]);
-    leaf_box.extend(E[1]).extend(E[2]);
-    for (std::size_t i = 0; i < nb; ++i) {
-      if (!box[i].intersects(leaf_box)) continue;
-      const double s0 = normal[i].dot(E[0]) - offset[i], s1 = normal[i].dot(E[1]) - offset[i],
-                   s2 = normal[i].dot(E[2]) - offset[i];
-      const double m = margin[i] * (1.0 + leaf_box.max().cwiseAbs().maxCoeff() +
-                                    leaf_box.min().cwiseAbs().maxCoeff());
-      if ((s0 > m && s1 > m && s2 > m) || (s0 < -m && s1 < -m && s2 < -m)) continue;
-      const auto seg = intersectTriangles(tri[i], E);
-      if (seg && seg->length() > 0.0) return true;
+  // Each face plane with every vertex of the body on one side (all of them for a convex body,
+  // the vision cone) bounds the body: no environment box wholly beyond it can meet the body.
+  // This keeps the descent to the boxes near the body instead of all those in its oriented box
+  // (a slim cone fills about a quarter of it; on a finely meshed wall beside the cone the rest
+  // held most of the leaves visited: the navigator's first plan on a 3 M tank took 1.3-2.4 s).
+  std::array<Eigen::Vector3d, kSmallBody> outward;  // u . x <= limit on the body's side
+  std::array<double, kSmallBody> limit{};
+  std::size_t planes = 0;
+  for (std::size_t i = 0; i < nb; ++i) {
+    if (!(normal[i].squaredNorm() > 0.0)) continue;  // a degenerate face bounds nothing
+    double lo = 0.0, hi = 0.0;
+    for (const auto& v : body_W.vertices) {
+      const double d = normal[i].dot(v) - offset[i];
+      lo = std::min(lo, d);
+      hi = std::max(hi, d);
     }
-    return false;
-  });
+    const double m = margin[i] * (1.0 + pad / 1e-9);
+    if (hi <= m) {
+      outward[planes] = normal[i];
+      limit[planes++] = offset[i] + m;
+    } else if (lo >= -m) {
+      outward[planes] = -normal[i];
+      limit[planes++] = -offset[i] + m;
+    }
+  }
+  const auto near_body = [&](const Eigen::Vector3d& c, const Eigen::Vector3d& h) {
+    for (std::size_t k = 0; k < planes; ++k) {
+      // The box's nearest point along u: beyond the plane, the whole box is.
+      if (outward[k].dot(c) - outward[k].cwiseAbs().dot(h) > limit[k]) return false;
+    }
+    return true;
+  };
+  return detail::forEachLeafInBox(
+      env, R, centre, half,
+      [&](int leaf) {
+        const Triangle3 E = env.triangle(static_cast<std::size_t>(leaf));
+        Eigen::AlignedBox3d leaf_box(E[0]);
+        leaf_box.extend(E[1]).extend(E[2]);
+        for (std::size_t i = 0; i < nb; ++i) {
+          if (!box[i].intersects(leaf_box)) continue;
+          const double s0 = normal[i].dot(E[0]) - offset[i], s1 = normal[i].dot(E[1]) - offset[i],
+                       s2 = normal[i].dot(E[2]) - offset[i];
+          const double m = margin[i] * (1.0 + leaf_box.max().cwiseAbs().maxCoeff() +
+                                        leaf_box.min().cwiseAbs().maxCoeff());
+          if ((s0 > m && s1 > m && s2 > m) || (s0 < -m && s1 < -m && s2 < -m)) continue;
+          const auto seg = intersectTriangles(tri[i], E);
+          if (seg && seg->length() > 0.0) return true;
+        }
+        return false;
+      },
+      near_body);
 }
 
 // The BVH of a body given in world frame and rebuilt per call (the vision cone): FCL's cheaper

@@ -145,13 +145,15 @@ bool forEachLeafNodeWhere(const EnvironmentImpl& env, Meets&& meets, Leaf&& leaf
 /// Calls leaf(env_triangle) for every triangle of an environment leaf whose box overlaps the box
 /// with axes R (columns), centre `centre` and half extents `half`, all in world frame. leaf
 /// returns true to stop the descent; returns true when a leaf stopped it.
-template <class Leaf>
+/// `also_meets(centre, half)` may prune the descent further (a convex body's face planes).
+template <class Leaf, class AlsoMeets>
 bool forEachLeafInBox(const EnvironmentImpl& env, const Eigen::Matrix3d& R,
-                      const Eigen::Vector3d& centre, const Eigen::Vector3d& half, Leaf&& leaf) {
+                      const Eigen::Vector3d& centre, const Eigen::Vector3d& half, Leaf&& leaf,
+                      AlsoMeets&& also_meets) {
   return forEachLeafNodeWhere(
       env,
       [&](const Eigen::Vector3d& c, const Eigen::Vector3d& h) {
-        return !fcl::obbDisjoint(R, Eigen::Vector3d(centre - c), h, half);
+        return also_meets(c, h) && !fcl::obbDisjoint(R, Eigen::Vector3d(centre - c), h, half);
       },
       [&](const ModelNode& node) {
         const unsigned planes =
@@ -162,6 +164,13 @@ bool forEachLeafInBox(const EnvironmentImpl& env, const Eigen::Matrix3d& R,
         }
         return false;
       });
+}
+
+template <class Leaf>
+bool forEachLeafInBox(const EnvironmentImpl& env, const Eigen::Matrix3d& R,
+                      const Eigen::Vector3d& centre, const Eigen::Vector3d& half, Leaf&& leaf) {
+  return forEachLeafInBox(env, R, centre, half, std::forward<Leaf>(leaf),
+                          [](const Eigen::Vector3d&, const Eigen::Vector3d&) { return true; });
 }
 
 }  // namespace mkp::collision::detail
