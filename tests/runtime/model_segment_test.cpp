@@ -35,6 +35,22 @@ class ModelSegment : public ::testing::Test {
   [[nodiscard]] std::vector<std::string> serverArgs() const {
     return {"--max-ticks", "10", "--solve", "none", "--model-cache", path("cache")};
   }
+  // A second agent binary to swap in.
+  [[nodiscard]] fs::path probeAgentCopy() const {
+    const fs::path v2 = dir.path() / "probe_agent_v2";
+    fs::copy_file(binDir() / "probe_agent", v2);
+    fs::permissions(v2, fs::perms::owner_all);
+    return v2;
+  }
+  // Swaps `slot`'s process for `binary` and waits for the new one to hold the slot.
+  static ::testing::AssertionResult swapped(Session& s, const std::string& slot,
+                                            const fs::path& binary) {
+    const auto r = s.ctl({"swap", slot, binary.string()});
+    if (r.code != 0) return ::testing::AssertionFailure() << "swap refused: " << r.err;
+    if (!eventually([&] { return s.agent(slot)->generation == 2; }, 10s))
+      return ::testing::AssertionFailure() << "the swapped-in agent never held the slot";
+    return ::testing::AssertionSuccess();
+  }
   [[nodiscard]] std::vector<fs::path> cacheFiles() const {
     std::vector<fs::path> out;
     std::error_code ec;
@@ -148,15 +164,11 @@ TEST_F(ModelSegment, ASignalWhileTheSegmentsAreMadeLeavesNothingBehind) {
 }
 
 TEST_F(ModelSegment, AnAgentSwappedInMapsTheSameModel) {
-  const fs::path v2 = dir.path() / "probe_agent_v2";
-  fs::copy_file(binDir() / "probe_agent", v2);
-  fs::permissions(v2, fs::perms::owner_all);
+  const fs::path v2 = probeAgentCopy();
   Session s(dir, {{"a", 1, {"--log-model", path("models.log")}}},
             {"--max-ticks", "0", "--solve", "none", "--model-cache", "off"});
   ASSERT_TRUE(s.waitAttached({"a"})) << s.serverErr();
-  const auto r = s.ctl({"swap", "a", v2.string()});
-  ASSERT_EQ(r.code, 0) << r.err;
-  ASSERT_TRUE(eventually([&] { return s.agent("a")->generation == 2; }, 10s));
+  ASSERT_TRUE(swapped(s, "a", v2));
   ASSERT_EQ(s.ctl({"stop"}).code, 0);
   ASSERT_EQ(s.waitEnd(), 1) << s.serverErr();
   const auto got = lines("models.log");
@@ -202,9 +214,7 @@ TEST_F(ModelSegment, AWarmSessionMapsTheCachedFileEvenOnceItsEntryIsGone) {
     ASSERT_EQ(s.waitEnd(), 1) << s.serverErr();
   }
   ASSERT_EQ(cacheFiles().size(), 1u);
-  const fs::path v2 = dir.path() / "probe_agent_v2";
-  fs::copy_file(binDir() / "probe_agent", v2);
-  fs::permissions(v2, fs::perms::owner_all);
+  const fs::path v2 = probeAgentCopy();
   Session s(dir, {{"a", 1, {"--log-model", path("warm.log")}}},
             {"--max-ticks", "0", "--solve", "none", "--model-cache", path("cache")});
   ASSERT_TRUE(s.waitAttached({"a"})) << s.serverErr();
@@ -215,9 +225,7 @@ TEST_F(ModelSegment, AWarmSessionMapsTheCachedFileEvenOnceItsEntryIsGone) {
   // The entry removed (a size limit, a user clearing the cache): a swapped-in agent still maps
   // the file the server checked, through the server's descriptor.
   fs::remove(cacheFiles().front());
-  const auto r = s.ctl({"swap", "a", v2.string()});
-  ASSERT_EQ(r.code, 0) << r.err;
-  ASSERT_TRUE(eventually([&] { return s.agent("a")->generation == 2; }, 10s));
+  ASSERT_TRUE(swapped(s, "a", v2));
   ASSERT_EQ(s.ctl({"stop"}).code, 0);
   ASSERT_EQ(s.waitEnd(), 1) << s.serverErr();
   const auto cold = lines("cold.log");
