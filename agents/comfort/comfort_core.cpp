@@ -6,6 +6,12 @@
 #include <stdexcept>
 #include <type_traits>
 
+#include "mkp/comfort/reba.hpp"
+#include "mkp/comfort/rula.hpp"
+#include "mkp/task/body_comfort.hpp"
+#include "mkp/task/reach_spots.hpp"
+#include "mkp/task/reach_task.hpp"
+
 namespace mkp::agents {
 
 namespace {
@@ -20,6 +26,10 @@ constexpr double kWalkCheck = 0.05;  // m, spacing of the body checks on the way
 // against an edge, say) and would move to and fro there for ever, short of a posture it had.
 constexpr double kReachTicksPerDelta = 12.0;
 constexpr double kReachMinTicks = 300.0;
+// With a reach, the whole task must hold again at the proposed spot, and the arm may have to go
+// back to rest and out again along the pose's way, at Δ_or a tick: π/Δ_or ticks more (the
+// navigator's own allowance at a reach spot).
+constexpr double kReachArmTurn = M_PI;
 constexpr std::size_t kMaxGivenUp = 4;
 constexpr double kGivenUpRadius = 0.05;  // m, candidates this close to a spot given up are skipped
 
@@ -44,10 +54,12 @@ struct ComfortMemory {
   std::uint32_t phase;      // SearchPhase
   std::uint32_t next;       // the next candidate to rank
   double origin[3];         // x, y, θ searched from
-  double origin_target[3];  // the target then
+  double origin_target[3];  // the target then (with a reach: the reach point)
   std::uint32_t origin_given_up;
-  std::uint32_t improved;  // 1: `best` is a candidate's, at best_p
-  ComfortCore::Rank best;  // the best so far, the current posture's at first
+  std::uint32_t improved;   // 1: `best` is a candidate's, at best_p
+  ComfortCore::Rank best;   // the best so far, the current posture's at first
+  std::int32_t current[3];  // the current posture's RULA, REBA and ISO class (with a reach)
+  std::int32_t setting;     // with a reach: the body setting of the current pose
   double best_p[2];
 };
 static_assert(std::is_trivially_copyable_v<ComfortMemory> &&
@@ -72,12 +84,13 @@ std::size_t candidatesAround(const Eigen::Vector2d& origin, const Eigen::Vector2
   return n;
 }
 
-/// The search in memory was started from (about) this state and is still its search.
-bool sameOrigin(const ComfortMemory& m, const bb::DynamicState& s) {
+/// The search in memory was started from (about) this state, for the same point `aim` (the
+/// target, or the reach point), and is still its search.
+bool sameOrigin(const ComfortMemory& m, const bb::DynamicState& s, const double* aim) {
   return std::hypot(s.x - m.origin[0], s.y - m.origin[1]) <= kOriginDrift &&
          std::abs(std::remainder(s.theta - m.origin[2], 2 * M_PI)) <= kOriginTurn &&
-         s.target[0] == m.origin_target[0] && s.target[1] == m.origin_target[1] &&
-         s.target[2] == m.origin_target[2] && m.given_up_count == m.origin_given_up;
+         aim[0] == m.origin_target[0] && aim[1] == m.origin_target[1] &&
+         aim[2] == m.origin_target[2] && m.given_up_count == m.origin_given_up;
 }
 }  // namespace
 
@@ -88,7 +101,19 @@ bool ComfortCore::Rank::betterThan(const Rank& o) const {
   if (inside != o_inside) return inside;
   if (!inside && std::abs(distance_excess - o.distance_excess) > 1e-6)
     return distance_excess < o.distance_excess;
+  if (rula != o.rula) return rula < o.rula;
+  if (reba != o.reba) return reba < o.reba;
   return posture.betterThan(o.posture, 1e-6);
+}
+
+bool ComfortCore::Rank::worthMovingFrom(const std::int32_t (&current)[3]) const {
+  const int mine[3] = {comfort::rulaActionLevel(rula), comfort::rebaRiskLevel(reba), posture.iso};
+  const int now[3] = {comfort::rulaActionLevel(current[0]), comfort::rebaRiskLevel(current[1]),
+                      current[2]};
+  for (int i = 0; i < 3; ++i) {
+    if (mine[i] != now[i]) return mine[i] < now[i];
+  }
+  return false;
 }
 
 ComfortCore::ComfortCore(std::shared_ptr<const task::TaskModel> model) : model_(std::move(model)) {
@@ -117,6 +142,45 @@ ComfortCore::Rank ComfortCore::rankAt(const bb::DynamicState& s, double x, doubl
   return r;
 }
 
+namespace {
+/// `s` with a spot posted at (x, y), the heading of the spot on the blackboard kept.
+bb::DynamicState spotAt(const bb::DynamicState& s, double x, double y) {
+  bb::DynamicState at = s;
+  at.spot_set = 1;
+  at.spot[0] = x;
+  at.spot[1] = y;
+  return task::atSpot(at);
+}
+}  // namespace
+
+ComfortCore::Rank ComfortCore::reachRankAt(const bb::DynamicState& s, double x, double y) const {
+  Rank r;
+  const std::optional<task::ReachPose> pose = task::reachPoseAt(*model_, spotAt(s, x, y));
+  if (!pose) return r;
+  const task::BodyComfort whole = task::bodyComfortOf(model_->manikin(), pose->state);
+  r.rula = whole.rula.grand;
+  r.reba = whole.reba.final_score;
+  r.posture = comfort::rankPosture(task::headAngles(pose->state), ranges_);
+  r.setting = static_cast<std::int32_t>(pose->setting);
+  r.valid = true;
+  return r;
+}
+
+bool ComfortCore::clearReachWalk(const bb::DynamicState& s, const Eigen::Vector2d& from,
+                                 const Eigen::Vector2d& to, std::int32_t setting) const {
+  const auto holds = [&](const std::optional<task::ReachPose>& pose) {
+    return pose && static_cast<std::int32_t>(pose->setting) == setting;
+  };
+  const std::optional<task::ReachPose> pose = task::reachPoseAt(*model_, spotAt(s, to.x(), to.y()));
+  if (!holds(pose) || !task::directWay(*model_, *pose)) return false;
+  const int steps = 1 + static_cast<int>((to - from).norm() / kWalkCheck);
+  for (int k = 1; k < steps; ++k) {
+    const Eigen::Vector2d q = from + (to - from) * (static_cast<double>(k) / steps);
+    if (!holds(task::reachPoseAt(*model_, spotAt(s, q.x(), q.y())))) return false;
+  }
+  return true;
+}
+
 bool ComfortCore::clearWalk(const bb::DynamicState& s, const Eigen::Vector2d& from,
                             const Eigen::Vector2d& to) const {
   const int steps = 1 + static_cast<int>((to - from).norm() / kWalkCheck);
@@ -131,9 +195,10 @@ bool ComfortCore::clearWalk(const bb::DynamicState& s, const Eigen::Vector2d& fr
 
 agent::Output ComfortCore::compute(const bb::DynamicState& s, const agent::Memory& memory) const {
   agent::Output out;
-  // Its spots are viewing spots (the neck's comfort of a view): nothing to weigh without a view,
-  // and with a reach the navigator's spot is a reach spot, which a viewing spot would undo.
-  if (s.reach_set) {
+  // With a reach, the whole body's comfort at reach spots (the header); an arm in a hole along an
+  // asked approach stays where the navigator put it.
+  const bool reach = s.reach_set != 0;
+  if (reach && task::approachOf(s)) {
     out.memory = memory;
     return out;
   }
@@ -142,24 +207,34 @@ agent::Output ComfortCore::compute(const bb::DynamicState& s, const agent::Memor
     out.memory = agent::Memory::of(m);
     return out;
   };
+  auto giveUp = [&m](const Eigen::Vector2d& q) {
+    if (m.given_up_count < kMaxGivenUp) {
+      m.given_up[m.given_up_count][0] = q.x();
+      m.given_up[m.given_up_count][1] = q.y();
+      m.given_up_count += 1;
+    }
+    m.proposed = 0;
+  };
   const Eigen::Vector2d pos(s.x, s.y);
   if (m.proposed) {
     const Eigen::Vector2d to(m.to[0], m.to[1]), from(m.from[0], m.from[1]);
-    if (!s.spot_set || s.spot[0] != m.to[0] || s.spot[1] != m.to[1] ||
-        (pos - to).norm() <= kArrived) {
+    const bool ours = s.spot_set && s.spot[0] == m.to[0] && s.spot[1] == m.to[1];
+    // Reached: the trunk on the spot and, with a reach, the whole task holding there again.
+    const bool arrived =
+        (pos - to).norm() <= kArrived && (!reach || task::evaluate(*model_, s, 0, true).solved);
+    if (!ours && reach) {
+      giveUp(to);  // the navigator took its spot back (its walk, or a replan): not again
+    } else if (!ours || arrived) {
       m.proposed = 0;  // reached, or someone else set the spot since
     } else {
-      const double allowed = std::max(
-          kReachMinTicks, kReachTicksPerDelta * (to - from).norm() / std::max(s.delta_pos, 1e-9));
+      const double allowed = std::max(kReachMinTicks, kReachTicksPerDelta * (to - from).norm() /
+                                                          std::max(s.delta_pos, 1e-9)) +
+                             (reach ? kReachArmTurn / std::max(s.delta_or, 1e-9) : 0.0);
       if (static_cast<double>(s.tick - m.proposal_tick) <= allowed) return finish();
       // Given up: back to the spot it was proposed from, where the posture held.
-      if (m.given_up_count < kMaxGivenUp) {
-        m.given_up[m.given_up_count][0] = to.x();
-        m.given_up[m.given_up_count][1] = to.y();
-        m.given_up_count += 1;
-      }
-      m.proposed = 0;
+      giveUp(to);
       out.setSpot(from.x(), from.y());
+      if (reach && s.spot_heading_set) out.setSpotHeading(s.spot_heading);
       return finish();
     }
   }
@@ -170,35 +245,46 @@ agent::Output ComfortCore::compute(const bb::DynamicState& s, const agent::Memor
   if (s.still_ticks < kSettledTicks) return finish();
   // ... and facing the target: candidates are judged, and their walk checked, with the trunk
   // facing it; a trunk still turning would sweep its arms through what the checks did not see.
-  if (std::abs(s.theta_b) > kFacingTolerance) return finish();
+  // (A reach pose faces the reach point, and its head may be turned toward a target elsewhere.)
+  if (!reach && std::abs(s.theta_b) > kFacingTolerance) return finish();
   if (s.spot_set && (pos - Eigen::Vector2d(s.spot[0], s.spot[1])).norm() > kArrived)
     return finish();
-  if (m.phase != kNoSearch && sameOrigin(m, s)) {
+  // The point the candidates turn round: the target's, or the reach point's.
+  const double* aim = reach ? s.reach : s.target;
+  const Eigen::Vector2d g(aim[0], aim[1]);
+  if (m.phase != kNoSearch && sameOrigin(m, s, aim)) {
     if (m.phase == kExhausted) return finish();  // searched from here already: nothing better
   } else {
-    // A new search. The target is seen from the current posture (the predicate apart from
+    // A new search. The whole task holds in the current posture (the predicate apart from
     // stillness).
     m.phase = kNoSearch;
     if (!task::evaluate(*model_, s, 0, true).solved) return finish();
-    if ((pos - Eigen::Vector2d(s.target[0], s.target[1])).norm() < kMinRadius) return finish();
-    const Rank here = rankAt(s, s.x, s.y);
+    if ((pos - g).norm() < kMinRadius) return finish();
+    const Rank here = reach ? reachRankAt(s, s.x, s.y) : rankAt(s, s.x, s.y);
     m.phase = kSearching;
     m.next = 0;
     m.origin[0] = s.x;
     m.origin[1] = s.y;
     m.origin[2] = s.theta;
-    for (int i = 0; i < 3; ++i) m.origin_target[i] = s.target[i];
+    for (int i = 0; i < 3; ++i) m.origin_target[i] = aim[i];
     m.origin_given_up = m.given_up_count;
     m.best = here;
+    m.current[0] = here.rula;
+    m.current[1] = here.reba;
+    m.current[2] = here.posture.iso;
+    m.setting = here.setting;
+    // The agents hold the task here in a pose of their own (not the pose of the spot, whose body
+    // setting a move keeps): nothing to weigh it against.
+    if (reach && !here.valid) m.phase = kExhausted;
     m.best_p[0] = s.x;
     m.best_p[1] = s.y;
     m.improved = 0;
   }
 
+  if (m.phase == kExhausted) return finish();
   const Eigen::Vector2d origin(m.origin[0], m.origin[1]);
   std::array<Eigen::Vector2d, kMaxCandidates> candidates;
-  const std::size_t count =
-      candidatesAround(origin, Eigen::Vector2d(s.target[0], s.target[1]), candidates);
+  const std::size_t count = candidatesAround(origin, g, candidates);
   auto givenUp = [&m](const Eigen::Vector2d& q) {
     for (std::uint32_t i = 0; i < m.given_up_count; ++i) {
       if ((q - Eigen::Vector2d(m.given_up[i][0], m.given_up[i][1])).norm() < kGivenUpRadius)
@@ -210,8 +296,10 @@ agent::Output ComfortCore::compute(const bb::DynamicState& s, const agent::Memor
   for (; m.next < stop; ++m.next) {
     const Eigen::Vector2d& q = candidates[m.next];
     if (givenUp(q)) continue;
-    const Rank r = rankAt(s, q.x(), q.y());
-    if (r.betterThan(m.best) && clearWalk(s, origin, q)) {
+    const Rank r = reach ? reachRankAt(s, q.x(), q.y()) : rankAt(s, q.x(), q.y());
+    const bool candidate = !reach || (r.setting == m.setting && r.worthMovingFrom(m.current));
+    if (candidate && r.betterThan(m.best) &&
+        (reach ? clearReachWalk(s, origin, q, m.setting) : clearWalk(s, origin, q))) {
       m.best = r;
       m.best_p[0] = q.x();
       m.best_p[1] = q.y();
@@ -226,6 +314,7 @@ agent::Output ComfortCore::compute(const bb::DynamicState& s, const agent::Memor
   }
   m.phase = kNoSearch;
   out.setSpot(m.best_p[0], m.best_p[1]);
+  if (reach && s.spot_heading_set) out.setSpotHeading(s.spot_heading);
   m.proposed = 1;
   m.proposal_tick = s.tick;
   m.from[0] = origin.x();

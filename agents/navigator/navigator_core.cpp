@@ -43,6 +43,10 @@ std::uint64_t stallWindow(const bb::DynamicState& s, std::uint64_t stall_ticks) 
                                  static_cast<std::uint64_t>(std::ceil(M_PI / s.delta_or)));
 }
 constexpr std::uint64_t kRepostTicks = 20;
+// A stall is counted this many times later while someone else's spot replaces ours (a reach):
+// the comfort agent gives its spot up after 300 ticks or more, and a paused one must not hold
+// the navigator for ever.
+constexpr std::uint64_t kForeignSpotStall = 4;
 constexpr std::uint64_t kRetryTicks = 1000;  // after "no spot": try again this much later
 constexpr std::size_t kMaxBanned = 5;
 constexpr double kBanRadius = 0.3;  // m, candidates this close to a banned spot are skipped
@@ -686,8 +690,11 @@ void walkAlong(const bb::DynamicState& s, const NavMemory& m, bool ours,
   std::optional<double> heading = given;
   if (s.waypoint_active < s.waypoint_count && s.waypoint_active < bb::kMaxWaypoints) {
     goal = {s.waypoints[s.waypoint_active][0], s.waypoints[s.waypoint_active][1]};
-  } else if (s.spot_set && s.spot[0] == m.spot[0] && s.spot[1] == m.spot[1]) {
-    goal = {m.spot[0], m.spot[1]};
+  } else if (s.spot_set &&
+             ((s.spot[0] == m.spot[0] && s.spot[1] == m.spot[1]) || s.reach_only != 0)) {
+    // Someone else's spot too (the comfort agent's) with a reach alone: attraction walks
+    // nowhere then (the reach agent walks the trunk in).
+    goal = {s.spot[0], s.spot[1]};
     if (!given) heading = task::eyeFacingHeading(manikin, s, kMinFacingDistance);
   } else {
     return;  // someone else (the comfort agent) moved the spot: attraction walks there
@@ -771,13 +778,20 @@ agent::Output NavigatorCore::compute(const bb::DynamicState& s, const agent::Mem
   }
 
   if (m.planning) replan = true;  // go on with the search under way
+  // With a reach, a spot someone else (the comfort agent) moved ours to is theirs to give up
+  // first (they go back to ours, kForeignSpotStall): meanwhile a stall takes that much longer,
+  // and it would ban ours, which held.
+  const bool foreign_spot = s.reach_set && m.have_plan && m.seen && s.spot_set &&
+                            (s.spot[0] != m.spot[0] || s.spot[1] != m.spot[1]);
+  const std::uint64_t stall_window =
+      stallWindow(s, options_.stall_ticks) * (foreign_spot ? kForeignSpotStall : 1);
   // Progress watchdog.
   if (!replan) {
     if ((pos - Eigen::Vector2d(m.anchor[0], m.anchor[1])).norm() > kProgress ||
         std::abs(std::remainder(s.theta - m.anchor_theta, 2 * M_PI)) > kTurnProgress ||
         hand < m.anchor_hand - kHandProgress) {
       anchorHere();
-    } else if (s.tick >= m.anchor_tick + stallWindow(s, options_.stall_ticks)) {
+    } else if (s.tick >= m.anchor_tick + stall_window) {
       m.anchor_tick = s.tick;
       if (!task::evaluate(*model_, s, 0, true).solved) {
         replan = true;

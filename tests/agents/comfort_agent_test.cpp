@@ -3,6 +3,10 @@
 
 #include "agent_fixtures.hpp"
 #include "comfort_core.hpp"
+#include "mkp/comfort/reba.hpp"
+#include "mkp/comfort/rula.hpp"
+#include "mkp/task/body_comfort.hpp"
+#include "mkp/task/reach_spots.hpp"
 
 namespace mkp::agents {
 namespace {
@@ -136,6 +140,83 @@ TEST(agents_Comfort, GivesUpASpotThatIsNotReachedAndGoesBack) {
   EXPECT_FALSE(there.proposals.spot_op == static_cast<std::uint32_t>(bb::SpotOp::kSet) &&
                std::abs(there.proposals.spot[0] - p.x()) < 1e-12 &&
                std::abs(there.proposals.spot[1] - p.y()) < 1e-12);
+}
+
+/// With a reach: the manikin settled on a spot posted at `q`, in the reach pose there (the pose
+/// the posture and reach agents take), the whole task holding.
+bb::DynamicState settledReaching(const task::TaskModel& model, const bb::DynamicState& task,
+                                 const Eigen::Vector2d& q) {
+  bb::DynamicState posted = task;
+  posted.spot_set = 1;
+  posted.spot[0] = q.x();
+  posted.spot[1] = q.y();
+  const auto pose = task::reachPoseAt(model, task::atSpot(posted));
+  if (!pose) return {};
+  bb::DynamicState s = pose->state;
+  s.spot_set = 1;
+  s.spot[0] = q.x();
+  s.spot[1] = q.y();
+  s.still_ticks = 10;
+  s.tick = 100;
+  return s;
+}
+
+TEST(agents_Comfort, WithAReachProposesASpotWhoseWholeBodyScoresLower) {
+  const auto l = loadShipped("open_room");
+  const ComfortCore agent(l.model);
+  // A point at hip height, the trunk posted 0.35 m short of its floor point: standing upright,
+  // the arm reaches down and forward (RULA 3, action level 2); a step nearer, in the same body
+  // setting, the upper arm hangs lower (RULA 2, level 1).
+  const Eigen::Vector3d p(0, 1.0, 0.95);
+  const bb::DynamicState task = fixtures::reaching(p, 2);
+  std::optional<bb::DynamicState> far = settledReaching(*l.model, task, Eigen::Vector2d(0, 0.65));
+  ASSERT_TRUE(far->reach_set && task::evaluate(*l.model, *far, 0, true).solved);
+  const auto here = task::bodyComfortOf(l.model->manikin(), *far);
+  const auto out = search(agent, *far);
+  ASSERT_EQ(out.proposals.spot_op, static_cast<std::uint32_t>(bb::SpotOp::kSet))
+      << "RULA " << here.rula.grand << " REBA " << here.reba.final_score << " at y " << far->y;
+  const Eigen::Vector2d to(out.proposals.spot[0], out.proposals.spot[1]);
+  const auto there = agent.reachRankAt(*far, to.x(), to.y());
+  ASSERT_TRUE(there.valid);
+  EXPECT_TRUE(comfort::rulaActionLevel(there.rula) < comfort::rulaActionLevel(here.rula.grand) ||
+              comfort::rebaRiskLevel(there.reba) < comfort::rebaRiskLevel(here.reba.final_score))
+      << "RULA " << here.rula.grand << " -> " << there.rula << ", REBA " << here.reba.final_score
+      << " -> " << there.reba;
+  EXPECT_TRUE(agent.clearReachWalk(*far, Eigen::Vector2d(far->x, far->y), to,
+                                   agent.reachRankAt(*far, far->x, far->y).setting));
+
+  // Not before the whole task holds, nor with an approach (an arm in a hole stays put).
+  auto short_of_it = *far;
+  short_of_it.reach[2] += 0.1;  // the hand now 10 cm from its point
+  EXPECT_EQ(search(agent, short_of_it).proposals.spot_op, 0u);
+  auto along = *far;
+  along.approach_set = 1;
+  along.reach_approach[0] = 0;
+  along.reach_approach[1] = 1;
+  along.reach_approach[2] = 0;
+  EXPECT_EQ(search(agent, along).proposals.spot_op, 0u);
+}
+
+// Spot after spot, as the agent set would take them, the proposals end: each is strictly better
+// by RULA, REBA or the neck's ISO class, never by the joint-range discomfort alone.
+TEST(agents_Comfort, WithAReachTheProposalsClimbToAnEnd) {
+  const auto l = loadShipped("open_room");
+  const ComfortCore agent(l.model);
+  const Eigen::Vector3d p(0, 1.0, 0.95);
+  const bb::DynamicState task = fixtures::reaching(p, 2);
+  // Climb as the agent set would, then nothing more is proposed from the last spot.
+  bb::DynamicState s = settledReaching(*l.model, task, Eigen::Vector2d(0, 0.65));
+  ASSERT_TRUE(s.reach_set);
+  int moves = 0;
+  for (; moves < 10; ++moves) {
+    const auto out = search(agent, s);
+    if (out.proposals.spot_op == 0) break;
+    s = settledReaching(*l.model, task,
+                        Eigen::Vector2d(out.proposals.spot[0], out.proposals.spot[1]));
+    ASSERT_TRUE(s.reach_set);
+  }
+  EXPECT_GE(moves, 1);
+  EXPECT_LT(moves, 10) << "the ranking climbs to an end";
 }
 
 TEST(agents_Comfort, KeepsTheTasksViewingDistance) {
