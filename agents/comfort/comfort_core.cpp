@@ -56,10 +56,11 @@ struct ComfortMemory {
   double origin[3];         // x, y, θ searched from
   double origin_target[3];  // the target then (with a reach: the reach point)
   std::uint32_t origin_given_up;
-  std::uint32_t improved;   // 1: `best` is a candidate's, at best_p
-  ComfortCore::Rank best;   // the best so far, the current posture's at first
+  std::uint32_t improved;  // 1: `best` is a candidate's, at best_p
+  // The best so far, the current posture's at first; with a reach, every candidate it may
+  // become keeps the current pose's body setting, so best.setting is that setting.
+  ComfortCore::Rank best;
   std::int32_t current[3];  // the current posture's RULA, REBA and ISO class (with a reach)
-  std::int32_t setting;     // with a reach: the body setting of the current pose
   double best_p[2];
 };
 static_assert(std::is_trivially_copyable_v<ComfortMemory> &&
@@ -207,6 +208,11 @@ agent::Output ComfortCore::compute(const bb::DynamicState& s, const agent::Memor
     out.memory = agent::Memory::of(m);
     return out;
   };
+  // A spot of ours; with a reach, at the heading of the spot it replaces (the navigator's).
+  auto postSpot = [&](const Eigen::Vector2d& q) {
+    out.setSpot(q.x(), q.y());
+    if (reach && s.spot_heading_set) out.setSpotHeading(s.spot_heading);
+  };
   auto giveUp = [&m](const Eigen::Vector2d& q) {
     if (m.given_up_count < kMaxGivenUp) {
       m.given_up[m.given_up_count][0] = q.x();
@@ -233,8 +239,7 @@ agent::Output ComfortCore::compute(const bb::DynamicState& s, const agent::Memor
       if (static_cast<double>(s.tick - m.proposal_tick) <= allowed) return finish();
       // Given up: back to the spot it was proposed from, where the posture held.
       giveUp(to);
-      out.setSpot(from.x(), from.y());
-      if (reach && s.spot_heading_set) out.setSpotHeading(s.spot_heading);
+      postSpot(from);
       return finish();
     }
   }
@@ -272,16 +277,17 @@ agent::Output ComfortCore::compute(const bb::DynamicState& s, const agent::Memor
     m.current[0] = here.rula;
     m.current[1] = here.reba;
     m.current[2] = here.posture.iso;
-    m.setting = here.setting;
-    // The agents hold the task here in a pose of their own (not the pose of the spot, whose body
-    // setting a move keeps): nothing to weigh it against.
-    if (reach && !here.valid) m.phase = kExhausted;
     m.best_p[0] = s.x;
     m.best_p[1] = s.y;
     m.improved = 0;
+    // The agents hold the task here in a pose of their own (not the pose of the spot, whose body
+    // setting a move keeps): nothing to weigh it against.
+    if (reach && !here.valid) {
+      m.phase = kExhausted;
+      return finish();
+    }
   }
 
-  if (m.phase == kExhausted) return finish();
   const Eigen::Vector2d origin(m.origin[0], m.origin[1]);
   std::array<Eigen::Vector2d, kMaxCandidates> candidates;
   const std::size_t count = candidatesAround(origin, g, candidates);
@@ -297,9 +303,9 @@ agent::Output ComfortCore::compute(const bb::DynamicState& s, const agent::Memor
     const Eigen::Vector2d& q = candidates[m.next];
     if (givenUp(q)) continue;
     const Rank r = reach ? reachRankAt(s, q.x(), q.y()) : rankAt(s, q.x(), q.y());
-    const bool candidate = !reach || (r.setting == m.setting && r.worthMovingFrom(m.current));
+    const bool candidate = !reach || (r.setting == m.best.setting && r.worthMovingFrom(m.current));
     if (candidate && r.betterThan(m.best) &&
-        (reach ? clearReachWalk(s, origin, q, m.setting) : clearWalk(s, origin, q))) {
+        (reach ? clearReachWalk(s, origin, q, m.best.setting) : clearWalk(s, origin, q))) {
       m.best = r;
       m.best_p[0] = q.x();
       m.best_p[1] = q.y();
@@ -313,8 +319,7 @@ agent::Output ComfortCore::compute(const bb::DynamicState& s, const agent::Memor
     return finish();
   }
   m.phase = kNoSearch;
-  out.setSpot(m.best_p[0], m.best_p[1]);
-  if (reach && s.spot_heading_set) out.setSpotHeading(s.spot_heading);
+  postSpot(Eigen::Vector2d(m.best_p[0], m.best_p[1]));
   m.proposed = 1;
   m.proposal_tick = s.tick;
   m.from[0] = origin.x();

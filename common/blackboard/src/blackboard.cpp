@@ -243,7 +243,7 @@ Segment ClientBlackboard::openModel() const {
   // with its server (a killed one leaves a state segment whose model cannot be mapped).
   const std::int32_t fd = state_->scene.model_file_fd;
   const pid_t pid = state_->server_pid;
-  if (fd >= 0 && (pid <= 0 || (kill(pid, 0) != 0 && errno == ESRCH))) {
+  if (fd >= 0 && !bb::serverAlive(*state_, std::numeric_limits<std::uint64_t>::max())) {
     throw BlackboardError(ErrorCode::kNoSession,
                           fmt::format("the server of session '{}' (pid {}) is gone, and the "
                                       "collision model it mapped with it",

@@ -257,8 +257,9 @@ bool anyCrossingSmall(const EnvironmentImpl& env, const mesh::TriMesh& body_W) {
   Eigen::AlignedBox3d local;  // the vertices in the box's axes
   for (const auto& p : body_W.vertices) local.extend(Eigen::Vector3d(R.transpose() * p));
   // A margin for the roundings of the projection: the box must hold every vertex.
-  const double pad =
-      1e-9 * (1.0 + local.max().cwiseAbs().maxCoeff() + local.min().cwiseAbs().maxCoeff());
+  const double body_scale =
+      1.0 + local.max().cwiseAbs().maxCoeff() + local.min().cwiseAbs().maxCoeff();
+  const double pad = 1e-9 * body_scale;
   const Eigen::Vector3d half = 0.5 * local.sizes() + Eigen::Vector3d::Constant(pad);
   const Eigen::Vector3d centre = R * local.center();
   // Each face plane with every vertex of the body on one side (all of them for a convex body,
@@ -277,7 +278,8 @@ bool anyCrossingSmall(const EnvironmentImpl& env, const mesh::TriMesh& body_W) {
       lo = std::min(lo, d);
       hi = std::max(hi, d);
     }
-    const double m = margin[i] * (1.0 + pad / 1e-9);
+    // The side margin (per unit of coordinate) at the body's coordinates.
+    const double m = margin[i] * (1.0 + body_scale);
     if (hi <= m) {
       outward[planes] = normal[i];
       limit[planes++] = offset[i] + m;
