@@ -6,6 +6,7 @@
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <utility>
 
 #include "mkp/manikin/manikin.hpp"
 
@@ -170,17 +171,24 @@ TEST(manikin_Body, ArmMembersFollowTheArmPoints) {
   EXPECT_NEAR(std::abs(z.dot((p.wrist - p.elbow).normalized())), 1.0, 1e-12);
 }
 
+/// A body with random arms and trunk flexion, and a random trunk pose (`reach`: its x and y
+/// within that of the origin).
+std::pair<BodyPose, TrunkPose> randomArmsAndTrunk(std::mt19937& rng, double reach) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  BodyPose b;
+  for (const Side s : kSides) {
+    for (std::size_t i = 0; i < kArmJoints; ++i) b.armOf(s).setValue(i, 1.4 * u(rng));
+  }
+  b.trunk_flexion = 0.7 * u(rng);
+  const TrunkPose pose{reach * u(rng), reach * u(rng), 3 * u(rng), 0.2 * u(rng)};
+  return {b, pose};
+}
+
 TEST(manikin_Body, JacobiansMatchCentralDifferences) {
   const Manikin m(1.75);
   std::mt19937 rng(11);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
   for (int n = 0; n < 40; ++n) {
-    BodyPose b;
-    for (const Side s : kSides) {
-      for (std::size_t i = 0; i < kArmJoints; ++i) b.armOf(s).setValue(i, 1.4 * u(rng));
-    }
-    b.trunk_flexion = 0.7 * u(rng);
-    const TrunkPose pose{u(rng), u(rng), 3 * u(rng), 0.2 * u(rng)};
+    const auto [b, pose] = randomArmsAndTrunk(rng, 1.0);
     for (const Side s : kSides) {
       const Eigen::Matrix<double, 3, 7> J = m.graspJacobian_W(s, pose, b);
       const Eigen::Matrix<double, 3, 7> Ja = m.handAxisJacobian_W(s, pose, b);
@@ -197,6 +205,24 @@ TEST(manikin_Body, JacobiansMatchCentralDifferences) {
         EXPECT_LT((Ja.col(static_cast<int>(i)) - fa).norm(), 1e-8) << armJointName(i);
       }
       EXPECT_NEAR(m.handAxis_W(s, pose, b).norm(), 1.0, 1e-14);
+    }
+  }
+}
+
+// The reach solver's step takes the four at once (armKinematics_W); the same values to the bit,
+// so that the agents' solves and every pose they agree on stay exactly as they were.
+TEST(manikin_Body, ArmKinematicsAreTheFourFunctionsValuesToTheBit) {
+  const Manikin m(1.68);
+  std::mt19937 rng(12);
+  for (int n = 0; n < 40; ++n) {
+    auto [b, pose] = randomArmsAndTrunk(rng, 3.0);
+    b.pelvis_drop = 0.1 + 0.2 * n / 40;
+    for (const Side s : kSides) {
+      const Manikin::ArmKinematics k = m.armKinematics_W(s, pose, b);
+      EXPECT_EQ(k.grasp, m.armPoints_W(s, pose, b).grasp);
+      EXPECT_EQ(k.hand_axis, m.handAxis_W(s, pose, b));
+      EXPECT_EQ(k.grasp_jacobian, m.graspJacobian_W(s, pose, b));
+      EXPECT_EQ(k.axis_jacobian, m.handAxisJacobian_W(s, pose, b));
     }
   }
 }

@@ -457,6 +457,27 @@ Eigen::Matrix<double, 3, 7> Manikin::handAxisJacobian_W(Side side, const TrunkPo
   return J;
 }
 
+Manikin::ArmKinematics Manikin::armKinematics_W(Side side, const TrunkPose& pose,
+                                                const BodyPose& body) const {
+  // The expressions of the four functions it stands for, each value computed once.
+  const Eigen::Isometry3d X_WT_pose = X_WT(pose);
+  const Eigen::Isometry3d X_TU_body = X_TU(body);
+  const Eigen::Isometry3d X_WU = X_WT_pose * X_TU_body;
+  const ArmAngles& q = body.armOf(side);
+  const ArmFrames f = armFrames_U(side, q);
+  const ArmAxes a = armAxes(X_WU, f.upper, f.fore, f.hand, side, q);
+  ArmKinematics k;
+  k.grasp = X_WU * (f.hand * Eigen::Vector3d(0, 0, -grasp_));
+  const Eigen::Matrix3d R_WU = X_WT_pose.linear() * X_TU_body.linear();
+  k.hand_axis = R_WU * (f.hand.linear() * -Eigen::Vector3d::UnitZ());
+  const Eigen::Vector3d axis = X_WU.linear() * (f.hand.linear() * -Eigen::Vector3d::UnitZ());
+  for (int i = 0; i < 7; ++i) {
+    k.grasp_jacobian.col(i) = a.omega.col(i).cross(k.grasp - a.at.col(i));
+    k.axis_jacobian.col(i) = a.omega.col(i).cross(axis);
+  }
+  return k;
+}
+
 double Manikin::armReach(Side) const { return upper_arm_ + forearm_ + grasp_; }
 
 LegPoints Manikin::legPoints_T(Side side, const BodyPose& body) const {

@@ -45,12 +45,12 @@ ReachStep step(const manikin::Manikin& m, manikin::Side side, const manikin::Tru
                const std::optional<Eigen::Vector3d>& approach_unit, const ReachOptions& o) {
   ReachStep r;
   const double reach = m.armReach(side);
-  const Eigen::Vector3d grasp = m.armPoints_W(side, pose, body).grasp;
-  Eigen::Vector3d e_p = target_W - grasp;
+  const manikin::Manikin::ArmKinematics kin = m.armKinematics_W(side, pose, body);
+  Eigen::Vector3d e_p = target_W - kin.grasp;
   r.distance = e_p.norm();
   Eigen::Vector3d axis = Eigen::Vector3d::Zero();
   if (approach_unit) {
-    axis = m.handAxis_W(side, pose, body);
+    axis = kin.hand_axis;
     r.angle = angleBetween(axis, *approach_unit);
   }
   if (r.distance <= o.tolerance && (!approach_unit || r.angle <= o.angle_tolerance)) {
@@ -63,10 +63,10 @@ ReachStep step(const manikin::Manikin& m, manikin::Side side, const manikin::Tru
 
   Eigen::Matrix<double, 6, 7> J = Eigen::Matrix<double, 6, 7>::Zero();
   Eigen::Matrix<double, 6, 1> err = Eigen::Matrix<double, 6, 1>::Zero();
-  J.topRows<3>() = m.graspJacobian_W(side, pose, body);
+  J.topRows<3>() = kin.grasp_jacobian;
   err.head<3>() = e_p;
   if (approach_unit) {
-    J.bottomRows<3>() = o.approach_weight * m.handAxisJacobian_W(side, pose, body);
+    J.bottomRows<3>() = o.approach_weight * kin.axis_jacobian;
     err.tail<3>() = o.approach_weight * (*approach_unit - axis);
   }
   const manikin::ArmLimits& lim = manikin::armLimits();

@@ -169,6 +169,17 @@ class Manikin {
   /// d(handAxis_W)/d(arm joint i), analytic (joint axis x hand axis).
   [[nodiscard]] Eigen::Matrix<double, 3, 7> handAxisJacobian_W(Side side, const TrunkPose& pose,
                                                                const BodyPose& body) const;
+  /// The grasp point, the hand's axis and their Jacobians at once, the arm's frames computed
+  /// once: the same values as armPoints_W(...).grasp, handAxis_W, graspJacobian_W and
+  /// handAxisJacobian_W, to the bit (the reach solver's step asks all four).
+  struct ArmKinematics {
+    Eigen::Vector3d grasp;
+    Eigen::Vector3d hand_axis;
+    Eigen::Matrix<double, 3, 7> grasp_jacobian;
+    Eigen::Matrix<double, 3, 7> axis_jacobian;
+  };
+  [[nodiscard]] ArmKinematics armKinematics_W(Side side, const TrunkPose& pose,
+                                              const BodyPose& body) const;
   /// Shoulder joint to grasp point with the arm straight (the same for both sides).
   [[nodiscard]] double armReach(Side side) const;
   /// Shoulder joint to wrist, wrist to grasp point, wrist to fingertip (m).
