@@ -63,6 +63,33 @@ TEST(arm_path_Plan, GoesRoundWhatBlocksTheStraightMotion) {
   EXPECT_LT(length, 1.5 * 2.3) << length;
 }
 
+// Where only whether a way exists matters (the navigator's check of a candidate spot), the
+// search's own path is returned unshortened: the same verdict for far fewer checks.
+TEST(arm_path_Plan, AnExistenceCheckFindsAWayWithoutTheShortcutsChecks) {
+  std::size_t checks = 0;
+  const auto counted = [&](const ArmAngles& q) {
+    ++checks;
+    return clearOfWall(q);
+  };
+  const auto shortened = arm_path::plan(kFrom, kTo, counted);
+  const std::size_t shortened_checks = checks;
+  checks = 0;
+  arm_path::Options options;
+  options.shorten = false;
+  const auto found = arm_path::plan(kFrom, kTo, counted, options);
+  ASSERT_FALSE(shortened.empty());
+  ASSERT_FALSE(found.empty());
+  EXPECT_EQ(found.front(), kFrom);
+  EXPECT_EQ(found.back(), kTo);
+  for (std::size_t i = 0; i < found.size(); ++i) {
+    EXPECT_TRUE(clearOfWall(found[i])) << "arm " << i;
+    if (i > 0) {
+      EXPECT_LE(distance(found[i - 1], found[i]), options.spacing + 1e-9) << "leg " << i;
+    }
+  }
+  EXPECT_LT(2 * checks, shortened_checks) << checks << " against " << shortened_checks;
+}
+
 TEST(arm_path_Plan, TheSameQueryFindsTheSamePath) {
   const auto a = arm_path::plan(kFrom, kTo, clearOfWall);
   const auto b = arm_path::plan(kFrom, kTo, clearOfWall);

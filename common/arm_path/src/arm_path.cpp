@@ -44,11 +44,18 @@ ArmAngles lerp(const ArmAngles& a, const ArmAngles& b, double u) {
   return q;
 }
 
-/// The straight motion from a to b clear at every `resolution` (b included, a not).
+/// The straight motion from a to b clear at every `resolution` (b included, a not). The arms are
+/// checked b first, then by bisection (the middle, the quarters, ...): the same arms and verdict as
+/// in order, but most shortcuts tried are blocked, and a motion is blocked more often in its
+/// middle than next to its ends, which are arms of a clear path.
 bool clearMotion(const ArmAngles& a, const ArmAngles& b, const Clear& clear, double resolution) {
   const int steps = std::max(1, static_cast<int>(std::ceil(distance(a, b) / resolution)));
-  for (int i = 1; i <= steps; ++i)
-    if (!clear(lerp(a, b, static_cast<double>(i) / steps))) return false;
+  if (!clear(b)) return false;
+  // Every i in [1, steps) is (2m + 1) 2^k for one k: visited once, at stride 2^(k+1).
+  for (int stride = static_cast<int>(std::bit_ceil(static_cast<unsigned>(steps))); stride > 1;
+       stride /= 2)
+    for (int i = stride / 2; i < steps; i += stride)
+      if (!clear(lerp(a, b, static_cast<double>(i) / steps))) return false;
   return true;
 }
 
@@ -125,6 +132,9 @@ std::vector<ArmAngles> plan(const ArmAngles& from, const ArmAngles& to, const Cl
   for (const ob::State* state : setup.getSolutionPath().getStates()) found.push_back(toArm(state));
   found.front() = from;  // exact ends
   found.back() = to;
+  // Only whether a way exists matters: the search's own path, its states joined straight (each
+  // motion between them was checked by the search), without the shortcuts' thousands of checks.
+  if (!options.shorten) return resampled(found, options.spacing);
   // Shortcut: from each kept arm, the farthest found arm reached by a clear straight motion.
   std::vector<ArmAngles> kept = {from};
   for (std::size_t at = 0; at + 1 < found.size();) {
@@ -144,7 +154,6 @@ std::vector<ArmAngles> plan(const ArmAngles& from, const ArmAngles& to, const Cl
   // resampled, each arm joined to the farthest one ahead it sees straight (the distance ahead
   // doubled while the motion stays clear, then bisected).
   std::vector<ArmAngles> path = resampled(kept, options.spacing);
-  if (!options.shorten) return path;
   for (int pass = 0; pass < kShortcutPasses; ++pass) {
     std::vector<ArmAngles> cut = {path.front()};
     for (std::size_t at = 0; at + 1 < path.size();) {
