@@ -3,6 +3,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "mkp/task/reach_spots.hpp"
+
 namespace mkp::agents {
 
 namespace {
@@ -77,8 +79,10 @@ bb::Contribution AttractionCore::contribution(const bb::DynamicState& s) const {
   const Eigen::Vector2d to = goal - p;
   const double d = to.norm();
   // A reach alone: the reach agent walks the trunk in as far as the arm needs; attraction only
-  // faces the point (its standing distance is a viewing distance).
-  if (s.reach_only) return c;
+  // faces the point (its standing distance is a viewing distance). On an approach's line at or
+  // behind a posted spot, the navigator walks the trunk in once the arm holds the pose's (a way
+  // that walks the trunk in, mkp/task/reach_spots.hpp), which attraction cannot tell.
+  if (s.reach_only || task::behindSpotOnApproach(s)) return c;
   if (d > d_stop && d > 1e-12 && !(given && std::abs(c.v[bb::kTheta]) > bb::kAlignedTurn)) {
     const Eigen::Vector2d step = (d - d_stop) * to / d;
     c.v[bb::kX] = step.x();

@@ -33,8 +33,11 @@
 //     may stand in a slot (between a rail and a machine): its mouth is sought by stepping
 //     straight out of it at the spot's heading, sideways or back, the real body free, to the
 //     first cell the rotation envelope clears; the route goes there, the body turns, and the last
-//     leg is that side step (the spot's heading is kept on it). The narrow-place search (3.)
-//     takes reach spots too, after the direct routes.
+//     leg is that side step (the spot's heading is kept on it). A spot whose way walks the trunk
+//     in (a point as deep in a hole as the forearm and hand are long) is routed to the walk's
+//     start, behind it along the approach; the trunk turns there and holds until the arm and body
+//     hold the pose's, then walks straight onto the spot (walkInHold). The narrow-place search
+//     (3.) takes reach spots too, after the direct routes (not those that walk in).
 //  2. Route. A* over a floor grid (8-connected, `cell` metres) from the trunk to the spot. A cell
 //     is free when an envelope of the body is collision-free there: the solid of revolution
 //     swept by the manikin turning about its trunk axis (its radius at every height, 5 cm
@@ -111,6 +114,7 @@
 #include "mkp/agent/agent.hpp"
 #include "mkp/collision/collision_geometry.hpp"
 #include "mkp/collision/prism_stack.hpp"
+#include "mkp/task/reach_spots.hpp"
 #include "mkp/task/task_model.hpp"
 
 namespace mkp::agents {
@@ -143,6 +147,10 @@ class NavigatorCore final : public agent::Agent {
     /// faces the next point, and the target from the spot.
     std::vector<double> route_headings;
     std::optional<double> spot_heading;
+    /// With a reach whose way walks the trunk in (task::WayIn::walk_in, m; 0: none): the route
+    /// ends at the walk's start (task::walkInStart), where the trunk turns to spot_heading and
+    /// the arm takes the pose's; the trunk walks on to the spot once the arm holds it.
+    double walk_in = 0.0;
     /// No viewing spot lies within the task's viewing distance (the neck cannot aim from there):
     /// the spots were sought beyond it (header, step 1).
     bool beyond_viewing_distance = false;
@@ -167,12 +175,17 @@ class NavigatorCore final : public agent::Agent {
   struct Memo;
   struct Narrow;
   [[nodiscard]] Plan resumeNarrow() const;  // memo_mutex_ held
+  /// On the last leg of a route to a reach spot whose way walks the trunk in: where the trunk
+  /// holds (the walk's start) until the arm and body hold the pose's (then std::nullopt: on to
+  /// the spot).
+  [[nodiscard]] std::optional<Eigen::Vector2d> walkInHold(const bb::DynamicState& s) const;
   std::shared_ptr<const task::TaskModel> model_;
   Options options_;
   mesh::TriMesh envelope_mesh_;
   std::unique_ptr<collision::PrismStack> envelope_;  // the same solid, as the grid tests it
   mutable std::mutex memo_mutex_;
   mutable std::unique_ptr<Memo> memo_;
+  mutable task::ReachPoseMemo walk_pose_;  // walkInHold's pose at the posted spot
 };
 
 }  // namespace mkp::agents

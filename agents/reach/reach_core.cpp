@@ -31,6 +31,8 @@ constexpr double kSettled = 0.25;
 constexpr double kOnWay = 0.3;
 /// The hand this near the approach line (m) is in the way in's funnel.
 constexpr double kFunnel = 0.03;
+/// The trunk this near a walk-in's start (m, along the approach) takes the way's arms there.
+constexpr double kAtWalkStart = 0.03;
 }  // namespace
 
 /// Where the hand goes next on an approach: the staging point while it is off the line or not
@@ -110,8 +112,13 @@ bb::Contribution ReachCore::contribution(const bb::DynamicState& s, bool by_step
   const std::optional<Eigen::Vector3d> approach = task::approachOf(s);
   // Near a posted spot: the reach pose there, in this class (its hand is the reaching one).
   std::optional<task::ReachPose> spot_pose;
-  if (task::nearPostedSpot(s))
-    spot_pose = spot_pose_.at(*model_, task::atSpot(s), body.posture, /*with_way=*/true);
+  const std::optional<double> behind = task::behindSpotOnApproach(s);
+  const bool near_spot = task::nearPostedSpot(s);
+  if (near_spot || behind) {
+    spot_pose = spot_pose_.atWithWay(*model_, task::atSpot(s), body.posture);
+    // Farther out on the approach's line, only a way that walks the trunk in starts there.
+    if (spot_pose && !near_spot && !(spot_pose->way_in.walk_in > 0)) spot_pose.reset();
+  }
   const manikin::Side side = spot_pose ? spot_pose->side : task::reachingSide(manikin_, s);
   const std::uint32_t k = static_cast<std::uint32_t>(side);
 
@@ -154,7 +161,15 @@ bb::Contribution ReachCore::contribution(const bb::DynamicState& s, bool by_step
       return way[std::min(nearest + 1, way.size() - 1)];
     };
     if (const auto& way = spot_pose->way_in.arms; spot_pose->way_in.from_rest) {
-      to = alongWay(way);
+      // A way that walks the trunk in was checked from its start: the arm leaves rest there (or
+      // holds the way's last arm once it has it, while the trunk walks in), else it waits.
+      const double walk_in = spot_pose->way_in.walk_in;
+      const bool at_start = behind && *behind >= walk_in - kAtWalkStart;
+      if (walk_in > 0 && !at_start && distance(way.back()) > kOnWay * kOnWay) {
+        to = way.front();
+      } else {
+        to = alongWay(way);
+      }
     } else if (approach && !way.empty()) {
       const Eigen::Vector3d a = approach->normalized();
       manikin::BodyPose outer = task::bodyPose(spot_pose->state);

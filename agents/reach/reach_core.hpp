@@ -22,9 +22,12 @@
 // the trunk flexion and pelvis drop step toward the pose's (in place of step 3), and the arm moves
 // in joint space along the pose's way (task::wayIn: from rest, or with an approach from outside
 // the hole once the hand is in its funnel), the last 5 cm by step 2; where the hand comes no
-// nearer for kArmStallTicks on the way, by step 2 until the spot changes (Memory). While a spot
-// is posted the trunk does not walk (the navigator walks it there). Anywhere, a hand within a
-// quarter of the tolerances stays: steps on a residual error near a straight arm only jitter.
+// nearer for kArmStallTicks on the way, by step 2 until the spot changes (Memory). A way that
+// walks the trunk in (task::WayIn::walk_in) is taken on the approach's line behind the spot too:
+// the arm leaves rest only with the trunk at the walk's start, and holds the way's last arm while
+// the navigator walks the trunk in. While a spot is posted the trunk does not walk (the
+// navigator walks it there). Anywhere, a hand within a quarter of the tolerances stays: steps on
+// a residual error near a straight arm only jitter.
 // The master normalizes the joints to Δ_or and the pelvis drop and the walk to Δ_pos.
 
 #include <memory>

@@ -9,6 +9,8 @@ add_library(mkp_task
   src/reach_task.cpp
   src/body_comfort.cpp
   src/reach_spots.cpp
+  src/reach_ways.cpp
+  src/walk_in.cpp
 )
 add_library(mkp::task ALIAS mkp_task)
 target_include_directories(mkp_task PUBLIC

@@ -45,6 +45,17 @@ inline bb::DynamicState reaching(const Eigen::Vector3d& p, std::uint32_t hand = 
   return s;
 }
 
+/// `s` asked to reach along `approach`, a standing spot posted at (x, y).
+inline bb::DynamicState withApproachAndSpot(bb::DynamicState s, const Eigen::Vector3d& approach,
+                                            double x, double y) {
+  s.approach_set = 1;
+  for (int i = 0; i < 3; ++i) s.reach_approach[i] = approach[i];
+  s.spot_set = 1;
+  s.spot[0] = x;
+  s.spot[1] = y;
+  return s;
+}
+
 struct ShippedScene {
   scene::Scene scene;
   std::shared_ptr<const task::TaskModel> model;

@@ -115,5 +115,25 @@ TEST(agents_Attraction, KeepsTheTrunkHeadingGivenForTheWaypointOrTheSpot) {
   EXPECT_GT(std::abs(c.v[bb::kTheta] - 0.4), 0.1);
 }
 
+// With a view and a reach along an approach, on the approach's line at or behind the posted spot
+// the navigator walks the trunk in (a way that walks it in waits there for the arm): attraction
+// turns but does not walk; off that line it walks onto the spot as before.
+TEST(agents_Attraction, LeavesTheWalkOnAnApproachsLineToTheNavigator) {
+  AttractionCore a(params());
+  bb::DynamicState s =
+      fixtures::withApproachAndSpot(fixtures::reaching({0.0, 2.0, 1.2}), {0, 1, 0}, 0.0, 1.5);
+  s.reach_only = 0;  // the target (the reach point) is to be seen too
+  s.spot_heading_set = 1;
+  s.spot_heading = 0.0;
+  s.y = 1.0;  // 0.5 m behind the spot on the line
+  bb::Contribution c = a.contribution(s);
+  EXPECT_EQ(c.v[bb::kX], 0.0);
+  EXPECT_EQ(c.v[bb::kY], 0.0);
+  s.x = 1.0;  // off the line
+  c = a.contribution(s);
+  EXPECT_NEAR(c.v[bb::kX], -1.0, 1e-12);
+  EXPECT_NEAR(c.v[bb::kY], 0.5, 1e-12);
+}
+
 }  // namespace
 }  // namespace mkp::agents

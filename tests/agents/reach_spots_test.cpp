@@ -274,6 +274,168 @@ TEST(task_WayIn, ArmsClearFromOutsideToThePose) {
   EXPECT_GT(most_out, 0.1) << "the way passes with the hand out along the approach";
 }
 
+/// The navigator's plan in scenes/reach_deep_hole.json (a connector 0.30 m behind a 150 mm access
+/// hole, a 1.63 m manikin: reach_hole seed 20240519, which the agents failed before ways walked
+/// the trunk in), the reach pose at its spot and that pose's way.
+struct DeepHole {
+  fixtures::ShippedScene f = fixtures::loadShipped("reach_deep_hole");
+  bb::DynamicState start = master::initialState(f.scene);
+  NavigatorCore nav{f.model};  // its plan memoised: compute() from `start` posts the same
+  NavigatorCore::Plan plan;
+  std::optional<task::ReachPose> pose;
+  task::WayIn way;
+  Eigen::Vector2d u = Eigen::Vector2d::Zero();  // the approach's floor direction
+  DeepHole() {
+    plan = nav.plan(start);
+    if (!plan.found || !plan.spot_heading) return;
+    bb::DynamicState at = start;
+    at.x = plan.spot.x();
+    at.y = plan.spot.y();
+    at.theta = *plan.spot_heading;
+    pose = task::reachPoseAt(*f.model, at);
+    if (pose) way = task::wayIn(*f.model, *pose);
+    const Eigen::Vector3d a = task::approachOf(start)->normalized();
+    u = Eigen::Vector2d(a.x(), a.y()).normalized();
+  }
+  /// The pose's state with the trunk `behind` back from the spot along u and the reaching arm
+  /// `arm`.
+  [[nodiscard]] bb::DynamicState poseWith(double behind, const manikin::ArmAngles& arm) const {
+    bb::DynamicState probe = pose->state;
+    probe.x -= behind * u.x();
+    probe.y -= behind * u.y();
+    manikin::BodyPose b = task::bodyPose(probe);
+    b.armOf(pose->side) = arm;
+    task::setBodyPose(probe, b);
+    return probe;
+  }
+};
+
+// The forearm and hand are about as long as the point is deep: the poses that hold put the arm
+// straight along the hole's axis, which no arm motion withdraws with the trunk on the spot. The
+// way walks the trunk in: the arm rises to the pose's arm with the trunk back along the axis and
+// the hand out of the hole, then the trunk walks straight in.
+TEST(task_WayIn, ADeepPointIsReachedByWalkingTheTrunkIn) {
+  const DeepHole h;
+  ASSERT_TRUE(h.plan.found) << h.plan.why;
+  ASSERT_TRUE(h.pose.has_value());
+  ASSERT_TRUE(h.way.from_rest);
+  ASSERT_GT(h.way.walk_in, 0.0);
+  EXPECT_LE(h.way.walk_in, task::kWalkInMax);
+  EXPECT_EQ(h.plan.walk_in, h.way.walk_in) << "the navigator's check finds the same walk";
+  const Eigen::Vector2d walk_start = task::walkInStart(h.pose->state, h.way.walk_in);
+  EXPECT_NEAR((h.plan.spot - walk_start).dot(h.u), h.way.walk_in, 1e-12);
+  ASSERT_FALSE(h.plan.route.empty());
+  EXPECT_LE((h.plan.route.back() - walk_start).norm(), 1e-12) << "the route ends at its start";
+  const manikin::ArmAngles held = task::bodyPose(h.pose->state).armOf(h.pose->side);
+  EXPECT_EQ(h.way.arms.front(), manikin::BodyPose{}.armOf(h.pose->side));
+  EXPECT_EQ(h.way.arms.back(), held);
+  // From rest to the pose's arm at the walk's start, every arm clear, the hand out of the hole
+  // at the end (in front of the point by more than the hole is deep).
+  for (std::size_t i = 0; i < h.way.arms.size(); ++i)
+    EXPECT_TRUE(h.f.model->collisionFree(h.poseWith(h.way.walk_in, h.way.arms[i]))) << "arm " << i;
+  const bb::DynamicState risen = h.poseWith(h.way.walk_in, held);
+  const Eigen::Vector3d a = task::approachOf(risen)->normalized();
+  const Eigen::Vector3d grasp =
+      h.f.model->manikin()
+          .armPoints_W(h.pose->side, task::trunkPose(risen), task::bodyPose(risen))
+          .grasp;
+  EXPECT_GT((task::reachPointOf(risen) - grasp).dot(a), 0.30);
+  // The walk in with the arm held: clear every centimetre, onto the pose.
+  for (double t = h.way.walk_in; t >= 0; t -= 0.01)
+    EXPECT_TRUE(h.f.model->collisionFree(h.poseWith(t, held))) << t << " m back";
+  EXPECT_TRUE(task::evaluate(*h.f.model, h.poseWith(0, held), 0, true).solved);
+}
+
+TEST(task_BehindSpotOnApproach, OnTheLineBehindTheSpotOnly) {
+  bb::DynamicState s =
+      fixtures::withApproachAndSpot(fixtures::reaching({0.0, 2.0, 1.2}), {0, 1, 0}, 0.0, 1.5);
+  s.x = 0.1;
+  s.y = 1.0;
+  ASSERT_TRUE(task::behindSpotOnApproach(s).has_value());
+  EXPECT_NEAR(*task::behindSpotOnApproach(s), 0.5, 1e-12);
+  s.x = 0.5;  // aside by more than kNearSpot
+  EXPECT_FALSE(task::behindSpotOnApproach(s).has_value());
+  s.x = 0.0;
+  s.y = 1.5 - task::kWalkInMax - task::kNearSpot - 0.01;  // too far back
+  EXPECT_FALSE(task::behindSpotOnApproach(s).has_value());
+  s.y = 1.7;  // just past the spot
+  EXPECT_NEAR(*task::behindSpotOnApproach(s), -0.2, 1e-12);
+  s.reach_approach[0] = 0.0;  // a vertical approach has no floor direction to walk along
+  s.reach_approach[1] = 0.2;
+  s.reach_approach[2] = 1.0;
+  EXPECT_FALSE(task::behindSpotOnApproach(s).has_value());
+  s.approach_set = 0;
+  EXPECT_FALSE(task::behindSpotOnApproach(s).has_value());
+}
+
+// The agents on a way that walks the trunk in: the reach agent raises the arm only with the trunk
+// at the walk's start, and the navigator holds the trunk there until the arm holds the pose's.
+TEST(agents_WalkIn, TheArmRisesAtTheStartAndTheTrunkWalksInOnceItHolds) {
+  const DeepHole h;
+  ASSERT_TRUE(h.pose.has_value());
+  ASSERT_GT(h.way.walk_in, 0.0);
+  const Eigen::Vector2d walk_start = task::walkInStart(h.pose->state, h.way.walk_in);
+  const std::uint32_t k = static_cast<std::uint32_t>(h.pose->side);
+
+  // The navigator's proposal, then the blackboard as the master makes it when the trunk has
+  // walked its route to the walk's start and turned there.
+  const agent::Output posted = h.nav.compute(h.start, agent::Memory{});
+  ASSERT_EQ(posted.proposals.spot_op, static_cast<std::uint32_t>(bb::SpotOp::kSet));
+  bb::DynamicState s = h.start;
+  s.tick = 1;
+  const std::uint32_t count = posted.proposals.waypoint_count;
+  ASSERT_EQ(count, h.plan.route.size());
+  for (std::uint32_t i = 0; i < count; ++i) {
+    s.waypoints[i][0] = posted.proposals.waypoints[i][0];
+    s.waypoints[i][1] = posted.proposals.waypoints[i][1];
+    s.waypoint_headings[i] = posted.proposals.waypoint_headings[i];
+  }
+  s.waypoint_heading_mask = posted.proposals.waypoint_heading_mask;
+  EXPECT_TRUE(bb::headingBit(s.waypoint_heading_mask, count - 1)) << "turned at the walk's start";
+  s.waypoint_count = count;
+  s.waypoint_active = count;
+  s.spot_set = 1;
+  s.spot[0] = posted.proposals.spot[0];
+  s.spot[1] = posted.proposals.spot[1];
+  s.spot_heading_set = 1;
+  s.spot_heading = posted.proposals.spot_heading;
+  s.x = walk_start.x();
+  s.y = walk_start.y();
+  s.theta = s.spot_heading;
+  s.posture = static_cast<std::uint32_t>(h.pose->posture());
+  s.trunk_flexion = h.pose->state.trunk_flexion;
+  s.pelvis_drop = h.pose->state.pelvis_drop;
+
+  // Arm at rest at the start: the trunk holds; the reach agent raises the arm along the way.
+  const agent::Output waiting = h.nav.compute(s, posted.memory);
+  EXPECT_NEAR(waiting.delta.v[bb::kX], 0.0, 1e-9);
+  EXPECT_NEAR(waiting.delta.v[bb::kY], 0.0, 1e-9);
+  ReachCore reach(h.f.model);
+  const bb::Contribution rising = reach.contribution(s);
+  double arm_step = 0;
+  for (std::uint32_t j = 0; j < bb::kArmJointCount; ++j)
+    arm_step += std::abs(rising.v[bb::armDof(k, j)]);
+  EXPECT_GT(arm_step, 0.0);
+  EXPECT_EQ(rising.v[bb::kX], 0.0);
+  EXPECT_EQ(rising.v[bb::kY], 0.0);
+
+  // Nearer the spot than the start with the arm at rest: the arm waits (at rest).
+  bb::DynamicState ahead = s;
+  ahead.x += 0.1 * h.u.x();
+  ahead.y += 0.1 * h.u.y();
+  const bb::Contribution waits = reach.contribution(ahead);
+  for (std::uint32_t j = 0; j < bb::kArmJointCount; ++j)
+    EXPECT_NEAR(waits.v[bb::armDof(k, j)], 0.0, 1e-12) << j;
+
+  // The arm holds the pose's: the trunk walks in along the approach.
+  const manikin::ArmAngles held = task::bodyPose(h.pose->state).armOf(h.pose->side);
+  for (std::uint32_t j = 0; j < bb::kArmJointCount; ++j) s.arm[k][j] = held.value(j);
+  const agent::Output walking = h.nav.compute(s, posted.memory);
+  const Eigen::Vector2d step(walking.delta.v[bb::kX], walking.delta.v[bb::kY]);
+  EXPECT_GT(step.dot(h.u), 0.1) << "toward the spot";
+  EXPECT_NEAR((step - step.dot(h.u) * h.u).norm(), 0.0, 1e-6) << "straight along the approach";
+}
+
 // armClear is armContact's verdict by early-exit tests: the same on every arm of a way into a
 // hole and on arms swung through the panel round it, for both sides (the reaching hand's touch of
 // what its point lies on allowed on the reaching side only).

@@ -6,6 +6,9 @@
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
 
 #include "mkp/mesh/tri_mesh.hpp"
 #include "process.hpp"
@@ -289,7 +292,7 @@ TEST(system_Solve, ASmallTargetOnANutIsSeenObliquelyPastAGuard) {
 }
 
 /// A solved reach: the report's reach, body and comfort fields, consistent with each other.
-void expectReached(const Solve& s, const std::string& posture) {
+void expectReached(const Solve& s, const std::string& posture, double stature = 1.75) {
   ASSERT_EQ(s.run.code, 0) << s.run.out << s.run.err;
   const auto& r = s.report;
   EXPECT_TRUE(r.at("solved").get<bool>());
@@ -313,8 +316,8 @@ void expectReached(const Solve& s, const std::string& posture) {
     fore += std::pow(arm.at("wrist")[i].get<double>() - arm.at("elbow")[i].get<double>(), 2);
   }
   EXPECT_LE(std::sqrt(d), reach.at("tolerance").get<double>() + 1e-9);
-  EXPECT_NEAR(std::sqrt(upper), 0.186 * 1.75, 1e-6);
-  EXPECT_NEAR(std::sqrt(fore), 0.146 * 1.75, 1e-6);
+  EXPECT_NEAR(std::sqrt(upper), 0.186 * stature, 1e-6);
+  EXPECT_NEAR(std::sqrt(fore), 0.146 * stature, 1e-6);
   for (const char* side : {"arm_left", "arm_right"}) EXPECT_EQ(f.at(side).size(), 7u) << side;
   const auto& c = r.at("comfort");
   EXPECT_GE(c.at("rula_grand").get<int>(), 1);
@@ -335,6 +338,36 @@ TEST(system_SolveReach, AConnectorBehindAPanelThroughItsAccessHole) {
   EXPECT_LT(arm.at("elbow")[1].get<double>(), 1.0);
   EXPECT_GT(arm.at("wrist")[1].get<double>(), 1.01);
   EXPECT_LE(s.report.at("reach").at("approach_error_deg").get<double>(), 15.0);
+}
+
+// A connector as deep behind its hole as the forearm and hand are long (reach_hole seed 20240519,
+// which the agents failed before): the arm rises with the trunk back along the hole's axis, then
+// the trunk walks in with the arm held (task::WayIn::walk_in).
+TEST(system_SolveReach, AConnectorDeepBehindItsHoleByWalkingIn) {
+  TempDir dir;
+  const auto s = solve(dir, "reach_deep_hole", {"--max-ticks", "4000"});
+  std::ifstream scene(testing::sourceDir() / "scenes" / "reach_deep_hole.json");
+  expectReached(s, "stand", nlohmann::json::parse(scene).at("manikin").at("stature").get<double>());
+  EXPECT_LE(s.report.at("reach").at("approach_error_deg").get<double>(), 15.0);
+  // The arm rose (a shoulder flexed forward past 1.2 rad) with the trunk still well back from
+  // where it ended, and the trunk walked in from there.
+  std::ifstream in(dir.path() / "trajectory.jsonl");
+  std::vector<nlohmann::json> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(nlohmann::json::parse(line));
+  ASSERT_FALSE(lines.empty());
+  const double end_x = lines.back().at("x").get<double>();
+  const double end_y = lines.back().at("y").get<double>();
+  std::optional<double> back_when_risen;
+  for (const auto& l : lines) {
+    const auto& body = l.at("body");
+    if (std::max(body.at("arm_l")[0].get<double>(), body.at("arm_r")[0].get<double>()) > 1.2) {
+      back_when_risen =
+          std::hypot(l.at("x").get<double>() - end_x, l.at("y").get<double>() - end_y);
+      break;
+    }
+  }
+  ASSERT_TRUE(back_when_risen.has_value());
+  EXPECT_GT(*back_when_risen, 0.3);
 }
 
 TEST(system_SolveReach, AValveAboveARail) {

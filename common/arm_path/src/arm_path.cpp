@@ -31,12 +31,7 @@ class SeededSampler : public ob::RealVectorStateSampler {
   }
 };
 
-double distance(const ArmAngles& a, const ArmAngles& b) {
-  double d2 = 0;
-  for (std::size_t j = 0; j < kArmJoints; ++j)
-    d2 += (a.value(j) - b.value(j)) * (a.value(j) - b.value(j));
-  return std::sqrt(d2);
-}
+using manikin::armDistance;
 
 ArmAngles lerp(const ArmAngles& a, const ArmAngles& b, double u) {
   ArmAngles q = a;
@@ -49,7 +44,7 @@ ArmAngles lerp(const ArmAngles& a, const ArmAngles& b, double u) {
 /// in order, but most shortcuts tried are blocked, and a motion is blocked more often in its
 /// middle than next to its ends, which are arms of a clear path.
 bool clearMotion(const ArmAngles& a, const ArmAngles& b, const Clear& clear, double resolution) {
-  const int steps = std::max(1, static_cast<int>(std::ceil(distance(a, b) / resolution)));
+  const int steps = std::max(1, static_cast<int>(std::ceil(armDistance(a, b) / resolution)));
   if (!clear(b)) return false;
   // Every i in [1, steps) is (2m + 1) 2^k for one k: visited once, at stride 2^(k+1).
   for (int stride = static_cast<int>(std::bit_ceil(static_cast<unsigned>(steps))); stride > 1;
@@ -66,7 +61,7 @@ std::vector<ArmAngles> resampled(const std::vector<ArmAngles>& corners, double s
   std::vector<ArmAngles> path = {corners.front()};
   for (std::size_t i = 1; i < corners.size(); ++i) {
     const int steps =
-        std::max(1, static_cast<int>(std::ceil(distance(corners[i - 1], corners[i]) / spacing)));
+        std::max(1, static_cast<int>(std::ceil(armDistance(corners[i - 1], corners[i]) / spacing)));
     for (int k = 1; k <= steps; ++k)
       path.push_back(lerp(corners[i - 1], corners[i], static_cast<double>(k) / steps));
   }

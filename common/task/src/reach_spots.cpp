@@ -6,7 +6,6 @@
 #include <limits>
 #include <numbers>
 
-#include "mkp/arm_path/arm_path.hpp"
 #include "mkp/reach/reach.hpp"
 #include "mkp/task/reach_task.hpp"
 
@@ -45,15 +44,6 @@ reach::ReachOptions poseReachOptions() {
 }
 
 constexpr double kPoseMargin = 0.25;  // of the reach's tolerances, the pose's hand error at most
-constexpr int kOutSteps = 600;
-constexpr int kOutStall = 10;
-constexpr int kBackStall = 40;      // steps without coming 1 mrad nearer the resting arm
-constexpr double kLiftElbow = 2.0;  // rad, the elbow folded on a lifted way
-constexpr int kClearSteps = 5;  // pushes out of a contact per step, at most  // steps without the
-                                // hand coming out by a millimetre
-constexpr double kOutStep = 0.03;       // m farther out along the line than the hand, each step
-constexpr double kOutJointStep = 0.05;  // rad, the largest change of a joint in one step
-constexpr double kWayNode = 0.05;       // rad (joint-space distance) between the way's arms
 /// Where the shoulder stands round the elbow, for the places that put the forearm along the
 /// approach line (reachSpotCandidates): the upper arm turned from straight back along the line
 /// by these angles (rad) about the vertical, from well out to one side to the other.
@@ -90,291 +80,7 @@ void aimHead(const TaskModel& model, bb::DynamicState& s) {
   }
 }
 
-/// Adds to `dq` a Newton step on the arm's collision-line length in its joints (length over the
-/// squared gradient, along minus the gradient), no joint more than kOutJointStep.
-void addPushOut(std::array<double, manikin::kArmJoints>& dq, const ArmContact& contact) {
-  if (!(contact.length > 0)) return;
-  double g2 = 0;
-  for (const double g : contact.gradient) g2 += g * g;
-  if (!(g2 > 1e-12)) return;
-  double push = contact.length / g2;
-  double largest = 0;
-  for (const double g : contact.gradient) largest = std::max(largest, std::abs(push * g));
-  if (largest > kOutJointStep) push *= kOutJointStep / largest;
-  for (std::size_t j = 0; j < manikin::kArmJoints; ++j) dq[j] -= push * contact.gradient[j];
-}
-
-/// q + dq, within the arm's joint limits.
-void moveArm(manikin::ArmAngles& q, const std::array<double, manikin::kArmJoints>& dq) {
-  const manikin::ArmLimits& limits = manikin::armLimits();
-  for (std::size_t j = 0; j < manikin::kArmJoints; ++j)
-    q.setValue(j, std::clamp(q.value(j) + dq[j], limits.lo.at(j), limits.hi.at(j)));
-}
-
-bool appendClearLeg(const TaskModel& model, const bb::DynamicState& at, manikin::Side side,
-                    manikin::ArmAngles from, manikin::ArmAngles to,
-                    std::vector<manikin::ArmAngles>& way);
-
-/// The joint-space distance between two arms (rad).
-double armDistance(const manikin::ArmAngles& a, const manikin::ArmAngles& b) {
-  double d2 = 0;
-  for (std::size_t j = 0; j < manikin::kArmJoints; ++j)
-    d2 += (a.value(j) - b.value(j)) * (a.value(j) - b.value(j));
-  return std::sqrt(d2);
-}
-
-/// The way in for an approach, found backwards (a hand withdrawn from a hole along its axis is
-/// guided by it; one pushed in from outside must be aimed at it). From the pose's arm: first
-/// steps on the hand's error toward a point kOutStep farther out along the line than the hand,
-/// with the hand along the line, until the hand is the staging distance out (approachStage) or
-/// comes out no farther, the arm clear. Each step adds a Newton step on the arm's collision-line
-/// length (its gradient in the joints, TaskModel::armContact) while the arm meets something, so
-/// that the arm slides off the edges it would cross, and pushes out of a contact before an arm
-/// counts as a way point. The arms kWayNode apart, from the outermost to the pose's; empty when
-/// the arm ends in an obstacle or a stretch crossed in contact has no clear straight leg.
-std::vector<manikin::ArmAngles> wayInOf(const TaskModel& model, const bb::DynamicState& at,
-                                        manikin::Side side, const Eigen::Vector3d& point,
-                                        const Eigen::Vector3d& approach) {
-  const manikin::Manikin& m = model.manikin();
-  const manikin::TrunkPose trunk = trunkPose(at);
-  const Eigen::Vector3d a = approach.normalized();
-  bb::DynamicState probe = at;
-  manikin::BodyPose body = bodyPose(at);
-  const double stage = approachStage(m, side, trunk, body, point, a);
-  reach::ReachOptions fine;
-  fine.max_step = kOutJointStep;
-  std::vector<manikin::ArmAngles> way = {body.armOf(side)};
-  bool along_line = true;
-  double best_out = -1.0;
-  int since_best = 0;
-  bool clear = true;
-  bool through_contact = false;  // steps since the last way point ended in contact
-  for (int step = 0; step < kOutSteps && along_line; ++step) {
-    manikin::ArmAngles& q = body.armOf(side);
-    setBodyPose(probe, body);
-    const ArmContact contact = model.armContact(probe, side);
-    clear = !contact.collides();
-    std::array<double, manikin::kArmJoints> dq{};
-    if (along_line) {
-      const double out = (point - m.armPoints_W(side, trunk, body).grasp).dot(a);
-      if (out > best_out + 1e-3) {
-        best_out = out;
-        since_best = 0;
-      } else {
-        since_best += 1;
-      }
-      along_line = !(clear && (out >= stage || since_best >= kOutStall));
-    }
-    if (!along_line) break;  // out
-    const Eigen::Vector3d goal = point - (std::max(best_out, 0.0) + kOutStep) * a;
-    const reach::ReachStep r = reach::reachStep(m, side, trunk, body, goal, a, fine);
-    for (std::size_t j = 0; j < manikin::kArmJoints; ++j) dq[j] = r.delta.value(j);
-    addPushOut(dq, contact);
-    moveArm(q, dq);
-    // Out of what the step ran into before the arm counts as a way point (the agent's way must
-    // be clear: the repulsion agent holds an arm back at every contact).
-    bool node_clear = false;
-    for (int k = 0; k <= kClearSteps && !node_clear; ++k) {
-      setBodyPose(probe, body);
-      const ArmContact now = model.armContact(probe, side);
-      node_clear = !now.collides();
-      if (node_clear || k == kClearSteps || !(now.length > 0)) break;
-      std::array<double, manikin::kArmJoints> push{};
-      addPushOut(push, now);
-      moveArm(q, push);
-    }
-    if (!node_clear) {
-      through_contact = true;
-      continue;
-    }
-    // Back out of a stretch the arm crossed in contact: the straight leg from the last way point
-    // must be clear, or the agent's arm, moving straight between way points, would cut through
-    // what the withdrawal slid past.
-    if (through_contact) {
-      through_contact = false;
-      if (!appendClearLeg(model, at, side, way.back(), q, way)) return {};
-      continue;
-    }
-    if (armDistance(q, way.back()) >= kWayNode) way.push_back(q);
-  }
-  setBodyPose(probe, body);
-  if (through_contact || !model.armClear(probe, side)) return {};
-  if (way.back() != body.armOf(side)) way.push_back(body.armOf(side));
-  std::reverse(way.begin(), way.end());
-  return way;
-}
-
-/// The arm of `at` moved from `from` toward `to` in straight steps of at most kWayNode rad (the
-/// joint-space distance), `from` left out and `to` included, appended to `way`; false when an
-/// arm member meets something at one of them. By value: callers pass way.back(), which the
-/// appending moves.
-bool appendClearLeg(const TaskModel& model, const bb::DynamicState& at, manikin::Side side,
-                    manikin::ArmAngles from, manikin::ArmAngles to,
-                    std::vector<manikin::ArmAngles>& way) {
-  const int steps = std::max(1, static_cast<int>(std::ceil(armDistance(from, to) / kWayNode)));
-  bb::DynamicState probe = at;
-  manikin::BodyPose body = bodyPose(at);
-  for (int i = 1; i <= steps; ++i) {
-    const double u = static_cast<double>(i) / steps;
-    for (std::size_t j = 0; j < manikin::kArmJoints; ++j)
-      body.armOf(side).setValue(j, (1 - u) * from.value(j) + u * to.value(j));
-    setBodyPose(probe, body);
-    if (!model.armClear(probe, side)) return false;
-    way.push_back(body.armOf(side));
-  }
-  return true;
-}
-
-std::vector<manikin::ArmAngles> directLegs(const TaskModel& model, const bb::DynamicState& at,
-                                           manikin::Side side, const manikin::ArmAngles& pose,
-                                           bool followed);
-std::vector<manikin::ArmAngles> backToRest(const TaskModel& model, const bb::DynamicState& at,
-                                           manikin::Side side, const manikin::ArmAngles& from);
-
-/// The way from the resting arm to the pose's arm straight in joint space when the arm meets
-/// nothing on it, else by way of the arm raised with the elbow folded (the pose's shoulder, the
-/// elbow bent to kLiftElbow, the forearm and wrist at rest: the hand up near the body, then out)
-/// when that is clear, else a path searched in joint space (arm_path::plan, a few thousand arm
-/// queries at most); empty when none is found. `followed`: the arm will follow the way, so a
-/// searched one is shortened (else only its existence matters).
-std::vector<manikin::ArmAngles> directWayOf(const TaskModel& model, const bb::DynamicState& at,
-                                            manikin::Side side, bool followed) {
-  return directLegs(model, at, side, bodyPose(at).armOf(side), followed);
-}
-
-/// directWayOf's way to `pose` (an arm of `at`'s body) instead of to `at`'s arm.
-std::vector<manikin::ArmAngles> directLegs(const TaskModel& model, const bb::DynamicState& at,
-                                           manikin::Side side, const manikin::ArmAngles& pose,
-                                           bool followed) {
-  const manikin::ArmAngles rest = manikin::BodyPose{}.armOf(side);
-  std::vector<manikin::ArmAngles> way = {rest};
-  if (appendClearLeg(model, at, side, rest, pose, way)) return way;
-  manikin::ArmAngles lifted = rest;
-  for (std::size_t j = 0; j < 3; ++j) lifted.setValue(j, pose.value(j));
-  lifted.setValue(3, std::max(pose.value(3), kLiftElbow));
-  way = {rest};
-  if (appendClearLeg(model, at, side, rest, lifted, way) &&
-      appendClearLeg(model, at, side, lifted, pose, way))
-    return way;
-  bb::DynamicState probe = at;
-  manikin::BodyPose body = bodyPose(at);
-  arm_path::Options options;
-  options.shorten = followed;
-  return arm_path::plan(
-      rest, pose,
-      [&](const manikin::ArmAngles& q) {
-        body.armOf(side) = q;
-        setBodyPose(probe, body);
-        return model.armClear(probe, side);
-      },
-      options);
-}
-
-/// Without an approach: the way from the resting arm to the pose's, straight in joint space when
-/// the arm meets nothing on it; else by way of the arm raised with the elbow folded (the hand up
-/// near the body, then out over what stands in front) when that is clear; else found backwards,
-/// as the way in with an approach is: from the pose's arm, steps toward the resting arm with a
-/// Newton step on the arm's collision-line length while it meets something (a forearm over a rail
-/// slides back up over it), until it is back at rest. Empty when the arm stalls on the way (the
-/// agent then goes straight, its repulsion sliding the arm).
-std::vector<manikin::ArmAngles> wayFromRest(const TaskModel& model, const bb::DynamicState& at,
-                                            manikin::Side side) {
-  std::vector<manikin::ArmAngles> way = directWayOf(model, at, side, /*followed=*/true);
-  if (!way.empty()) return way;
-  return backToRest(model, at, side, bodyPose(at).armOf(side));
-}
-
-/// The way from the resting arm to `from` (an arm of `at`'s body) found backwards: from `from`,
-/// steps toward the resting arm with a Newton step on the arm's collision-line length while it
-/// meets something, until it is back at rest; empty when it stalls.
-std::vector<manikin::ArmAngles> backToRest(const TaskModel& model, const bb::DynamicState& at,
-                                           manikin::Side side, const manikin::ArmAngles& from) {
-  const manikin::ArmAngles rest = manikin::BodyPose{}.armOf(side);
-  manikin::BodyPose body = bodyPose(at);
-  body.armOf(side) = from;
-  bb::DynamicState probe = at;
-  std::vector<manikin::ArmAngles> way = {from};
-  double best = std::numeric_limits<double>::infinity();
-  int since_best = 0;
-  bool through_contact = false;  // the arm has met something since the last way point
-  for (int step = 0; step < kOutSteps; ++step) {
-    manikin::ArmAngles& q = body.armOf(side);
-    double to_rest = 0;
-    for (std::size_t j = 0; j < manikin::kArmJoints; ++j)
-      to_rest += (rest.value(j) - q.value(j)) * (rest.value(j) - q.value(j));
-    to_rest = std::sqrt(to_rest);
-    setBodyPose(probe, body);
-    const ArmContact contact = model.armContact(probe, side);
-    // A clear arm is a way point once it is kWayNode from the last, or right after a stretch in
-    // contact, with the straight leg from the last way point clear (appendClearLeg).
-    if (!contact.collides()) {
-      if (through_contact) {
-        through_contact = false;
-        if (!appendClearLeg(model, at, side, way.back(), q, way)) return {};
-      } else if (step > 0 && armDistance(q, way.back()) >= kWayNode) {
-        way.push_back(q);
-      }
-    } else {
-      through_contact = true;
-    }
-    if (to_rest <= kWayNode && !contact.collides()) {
-      if (!appendClearLeg(model, at, side, way.back(), rest, way)) return {};
-      std::reverse(way.begin(), way.end());
-      return way;
-    }
-    if (to_rest < best - 1e-3) {
-      best = to_rest;
-      since_best = 0;
-    } else if (++since_best > kBackStall) {
-      return {};
-    }
-    std::array<double, manikin::kArmJoints> dq{};
-    const double scale = std::min(1.0, kOutJointStep / std::max(to_rest, 1e-12));
-    for (std::size_t j = 0; j < manikin::kArmJoints; ++j)
-      dq[j] = scale * (rest.value(j) - q.value(j));
-    addPushOut(dq, contact);
-    moveArm(q, dq);
-  }
-  return {};
-}
-
 }  // namespace
-
-namespace {
-
-/// With an approach: the withdrawal's way in (wayInOf) after a direct way from the resting arm
-/// to its outermost arm (directLegs); the withdrawal's alone, without that, flagged.
-WayIn approachWay(const TaskModel& model, const ReachPose& pose, const Eigen::Vector3d& approach,
-                  bool followed) {
-  WayIn out;
-  out.arms = wayInOf(model, pose.state, pose.side, reachPointOf(pose.state), approach);
-  if (out.arms.empty()) return out;
-  std::vector<manikin::ArmAngles> legs =
-      directLegs(model, pose.state, pose.side, out.arms.front(), followed);
-  if (legs.empty()) return out;
-  legs.pop_back();  // the withdrawal's outermost arm, its first
-  legs.insert(legs.end(), out.arms.begin(), out.arms.end());
-  out.arms = std::move(legs);
-  out.from_rest = true;
-  return out;
-}
-
-}  // namespace
-
-bool directWay(const TaskModel& model, const ReachPose& pose) {
-  if (const std::optional<Eigen::Vector3d> approach = approachOf(pose.state))
-    return approachWay(model, pose, *approach, /*followed=*/false).from_rest;
-  return !directWayOf(model, pose.state, pose.side, /*followed=*/false).empty();
-}
-
-WayIn wayIn(const TaskModel& model, const ReachPose& pose) {
-  const std::optional<Eigen::Vector3d> approach = approachOf(pose.state);
-  if (approach) return approachWay(model, pose, *approach, /*followed=*/true);
-  WayIn out;
-  out.arms = wayFromRest(model, pose.state, pose.side);
-  out.from_rest = !out.arms.empty();
-  return out;
-}
 
 std::span<const BodySetting> bodySettings() { return kSettings; }
 
@@ -447,8 +153,8 @@ std::optional<ReachPose> reachPoseAt(const TaskModel& model, const bb::DynamicSt
   return std::nullopt;
 }
 
-std::optional<ReachPose> ReachPoseMemo::at(const TaskModel& model, const bb::DynamicState& s,
-                                           std::optional<manikin::Posture> only, bool with_way) {
+std::optional<ReachPose> ReachPoseMemo::lookup(const TaskModel& model, const bb::DynamicState& s,
+                                               std::optional<manikin::Posture> only, Way way) {
   // Every input reachPoseAt reads: the trunk, the target (for the view), the reach.
   std::vector<double> key = {s.x,
                              s.y,
@@ -459,16 +165,21 @@ std::optional<ReachPose> ReachPoseMemo::at(const TaskModel& model, const bb::Dyn
                              s.target[2],
                              s.target_radius,
                              only ? static_cast<double>(*only) : -1.0,
-                             with_way ? 1.0 : 0.0};
+                             way != nullptr ? 1.0 : 0.0};
   const std::vector<double> reach = reachFields(s);
   key.insert(key.end(), reach.begin(), reach.end());
   std::lock_guard lock(mutex_);
   if (key != key_) {
     pose_ = reachPoseAt(model, s, only);
-    if (pose_ && with_way) pose_->way_in = wayIn(model, *pose_);
+    if (pose_ && way != nullptr) pose_->way_in = way(model, *pose_);
     key_ = key;
   }
   return pose_;
+}
+
+std::optional<ReachPose> ReachPoseMemo::at(const TaskModel& model, const bb::DynamicState& s,
+                                           std::optional<manikin::Posture> only) {
+  return lookup(model, s, only, nullptr);
 }
 
 bool nearPostedSpot(const bb::DynamicState& s) {

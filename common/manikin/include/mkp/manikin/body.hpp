@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <numbers>
@@ -97,6 +98,14 @@ struct ArmAngles {
   }
   bool operator==(const ArmAngles&) const = default;
 };
+
+/// The joint-space distance between two arms (rad): the root of the joints' squared differences.
+[[nodiscard]] inline double armDistance(const ArmAngles& a, const ArmAngles& b) {
+  double d2 = 0;
+  for (std::size_t j = 0; j < kArmJoints; ++j)
+    d2 += (a.value(j) - b.value(j)) * (a.value(j) - b.value(j));
+  return std::sqrt(d2);
+}
 
 /// "shoulder_flexion", ... in the order of ArmAngles::value; throws std::invalid_argument naming i
 /// when i >= kArmJoints.

@@ -45,13 +45,17 @@ struct BodySetting {
 struct WayIn {
   std::vector<manikin::ArmAngles> arms;  // about 0.05 rad apart in joint space, each clear
   bool from_rest = false;                // arms.front() is the resting arm
+  /// With an approach, a way that walks the trunk in (m, 0: none): the arms are taken with the
+  /// trunk this far back along the approach's floor direction (walkInStart), then held while
+  /// the trunk walks straight onto the spot, every 2 cm of it clear.
+  double walk_in = 0.0;
 };
 
 struct ReachPose {
   bb::DynamicState state{};  // the pose: the trunk as asked, the body, the arm on the point
   std::size_t setting = 0;   // its index in bodySettings()
   manikin::Side side = manikin::Side::kRight;
-  /// wayIn(), when asked for (ReachPoseMemo::at).
+  /// wayIn(), when asked for (ReachPoseMemo::atWithWay).
   WayIn way_in;
   [[nodiscard]] manikin::Posture posture() const { return task::bodyPose(state).posture; }
 };
@@ -77,16 +81,42 @@ inline constexpr double kNearSpot = 0.3;
 /// The task asks a reach, a spot is posted and the trunk stands within kNearSpot of it.
 [[nodiscard]] bool nearPostedSpot(const bb::DynamicState& s);
 
+/// The farthest a way walks the trunk in (WayIn::walk_in), m.
+inline constexpr double kWalkInMax = 0.6;
+/// The unit floor direction a way walks the trunk in along, for an approach direction (any
+/// length): its floor part normalised, when that is at least half the approach (a walk along a
+/// steeper one would move the hand off its line); std::nullopt otherwise.
+[[nodiscard]] std::optional<Eigen::Vector2d> walkInDirection(const Eigen::Vector3d& approach);
+/// Where the trunk takes the arm of a way that walks it in: `walk_in` back from the spot of
+/// `at` (the pose's state) along the approach's floor direction.
+[[nodiscard]] Eigen::Vector2d walkInStart(const bb::DynamicState& at, double walk_in);
+/// How far the trunk of `s` stands behind the spot on the blackboard along the approach's floor
+/// direction (m; negative past it), when it stands within kNearSpot of that line, no farther
+/// back than kWalkInMax + kNearSpot; std::nullopt otherwise, or without a reach, a posted spot or
+/// an approach that has a floor direction. Cheap: where the agents ask whether a way that walks
+/// the trunk in may be under way before they solve the pose.
+[[nodiscard]] std::optional<double> behindSpotOnApproach(const bb::DynamicState& s);
+/// The arm distance (joint space, rad) within which the reaching arm holds a way's last arm:
+/// the trunk walks in only then.
+inline constexpr double kHeldArm = 0.03;
+
 /// reachPoseAt remembered for its last inputs (the agents ask it about the same posted spot tick
 /// after tick). Thread-safe; the answer is reachPoseAt's, so a cache miss changes nothing.
 class ReachPoseMemo {
  public:
-  /// reachPoseAt(model, s, only), with its way_in filled when `with_way`.
+  /// reachPoseAt(model, s, only).
   [[nodiscard]] std::optional<ReachPose> at(const TaskModel& model, const bb::DynamicState& s,
-                                            std::optional<manikin::Posture> only,
-                                            bool with_way = false);
+                                            std::optional<manikin::Posture> only);
+  /// The same with its way_in filled (wayIn). Beside the ways (reach_ways.cpp): an agent that asks
+  /// only at() does not link the arm's search.
+  [[nodiscard]] std::optional<ReachPose> atWithWay(const TaskModel& model,
+                                                   const bb::DynamicState& s,
+                                                   std::optional<manikin::Posture> only);
 
  private:
+  using Way = WayIn (*)(const TaskModel&, const ReachPose&);
+  [[nodiscard]] std::optional<ReachPose> lookup(const TaskModel& model, const bb::DynamicState& s,
+                                                std::optional<manikin::Posture> only, Way way);
   std::mutex mutex_;
   std::vector<double> key_;
   std::optional<ReachPose> pose_;
@@ -109,8 +139,9 @@ class ReachPoseMemo {
 /// Without an approach, whether the arm has a way from rest to the pose of the first two kinds
 /// (straight, or raised with the elbow folded): a few dozen arm queries, no search; with an
 /// approach, whether its way in exists from rest (the withdrawal along the line, a few hundred
-/// arm queries at most, then the direct way to its outermost arm).
-[[nodiscard]] bool directWay(const TaskModel& model, const ReachPose& pose);
+/// arm queries at most, then the direct way to its outermost arm, else the walk in). The way's
+/// walk-in distance (0: the trunk stands on the spot), or std::nullopt without a way.
+[[nodiscard]] std::optional<double> directWay(const TaskModel& model, const ReachPose& pose);
 
 /// Farther than this from the reach point's floor point, no trunk place can reach it (a bent
 /// trunk's shoulder ahead of the hips plus a straight arm, with a margin): the radius the
