@@ -24,8 +24,7 @@ constexpr double kHandAngleWeight = 0.25;  // m per rad of the hand's angle to t
 /// the arm needs to swing through half a turn at Δ_or (the arm's joints move at Δ_or a tick,
 /// all together, while the trunk stands: 360 ticks at 0.5°).
 std::uint64_t stallWindow(const bb::DynamicState& s, std::uint64_t stall_ticks) {
-  const bool arm_works = task::nearPostedSpot(s) || task::behindSpotOnApproach(s);
-  if (!arm_works || !(s.delta_or > 0)) return stall_ticks;
+  if (!task::nearOrBehindPostedSpot(s) || !(s.delta_or > 0)) return stall_ticks;
   return std::max<std::uint64_t>(stall_ticks,
                                  static_cast<std::uint64_t>(std::ceil(M_PI / s.delta_or)));
 }
@@ -59,6 +58,7 @@ struct NavMemory {
   std::uint32_t route_count;  // intermediate targets we posted
   double route_last[2];       // the last of them (our signature on the list)
   std::uint32_t banned_count;
+  std::uint8_t walking_in;  // 1: the arm held the pose's at the walk's start; the trunk walks in
   double banned[kMaxBanned][2];
   float anchor_theta;       // heading at the anchor (turning in place is progress too)
   float anchor_hand;        // with a reach: the hand's distance to its point at the anchor (m)
@@ -198,12 +198,14 @@ void walkAlong(const bb::DynamicState& s, const NavMemory& m, bool ours,
 }
 }  // namespace
 
-std::optional<Eigen::Vector2d> NavigatorCore::walkInHold(const bb::DynamicState& s) const {
-  if (!task::behindSpotOnApproach(s) && !task::nearPostedSpot(s)) return std::nullopt;
+NavigatorCore::WalkInHold NavigatorCore::walkInHold(const bb::DynamicState& s) const {
+  WalkInHold out;
+  if (!task::nearOrBehindPostedSpot(s)) return out;
   // The class the posture agent takes there (the first that holds), with its way.
   const std::optional<task::ReachPose> pose =
       walk_pose_.atWithWay(*model_, task::atSpot(s), std::nullopt);
-  if (!pose || !(pose->way_in.walk_in > 0)) return std::nullopt;
+  if (!pose || !(pose->way_in.walk_in > 0)) return out;
+  out.applies = true;
   const manikin::BodyPose want = task::bodyPose(pose->state);
   const manikin::BodyPose now = task::bodyPose(s);
   const bool held =
@@ -214,8 +216,8 @@ std::optional<Eigen::Vector2d> NavigatorCore::walkInHold(const bb::DynamicState&
   // Once the hand is nearly on the point the reach agent finishes it by steps on its error, which
   // moves the arm off the held one: the walk goes on then.
   const bool finishing = task::handReach(model_->manikin(), s).distance <= kWalkInFinish;
-  if (held || finishing) return std::nullopt;
-  return task::walkInStart(pose->state, pose->way_in.walk_in);
+  if (!held && !finishing) out.at = task::walkInStart(pose->state, pose->way_in.walk_in);
+  return out;
 }
 
 agent::Output NavigatorCore::compute(const bb::DynamicState& s, const agent::Memory& memory) const {
@@ -332,8 +334,15 @@ agent::Output NavigatorCore::compute(const bb::DynamicState& s, const agent::Mem
   if (m.no_spot && !replan && s.tick >= m.plan_tick + kRetryTicks) replan = true;
   if (!replan) {
     const bool on_spot_leg = ours && s.waypoint_active >= count && m.walk_in > 0;
-    walkAlong(s, m, ours, model_->manikin(),
-              on_spot_leg ? walkInHold(s) : std::optional<Eigen::Vector2d>{}, out.delta);
+    // Once the arm and body have held the pose's at the start, the walk in goes on: a nudge of
+    // the arm on the way in (repulsion's, at a hole's edge) does not send the trunk back.
+    std::optional<Eigen::Vector2d> hold_at;
+    if (on_spot_leg && !m.walking_in) {
+      const WalkInHold hold = walkInHold(s);
+      hold_at = hold.at;
+      if (hold.applies && !hold.at) m.walking_in = 1;
+    }
+    walkAlong(s, m, ours, model_->manikin(), hold_at, out.delta);
     return finish();
   }
 
@@ -379,9 +388,6 @@ agent::Output NavigatorCore::compute(const bb::DynamicState& s, const agent::Mem
       out.setWaypointHeading(i, p.route_headings[i]);
     out.setSpot(p.spot.x(), p.spot.y());
     if (p.spot_heading) out.setSpotHeading(*p.spot_heading);
-    // The walk in starts at the route's end, the trunk turned to the spot's heading there.
-    if (p.walk_in > 0 && !route.empty() && p.spot_heading)
-      out.setWaypointHeading(route.size() - 1, *p.spot_heading);
     m.have_plan = 1;
     m.seen = 0;
     m.no_spot = 0;
@@ -391,6 +397,7 @@ agent::Output NavigatorCore::compute(const bb::DynamicState& s, const agent::Mem
     m.spot[0] = p.spot.x();
     m.spot[1] = p.spot.y();
     m.walk_in = static_cast<float>(p.walk_in);
+    m.walking_in = 0;
     m.route_count = static_cast<std::uint32_t>(route.size());
     m.route_last[0] = route.empty() ? 0.0 : route.back().first;
     m.route_last[1] = route.empty() ? 0.0 : route.back().second;

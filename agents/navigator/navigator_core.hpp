@@ -175,10 +175,14 @@ class NavigatorCore final : public agent::Agent {
   struct Memo;
   struct Narrow;
   [[nodiscard]] Plan resumeNarrow() const;  // memo_mutex_ held
-  /// On the last leg of a route to a reach spot whose way walks the trunk in: where the trunk
-  /// holds (the walk's start) until the arm and body hold the pose's (then std::nullopt: on to
-  /// the spot).
-  [[nodiscard]] std::optional<Eigen::Vector2d> walkInHold(const bb::DynamicState& s) const;
+  /// On the last leg of a route to a reach spot whose way walks the trunk in.
+  struct WalkInHold {
+    bool applies = false;  // the pose at the posted spot walks in, the trunk on its line
+    /// Where the trunk holds (the walk's start) until the arm and body hold the pose's; none:
+    /// they hold it (or the hand is nearly on the point), on to the spot.
+    std::optional<Eigen::Vector2d> at;
+  };
+  [[nodiscard]] WalkInHold walkInHold(const bb::DynamicState& s) const;
   std::shared_ptr<const task::TaskModel> model_;
   Options options_;
   mesh::TriMesh envelope_mesh_;

@@ -326,6 +326,17 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
         };
         std::optional<std::vector<Eigen::Vector2d>> found_corners;
         std::optional<Eigen::Vector2d> via;  // a slot's mouth, walked to before the side step
+        // A route to `point` that leaves a waypoint for it (the walk's start, a slot's mouth):
+        // taken as the route's last leg, `via`.
+        auto routeVia = [&](const Eigen::Vector2d& point) {
+          found_corners = searchTo(point);
+          if (found_corners && found_corners->size() < bb::kMaxWaypoints) {
+            via = point;
+            return true;
+          }
+          found_corners.reset();
+          return false;
+        };
         // A reach spot whose arm's way walks the trunk in: the route goes to the walk's start,
         // the trunk turns there, and the walk on (checked by task::directWay) is straight.
         double walk_in = 0.0;
@@ -339,12 +350,7 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
           at.y = k.p.y();
           const Eigen::Vector2d walk_start = task::walkInStart(at, walk_in);
           if (const auto [ti, tj] = grid.cellOf(walk_start); nearExplored(ti, tj))
-            found_corners = searchTo(walk_start);
-          if (found_corners && found_corners->size() < bb::kMaxWaypoints) {
-            via = walk_start;
-          } else {
-            found_corners.reset();
-          }
+            routeVia(walk_start);
         } else if (const auto [ti, tj] = grid.cellOf(k.p); nearExplored(ti, tj)) {
           found_corners = searchTo(k.p);
         }
@@ -355,12 +361,7 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
           for (const Eigen::Vector2d& mouth : slotMouths(k.p, k.theta)) {
             if (searches >= kMaxRouteSearches) break;
             if (const auto [mi, mj] = grid.cellOf(mouth); !nearExplored(mi, mj)) continue;
-            found_corners = searchTo(mouth);
-            if (found_corners && found_corners->size() < bb::kMaxWaypoints) {
-              via = mouth;
-              break;
-            }
-            found_corners.reset();
+            if (routeVia(mouth)) break;
           }
         }
         if (!found_corners) continue;

@@ -84,7 +84,7 @@ agent::Output PostureCore::compute(const bb::DynamicState& s, const agent::Memor
   // starts: the body walks in as it will stand there (the pose's way is not asked: it would cost
   // an arm search in every room with an approach, and taking the class a little early on the
   // line is harmless to a trunk that walks in along it).
-  if (task::nearPostedSpot(s) || task::behindSpotOnApproach(s)) {
+  if (task::nearOrBehindPostedSpot(s)) {
     if (const auto pose = spot_pose_.at(*model_, task::atSpot(s), std::nullopt))
       wanted = static_cast<std::uint32_t>(pose->posture());
   }

@@ -31,7 +31,7 @@ constexpr double kSettled = 0.25;
 constexpr double kOnWay = 0.3;
 /// The hand this near the approach line (m) is in the way in's funnel.
 constexpr double kFunnel = 0.03;
-/// The trunk this near a walk-in's start (m, along the approach) takes the way's arms there.
+/// The trunk this near a walk-in's start (m) takes the way's arms there.
 constexpr double kAtWalkStart = 0.03;
 }  // namespace
 
@@ -112,9 +112,8 @@ bb::Contribution ReachCore::contribution(const bb::DynamicState& s, bool by_step
   const std::optional<Eigen::Vector3d> approach = task::approachOf(s);
   // Near a posted spot: the reach pose there, in this class (its hand is the reaching one).
   std::optional<task::ReachPose> spot_pose;
-  const std::optional<double> behind = task::behindSpotOnApproach(s);
   const bool near_spot = task::nearPostedSpot(s);
-  if (near_spot || behind) {
+  if (task::nearOrBehindPostedSpot(s)) {
     spot_pose = spot_pose_.atWithWay(*model_, task::atSpot(s), body.posture);
     // Farther out on the approach's line, only a way that walks the trunk in starts there.
     if (spot_pose && !near_spot && !(spot_pose->way_in.walk_in > 0)) spot_pose.reset();
@@ -142,12 +141,7 @@ bb::Contribution ReachCore::contribution(const bb::DynamicState& s, bool by_step
   if (by_joints && (grasp - p_WR).norm() > kFineReach) {
     const manikin::ArmAngles& now = body.armOf(side);
     manikin::ArmAngles to = task::bodyPose(spot_pose->state).armOf(side);
-    const auto distance = [&](const manikin::ArmAngles& q) {
-      double d2 = 0;
-      for (std::size_t j = 0; j < manikin::kArmJoints; ++j)
-        d2 += (q.value(j) - now.value(j)) * (q.value(j) - now.value(j));
-      return d2;
-    };
+    const auto distance = [&](const manikin::ArmAngles& q) { return manikin::armDistance(q, now); };
     const auto nearestOf = [&](const std::vector<manikin::ArmAngles>& way) {
       std::size_t nearest = 0;
       for (std::size_t i = 1; i < way.size(); ++i)
@@ -157,15 +151,18 @@ bb::Contribution ReachCore::contribution(const bb::DynamicState& s, bool by_step
     // The way's arm after the one nearest the arm now, or its first when none is near.
     const auto alongWay = [&](const std::vector<manikin::ArmAngles>& way) {
       const std::size_t nearest = nearestOf(way);
-      if (distance(way[nearest]) > kOnWay * kOnWay) return way.front();
+      if (distance(way[nearest]) > kOnWay) return way.front();
       return way[std::min(nearest + 1, way.size() - 1)];
     };
     if (const auto& way = spot_pose->way_in.arms; spot_pose->way_in.from_rest) {
-      // A way that walks the trunk in was checked from its start: the arm leaves rest there (or
-      // holds the way's last arm once it has it, while the trunk walks in), else it waits.
+      // A way that walks the trunk in was checked from its start: the arm leaves rest only
+      // there, the trunk turned to the spot's heading; once risen onto the way it goes on along
+      // it (and holds the way's last arm while the trunk walks in). Else it waits at rest.
       const double walk_in = spot_pose->way_in.walk_in;
-      const bool at_start = behind && *behind >= walk_in - kAtWalkStart;
-      if (walk_in > 0 && !at_start && distance(way.back()) > kOnWay * kOnWay) {
+      const bool at_start = task::atWalkInStart(s, walk_in, kAtWalkStart);
+      const std::size_t nearest = nearestOf(way);
+      const bool risen = nearest > 0 && distance(way[nearest]) <= kOnWay;
+      if (walk_in > 0 && !at_start && !risen) {
         to = way.front();
       } else {
         to = alongWay(way);
@@ -185,7 +182,7 @@ bb::Contribution ReachCore::contribution(const bb::DynamicState& s, bool by_step
       // On the way in joint space counts too: the way's outermost arm holds the hand off the
       // line's direction by up to what the withdrawal's slide off the edges left.
       const std::size_t nearest = nearestOf(way);
-      if (in_funnel || distance(way[nearest]) <= kOnWay * kOnWay) {
+      if (in_funnel || distance(way[nearest]) <= kOnWay) {
         to = way[std::min(nearest + 1, way.size() - 1)];
       } else {
         goal = entry;

@@ -391,7 +391,12 @@ TEST(agents_WalkIn, TheArmRisesAtTheStartAndTheTrunkWalksInOnceItHolds) {
     s.waypoint_headings[i] = posted.proposals.waypoint_headings[i];
   }
   s.waypoint_heading_mask = posted.proposals.waypoint_heading_mask;
-  EXPECT_TRUE(bb::headingBit(s.waypoint_heading_mask, count - 1)) << "turned at the walk's start";
+  // The route ends at the walk's start, walked facing along its legs: the trunk turns to the
+  // spot's heading there, where the plan checked the turn.
+  EXPECT_NEAR(
+      (Eigen::Vector2d(s.waypoints[count - 1][0], s.waypoints[count - 1][1]) - walk_start).norm(),
+      0.0, 1e-9);
+  EXPECT_FALSE(bb::headingBit(s.waypoint_heading_mask, count - 1));
   s.waypoint_count = count;
   s.waypoint_active = count;
   s.spot_set = 1;
@@ -419,13 +424,26 @@ TEST(agents_WalkIn, TheArmRisesAtTheStartAndTheTrunkWalksInOnceItHolds) {
   EXPECT_EQ(rising.v[bb::kX], 0.0);
   EXPECT_EQ(rising.v[bb::kY], 0.0);
 
-  // Nearer the spot than the start with the arm at rest: the arm waits (at rest).
-  bb::DynamicState ahead = s;
-  ahead.x += 0.1 * h.u.x();
-  ahead.y += 0.1 * h.u.y();
-  const bb::Contribution waits = reach.contribution(ahead);
-  for (std::uint32_t j = 0; j < bb::kArmJointCount; ++j)
-    EXPECT_NEAR(waits.v[bb::armDof(k, j)], 0.0, 1e-12) << j;
+  // Anywhere but the start, the arm at rest waits there: nearer the spot, farther back, aside
+  // of the line, not yet turned to the spot's heading, or still on the route.
+  const Eigen::Vector2d across(-h.u.y(), h.u.x());
+  std::vector<std::pair<const char*, bb::DynamicState>> elsewhere;
+  for (const auto& [what, shift] : {std::pair{"ahead", 0.1 * h.u}, std::pair{"back", -0.1 * h.u},
+                                    std::pair{"aside", 0.1 * across}}) {
+    bb::DynamicState at = s;
+    at.x += shift.x();
+    at.y += shift.y();
+    elsewhere.emplace_back(what, at);
+  }
+  elsewhere.emplace_back("unturned", s);
+  elsewhere.back().second.theta += 0.5;
+  elsewhere.emplace_back("on the route", s);
+  elsewhere.back().second.waypoint_active = count - 1;
+  for (const auto& [what, at] : elsewhere) {
+    const bb::Contribution waits = reach.contribution(at);
+    for (std::uint32_t j = 0; j < bb::kArmJointCount; ++j)
+      EXPECT_NEAR(waits.v[bb::armDof(k, j)], 0.0, 1e-12) << what << ", joint " << j;
+  }
 
   // The arm holds the pose's: the trunk walks in along the approach.
   const manikin::ArmAngles held = task::bodyPose(h.pose->state).armOf(h.pose->side);
@@ -434,6 +452,18 @@ TEST(agents_WalkIn, TheArmRisesAtTheStartAndTheTrunkWalksInOnceItHolds) {
   const Eigen::Vector2d step(walking.delta.v[bb::kX], walking.delta.v[bb::kY]);
   EXPECT_GT(step.dot(h.u), 0.1) << "toward the spot";
   EXPECT_NEAR((step - step.dot(h.u) * h.u).norm(), 0.0, 1e-6) << "straight along the approach";
+
+  // On the way in, the arm nudged off the held one (repulsion at the hole's edge): the walk goes
+  // on; without the walk's memory the trunk would go back to the start.
+  bb::DynamicState in = s;
+  in.tick = 2;
+  in.x += 0.1 * h.u.x();
+  in.y += 0.1 * h.u.y();
+  in.arm[k][0] = held.value(0) + 0.1;
+  const agent::Output on = h.nav.compute(in, walking.memory);
+  EXPECT_GT(Eigen::Vector2d(on.delta.v[bb::kX], on.delta.v[bb::kY]).dot(h.u), 0.0);
+  const agent::Output back = h.nav.compute(in, posted.memory);
+  EXPECT_LT(Eigen::Vector2d(back.delta.v[bb::kX], back.delta.v[bb::kY]).dot(h.u), 0.0);
 }
 
 // armClear is armContact's verdict by early-exit tests: the same on every arm of a way into a

@@ -2,6 +2,7 @@
 // report consistency and a clean /dev/shm after every run.
 #include <gtest/gtest.h>
 
+#include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -346,28 +347,37 @@ TEST(system_SolveReach, AConnectorBehindAPanelThroughItsAccessHole) {
 TEST(system_SolveReach, AConnectorDeepBehindItsHoleByWalkingIn) {
   TempDir dir;
   const auto s = solve(dir, "reach_deep_hole", {"--max-ticks", "4000"});
-  std::ifstream scene(testing::sourceDir() / "scenes" / "reach_deep_hole.json");
-  expectReached(s, "stand", nlohmann::json::parse(scene).at("manikin").at("stature").get<double>());
+  std::ifstream scene_file(testing::sourceDir() / "scenes" / "reach_deep_hole.json");
+  const nlohmann::json scene = nlohmann::json::parse(scene_file);
+  expectReached(s, "stand", scene.at("manikin").at("stature").get<double>());
   EXPECT_LE(s.report.at("reach").at("approach_error_deg").get<double>(), 15.0);
-  // The arm rose (a shoulder flexed forward past 1.2 rad) with the trunk still well back from
-  // where it ended, and the trunk walked in from there.
+  // The arm rose (a shoulder flexed forward past 1.2 rad) with the trunk on the hole's axis well
+  // back from where it ended, and the trunk walked in from there straight along that axis.
+  const auto& approach = scene.at("reach").at("approach");
+  const Eigen::Vector2d u =
+      Eigen::Vector2d(approach[0].get<double>(), approach[1].get<double>()).normalized();
   std::ifstream in(dir.path() / "trajectory.jsonl");
   std::vector<nlohmann::json> lines;
   for (std::string line; std::getline(in, line);) lines.push_back(nlohmann::json::parse(line));
   ASSERT_FALSE(lines.empty());
-  const double end_x = lines.back().at("x").get<double>();
-  const double end_y = lines.back().at("y").get<double>();
-  std::optional<double> back_when_risen;
-  for (const auto& l : lines) {
-    const auto& body = l.at("body");
-    if (std::max(body.at("arm_l")[0].get<double>(), body.at("arm_r")[0].get<double>()) > 1.2) {
-      back_when_risen =
-          std::hypot(l.at("x").get<double>() - end_x, l.at("y").get<double>() - end_y);
-      break;
-    }
+  const auto trunkOf = [](const nlohmann::json& l) {
+    return Eigen::Vector2d(l.at("x").get<double>(), l.at("y").get<double>());
+  };
+  const Eigen::Vector2d end = trunkOf(lines.back());
+  const auto aside = [&](const Eigen::Vector2d& p) {
+    const Eigen::Vector2d d = p - end;
+    return std::abs(d.x() * u.y() - d.y() * u.x());
+  };
+  std::optional<std::size_t> risen;
+  for (std::size_t i = 0; i < lines.size() && !risen; ++i) {
+    const auto& body = lines[i].at("body");
+    if (std::max(body.at("arm_l")[0].get<double>(), body.at("arm_r")[0].get<double>()) > 1.2)
+      risen = i;
   }
-  ASSERT_TRUE(back_when_risen.has_value());
-  EXPECT_GT(*back_when_risen, 0.3);
+  ASSERT_TRUE(risen.has_value());
+  EXPECT_GT((end - trunkOf(lines[*risen])).dot(u), 0.3) << "back along the axis";
+  for (std::size_t i = *risen; i < lines.size(); ++i)
+    EXPECT_LE(aside(trunkOf(lines[i])), 0.05) << "off the axis at line " << i;
 }
 
 TEST(system_SolveReach, AValveAboveARail) {

@@ -17,11 +17,10 @@ namespace mkp::task {
 namespace {
 
 constexpr int kOutSteps = 600;
-constexpr int kOutStall = 10;
-constexpr int kBackStall = 40;      // steps without coming 1 mrad nearer the resting arm
-constexpr double kLiftElbow = 2.0;  // rad, the elbow folded on a lifted way
-constexpr int kClearSteps = 5;  // pushes out of a contact per step, at most  // steps without the
-                                // hand coming out by a millimetre
+constexpr int kOutStall = 10;           // steps without the hand coming out by a millimetre
+constexpr int kBackStall = 40;          // steps without coming 1 mrad nearer the resting arm
+constexpr double kLiftElbow = 2.0;      // rad, the elbow folded on a lifted way
+constexpr int kClearSteps = 5;          // pushes out of a contact per step, at most
 constexpr double kOutStep = 0.03;       // m farther out along the line than the hand, each step
 constexpr double kOutJointStep = 0.05;  // rad, the largest change of a joint in one step
 constexpr double kWayNode = 0.05;       // rad (joint-space distance) between the way's arms
@@ -228,10 +227,7 @@ std::vector<manikin::ArmAngles> backToRest(const TaskModel& model, const bb::Dyn
   bool through_contact = false;  // the arm has met something since the last way point
   for (int step = 0; step < kOutSteps; ++step) {
     manikin::ArmAngles& q = body.armOf(side);
-    double to_rest = 0;
-    for (std::size_t j = 0; j < manikin::kArmJoints; ++j)
-      to_rest += (rest.value(j) - q.value(j)) * (rest.value(j) - q.value(j));
-    to_rest = std::sqrt(to_rest);
+    const double to_rest = manikin::armDistance(rest, q);
     setBodyPose(probe, body);
     const ArmContact contact = model.armContact(probe, side);
     // A clear arm is a way point once it is kWayNode from the last, or right after a stretch in

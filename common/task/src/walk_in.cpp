@@ -47,4 +47,19 @@ std::optional<double> behindSpotOnApproach(const bb::DynamicState& s) {
   return behind;
 }
 
+bool nearOrBehindPostedSpot(const bb::DynamicState& s) {
+  return nearPostedSpot(s) || behindSpotOnApproach(s).has_value();
+}
+
+bool atWalkInStart(const bb::DynamicState& s, double walk_in, double tolerance) {
+  if (!s.reach_set || !s.spot_set || !s.spot_heading_set || s.waypoint_active < s.waypoint_count)
+    return false;
+  const std::optional<Eigen::Vector2d> u = walkDirectionOf(s);
+  if (!u) return false;
+  const Eigen::Vector2d off =
+      Eigen::Vector2d(s.x, s.y) - (Eigen::Vector2d(s.spot[0], s.spot[1]) - walk_in * *u);
+  return off.norm() <= tolerance &&
+         std::abs(std::remainder(s.theta - s.spot_heading, 2 * M_PI)) <= bb::kAlignedTurn;
+}
+
 }  // namespace mkp::task

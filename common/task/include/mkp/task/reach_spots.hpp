@@ -96,6 +96,14 @@ inline constexpr double kWalkInMax = 0.6;
 /// an approach that has a floor direction. Cheap: where the agents ask whether a way that walks
 /// the trunk in may be under way before they solve the pose.
 [[nodiscard]] std::optional<double> behindSpotOnApproach(const bb::DynamicState& s);
+/// nearPostedSpot(s) or behindSpotOnApproach(s): where the agents take the reach pose at the
+/// posted spot (its class, its body, its arm's way), a walk in under way included.
+[[nodiscard]] bool nearOrBehindPostedSpot(const bb::DynamicState& s);
+/// Whether the trunk of `s` stands at the start of a walk of `walk_in` m onto the spot on the
+/// blackboard: its route passed, within `tolerance` (m) of walkInStart along the approach's line
+/// and across it, and turned to the spot's heading within bb::kAlignedTurn. Where the arm of such
+/// a way may leave rest: the way was checked from there.
+[[nodiscard]] bool atWalkInStart(const bb::DynamicState& s, double walk_in, double tolerance);
 /// The arm distance (joint space, rad) within which the reaching arm holds a way's last arm:
 /// the trunk walks in only then.
 inline constexpr double kHeldArm = 0.03;
@@ -137,7 +145,8 @@ class ReachPoseMemo {
 ///    meets; empty when the arm stalls on the way.
 [[nodiscard]] WayIn wayIn(const TaskModel& model, const ReachPose& pose);
 /// Without an approach, whether the arm has a way from rest to the pose of the first two kinds
-/// (straight, or raised with the elbow folded): a few dozen arm queries, no search; with an
+/// (straight, or raised with the elbow folded): a few dozen arm queries, then, where those meet
+/// something, a search in joint space (arm_path, a few thousand arm queries at most); with an
 /// approach, whether its way in exists from rest (the withdrawal along the line, a few hundred
 /// arm queries at most, then the direct way to its outermost arm, else the walk in). The way's
 /// walk-in distance (0: the trunk stands on the spot), or std::nullopt without a way.
