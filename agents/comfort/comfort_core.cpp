@@ -156,7 +156,8 @@ bb::DynamicState spotAt(const bb::DynamicState& s, double x, double y) {
 
 ComfortCore::Rank ComfortCore::reachRankAt(const bb::DynamicState& s, double x, double y) const {
   Rank r;
-  const std::optional<task::ReachPose> pose = task::reachPoseAt(*model_, spotAt(s, x, y));
+  const std::optional<task::ReachPose> pose =
+      task::reachPoseAt(*model_, spotAt(s, x, y), std::nullopt, task::ArmSlide::kNo);
   if (!pose) return r;
   const task::BodyComfort whole = task::bodyComfortOf(model_->manikin(), pose->state);
   r.rula = whole.rula.grand;
@@ -172,12 +173,15 @@ bool ComfortCore::clearReachWalk(const bb::DynamicState& s, const Eigen::Vector2
   const auto holds = [&](const std::optional<task::ReachPose>& pose) {
     return pose && static_cast<std::int32_t>(pose->setting) == setting;
   };
-  const std::optional<task::ReachPose> pose = task::reachPoseAt(*model_, spotAt(s, to.x(), to.y()));
+  const std::optional<task::ReachPose> pose =
+      task::reachPoseAt(*model_, spotAt(s, to.x(), to.y()), std::nullopt, task::ArmSlide::kNo);
   if (!holds(pose) || !task::directWay(*model_, *pose)) return false;
   const int steps = 1 + static_cast<int>((to - from).norm() / kWalkCheck);
   for (int k = 1; k < steps; ++k) {
     const Eigen::Vector2d q = from + (to - from) * (static_cast<double>(k) / steps);
-    if (!holds(task::reachPoseAt(*model_, spotAt(s, q.x(), q.y())))) return false;
+    if (!holds(
+            task::reachPoseAt(*model_, spotAt(s, q.x(), q.y()), std::nullopt, task::ArmSlide::kNo)))
+      return false;
   }
   return true;
 }

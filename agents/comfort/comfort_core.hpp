@@ -39,7 +39,9 @@
 // (the hand on the point, the target seen when also asked) and the manikin has settled on its
 // standing spot: the candidates as above, round the reach point's floor point, each holding the
 // reach pose the posture and reach agents take at a posted spot (task::reachPoseAt: its body
-// setting and arm are a pure function of the spot), and ranked by
+// setting and arm are a pure function of the spot; without the arm's slide, task::ArmSlide,
+// which would cost a few arm-contact gradients at every candidate whose solved arm meets
+// something: a pose found without it is the one the agents take with it), and ranked by
 //  1. the whole body's RULA grand score (McAtamney & Corlett 1993, task::bodyComfortOf);
 //  2. REBA's (Hignett & McAtamney 2000);
 //  3. the neck as above (ISO 11226, then the joint-range discomfort).

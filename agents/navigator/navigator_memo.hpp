@@ -52,7 +52,8 @@ struct NavigatorCore::Memo {
     double walk_in = 0;           // that way's walk-in distance (m)
     std::optional<task::ReachPose> pose;  // the pose, until `way` is known
   };
-  std::map<std::array<double, 3>, std::array<ReachAt, nav::kPostureClasses>> reach_at;
+  // Keyed by (x, y, θ, task::ArmSlide).
+  std::map<std::array<double, 4>, std::array<ReachAt, nav::kPostureClasses>> reach_at;
   std::unique_ptr<Narrow> narrow;  // a narrow-place search under way, for the inputs below
   std::vector<Narrow::Goal> narrow_reach_goals;  // its goals when they are reach spots
   std::vector<double> narrow_key;

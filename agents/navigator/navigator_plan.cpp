@@ -36,6 +36,17 @@ constexpr std::size_t kComfortChoices = 16;         // reach spots ranked by com
 /// A candidate viewing spot (mkp/task/viewing_spots.hpp: the why-not analysis takes the same).
 using Cand = task::ViewingSpot;
 
+/// Reach spots appended to `cands` as candidates (their place, heading and distance).
+void appendReachSpots(std::vector<Cand>& cands, const std::vector<task::ReachSpot>& spots) {
+  for (const task::ReachSpot& r : spots) {
+    Cand k;
+    k.p = r.p;
+    k.theta = r.theta;
+    k.dist = r.dist;
+    cands.push_back(k);
+  }
+}
+
 }  // namespace
 
 NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
@@ -103,14 +114,7 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
   if (reach) {
     // Reach spots (mkp/task/reach_spots.hpp): trunk places round the reach point, nearest first;
     // which of them hold is asked class by class below.
-    for (const task::ReachSpot& r :
-         task::reachSpotCandidates(model, s, grid, start, banned, kBanRadius)) {
-      Cand k;
-      k.p = r.p;
-      k.theta = r.theta;
-      k.dist = r.dist;
-      cands.push_back(k);
-    }
+    appendReachSpots(cands, task::reachSpotCandidates(model, s, grid, start, banned, kBanRadius));
   } else {
     cands = task::viewingSpotsForTask(model, s, grid, query, &band, &out.beyond_viewing_distance);
   }
@@ -179,16 +183,21 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
   // With a view asked too, twice over: first the spots seen through the widest cone (as for the
   // viewing spots: there the visibility agent, which widens the cone wherever it is free, has
   // nothing to push the trunk against), then those seen only through a narrower one.
+  // The navigator screens its candidates without the arm's slide (task::ArmSlide), which costs
+  // a few arm-contact gradients at every place whose solved arm meets something; only the last
+  // resort (2d) asks with it.
+  task::ArmSlide slide = task::ArmSlide::kNo;
   auto reachAt = [&](std::size_t ci, int cls) -> const Memo::ReachAt& {
     const Cand& k = cands[ci];
-    Memo::ReachAt& known = memo_->reach_at.try_emplace({k.p.x(), k.p.y(), k.theta})
-                               .first->second[static_cast<std::size_t>(cls)];
+    Memo::ReachAt& known =
+        memo_->reach_at.try_emplace({k.p.x(), k.p.y(), k.theta, static_cast<double>(slide)})
+            .first->second[static_cast<std::size_t>(cls)];
     if (known.holds < 0) {
       bb::DynamicState at = s;
       at.x = k.p.x();
       at.y = k.p.y();
       at.theta = k.theta;
-      const auto pose = task::reachPoseAt(model, at, static_cast<manikin::Posture>(cls));
+      const auto pose = task::reachPoseAt(model, at, static_cast<manikin::Posture>(cls), slide);
       known.holds = pose ? 1 : 0;
       known.pose = pose;
       if (pose) {
@@ -209,8 +218,9 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
   // reachAt solved (kept only until this asks).
   auto wayAt = [&](std::size_t ci, int cls) {
     const Cand& k = cands[ci];
-    Memo::ReachAt& known = memo_->reach_at.try_emplace({k.p.x(), k.p.y(), k.theta})
-                               .first->second[static_cast<std::size_t>(cls)];
+    Memo::ReachAt& known =
+        memo_->reach_at.try_emplace({k.p.x(), k.p.y(), k.theta, static_cast<double>(slide)})
+            .first->second[static_cast<std::size_t>(cls)];
     if (known.way < 0 && known.pose) {
       const std::optional<double> way = task::directWay(model, *known.pose);
       known.way = way ? 1 : 0;
@@ -416,17 +426,37 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
   // The searches that failed have explored the start's component: only candidates next to it
   // are searched again.
   if (reach && !out.found && out.why.empty()) {
-    for (const task::ReachSpot& r : task::reachSpotCandidates(
-             model, s, grid, start, banned, kBanRadius, {-kReachTurn, kReachTurn})) {
-      Cand k;
-      k.p = r.p;
-      k.theta = r.theta;
-      k.dist = r.dist;
-      cands.push_back(k);
-    }
+    appendReachSpots(cands, task::reachSpotCandidates(model, s, grid, start, banned, kBanRadius,
+                                                      {-kReachTurn, kReachTurn}));
     wide_ok.resize(cands.size(), 0);
     body_free.resize(cands.size(), -1);
     routeToCandidates();
+  }
+  // 2d. With a reach through an opening and still no spot: the places that put the forearm
+  // along the approach line, an arm whose solve meets the edge of a tight hole slid clear of it
+  // (the arm beside it passes), as the other agents take the pose at a posted spot. Those places
+  // only: the slide costs a few arm-contact gradients at each failed setting, and the grid's
+  // places stand off the line. The searches that failed have explored the start's component.
+  // Without a spot there, the narrow-place search (3.) goes on as before, over the places and
+  // verdicts of the passes above.
+  if (reach && !out.found && out.why.empty()) {
+    std::vector<Cand> on_line;
+    appendReachSpots(on_line, task::approachLineSpots(model, s, grid, start, banned, kBanRadius));
+    if (!on_line.empty()) {
+      std::swap(cands, on_line);
+      std::vector<std::int8_t> wide_screened(cands.size(), 0), body_screened(cands.size(), -1);
+      std::swap(wide_ok, wide_screened);
+      std::swap(body_free, body_screened);
+      slide = task::ArmSlide::kWhenNoneHolds;
+      routeToCandidates();
+      if (!out.found) {
+        std::swap(cands, on_line);
+        std::swap(wide_ok, wide_screened);
+        std::swap(body_free, body_screened);
+        slide = task::ArmSlide::kNo;
+        out.why.clear();
+      }
+    }
   }
   // 3. Where no route exists for the rotation envelope: the narrow-place search, toward every
   // seeing spot at once (the nearest by the walk is taken), resumed call after call. Its second

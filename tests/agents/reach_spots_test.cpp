@@ -10,6 +10,7 @@
 
 #include "agent_fixtures.hpp"
 #include "mkp/master/master.hpp"
+#include "mkp/reach/reach.hpp"
 #include "mkp/task/reach_task.hpp"
 #include "navigator_core.hpp"
 #include "posture_core.hpp"
@@ -464,6 +465,51 @@ TEST(agents_WalkIn, TheArmRisesAtTheStartAndTheTrunkWalksInOnceItHolds) {
   EXPECT_GT(Eigen::Vector2d(on.delta.v[bb::kX], on.delta.v[bb::kY]).dot(h.u), 0.0);
   const agent::Output back = h.nav.compute(in, posted.memory);
   EXPECT_LT(Eigen::Vector2d(back.delta.v[bb::kX], back.delta.v[bb::kY]).dot(h.u), 0.0);
+}
+
+// scenes/reach_tight_hole.json: a connector 0.34 m behind a 103 x 105 mm hole. At this trunk place
+// (one the navigator's approach-line spots give), every arm the solve puts on the point grazes the
+// hole's edge, and the arm beside it passes: reachPoseAt finds it by the slide, and only with it.
+TEST(task_ArmSlide, AnArmThatGrazesATightHolesEdgeIsSlidClear) {
+  const auto f = fixtures::loadShipped("reach_tight_hole");
+  bb::DynamicState at = master::initialState(f.scene);
+  at.x = 1.2554133562358227;
+  at.y = -4.864242607273761;
+  at.theta = -2.0637681735546805;
+  ASSERT_FALSE(task::reachPoseAt(*f.model, at, std::nullopt, task::ArmSlide::kNo).has_value())
+      << "a solved arm holds here already";
+  const auto pose = task::reachPoseAt(*f.model, at);
+  ASSERT_TRUE(pose.has_value());
+  EXPECT_TRUE(task::evaluate(*f.model, pose->state, 0, true).solved);
+  EXPECT_FALSE(f.model->armContact(pose->state, pose->side).collides());
+  EXPECT_LE(task::handReach(f.model->manikin(), pose->state).distance, 0.25 * at.reach_tolerance);
+
+  // The same body with the arm as the solve puts it: it meets the edge, by a graze; slid, clear.
+  manikin::BodyPose body = task::bodyPose(pose->state);
+  body.armOf(pose->side) = manikin::BodyPose{}.armOf(pose->side);
+  reach::ReachOptions as_poses;  // the pose search's solve (reach_spots.cpp)
+  as_poses.tolerance = 0.004;
+  as_poses.angle_tolerance = 0.03;
+  as_poses.max_iterations = 150;
+  const reach::ArmSolution solved =
+      reach::solveArm(f.model->manikin(), pose->side, task::trunkPose(pose->state), body,
+                      task::reachPointOf(at), task::approachOf(at), as_poses);
+  body.armOf(pose->side) = solved.arm;
+  bb::DynamicState grazing = pose->state;
+  task::setBodyPose(grazing, body);
+  const task::ArmContact graze = f.model->armContact(grazing, pose->side);
+  ASSERT_TRUE(graze.collides());
+  EXPECT_FALSE(graze.inside);
+  const auto slid = task::slideArmClear(*f.model, grazing, pose->side);
+  ASSERT_TRUE(slid.has_value());
+  task::setBodyPose(grazing, [&] {
+    manikin::BodyPose b = body;
+    b.armOf(pose->side) = *slid;
+    return b;
+  }());
+  EXPECT_FALSE(f.model->armContact(grazing, pose->side).collides());
+  // A clear arm is not slid.
+  EXPECT_FALSE(task::slideArmClear(*f.model, pose->state, pose->side).has_value());
 }
 
 // armClear is armContact's verdict by early-exit tests: the same on every arm of a way into a

@@ -166,6 +166,7 @@ TEST(bench_RandomRooms, ShippedFamilyScenesAreTheGeneratorsOutput) {
       {"floor_panel", RoomFamily::kFloorPanel, 4},
       {"reach_hole", RoomFamily::kReachHole, 3},
       {"reach_deep_hole", RoomFamily::kReachHole, 20240519},
+      {"reach_tight_hole", RoomFamily::kReachHole, 20240550},
       {"reach_rail", RoomFamily::kReachRail, 1},
       {"reach_beam", RoomFamily::kReachBeam, 1},
       {"see_reach", RoomFamily::kSeeReach, 1},

@@ -44,6 +44,22 @@ reach::ReachOptions poseReachOptions() {
 }
 
 constexpr double kPoseMargin = 0.25;  // of the reach's tolerances, the pose's hand error at most
+
+/// The arm solve gives one arm among the many that put the hand on the point (the elbow swings
+/// round the shoulder-hand line; without an approach the hand turns too), and in a tight hole it
+/// is often one that grazes the hole's edge while a neighbour passes clear. So an arm that meets
+/// something is slid away from it, the hand kept on the point: a step down the gradient of the
+/// arm's collision-line length (the same measure repulsion descends), then reach steps back onto
+/// the point, a few times. A pure function of the solved arm: every agent gets the same pose.
+constexpr int kRelaxSteps = 4;       // gradient steps at most
+constexpr double kRelaxStep = 0.01;  // rad, the joints' change of one gradient step
+constexpr int kRelaxReachSteps = 4;  // reach steps back onto the point after each
+/// The longest collision line an arm is slid from (m): a graze the slide's 0.04 rad can undo (the
+/// arm's capsule, about 4 cm round, cut by an edge to a centimetre or two) leaves 0.1-0.2 m,
+/// while an arm through a panel leaves about its girth on each face (0.5 m). Past it, the slide
+/// is not tried: most failed settings are of that kind, and each costs the gradient's 14 queries.
+constexpr double kRelaxGraze = 0.25;
+
 /// Where the shoulder stands round the elbow, for the places that put the forearm along the
 /// approach line (reachSpotCandidates): the upper arm turned from straight back along the line
 /// by these angles (rad) about the vertical, from well out to one side to the other.
@@ -84,8 +100,43 @@ void aimHead(const TaskModel& model, bb::DynamicState& s) {
 
 std::span<const BodySetting> bodySettings() { return kSettings; }
 
+std::optional<manikin::ArmAngles> slideArmClear(const TaskModel& model, bb::DynamicState probe,
+                                                manikin::Side side) {
+  const ArmContact first = model.armContact(probe, side, false);
+  if (!first.collides() || first.inside || first.length > kRelaxGraze) return std::nullopt;
+  const Eigen::Vector3d point = reachPointOf(probe);
+  const std::optional<Eigen::Vector3d> approach = approachOf(probe);
+  const manikin::Manikin& m = model.manikin();
+  const manikin::TrunkPose trunk = trunkPose(probe);
+  const reach::ReachOptions options = poseReachOptions();
+  const manikin::ArmLimits& lim = manikin::armLimits();
+  manikin::BodyPose body = bodyPose(probe);
+  for (int step = 0; step < kRelaxSteps; ++step) {
+    const ArmContact contact = model.armContact(probe, side);
+    double norm = 0;
+    for (const double g : contact.gradient) norm += g * g;
+    norm = std::sqrt(norm);
+    if (!(norm > 1e-12)) return std::nullopt;
+    manikin::ArmAngles& q = body.armOf(side);
+    for (std::size_t j = 0; j < manikin::kArmJoints; ++j)
+      q.setValue(j, std::clamp(q.value(j) - kRelaxStep * contact.gradient[j] / norm, lim.lo[j],
+                               lim.hi[j]));
+    for (int k = 0; k < kRelaxReachSteps; ++k) {
+      const reach::ReachStep r = reach::reachStep(m, side, trunk, body, point, approach, options);
+      if (r.converged) break;
+      for (std::size_t j = 0; j < manikin::kArmJoints; ++j)
+        q.setValue(j, q.value(j) + r.delta.value(j));
+    }
+    setBodyPose(probe, body);
+    const ArmContact now = model.armContact(probe, side, false);
+    if (now.inside) return std::nullopt;
+    if (!now.collides()) return body.armOf(side);
+  }
+  return std::nullopt;
+}
+
 std::optional<ReachPose> reachPoseAt(const TaskModel& model, const bb::DynamicState& s,
-                                     std::optional<manikin::Posture> only) {
+                                     std::optional<manikin::Posture> only, ArmSlide slide) {
   if (!s.reach_set) return std::nullopt;
   const manikin::Manikin& m = model.manikin();
   const double H = m.stature();
@@ -95,6 +146,11 @@ std::optional<ReachPose> reachPoseAt(const TaskModel& model, const bb::DynamicSt
   const manikin::BodyPose rest{};
   const auto shoulderOf = [&](manikin::Side side, const manikin::BodyPose& b) {
     return m.armPoints_W(side, trunk, b).shoulder;
+  };
+  // The hand well within the tolerances, not at their edge: a hand that only just gets there (a
+  // straight arm) steps on its error at the edge and never settles.
+  const auto handOn = [&](double distance, double angle) {
+    return distance <= kPoseMargin * s.reach_tolerance && angle <= kPoseMargin * kApproachTolerance;
   };
   // The sides to try: the task's hand, or for "either" the nearer shoulder first.
   std::array<manikin::Side, 2> sides{manikin::Side::kRight, manikin::Side::kLeft};
@@ -107,6 +163,9 @@ std::optional<ReachPose> reachPoseAt(const TaskModel& model, const bb::DynamicSt
         (shoulderOf(manikin::Side::kRight, rest) - point).norm())
       std::swap(sides[0], sides[1]);
   }
+  // The poses whose hand is on the point, the body clear, that the task failed, in the order
+  // tried: the arm slid clear (ArmSlide) is tried at these.
+  std::vector<ReachPose> failed;
   for (std::size_t i = 0; i < kSettings.size(); ++i) {
     const BodySetting& setting = kSettings[i];
     if (only && setting.posture != *only) continue;
@@ -127,11 +186,7 @@ std::optional<ReachPose> reachPoseAt(const TaskModel& model, const bb::DynamicSt
       if (!body_clear) continue;
       const reach::ArmSolution arm =
           reach::solveArm(m, side, trunk, body, point, approach, poseReachOptions());
-      // Well within the tolerances, not at their edge: a hand that only just gets there (a
-      // straight arm) steps on its error at the edge and never settles.
-      if (arm.distance > kPoseMargin * s.reach_tolerance ||
-          arm.angle > kPoseMargin * kApproachTolerance)
-        continue;
+      if (!handOn(arm.distance, arm.angle)) continue;
       manikin::BodyPose solved = body;
       solved.armOf(side) = arm.arm;
       ReachPose pose;
@@ -144,11 +199,20 @@ std::optional<ReachPose> reachPoseAt(const TaskModel& model, const bb::DynamicSt
         aimHead(model, pose.state);
       }
       pose.state.still_ticks = 0;
-      if (!evaluate(model, pose.state, 0, true).solved) continue;
       pose.setting = i;
       pose.side = side;
-      return pose;
+      if (evaluate(model, pose.state, 0, true).solved) return pose;
+      if (slide == ArmSlide::kWhenNoneHolds) failed.push_back(pose);
     }
+  }
+  for (ReachPose& pose : failed) {
+    const std::optional<manikin::ArmAngles> slid = slideArmClear(model, pose.state, pose.side);
+    if (!slid) continue;
+    manikin::BodyPose clear = bodyPose(pose.state);
+    clear.armOf(pose.side) = *slid;
+    setBodyPose(pose.state, clear);
+    const reach::ReachStep at = reach::reachStep(m, pose.side, trunk, clear, point, approach);
+    if (handOn(at.distance, at.angle) && evaluate(model, pose.state, 0, true).solved) return pose;
   }
   return std::nullopt;
 }
@@ -206,6 +270,18 @@ double reachSpotRadius(const manikin::Manikin& m) {
   return 0.9 * m.stature();
 }
 
+namespace {
+/// Nearest to the start first, then by position and heading: deterministic.
+void sortSpots(std::vector<ReachSpot>& spots) {
+  std::sort(spots.begin(), spots.end(), [](const ReachSpot& a, const ReachSpot& b) {
+    if (a.dist != b.dist) return a.dist < b.dist;
+    if (a.p.x() != b.p.x()) return a.p.x() < b.p.x();
+    if (a.p.y() != b.p.y()) return a.p.y() < b.p.y();
+    return a.theta < b.theta;
+  });
+}
+}  // namespace
+
 std::vector<ReachSpot> reachSpotCandidates(const TaskModel& model, const bb::DynamicState& s,
                                            const FloorGrid& grid, const Eigen::Vector2d& start,
                                            const std::vector<Eigen::Vector2d>& banned,
@@ -239,53 +315,66 @@ std::vector<ReachSpot> reachSpotCandidates(const TaskModel& model, const bb::Dyn
       }
     }
   }
+  if (along) {
+    const std::vector<ReachSpot> on_line =
+        approachLineSpots(model, s, grid, start, banned, ban_radius, turns);
+    out.insert(out.end(), on_line.begin(), on_line.end());
+  }
+  sortSpots(out);
+  return out;
+}
+
+std::vector<ReachSpot> approachLineSpots(const TaskModel& model, const bb::DynamicState& s,
+                                         const FloorGrid& grid, const Eigen::Vector2d& start,
+                                         const std::vector<Eigen::Vector2d>& banned,
+                                         double ban_radius, const std::vector<double>& turns) {
+  std::vector<ReachSpot> out;
+  if (!s.reach_set) return out;
+  const std::optional<Eigen::Vector3d> approach = approachOf(s);
+  if (!approach || !(std::hypot(approach->x(), approach->y()) > 0.3)) return out;
+  const Eigen::Vector2d along = Eigen::Vector2d(approach->x(), approach->y()).normalized();
+  const Eigen::Vector2d g(s.reach[0], s.reach[1]);
+  const double radius = reachSpotRadius(model.manikin());
   // With an approach, the places that put the forearm along the approach line, facing along it:
   // for every body setting and side, the elbow on the line a forearm and hand from the point, the
   // shoulder an upper arm from the elbow at its height, round the line's far side. A hole a hand's
   // width across holds from a band of trunk places narrower than the grid's cells, which the grid
   // alone misses.
-  if (along && approach) {
-    const manikin::Manikin& m = model.manikin();
-    const Eigen::Vector3d p = reachPointOf(s);
-    const Eigen::Vector3d a = approach->normalized();
-    for (const double turn : turns) {
-      manikin::TrunkPose origin;
-      origin.theta = headingToward(along->x(), along->y()) + turn;
-      origin.z = s.z;
-      for (const manikin::Side side : {manikin::Side::kLeft, manikin::Side::kRight}) {
-        if ((s.reach_hand == 1 && side != manikin::Side::kLeft) ||
-            (s.reach_hand == 2 && side != manikin::Side::kRight))
-          continue;
-        for (const BodySetting& setting : kSettings) {
-          const manikin::ArmPoints rest = m.armPoints_W(side, origin, bodyOf(setting, m.stature()));
-          const double upper = (rest.elbow - rest.shoulder).norm();
-          const Eigen::Vector3d elbow = p - (rest.grasp - rest.elbow).norm() * a;
-          const double dz = rest.shoulder.z() - elbow.z();
-          if (std::abs(dz) >= upper) continue;
-          const double r = std::sqrt(upper * upper - dz * dz);
-          for (const double phi : kOnLineSwing) {
-            const Eigen::Vector2d back = -*along;
-            const Eigen::Vector2d to_shoulder(std::cos(phi) * back.x() - std::sin(phi) * back.y(),
-                                              std::sin(phi) * back.x() + std::cos(phi) * back.y());
-            const Eigen::Vector2d q = elbow.head<2>() + r * to_shoulder - rest.shoulder.head<2>();
-            if ((g - q).norm() > radius || q.x() < grid.lo.x() || q.y() < grid.lo.y() ||
-                q.x() > grid.hi.x() || q.y() > grid.hi.y())
-              continue;
-            if (std::any_of(banned.begin(), banned.end(),
-                            [&](const Eigen::Vector2d& b) { return (b - q).norm() <= ban_radius; }))
-              continue;
-            out.push_back({q, origin.theta, (q - start).norm()});
-          }
+  const manikin::Manikin& m = model.manikin();
+  const Eigen::Vector3d p = reachPointOf(s);
+  const Eigen::Vector3d a = approach->normalized();
+  for (const double turn : turns) {
+    manikin::TrunkPose origin;
+    origin.theta = headingToward(along.x(), along.y()) + turn;
+    origin.z = s.z;
+    for (const manikin::Side side : {manikin::Side::kLeft, manikin::Side::kRight}) {
+      if ((s.reach_hand == 1 && side != manikin::Side::kLeft) ||
+          (s.reach_hand == 2 && side != manikin::Side::kRight))
+        continue;
+      for (const BodySetting& setting : kSettings) {
+        const manikin::ArmPoints rest = m.armPoints_W(side, origin, bodyOf(setting, m.stature()));
+        const double upper = (rest.elbow - rest.shoulder).norm();
+        const Eigen::Vector3d elbow = p - (rest.grasp - rest.elbow).norm() * a;
+        const double dz = rest.shoulder.z() - elbow.z();
+        if (std::abs(dz) >= upper) continue;
+        const double r = std::sqrt(upper * upper - dz * dz);
+        for (const double phi : kOnLineSwing) {
+          const Eigen::Vector2d back = -along;
+          const Eigen::Vector2d to_shoulder(std::cos(phi) * back.x() - std::sin(phi) * back.y(),
+                                            std::sin(phi) * back.x() + std::cos(phi) * back.y());
+          const Eigen::Vector2d q = elbow.head<2>() + r * to_shoulder - rest.shoulder.head<2>();
+          if ((g - q).norm() > radius || q.x() < grid.lo.x() || q.y() < grid.lo.y() ||
+              q.x() > grid.hi.x() || q.y() > grid.hi.y())
+            continue;
+          if (std::any_of(banned.begin(), banned.end(),
+                          [&](const Eigen::Vector2d& b) { return (b - q).norm() <= ban_radius; }))
+            continue;
+          out.push_back({q, origin.theta, (q - start).norm()});
         }
       }
     }
   }
-  std::sort(out.begin(), out.end(), [](const ReachSpot& a, const ReachSpot& b) {
-    if (a.dist != b.dist) return a.dist < b.dist;
-    if (a.p.x() != b.p.x()) return a.p.x() < b.p.x();
-    if (a.p.y() != b.p.y()) return a.p.y() < b.p.y();
-    return a.theta < b.theta;
-  });
+  sortSpots(out);
   return out;
 }
 

@@ -476,7 +476,8 @@ ArmMembers TaskModel::armMembers(manikin::Side side) const {
           impl_->man.memberIndex("hand" + s)};
 }
 
-ArmContact TaskModel::armContact(const bb::DynamicState& s, manikin::Side side) const {
+ArmContact TaskModel::armContact(const bb::DynamicState& s, manikin::Side side,
+                                 bool gradient) const {
   ArmContact out;
   const ArmMembers members = armMembers(side);
   const auto pose = trunkPose(s);
@@ -507,7 +508,7 @@ ArmContact TaskModel::armContact(const bb::DynamicState& s, manikin::Side side) 
   const auto [l, inside] = length(body);
   out.length = l;
   out.inside = inside;
-  if (!(l > 0)) return out;
+  if (!(l > 0) || !gradient) return out;
   // Central differences over the arm's joints: the members' collision lines are not smooth in
   // the joints where a capsule's end passes an edge, and a step of 1e-3 rad (under a millimetre
   // at the hand) averages that out while staying local.

@@ -60,16 +60,37 @@ struct ReachPose {
   [[nodiscard]] manikin::Posture posture() const { return task::bodyPose(state).posture; }
 };
 
+/// Whether reachPoseAt slides a solved arm that meets something clear of it (slideArmClear).
+enum class ArmSlide {
+  kNo,             ///< the solved arms only: the navigator's screen of hundreds of places
+  kWhenNoneHolds,  ///< when no solved arm holds, the settings again with the arm slid clear
+};
+
 /// The first body setting (of class `only`, when given) for which the manikin with its trunk at
 /// the pose of `s` (x, y, θ, z) reaches the point and the task holds: the reaching arm solved
 /// onto the point (reach::solveArm from the resting arm, the approach asked), the other arm at
 /// rest, the head aimed at the target (within its limits) when the task asks a view, else
-/// straight. std::nullopt when none holds, or the task asks no reach. For "either" hand, the arm
-/// whose shoulder is nearer the point is tried first. Cost: a shoulder-distance test per
-/// setting; for those within the arm's reach, an arm solve and the solve predicate's tests.
+/// straight. With ArmSlide::kWhenNoneHolds and no such setting, the first whose solved arm,
+/// slid clear of what it meets, holds. std::nullopt when none holds, or the task asks no reach.
+/// For "either" hand, the arm whose shoulder is nearer the point is tried first. A pose found
+/// without the slide is the same with it: the agents, which ask with it at a posted spot, take
+/// the pose the navigator found either way. Cost: a shoulder-distance test per setting; for
+/// those within the arm's reach, an arm solve and the solve predicate's tests; the slide, at
+/// most four arm-contact gradients per failed setting.
 [[nodiscard]] std::optional<ReachPose> reachPoseAt(
     const TaskModel& model, const bb::DynamicState& s,
-    std::optional<manikin::Posture> only = std::nullopt);
+    std::optional<manikin::Posture> only = std::nullopt, ArmSlide slide = ArmSlide::kWhenNoneHolds);
+
+/// The reaching arm of `s` (on the reach point, solved there) slid clear of what it meets, the
+/// hand kept on the point: a few steps down the gradient of the arm's collision-line length
+/// (TaskModel::armContact), each followed by reach steps back onto the point. The arm solve
+/// gives one of the many arms that put the hand there, and in a tight hole often one that grazes
+/// the edge while a neighbour passes clear (reachPoseAt, ArmSlide::kWhenNoneHolds).
+/// std::nullopt when the arm is clear already, lies inside an obstacle, or is not clear after
+/// the steps. A pure function of `s`.
+[[nodiscard]] std::optional<manikin::ArmAngles> slideArmClear(const TaskModel& model,
+                                                              bb::DynamicState s,
+                                                              manikin::Side side);
 
 /// The trunk pose of `s` moved to the spot on the blackboard (its heading, or facing the reach
 /// point) with the other fields of `s`: where reachPoseAt is asked about a posted spot.
@@ -169,6 +190,14 @@ struct ReachSpot {
 /// left out. Each heading turned by every one of `turns` (rad; {0}: as above). No geometric
 /// test: reachPoseAt says which hold.
 [[nodiscard]] std::vector<ReachSpot> reachSpotCandidates(
+    const TaskModel& model, const bb::DynamicState& s, const FloorGrid& grid,
+    const Eigen::Vector2d& start, const std::vector<Eigen::Vector2d>& banned, double ban_radius,
+    const std::vector<double>& turns = {0.0});
+/// Of those, with an approach that has a floor direction, the places that put the forearm along
+/// the approach line, facing along it (each turned by `turns`): for every body setting and side,
+/// the elbow on the line a forearm and hand from the point, the shoulder an upper arm from the
+/// elbow round the line's far side. Empty without such an approach.
+[[nodiscard]] std::vector<ReachSpot> approachLineSpots(
     const TaskModel& model, const bb::DynamicState& s, const FloorGrid& grid,
     const Eigen::Vector2d& start, const std::vector<Eigen::Vector2d>& banned, double ban_radius,
     const std::vector<double>& turns = {0.0});

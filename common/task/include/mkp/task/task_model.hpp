@@ -272,8 +272,10 @@ class TaskModel {
   }
   /// The members of one arm.
   [[nodiscard]] ArmMembers armMembers(manikin::Side side) const;
-  /// One arm's collision and its gradient in the arm's joints (ArmContact).
-  [[nodiscard]] ArmContact armContact(const bb::DynamicState& s, manikin::Side side) const;
+  /// One arm's collision and, with `gradient`, its gradient in the arm's joints (ArmContact;
+  /// without it the gradient is zero, at a fifteenth of the cost).
+  [[nodiscard]] ArmContact armContact(const bb::DynamicState& s, manikin::Side side,
+                                      bool gradient = true) const;
   /// armContact(s, side).collides() == false, by early-exit member tests (memberCollides): the
   /// test of a way's arms, without the contact's length and gradient.
   [[nodiscard]] bool armClear(const bb::DynamicState& s, manikin::Side side) const;
