@@ -58,7 +58,8 @@ struct NavMemory {
   std::uint32_t route_count;  // intermediate targets we posted
   double route_last[2];       // the last of them (our signature on the list)
   std::uint32_t banned_count;
-  std::uint8_t walking_in;  // 1: the arm held the pose's at the walk's start; the trunk walks in
+  std::uint8_t walking_in;  // 1: the arm held the pose's at the walk's start (or the hand was
+                            // nearly on the point): the trunk walks in
   double banned[kMaxBanned][2];
   float anchor_theta;       // heading at the anchor (turning in place is progress too)
   float anchor_hand;        // with a reach: the hand's distance to its point at the anchor (m)

@@ -36,11 +36,11 @@
 //     leg is that side step (the spot's heading is kept on it). A spot whose way walks the trunk
 //     in (a point as deep in a hole as the forearm and hand are long) is routed to the walk's
 //     start, behind it along the approach; the trunk turns there and holds until the arm and body
-//     hold the pose's, then walks straight onto the spot (walkInHold). Where no spot holds, the
-//     approach-line places are tried again with the arm slid clear of a graze (task::ArmSlide,
-//     as the other agents take the pose at a posted spot; too costly for the first screen). The
-//     narrow-place search (3.) takes reach spots too, after the direct routes (not those that
-//     walk in).
+//     hold the pose's, then walks straight onto the spot (walkInHold). Where no spot is found
+//     with a route, the approach-line places are tried again with the arm slid clear of a graze
+//     (task::ArmSlide, as the other agents take the pose at a posted spot; too costly for the first
+//     screen). The narrow-place search (3.) takes reach spots too, after the direct routes (not
+//     those that walk in).
 //  2. Route. A* over a floor grid (8-connected, `cell` metres) from the trunk to the spot. A cell
 //     is free when an envelope of the body is collision-free there: the solid of revolution
 //     swept by the manikin turning about its trunk axis (its radius at every height, 5 cm

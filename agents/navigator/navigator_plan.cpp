@@ -197,7 +197,14 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
       at.x = k.p.x();
       at.y = k.p.y();
       at.theta = k.theta;
-      const auto pose = task::reachPoseAt(model, at, static_cast<manikin::Posture>(cls), slide);
+      auto pose = task::reachPoseAt(model, at, static_cast<manikin::Posture>(cls), slide);
+      // With the slide, a class's slid pose comes before a higher class's solved one here, but
+      // not for the posture agent, which asks every class without the slide first: the place
+      // holds in this class only if the class it takes there is this one.
+      if (pose && slide == task::ArmSlide::kWhenNoneHolds) {
+        const auto first = task::reachPoseAt(model, at, std::nullopt, slide);
+        if (!first || first->posture() != pose->posture()) pose.reset();
+      }
       known.holds = pose ? 1 : 0;
       known.pose = pose;
       if (pose) {
@@ -443,6 +450,7 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
     std::vector<Cand> on_line;
     appendReachSpots(on_line, task::approachLineSpots(model, s, grid, start, banned, kBanRadius));
     if (!on_line.empty()) {
+      const bool any_view_screened = any_view;
       std::swap(cands, on_line);
       std::vector<std::int8_t> wide_screened(cands.size(), 0), body_screened(cands.size(), -1);
       std::swap(wide_ok, wide_screened);
@@ -455,6 +463,7 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
         std::swap(body_free, body_screened);
         slide = task::ArmSlide::kNo;
         out.why.clear();
+        any_view = any_view_screened;
       }
     }
   }

@@ -161,7 +161,9 @@ bb::Contribution ReachCore::contribution(const bb::DynamicState& s, bool by_step
       const double walk_in = spot_pose->way_in.walk_in;
       const bool at_start = task::atWalkInStart(s, walk_in, kAtWalkStart);
       const std::size_t nearest = nearestOf(way);
-      const bool risen = nearest > 0 && distance(way[nearest]) <= kOnWay;
+      // Risen: on the way and well off rest (an arm that comes back to rest from elsewhere
+      // passes near the way's first arms without having set out from the start).
+      const bool risen = distance(way.front()) > kOnWay && distance(way[nearest]) <= kOnWay;
       if (walk_in > 0 && !at_start && !risen) {
         to = way.front();
       } else {

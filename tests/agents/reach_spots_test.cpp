@@ -502,6 +502,13 @@ TEST(task_ArmSlide, AnArmThatGrazesATightHolesEdgeIsSlidClear) {
   EXPECT_FALSE(graze.inside);
   const auto slid = task::slideArmClear(*f.model, grazing, pose->side);
   ASSERT_TRUE(slid.has_value());
+  EXPECT_EQ(*slid, task::bodyPose(pose->state).armOf(pose->side))
+      << "the pose's arm is the slid one";
+  const manikin::ArmLimits& lim = manikin::armLimits();
+  for (std::size_t j = 0; j < manikin::kArmJoints; ++j) {
+    EXPECT_GE(slid->value(j), lim.lo[j]) << j;
+    EXPECT_LE(slid->value(j), lim.hi[j]) << j;
+  }
   task::setBodyPose(grazing, [&] {
     manikin::BodyPose b = body;
     b.armOf(pose->side) = *slid;

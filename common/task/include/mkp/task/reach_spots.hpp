@@ -73,21 +73,22 @@ enum class ArmSlide {
 /// straight. With ArmSlide::kWhenNoneHolds and no such setting, the first whose solved arm,
 /// slid clear of what it meets, holds. std::nullopt when none holds, or the task asks no reach.
 /// For "either" hand, the arm whose shoulder is nearer the point is tried first. A pose found
-/// without the slide is the same with it: the agents, which ask with it at a posted spot, take
-/// the pose the navigator found either way. Cost: a shoulder-distance test per setting; for
-/// those within the arm's reach, an arm solve and the solve predicate's tests; the slide, at
-/// most four arm-contact gradients per failed setting.
+/// without the slide is the same with it, for the same `only`: the agents, which ask with it at
+/// a posted spot, take the pose the navigator found either way. Cost: a shoulder-distance test per
+/// setting; for those within the arm's reach, an arm solve and the solve predicate's tests; the
+/// slide, at most four arm-contact gradients per failed setting.
 [[nodiscard]] std::optional<ReachPose> reachPoseAt(
     const TaskModel& model, const bb::DynamicState& s,
     std::optional<manikin::Posture> only = std::nullopt, ArmSlide slide = ArmSlide::kWhenNoneHolds);
 
-/// The reaching arm of `s` (on the reach point, solved there) slid clear of what it meets, the
-/// hand kept on the point: a few steps down the gradient of the arm's collision-line length
-/// (TaskModel::armContact), each followed by reach steps back onto the point. The arm solve
-/// gives one of the many arms that put the hand there, and in a tight hole often one that grazes
-/// the edge while a neighbour passes clear (reachPoseAt, ArmSlide::kWhenNoneHolds).
-/// std::nullopt when the arm is clear already, lies inside an obstacle, or is not clear after
-/// the steps. A pure function of `s`.
+/// The reaching arm of `s` (on the reach point, solved there) slid clear of what it meets: a few
+/// steps down the gradient of the arm's collision-line length (TaskModel::armContact), each
+/// followed by reach steps back toward the point (the caller checks that the hand is still on
+/// it). The arm solve gives one of the many arms that put the hand there, and in a tight hole
+/// often one that grazes the edge while a neighbour passes clear (reachPoseAt,
+/// ArmSlide::kWhenNoneHolds). std::nullopt when the arm is clear already, lies inside an
+/// obstacle, meets more than a graze (a collision line over 0.25 m), has no gradient, or is not
+/// clear after the steps. A pure function of `s`.
 [[nodiscard]] std::optional<manikin::ArmAngles> slideArmClear(const TaskModel& model,
                                                               bb::DynamicState s,
                                                               manikin::Side side);
