@@ -30,8 +30,10 @@ target_link_libraries(bench_tasks PRIVATE mkp::ompl_baseline mkp::random_rooms m
 target_compile_definitions(bench_tasks PRIVATE MKP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 mkp_executable(bench_tasks)
 if(MKP_BUILD_TESTS)
+  # Every shipped scene once: under ASan on a loaded 2-core machine it took 174 s (the tight
+  # hole's last-resort plan among them); the timeout is for a hang, not a speed target.
   add_test(NAME bench_tasks_smoke COMMAND bench_tasks --smoke)
-  set_tests_properties(bench_tasks_smoke PROPERTIES TIMEOUT 300)
+  set_tests_properties(bench_tasks_smoke PROPERTIES TIMEOUT 600)
   # One room of each reach family (issue 25): the enlarged planning space, the body's RULA and the
   # reach targets' lines.
   add_test(NAME bench_tasks_reach_smoke COMMAND bench_tasks --smoke --no-shipped --family reach)
