@@ -54,6 +54,9 @@ struct NavigatorCore::Memo {
   };
   // Keyed by (x, y, θ, task::ArmSlide).
   std::map<std::array<double, 4>, std::array<ReachAt, nav::kPostureClasses>> reach_at;
+  // The class the posture agent takes at a candidate (x, y, θ): reachPoseAt with no class and
+  // the arm's slide; -1: none holds. Asked in the navigator's last resort only.
+  std::map<std::array<double, 3>, std::int8_t> agents_class;
   std::unique_ptr<Narrow> narrow;  // a narrow-place search under way, for the inputs below
   std::vector<Narrow::Goal> narrow_reach_goals;  // its goals when they are reach spots
   std::vector<double> narrow_key;

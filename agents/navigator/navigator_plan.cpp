@@ -148,6 +148,7 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
     memo_->seen_at_cell.assign(n, {});
     memo_->seen_off_grid.clear();
     memo_->reach_at.clear();
+    memo_->agents_class.clear();
   }
   auto seenAt = [&](std::size_t ci) -> Memo::Seen& {
     const Cand& k = cands[ci];
@@ -202,8 +203,13 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
       // not for the posture agent, which asks every class without the slide first: the place
       // holds in this class only if the class it takes there is this one.
       if (pose && slide == task::ArmSlide::kWhenNoneHolds) {
-        const auto first = task::reachPoseAt(model, at, std::nullopt, slide);
-        if (!first || first->posture() != pose->posture()) pose.reset();
+        const auto [first, unknown] =
+            memo_->agents_class.try_emplace({k.p.x(), k.p.y(), k.theta}, std::int8_t{-1});
+        if (unknown) {
+          if (const auto taken = task::reachPoseAt(model, at, std::nullopt, slide))
+            first->second = static_cast<std::int8_t>(taken->posture());
+        }
+        if (first->second != static_cast<std::int8_t>(pose->posture())) pose.reset();
       }
       known.holds = pose ? 1 : 0;
       known.pose = pose;

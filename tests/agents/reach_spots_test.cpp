@@ -509,11 +509,8 @@ TEST(task_ArmSlide, AnArmThatGrazesATightHolesEdgeIsSlidClear) {
     EXPECT_GE(slid->value(j), lim.lo[j]) << j;
     EXPECT_LE(slid->value(j), lim.hi[j]) << j;
   }
-  task::setBodyPose(grazing, [&] {
-    manikin::BodyPose b = body;
-    b.armOf(pose->side) = *slid;
-    return b;
-  }());
+  body.armOf(pose->side) = *slid;
+  task::setBodyPose(grazing, body);
   EXPECT_FALSE(f.model->armContact(grazing, pose->side).collides());
   // A clear arm is not slid.
   EXPECT_FALSE(task::slideArmClear(*f.model, pose->state, pose->side).has_value());

@@ -271,6 +271,21 @@ double reachSpotRadius(const manikin::Manikin& m) {
 }
 
 namespace {
+/// The approach's floor direction (unit) when its floor part is more than 0.3 of it: the trunk
+/// faces along it from behind the point.
+std::optional<Eigen::Vector2d> approachFloorDirection(const bb::DynamicState& s) {
+  const std::optional<Eigen::Vector3d> approach = approachOf(s);
+  if (!approach || !(std::hypot(approach->x(), approach->y()) > 0.3)) return std::nullopt;
+  return Eigen::Vector2d(approach->x(), approach->y()).normalized();
+}
+
+/// Whether q lies within `radius` of a banned place.
+bool nearBanned(const Eigen::Vector2d& q, const std::vector<Eigen::Vector2d>& banned,
+                double radius) {
+  return std::any_of(banned.begin(), banned.end(),
+                     [&](const Eigen::Vector2d& b) { return (b - q).norm() <= radius; });
+}
+
 /// Nearest to the start first, then by position and heading: deterministic.
 void sortSpots(std::vector<ReachSpot>& spots) {
   std::sort(spots.begin(), spots.end(), [](const ReachSpot& a, const ReachSpot& b) {
@@ -290,20 +305,15 @@ std::vector<ReachSpot> reachSpotCandidates(const TaskModel& model, const bb::Dyn
   if (!s.reach_set) return out;
   const Eigen::Vector2d g(s.reach[0], s.reach[1]);
   const double radius = reachSpotRadius(model.manikin());
-  const std::optional<Eigen::Vector3d> approach = approachOf(s);
-  std::optional<Eigen::Vector2d> along;  // the approach's floor direction, when it has one
-  if (approach && std::hypot(approach->x(), approach->y()) > 0.3) {
-    along = Eigen::Vector2d(approach->x(), approach->y()).normalized();
-  }
+  const std::optional<Eigen::Vector2d> along = approachFloorDirection(s);
   const auto [ci, cj] = grid.cellOf(g);
   const int r = static_cast<int>(std::ceil(radius / grid.c)) + 1;
   for (int j = std::max(0, cj - r); j <= std::min(grid.ny - 1, cj + r); ++j) {
     for (int i = std::max(0, ci - r); i <= std::min(grid.nx - 1, ci + r); ++i) {
       const Eigen::Vector2d q = grid.centre(i, j);
       const Eigen::Vector2d to = g - q;
-      if (to.norm() > radius || q.x() > grid.hi.x() || q.y() > grid.hi.y()) continue;
-      if (std::any_of(banned.begin(), banned.end(),
-                      [&](const Eigen::Vector2d& b) { return (b - q).norm() <= ban_radius; }))
+      if (to.norm() > radius || q.x() > grid.hi.x() || q.y() > grid.hi.y() ||
+          nearBanned(q, banned, ban_radius))
         continue;
       const double dist = (q - start).norm();
       for (const double turn : turns) {
@@ -330,9 +340,9 @@ std::vector<ReachSpot> approachLineSpots(const TaskModel& model, const bb::Dynam
                                          double ban_radius, const std::vector<double>& turns) {
   std::vector<ReachSpot> out;
   if (!s.reach_set) return out;
-  const std::optional<Eigen::Vector3d> approach = approachOf(s);
-  if (!approach || !(std::hypot(approach->x(), approach->y()) > 0.3)) return out;
-  const Eigen::Vector2d along = Eigen::Vector2d(approach->x(), approach->y()).normalized();
+  const std::optional<Eigen::Vector2d> floor_direction = approachFloorDirection(s);
+  if (!floor_direction) return out;
+  const Eigen::Vector2d along = *floor_direction;
   const Eigen::Vector2d g(s.reach[0], s.reach[1]);
   const double radius = reachSpotRadius(model.manikin());
   // With an approach, the places that put the forearm along the approach line, facing along it:
@@ -342,7 +352,7 @@ std::vector<ReachSpot> approachLineSpots(const TaskModel& model, const bb::Dynam
   // alone misses.
   const manikin::Manikin& m = model.manikin();
   const Eigen::Vector3d p = reachPointOf(s);
-  const Eigen::Vector3d a = approach->normalized();
+  const Eigen::Vector3d a = approachOf(s)->normalized();
   for (const double turn : turns) {
     manikin::TrunkPose origin;
     origin.theta = headingToward(along.x(), along.y()) + turn;
@@ -364,10 +374,7 @@ std::vector<ReachSpot> approachLineSpots(const TaskModel& model, const bb::Dynam
                                             std::sin(phi) * back.x() + std::cos(phi) * back.y());
           const Eigen::Vector2d q = elbow.head<2>() + r * to_shoulder - rest.shoulder.head<2>();
           if ((g - q).norm() > radius || q.x() < grid.lo.x() || q.y() < grid.lo.y() ||
-              q.x() > grid.hi.x() || q.y() > grid.hi.y())
-            continue;
-          if (std::any_of(banned.begin(), banned.end(),
-                          [&](const Eigen::Vector2d& b) { return (b - q).norm() <= ban_radius; }))
+              q.x() > grid.hi.x() || q.y() > grid.hi.y() || nearBanned(q, banned, ban_radius))
             continue;
           out.push_back({q, origin.theta, (q - start).norm()});
         }
