@@ -1,7 +1,12 @@
 #include "mkp/blackboard/segment.hpp"
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
+#include <unistd.h>
+
+#include <optional>
 
 #include "mkp/blackboard/blackboard.hpp"
 #include "mkp/blackboard/sync.hpp"
@@ -164,6 +169,40 @@ TEST(blackboard_Session, ClientWithoutServerGetsAClearError) {
     EXPECT_EQ(e.code(), ErrorCode::kNoSession);
     EXPECT_NE(std::string(e.what()).find("no blackboard server runs session"), std::string::npos);
   }
+}
+
+// A server makes its state segment, sizes it and writes its header in three steps; an agent that
+// opens it in between (started with its server, or waiting for the next one) must wait, not quit
+// on a "bad magic". Something else under the name is still refused.
+TEST(blackboard_Session, ASegmentBeingMadeIsStartingAndAForeignOneIsRefused) {
+  const std::string session = testing::uniqueSession("making");
+  const std::string name = stateSegmentName(session);
+  auto codeOfOpen = [&] {
+    try {
+      (void)ClientBlackboard::open(session);
+      return std::optional<ErrorCode>{};
+    } catch (const BlackboardError& e) {
+      return std::optional<ErrorCode>{e.code()};
+    }
+  };
+  const int fd = shm_open(("/" + name).c_str(), O_CREAT | O_EXCL | O_RDWR, 0600);
+  ASSERT_GE(fd, 0);
+  close(fd);
+  EXPECT_EQ(codeOfOpen(), ErrorCode::kStarting) << "made, not yet sized";
+  Segment::remove(name);
+  {
+    auto seg = Segment::create(name, sizeof(StateHeader));
+    EXPECT_EQ(codeOfOpen(), ErrorCode::kStarting) << "sized, no header yet";
+    static_cast<StateHeader*>(seg.data())->magic = 0x0123456789abcdefULL;
+    EXPECT_EQ(codeOfOpen(), ErrorCode::kLayoutMismatch) << "not a blackboard";
+  }
+  {
+    auto server = createSession(session);
+    EXPECT_EQ(codeOfOpen(), ErrorCode::kStarting) << "made, its first state not published";
+    atomicRef(server.state().ready).store(1);
+    EXPECT_EQ(codeOfOpen(), std::nullopt);
+  }
+  EXPECT_TRUE(testing::shmLeftovers(session).empty());
 }
 
 TEST(blackboard_Session, SecondServerOnALiveSessionIsRefused) {

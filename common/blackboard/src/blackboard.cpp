@@ -154,7 +154,6 @@ ServerBlackboard ServerBlackboard::create(const std::string& session, const Scen
   for (auto& c : m->channels) initRobustMutex(c.liveness);
   atomicRef(m->ready).store(1, std::memory_order_release);
 
-  h->magic = kStateMagic;
   h->layout_version = kLayoutVersion;
   h->total_size = state_seg.size();
   copyName(h->session, session.c_str());
@@ -170,6 +169,8 @@ ServerBlackboard ServerBlackboard::create(const std::string& session, const Scen
     a.successor_channel = kMaxChannels;
   }
   publish(h->registry, empty);
+  // Last, so that a client that sees the magic sees the header written (see open()).
+  atomicRef(h->magic).store(kStateMagic, std::memory_order_release);
   ServerBlackboard bb(session, std::move(state_seg), std::move(mbox_seg), std::move(model_seg),
                       model);
   return bb;
@@ -210,7 +211,13 @@ ClientBlackboard ClientBlackboard::open(const std::string& session) {
   }();
   if (state_seg.size() >= sizeof(SegmentPrefix)) {
     const auto& prefix = *static_cast<const SegmentPrefix*>(state_seg.data());
-    if (prefix.magic == kStateMagic) checkVersion(prefix.layout_version, session);
+    // The server writes the magic last, over zero pages: no magic yet is a session being made,
+    // which an agent started with its server (or waiting for the next one) waits for.
+    const std::uint64_t magic = atomicRef(prefix.magic).load(std::memory_order_acquire);
+    if (magic == 0) {
+      throw BlackboardError(ErrorCode::kStarting, "session '" + session + "' is still starting");
+    }
+    if (magic == kStateMagic) checkVersion(prefix.layout_version, session);
   }
   if (state_seg.size() < sizeof(StateHeader)) {
     throw BlackboardError(ErrorCode::kLayoutMismatch,

@@ -103,6 +103,12 @@ Segment Segment::open(const std::string& name, Access access) {
   const auto mode = access == Access::kReadOnly ? bip::read_only : bip::read_write;
   try {
     impl->shm = bip::shared_memory_object(bip::open_only, name.c_str(), mode);
+    // Its creator sizes a new object just after making it: an empty one is being made.
+    bip::offset_t size = 0;
+    if (impl->shm.get_size(size) && size == 0) {
+      throw BlackboardError(ErrorCode::kStarting,
+                            "shared memory segment /dev/shm/" + name + " is still being made");
+    }
     impl->region = bip::mapped_region(impl->shm, mode);
   } catch (const bip::interprocess_exception& e) {
     const bool absent = e.get_error_code() == bip::not_found_error;
