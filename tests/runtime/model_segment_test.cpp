@@ -63,7 +63,8 @@ TEST_F(ModelSegment, EveryAgentMapsTheServersModelAndNothingIsLeftBehind) {
   Session s(dir,
             {{"a", 1, {"--log-model", path("models.log")}},
              {"b", 2, {"--log-model", path("models.log")}}},
-            serverArgs());
+            // Until stopped: a session of a few ticks could end before both are seen attached.
+            {"--max-ticks", "0", "--solve", "none", "--model-cache", path("cache")});
   ASSERT_TRUE(s.waitAttached({"a", "b"})) << s.serverErr();
   const bb::StaticScene params = s.board().sceneView().params();
   ASSERT_GT(params.model_bytes, 0u);
@@ -72,6 +73,7 @@ TEST_F(ModelSegment, EveryAgentMapsTheServersModelAndNothingIsLeftBehind) {
   ASSERT_EQ(::stat(segment.c_str(), &st), 0) << segment;
   EXPECT_EQ(st.st_mode & 0777, 0600u);
   EXPECT_EQ(static_cast<std::uint64_t>(st.st_size), params.model_bytes);
+  ASSERT_EQ(s.ctl({"stop"}).code, 0);
   ASSERT_EQ(s.waitEnd(), 1) << s.serverErr();
   // Both processes got the server's model: its triangles (the scene's block), size and hash.
   std::ostringstream expected;
