@@ -545,5 +545,50 @@ TEST(task_ArmClear, AgreesWithArmContact) {
   EXPECT_GT(blocked, 0) << "some arms meet the panel";
 }
 
+// The arm's contact gradient is analytic (each member's twist gradient along the joints it is
+// distal to): it agrees with central differences of the length itself wherever the length is
+// smooth, for both sides, the reaching hand's touch of its part left out of both.
+TEST(task_ArmContact, TheGradientIsTheLengthsDerivativeInTheJoints) {
+  const auto f = fixtures::loadShipped("reach_panel");
+  const auto pose = poseAtPlannedSpot(f);
+  ASSERT_TRUE(pose.has_value());
+  const auto way = task::wayIn(*f.model, *pose).arms;
+  ASSERT_FALSE(way.empty());
+  const manikin::ArmLimits& lim = manikin::armLimits();
+  int samples = 0, agreeing = 0;
+  for (const manikin::Side side : {manikin::Side::kLeft, manikin::Side::kRight}) {
+    for (const manikin::ArmAngles& q : way) {
+      for (const double swing : {0.3, 0.6, -0.3, -0.6}) {
+        manikin::BodyPose b = task::bodyPose(pose->state);
+        b.armOf(side) = q;
+        b.armOf(side).setValue(1, std::clamp(q.value(1) + swing, lim.lo[1], lim.hi[1]));
+        bb::DynamicState probe = pose->state;
+        task::setBodyPose(probe, b);
+        const task::ArmContact c = f.model->armContact(probe, side);
+        if (!(c.length > 0) || c.inside) continue;
+        auto lengthAt = [&](std::size_t j, double dq) {
+          manikin::BodyPose moved = b;
+          moved.armOf(side).setValue(j, b.armOf(side).value(j) + dq);
+          bb::DynamicState s = probe;
+          task::setBodyPose(s, moved);
+          return f.model->armContact(s, side, /*gradient=*/false).length;
+        };
+        constexpr double kStep = 1e-6;
+        bool all = true;
+        for (std::size_t j = 0; j < manikin::kArmJoints; ++j) {
+          const double numeric = (lengthAt(j, kStep) - lengthAt(j, -kStep)) / (2 * kStep);
+          all = all && std::abs(c.gradient[j] - numeric) <= 1e-3 + 1e-2 * std::abs(numeric);
+        }
+        samples += 1;
+        agreeing += all ? 1 : 0;
+      }
+    }
+  }
+  ASSERT_GE(samples, 20) << "arms swung through the panel";
+  // A length of a few hundred triangle pairs has kinks (a capsule vertex passing an edge) that a
+  // difference step can straddle: nearly all, not all.
+  EXPECT_GE(agreeing, samples * 9 / 10) << agreeing << " of " << samples;
+}
+
 }  // namespace
 }  // namespace mkp::agents

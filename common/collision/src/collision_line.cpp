@@ -122,7 +122,8 @@ void crossingLine(const EnvironmentImpl& env, const PosedBody& body, const Query
           out.segments.push_back({seg->a.p_W, seg->b.p_W, static_cast<std::uint32_t>(body_tri),
                                   static_cast<std::uint32_t>(env_tri), obstacle});
         }
-        if (G != nullptr) {
+        if (G != nullptr && !std::binary_search(options.gradient_skip.begin(),
+                                                options.gradient_skip.end(), obstacle)) {
           const auto g = segmentLengthGradient(*seg);
           const auto& t = (*body.triangles)[body_tri];
           for (int k = 0; k < 3; ++k) G->col(t[k]) += g[k];

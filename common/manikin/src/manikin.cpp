@@ -275,10 +275,7 @@ Eigen::Vector3d kneeOf(const Eigen::Vector3d& P, const Eigen::Vector3d& A, doubl
 }
 
 /// Rotation axes (W) and points of the seven arm joints, for the Jacobians.
-struct ArmAxes {
-  Eigen::Matrix<double, 3, 7> omega;
-  Eigen::Matrix<double, 3, 7> at;
-};
+using ArmAxes = Manikin::ArmJointAxes;
 ArmAxes armAxes(const Eigen::Isometry3d& X_WU, const Eigen::Isometry3d& upper,
                 const Eigen::Isometry3d& fore, const Eigen::Isometry3d& hand, Side side,
                 const ArmAngles& q) {
@@ -455,6 +452,14 @@ Eigen::Matrix<double, 3, 7> Manikin::handAxisJacobian_W(Side side, const TrunkPo
   Eigen::Matrix<double, 3, 7> J;
   for (int i = 0; i < 7; ++i) J.col(i) = a.omega.col(i).cross(axis);
   return J;
+}
+
+Manikin::ArmJointAxes Manikin::armJointAxes_W(Side side, const TrunkPose& pose,
+                                              const BodyPose& body) const {
+  const Eigen::Isometry3d X_WU = X_WT(pose) * X_TU(body);
+  const ArmAngles& q = body.armOf(side);
+  const ArmFrames f = armFrames_U(side, q);
+  return armAxes(X_WU, f.upper, f.fore, f.hand, side, q);
 }
 
 Manikin::ArmKinematics Manikin::armKinematics_W(Side side, const TrunkPose& pose,

@@ -482,44 +482,49 @@ ArmContact TaskModel::armContact(const bb::DynamicState& s, manikin::Side side,
   const ArmMembers members = armMembers(side);
   const auto pose = trunkPose(s);
   const auto head = headAngles(s);
+  const manikin::BodyPose body = bodyPose(s);
   // The reaching hand's touch of what its point lies on does not count (reach_task.hpp).
   const bool reaching = s.reach_set && reachingSide(impl_->man, s) == side;
   const std::vector<std::uint32_t> touched =
       reaching ? touchedObstacles(s) : std::vector<std::uint32_t>{};
-  auto length = [&](const manikin::BodyPose& body) {
-    double l = 0;
-    bool inside = false;
-    for (const std::size_t i : members) {
-      const auto r = collision::collisionLine(impl_->env, impl_->bodies[i],
-                                              impl_->man.X_WM(i, pose, head, body));
-      const bool hand = i == members[2];
-      for (std::size_t o = 0; o < r.length_per_obstacle.size(); ++o) {
-        if (!(hand &&
-              std::binary_search(touched.begin(), touched.end(), static_cast<std::uint32_t>(o))))
-          l += r.length_per_obstacle[o];
-      }
-      for (const auto o : r.inside_obstacles) {
-        if (!(hand && std::binary_search(touched.begin(), touched.end(), o))) inside = true;
-      }
+  // The gradient is analytic, from the same queries (collisionLineRigid): each member's twist
+  // gradient about the shoulder, taken along the axes of the joints it is distal to. Central
+  // differences took 14 more queries a member and were the navigator's main cost in holes.
+  const manikin::Manikin::ArmJointAxes axes =
+      gradient ? impl_->man.armJointAxes_W(side, pose, body) : manikin::Manikin::ArmJointAxes{};
+  const Eigen::Vector3d p_WC = gradient ? Eigen::Vector3d(axes.at.col(0)) : Eigen::Vector3d::Zero();
+  constexpr std::array<std::size_t, 3> kJointsMoving = {3, 5, 7};  // upper arm, forearm, hand
+  for (std::size_t m = 0; m < members.size(); ++m) {
+    const std::size_t i = members[m];
+    const bool hand = m == 2;
+    const Eigen::Isometry3d X_WM = impl_->man.X_WM(i, pose, head, body);
+    collision::QueryOptions options;
+    if (hand) options.gradient_skip = touched;
+    collision::RigidCollisionLine rigid;
+    collision::CollisionLine plain;
+    if (gradient) {
+      rigid = collision::collisionLineRigid(impl_->env, impl_->bodies[i], X_WM, p_WC, options);
+    } else {
+      plain = collision::collisionLine(impl_->env, impl_->bodies[i], X_WM, options);
     }
-    return std::pair{l, inside};
-  };
-  const manikin::BodyPose body = bodyPose(s);
-  const auto [l, inside] = length(body);
-  out.length = l;
-  out.inside = inside;
-  if (!(l > 0) || !gradient) return out;
-  // Central differences over the arm's joints: the members' collision lines are not smooth in
-  // the joints where a capsule's end passes an edge, and a step of 1e-3 rad (under a millimetre
-  // at the hand) averages that out while staying local.
-  constexpr double kStep = 1e-3;
-  const std::size_t k = static_cast<std::size_t>(side);
-  for (std::size_t j = 0; j < manikin::kArmJoints; ++j) {
-    manikin::BodyPose plus = body, minus = body;
-    plus.arm[k].setValue(j, body.arm[k].value(j) + kStep);
-    minus.arm[k].setValue(j, body.arm[k].value(j) - kStep);
-    out.gradient[j] = (length(plus).first - length(minus).first) / (2 * kStep);
+    const collision::CollisionLine& r = gradient ? rigid : plain;
+    for (std::size_t o = 0; o < r.length_per_obstacle.size(); ++o) {
+      if (!(hand &&
+            std::binary_search(touched.begin(), touched.end(), static_cast<std::uint32_t>(o))))
+        out.length += r.length_per_obstacle[o];
+    }
+    for (const auto o : r.inside_obstacles) {
+      if (!(hand && std::binary_search(touched.begin(), touched.end(), o))) out.inside = true;
+    }
+    if (!gradient) continue;
+    for (std::size_t j = 0; j < kJointsMoving[m]; ++j) {
+      const auto c = static_cast<Eigen::Index>(j);
+      const Eigen::Vector3d omega = axes.omega.col(c);
+      out.gradient[j] +=
+          rigid.gradient.w.dot(omega) + rigid.gradient.v.dot(omega.cross(p_WC - axes.at.col(c)));
+    }
   }
+  if (!(out.length > 0)) out.gradient = {};
   return out;
 }
 

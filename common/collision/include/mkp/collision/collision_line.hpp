@@ -38,6 +38,7 @@
 #include <Eigen/Geometry>
 #include <cstddef>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "mkp/collision/collision_geometry.hpp"
@@ -67,6 +68,9 @@ struct QueryOptions {
   bool detect_containment = true;  ///< run the containment test (see the file comment)
   /// Cap on crossing triangle pairs; hitting it stops the query and sets `truncated`.
   std::size_t max_pairs = 1u << 20;
+  /// Obstacles (ascending) whose crossings add to the lengths but not to a gradient: those a
+  /// caller leaves out of the length it descends (a hand's touch of the part it reaches).
+  std::span<const std::uint32_t> gradient_skip{};
 };
 
 struct CollisionLine {

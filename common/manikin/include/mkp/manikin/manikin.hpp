@@ -180,6 +180,16 @@ class Manikin {
   };
   [[nodiscard]] ArmKinematics armKinematics_W(Side side, const TrunkPose& pose,
                                               const BodyPose& body) const;
+  /// The seven arm joints' rotation axes (unit, W) and a point of each axis (the shoulder, elbow
+  /// or wrist joint), columns in the order of ArmAngles::value: a point P of a member distal to
+  /// joint i moves by omega.col(i) x (P - at.col(i)) per radian of it. The upper arm is distal to
+  /// joints 0-2, the forearm to 0-4, the hand to all seven.
+  struct ArmJointAxes {
+    Eigen::Matrix<double, 3, 7> omega;
+    Eigen::Matrix<double, 3, 7> at;
+  };
+  [[nodiscard]] ArmJointAxes armJointAxes_W(Side side, const TrunkPose& pose,
+                                            const BodyPose& body) const;
   /// Shoulder joint to grasp point with the arm straight (the same for both sides).
   [[nodiscard]] double armReach(Side side) const;
   /// Shoulder joint to wrist, wrist to grasp point, wrist to fingertip (m).

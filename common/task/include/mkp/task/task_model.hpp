@@ -273,7 +273,7 @@ class TaskModel {
   /// The members of one arm.
   [[nodiscard]] ArmMembers armMembers(manikin::Side side) const;
   /// One arm's collision and, with `gradient`, its gradient in the arm's joints (ArmContact;
-  /// without it the gradient is zero, at a fifteenth of the cost).
+  /// analytic, from the same three member queries; without it the gradient is zero).
   [[nodiscard]] ArmContact armContact(const bb::DynamicState& s, manikin::Side side,
                                       bool gradient = true) const;
   /// armContact(s, side).collides() == false, by early-exit member tests (memberCollides): the
