@@ -50,7 +50,9 @@ struct NavigatorCore::Memo {
     std::int8_t narrow_view = 0;  // a view is asked and seen only through a cone below its widest
     std::int8_t way = -1;         // the arm has a direct way to the pose (task::directWay)
     double walk_in = 0;           // that way's walk-in distance (m)
-    std::optional<task::ReachPose> pose;  // the pose, until `way` is known
+    // The pose, until `way` is known; apart, as most candidates hold none (inline, four poses
+    // made each map node 5 kB, and thousands of fresh nodes cost a page fault each).
+    std::unique_ptr<const task::ReachPose> pose;
   };
   // Keyed by (x, y, θ, task::ArmSlide).
   std::map<std::array<double, 4>, std::array<ReachAt, nav::kPostureClasses>> reach_at;

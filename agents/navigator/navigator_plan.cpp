@@ -212,8 +212,8 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
         if (first->second != static_cast<std::int8_t>(pose->posture())) pose.reset();
       }
       known.holds = pose ? 1 : 0;
-      known.pose = pose;
       if (pose) {
+        known.pose = std::make_unique<const task::ReachPose>(*pose);
         const task::BodyComfort comfort = task::bodyComfortOf(model.manikin(), pose->state);
         known.rula = static_cast<std::int8_t>(comfort.rula.grand);
         known.reba = static_cast<std::int8_t>(comfort.reba.final_score);

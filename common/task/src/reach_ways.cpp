@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include "mkp/arm_path/arm_path.hpp"
 #include "mkp/reach/reach.hpp"
@@ -76,10 +77,12 @@ std::vector<manikin::ArmAngles> wayInOf(const TaskModel& model, const bb::Dynami
   int since_best = 0;
   bool clear = true;
   bool through_contact = false;  // steps since the last way point ended in contact
+  // The contact of the arm as the last step left it (its check below), so as not to ask it twice.
+  std::optional<ArmContact> left;
   for (int step = 0; step < kOutSteps && along_line; ++step) {
     manikin::ArmAngles& q = body.armOf(side);
     setBodyPose(probe, body);
-    const ArmContact contact = model.armContact(probe, side);
+    const ArmContact contact = left ? *left : model.armContact(probe, side);
     clear = !contact.collides();
     std::array<double, manikin::kArmJoints> dq{};
     if (along_line) {
@@ -104,6 +107,7 @@ std::vector<manikin::ArmAngles> wayInOf(const TaskModel& model, const bb::Dynami
     for (int k = 0; k <= kClearSteps && !node_clear; ++k) {
       setBodyPose(probe, body);
       const ArmContact now = model.armContact(probe, side);
+      left = now;
       node_clear = !now.collides();
       if (node_clear || k == kClearSteps || !(now.length > 0)) break;
       std::array<double, manikin::kArmJoints> push{};
