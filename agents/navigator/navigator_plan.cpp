@@ -213,12 +213,12 @@ NavigatorCore::Plan NavigatorCore::plan(const bb::DynamicState& s,
       }
       known.holds = pose ? 1 : 0;
       if (pose) {
-        known.pose = std::make_unique<const task::ReachPose>(*pose);
         const task::BodyComfort comfort = task::bodyComfortOf(model.manikin(), pose->state);
         known.rula = static_cast<std::int8_t>(comfort.rula.grand);
         known.reba = static_cast<std::int8_t>(comfort.reba.final_score);
         known.narrow_view =
             !s.reach_only && !model.coneFree(pose->state, p.cone_max) ? std::int8_t{1} : 0;
+        known.pose = std::make_unique<const task::ReachPose>(std::move(*pose));
       }
       out.views_queried += 1;
     }

@@ -109,6 +109,8 @@ std::vector<manikin::ArmAngles> wayInOf(const TaskModel& model, const bb::Dynami
       const ArmContact now = model.armContact(probe, side);
       left = now;
       node_clear = !now.collides();
+      // Every way out of this loop is this break, before the arm moves again: `left` is the
+      // contact of the arm the step leaves.
       if (node_clear || k == kClearSteps || !(now.length > 0)) break;
       std::array<double, manikin::kArmJoints> push{};
       addPushOut(push, now);

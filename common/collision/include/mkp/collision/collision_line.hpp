@@ -69,7 +69,8 @@ struct QueryOptions {
   /// Cap on crossing triangle pairs; hitting it stops the query and sets `truncated`.
   std::size_t max_pairs = 1u << 20;
   /// Obstacles (ascending) whose crossings add to the lengths but not to a gradient: those a
-  /// caller leaves out of the length it descends (a hand's touch of the part it reaches).
+  /// caller leaves out of the length it descends (a hand's touch of the part it reaches). The
+  /// containment fallback gradient ignores it.
   std::span<const std::uint32_t> gradient_skip{};
 };
 
@@ -88,7 +89,7 @@ struct CollisionLine {
 };
 
 struct RigidCollisionLine : CollisionLine {
-  TwistGradient gradient;  ///< of l; zero when length == 0
+  TwistGradient gradient;  ///< of l (less QueryOptions::gradient_skip's); zero when length == 0
   /// Non-zero only when inside: v is the unit direction (p_body - q_env) between the nearest
   /// surface points, w = (p_body - p_WC) x v.
   TwistGradient fallback_gradient;
