@@ -7,8 +7,12 @@ if(MKP_SANITIZE)
   # GCC 12's -Wmaybe-uninitialized gives false positives inside Eigen and libstdc++ once the
   # sanitizers change the optimizer's view (seen in Eigen's DenseStorage and std::regex); the
   # sanitizer build keeps every other warning as an error, the normal builds keep this one too.
+  # -g1 after the build type's -g: line tables only, which is what the sanitizers' reports read
+  # (file:line of every frame). Full debug info made these builds the larger part of CI's time:
+  # manikin.cpp took 93 s under ASan with -g, 53 s with -g1. For a debugger's locals, build the
+  # debug preset.
   target_compile_options(mkp_options INTERFACE -fsanitize=${MKP_SANITIZE} -fno-omit-frame-pointer
-    $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
+    -g1 $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
   target_link_options(mkp_options INTERFACE -fsanitize=${MKP_SANITIZE})
   if(MKP_SANITIZE MATCHES "thread")
     # GCC warns that TSan does not model std::atomic_thread_fence. Our fences order plain futex
