@@ -190,7 +190,9 @@ TEST_F(operator_session, ButtonsDropWaypointAndPauseTheOthers) {
     if (a["name"] == "probe") probe_acts = a["activations"].get<int>();
     if (a["name"] == "operator") op_acts = a["activations"].get<int>();
   }
-  EXPECT_GT(op_acts, 550);
+  // Never paused: near 600 (546 seen under ASan with a loaded machine missing realtime ticks),
+  // where a pause like the probe's would leave about 400.
+  EXPECT_GT(op_acts, 500);
   EXPECT_GT(probe_acts, 300) << logText();
   EXPECT_LT(probe_acts, 480) << logText();
   EXPECT_NE(logText().find("pause all: 1 agents paused"), std::string::npos) << logText();
