@@ -516,6 +516,19 @@ TEST(task_ArmSlide, AnArmThatGrazesATightHolesEdgeIsSlidClear) {
   EXPECT_FALSE(task::slideArmClear(*f.model, pose->state, pose->side).has_value());
 }
 
+// `at` with `side`'s arm at q, swung sideways by `swing` rad of abduction within its limits: the
+// arms through reach_panel's panel that the arm tests probe.
+bb::DynamicState withArmSwung(const bb::DynamicState& at, manikin::Side side,
+                              const manikin::ArmAngles& q, double swing) {
+  manikin::BodyPose b = task::bodyPose(at);
+  b.armOf(side) = q;
+  b.armOf(side).setValue(
+      1, std::clamp(q.value(1) + swing, manikin::armLimits().lo[1], manikin::armLimits().hi[1]));
+  bb::DynamicState probe = at;
+  task::setBodyPose(probe, b);
+  return probe;
+}
+
 // armClear is armContact's verdict by early-exit tests: the same on every arm of a way into a
 // hole and on arms swung through the panel round it, for both sides (the reaching hand's touch of
 // what its point lies on allowed on the reaching side only).
@@ -529,12 +542,7 @@ TEST(task_ArmClear, AgreesWithArmContact) {
   for (const manikin::Side side : {manikin::Side::kLeft, manikin::Side::kRight}) {
     for (const manikin::ArmAngles& q : way) {
       for (const double swing : {0.0, 0.6, -0.6}) {
-        manikin::BodyPose b = task::bodyPose(pose->state);
-        b.armOf(side) = q;
-        b.armOf(side).setValue(1, std::clamp(q.value(1) + swing, manikin::armLimits().lo[1],
-                                             manikin::armLimits().hi[1]));
-        bb::DynamicState probe = pose->state;
-        task::setBodyPose(probe, b);
+        const bb::DynamicState probe = withArmSwung(pose->state, side, q, swing);
         const bool c = f.model->armClear(probe, side);
         EXPECT_EQ(c, !f.model->armContact(probe, side).collides());
         (c ? clear : blocked) += 1;
@@ -554,16 +562,12 @@ TEST(task_ArmContact, TheGradientIsTheLengthsDerivativeInTheJoints) {
   ASSERT_TRUE(pose.has_value());
   const auto way = task::wayIn(*f.model, *pose).arms;
   ASSERT_FALSE(way.empty());
-  const manikin::ArmLimits& lim = manikin::armLimits();
   int samples = 0, agreeing = 0;
   for (const manikin::Side side : {manikin::Side::kLeft, manikin::Side::kRight}) {
     for (const manikin::ArmAngles& q : way) {
       for (const double swing : {0.3, 0.6, -0.3, -0.6}) {
-        manikin::BodyPose b = task::bodyPose(pose->state);
-        b.armOf(side) = q;
-        b.armOf(side).setValue(1, std::clamp(q.value(1) + swing, lim.lo[1], lim.hi[1]));
-        bb::DynamicState probe = pose->state;
-        task::setBodyPose(probe, b);
+        const bb::DynamicState probe = withArmSwung(pose->state, side, q, swing);
+        const manikin::BodyPose b = task::bodyPose(probe);
         const task::ArmContact c = f.model->armContact(probe, side);
         if (!(c.length > 0) || c.inside) continue;
         auto lengthAt = [&](std::size_t j, double dq) {
