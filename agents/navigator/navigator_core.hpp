@@ -177,6 +177,7 @@ class NavigatorCore final : public agent::Agent {
  private:
   struct Memo;
   struct Narrow;
+  struct PlanRun;                           // one call of plan() (navigator_plan.cpp)
   [[nodiscard]] Plan resumeNarrow() const;  // memo_mutex_ held
   /// On the last leg of a route to a reach spot whose way walks the trunk in.
   struct WalkInHold {
