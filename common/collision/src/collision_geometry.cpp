@@ -489,7 +489,10 @@ CollisionBody::CollisionBody(const mesh::TriMesh& mesh_M)
   detail::validateMesh(mesh_M, "CollisionBody");
   impl_->mesh_M = mesh_M;
   for (const auto& p_M : mesh_M.vertices) impl_->box_M.extend(p_M);
-  impl_->bvh = detail::buildBvh(mesh_M);
+  // The axis-aligned fit: a body is modelled in its own frame, about its own axes (the manikin's
+  // capsules along z), where the boxes in those axes are as tight as FCL's principal axes. FCL's
+  // fit takes an eigen-decomposition per node: a third of each geometric agent's start.
+  impl_->bvh = detail::buildBvh(mesh_M, /*fast_fit=*/true);
 }
 
 CollisionBody::CollisionBody(CollisionBody&&) noexcept = default;

@@ -26,8 +26,9 @@ using Bvh = fcl::BVHModel<fcl::OBBRSSd>;
 /// non-finite vertex.
 void validateMesh(const mesh::TriMesh& mesh, const char* what);
 /// Builds the OBBRSS BVH of a validated mesh (vertices as given). `fast_fit` skips FCL's
-/// eigen-decomposition fitting (inner nodes: world-axis boxes, leaves: flat boxes in the
-/// triangle's plane): ~3x cheaper to build, used for small bodies rebuilt on every call.
+/// eigen-decomposition fitting (inner nodes: boxes in the mesh's axes, leaves: flat boxes in the
+/// triangle's plane): ~3x cheaper to build, used for small bodies rebuilt on every call and for
+/// bodies modelled about their own axes (CollisionBody).
 std::unique_ptr<Bvh> buildBvh(const mesh::TriMesh& mesh, bool fast_fit = false);
 
 /// Whether the half-line o + s d (s > 0) crosses triangle (a, b, c), edges included.

@@ -2,7 +2,7 @@
 // Collision geometry built once and queried many times: the fixed environment (all obstacles
 // merged into one tree: our flat model of environment_model.hpp, which can be mapped from shared
 // memory or a file) and the manikin members (each a mesh in its own frame M, with an FCL OBBRSS
-// tree behind a pimpl). Queries live in collision_line.hpp.
+// tree behind a pimpl, its boxes fitted in M's axes). Queries live in collision_line.hpp.
 //
 // What is ours and why: FCL's BVHModel holds pointers and std::vectors, so it cannot live in
 // shared memory, and its OBBRSS nodes cost ~600 bytes a triangle; the environment's tree is ours
