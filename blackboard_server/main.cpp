@@ -8,6 +8,7 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 
 #include "agent_set.hpp"
 #include "mkp/blackboard/segment.hpp"
@@ -118,14 +119,8 @@ static int run(int argc, char** argv) {
     cfg.quiet = quiet;
     cfg.resume = resume;
     if (model_cache != "off") cfg.model_cache = model_cache;
-    // Mesh files' bodies are cached beside the collision models (and not at all with "off").
-    mkp::scene::LoadOptions load;
-    load.mesh_cache = cfg.model_cache;
-    auto scene = mkp::scene::loadScene(scene_file, load);
-    // STEP loads (parts, triangles, cache, time) go to the log, not to the summary on stdout.
-    for (const auto& note : scene.notes) fmt::print(stderr, "blackboard_server: {}\n", note);
+    // The cheap checks first: nothing is started for a run that bad input would end.
     if (!agents_file.empty()) cfg.agents = mkp::server::loadAgentSet(agents_file, selfDir());
-    auto check = mkp::server::makeSolveCheck(solve, scene);
     for (const auto& out : {cfg.report, cfg.trajectory}) {
       if (!out.empty() && out.has_parent_path() && !fs::is_directory(out.parent_path())) {
         throw std::runtime_error(
@@ -134,13 +129,26 @@ static int run(int argc, char** argv) {
     }
     // Before the run: a path it could not write is bad input, not a failure after the solve.
     if (!cfg.gltf.empty()) mkp::gltf_export::checkWritable(cfg.gltf);
+    // The agents start now and wait for the session while the scene loads and the model is
+    // built or mapped (EarlyAgents); a failure before the run ends them.
+    std::optional<mkp::server::EarlyAgents> early;
+    if (!cfg.no_spawn) early.emplace(cfg.session, cfg.agents);
+    // Mesh files' bodies are cached beside the collision models (and not at all with "off").
+    mkp::scene::LoadOptions load;
+    load.mesh_cache = cfg.model_cache;
+    auto scene = mkp::scene::loadScene(scene_file, load);
+    // STEP loads (parts, triangles, cache, time) go to the log, not to the summary on stdout.
+    for (const auto& note : scene.notes) fmt::print(stderr, "blackboard_server: {}\n", note);
+    auto check = mkp::server::makeSolveCheck(solve, scene);
     // Before the server makes its segments (with the model, seconds for a large mock-up): a
     // signal from then on ends the run through its cleanup, where the default action left the
-    // segments in /dev/shm. During the scene's load there is nothing to clean up yet.
+    // segments in /dev/shm. During the scene's load there is nothing to clean up yet (the early
+    // agents end by themselves when their server is gone).
     std::signal(SIGINT, onSignal);
     std::signal(SIGTERM, onSignal);
     std::signal(SIGPIPE, SIG_IGN);
     mkp::server::Server server(std::move(cfg), std::move(scene), std::move(check));
+    if (early) server.adopt(early->release());
     return server.run();
   } catch (const std::exception& e) {
     fmt::print(stderr, "blackboard_server: {}\n", e.what());

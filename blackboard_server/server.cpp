@@ -53,6 +53,7 @@ struct Server::Impl {
   Slots slots;
   AttachDesk attach;
   Supervisor sup;
+  std::vector<EarlyAgents::Started> early;  // started before the server was made (adopt)
   Collector collector;
   bb::DynamicState state{};
   master::WorldBounds bounds{};
@@ -193,8 +194,8 @@ struct Server::Impl {
     if (!(scene.deltas.auto_max > 1)) return;
     auto model = check->taskModel();
     if (!model) {
-      model = std::make_shared<const task::TaskModel>(
-          task::TaskModel::fromScene(scene, environment));
+      model =
+          std::make_shared<const task::TaskModel>(task::TaskModel::fromScene(scene, environment));
     }
     clearance.emplace(std::move(model));
   }
@@ -397,6 +398,11 @@ Server::~Server() = default;
 
 void Server::requestStop() { g_stop = 1; }
 
+void Server::adopt(std::vector<EarlyAgents::Started> started) {
+  for (const auto& a : started) impl_->sup.adopt(a.pid);
+  impl_->early = std::move(started);
+}
+
 int Server::run() {
   auto& s = *impl_;
   s.initState();
@@ -416,7 +422,11 @@ int Server::run() {
   bb::atomicRef(h.ready).store(1, std::memory_order_release);
   if (!s.cfg.no_spawn) {
     for (const auto& spec : s.cfg.agents) {
-      const pid_t pid = s.sup.spawn(spec.binary, spec.name, spec.args, false);
+      const auto early = std::find_if(s.early.begin(), s.early.end(),
+                                      [&](const auto& a) { return a.name == spec.name; });
+      const pid_t pid = early != s.early.end()
+                            ? early->pid
+                            : s.sup.spawn(spec.binary, spec.name, spec.args, false);
       if (pid == 0) s.end_reason = "cannot start agent " + spec.name;
       s.slots.art[bb::findAgent(s.slots.reg, spec.name)].spawned_pid = pid;
     }
@@ -424,9 +434,8 @@ int Server::run() {
   // A model built here goes to the disk cache beside the session, not before it: writing and
   // syncing half a gigabyte held the agents' start back by seconds at 10 M triangles.
   if (s.model_built && !s.cfg.model_cache.empty()) {
-    s.cache_writer = std::jthread([&s] {
-      storeSessionModel(s.board.model(), s.model_hash, s.cfg.model_cache, s.log);
-    });
+    s.cache_writer = std::jthread(
+        [&s] { storeSessionModel(s.board.model(), s.model_hash, s.cfg.model_cache, s.log); });
   }
   bool ok = s.end_reason.empty() && s.waitForStartup();
   s.start_ns = bb::monotonicNs();

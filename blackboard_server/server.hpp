@@ -11,6 +11,7 @@
 #include "agent_set.hpp"
 #include "mkp/scene/scene.hpp"
 #include "solve_check.hpp"
+#include "supervision.hpp"
 
 namespace mkp::server {
 
@@ -42,6 +43,9 @@ class Server {
   Server(const Server&) = delete;
   Server& operator=(const Server&) = delete;
 
+  /// Agents already started for this server's slots (EarlyAgents): run() supervises them
+  /// instead of starting their slots' processes.
+  void adopt(std::vector<EarlyAgents::Started> started);
   /// Runs to the end. Returns 0 solved, 1 ended unsolved, 3 runtime failure (also when the
   /// glTF export failed: the report is written before it).
   int run();

@@ -7,16 +7,18 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cstring>
 
 #include "mkp/blackboard/sync.hpp"
 
 namespace mkp::server {
 
-pid_t Supervisor::spawn(const std::filesystem::path& binary, const std::string& slot,
-                        const std::vector<std::string>& args, bool successor) {
-  std::vector<std::string> argv_s = {binary.string(), "--session", session_, "--slot", slot};
-  if (successor) argv_s.emplace_back("--successor");
+pid_t spawnAgent(const std::filesystem::path& binary, const std::string& session,
+                 const std::string& slot, const std::vector<std::string>& extra,
+                 const std::vector<std::string>& args, std::string& error) {
+  std::vector<std::string> argv_s = {binary.string(), "--session", session, "--slot", slot};
+  argv_s.insert(argv_s.end(), extra.begin(), extra.end());
   argv_s.insert(argv_s.end(), args.begin(), args.end());
   std::vector<char*> argv;
   argv.reserve(argv_s.size() + 1);
@@ -25,7 +27,83 @@ pid_t Supervisor::spawn(const std::filesystem::path& binary, const std::string& 
   pid_t pid = 0;
   const int rc = posix_spawn(&pid, binary.c_str(), nullptr, nullptr, argv.data(), environ);
   if (rc != 0) {
-    s_.log()(fmt::format("cannot start {}: {}", binary.string(), std::strerror(rc)));
+    error = fmt::format("cannot start {}: {}", binary.string(), std::strerror(rc));
+    return 0;
+  }
+  return pid;
+}
+
+namespace {
+
+/// Whether process `pid` runs or waits to run (state R; D, an uninterruptible wait, counts as
+/// running too: a load from disk); false once it sleeps, has stopped or ended.
+bool running(pid_t pid) {
+  std::FILE* f = std::fopen(fmt::format("/proc/{}/stat", pid).c_str(), "r");
+  if (f == nullptr) return false;
+  char buf[512];
+  const std::size_t n = std::fread(buf, 1, sizeof(buf) - 1, f);
+  std::fclose(f);
+  buf[n] = '\0';
+  const char* close = std::strrchr(buf, ')');  // the command name may hold spaces and parens
+  return close != nullptr && close[1] == ' ' && (close[2] == 'R' || close[2] == 'D');
+}
+
+}  // namespace
+
+EarlyAgents::EarlyAgents(const std::string& session, std::vector<AgentSpec> agents)
+    : session_(session), agents_(std::move(agents)) {
+  chain_ = std::jthread([this](const std::stop_token& stop) { startAll(stop); });
+}
+
+void EarlyAgents::startAll(const std::stop_token& stop) {
+  const std::vector<std::string> extra = {"--server-pid", std::to_string(getpid())};
+  for (const auto& spec : agents_) {
+    if (stop.stop_requested()) return;
+    std::string error;
+    const pid_t pid = spawnAgent(spec.binary, session_, spec.name, extra, spec.args, error);
+    if (pid == 0) continue;  // the server starts it again at run time, and says why it cannot
+    started_.push_back({spec.name, pid});
+    // Next once this one waits for the session (or is gone): polled every half millisecond.
+    while (!stop.stop_requested() && running(pid)) usleep(500);
+  }
+}
+
+std::vector<EarlyAgents::Started> EarlyAgents::release() {
+  chain_.request_stop();
+  if (chain_.joinable()) chain_.join();
+  return std::exchange(started_, {});
+}
+
+EarlyAgents::~EarlyAgents() {
+  chain_.request_stop();
+  if (chain_.joinable()) chain_.join();
+  if (started_.empty()) return;
+  for (const auto& a : started_) kill(a.pid, SIGTERM);
+  // They wait for the session in 2 ms sleeps and end at once on SIGTERM; SIGKILL after 2 s.
+  const std::uint64_t t0 = bb::monotonicNs();
+  bool killed = false;
+  for (;;) {
+    std::erase_if(started_, [](const Started& a) {
+      int status = 0;
+      return waitpid(a.pid, &status, WNOHANG) != 0;  // reaped, or not ours any more
+    });
+    if (started_.empty()) return;
+    if (!killed && bb::monotonicNs() - t0 > 2000 * kMs) {
+      for (const auto& a : started_) kill(a.pid, SIGKILL);
+      killed = true;
+    }
+    usleep(2000);
+  }
+}
+
+pid_t Supervisor::spawn(const std::filesystem::path& binary, const std::string& slot,
+                        const std::vector<std::string>& args, bool successor) {
+  std::vector<std::string> extra;
+  if (successor) extra.emplace_back("--successor");
+  std::string error;
+  const pid_t pid = spawnAgent(binary, session_, slot, extra, args, error);
+  if (pid == 0) {
+    s_.log()(error);
     return 0;
   }
   children_.push_back(pid);

@@ -10,12 +10,53 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <thread>
+#include <utility>
 #include <vector>
 
+#include "agent_set.hpp"
 #include "attach.hpp"
 #include "slots.hpp"
 
 namespace mkp::server {
+
+/// Starts `binary --session S --slot slot extra... args...` (posix_spawn); 0 when it cannot, with
+/// the reason in `error`.
+pid_t spawnAgent(const std::filesystem::path& binary, const std::string& session,
+                 const std::string& slot, const std::vector<std::string>& extra,
+                 const std::vector<std::string>& args, std::string& error);
+
+/// The agent set started with the server, before its scene is loaded (`--server-pid`: each waits
+/// for the session this server makes, and for no other). Their start, the dynamic loader's work
+/// most of all (about 13 ms of CPU an agent), then overlaps the scene's load and the model's build
+/// instead of following the model: the agents are ready sooner after it. They are started one at
+/// a time, each once the one before sleeps in its wait (or has ended), so that at most one loads
+/// beside the server: eight at once took the server's core from it (its scene load came 60-110
+/// ms later on two cores). Until `release`, these processes are this object's: if the server
+/// fails before it runs (a bad scene, a session in use), the destructor ends them (SIGTERM, then
+/// SIGKILL) and reaps them. Each also ends by itself once its server is gone (it watches its
+/// parent).
+class EarlyAgents {
+ public:
+  struct Started {
+    std::string name;
+    pid_t pid;
+  };
+  EarlyAgents(const std::string& session, std::vector<AgentSpec> agents);
+  ~EarlyAgents();
+  EarlyAgents(const EarlyAgents&) = delete;
+  EarlyAgents& operator=(const EarlyAgents&) = delete;
+  /// Stops the chain and hands over those started (to the Server, which supervises and reaps
+  /// them from then on, and starts the others itself).
+  std::vector<Started> release();
+
+ private:
+  void startAll(const std::stop_token& stop);
+  std::string session_;
+  std::vector<AgentSpec> agents_;
+  std::vector<Started> started_;  // the chain's, until it is joined
+  std::jthread chain_;
+};
 
 class Supervisor {
  public:
@@ -26,6 +67,8 @@ class Supervisor {
   /// Starts `binary --session S --slot slot [--successor] args...`; 0 (logged) when it cannot.
   pid_t spawn(const std::filesystem::path& binary, const std::string& slot,
               const std::vector<std::string>& args, bool successor);
+  /// Supervises a child started before the server ran (EarlyAgents), as if spawned here.
+  void adopt(pid_t pid) { children_.push_back(pid); }
   /// Reaps exited children (their exit codes are kept for takeExit).
   void reap();
   /// The exit code of a reaped child (and forgets it), nullopt while it runs.

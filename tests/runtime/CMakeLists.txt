@@ -4,6 +4,7 @@ mkp_executable(probe_agent)
 
 mkp_gtest(runtime_tests
   SOURCES runtime_test.cpp bad_input_test.cpp scripts_test.cpp faults_test.cpp model_segment_test.cpp
+          early_start_test.cpp
           session.cpp
   LIBS mkp::blackboard mkp::board_scene mkp::report mkp_test_support nlohmann_json::nlohmann_json)
 get_property(agent_targets GLOBAL PROPERTY MKP_AGENT_TARGETS)

@@ -35,6 +35,7 @@ struct Options {
   bool paused = false;
   bool successor = false;
   bool wait_server = false;
+  pid_t server_pid = 0;  // started by this server, before its session existed
   double attach_timeout_s = 10.0;
   std::vector<std::string> extra;
 };
@@ -247,6 +248,10 @@ int runAgent(int argc, char** argv, const agent::Info& info, const agent::Factor
                "Wait for a server when none runs or when it dies");
   app.add_option("--attach-timeout", opt.attach_timeout_s, "Seconds to wait for the attach answer")
       ->check(CLI::PositiveNumber);
+  app.add_option("--server-pid", opt.server_pid,
+                 "Started by this server process (which passes it): wait for the session it is "
+                 "making for as long as it runs, and join only that server's")
+      ->check(CLI::PositiveNumber);
   app.allow_extras();
   try {
     app.parse(argc, argv);
@@ -277,16 +282,35 @@ int runAgent(int argc, char** argv, const agent::Info& info, const agent::Factor
     // --wait-server.
     const std::uint64_t starting_deadline =
         bb::monotonicNs() + static_cast<std::uint64_t>(opt.attach_timeout_s * 1e9);
+    // Started by its server (--server-pid) while the server loads the scene and builds the
+    // model: the dynamic loader's work (about 13 ms of CPU an agent, most of it FCL's and OMPL's
+    // relocations) is done by then, and the session is polled often, so that the agents are
+    // ready soon after the session is. Only that server's session is joined: another server's
+    // (a stale or a live one of the same name) is not this agent's.
+    const bool with_server = opt.server_pid > 0;
     while (!bb) {
       try {
         bb.emplace(bb::ClientBlackboard::open(opt.session));
         // A killed server's segments stay until the next server cleans them up: no session.
-        if (!bb->serverAlive(std::numeric_limits<std::uint64_t>::max())) {
+        if (!bb->serverAlive(std::numeric_limits<std::uint64_t>::max()) ||
+            (with_server && bb->state().server_pid != opt.server_pid)) {
           bb.reset();
           throw bb::BlackboardError(bb::ErrorCode::kNoSession,
                                     fmt::format("the server of session '{}' is gone", opt.session));
         }
       } catch (const bb::BlackboardError& e) {
+        const bool not_made =
+            e.code() == bb::ErrorCode::kNoSession || e.code() == bb::ErrorCode::kStarting;
+        if (with_server && not_made) {
+          if (g_terminate) return 0;
+          if (getppid() != opt.server_pid) {
+            fmt::print(stderr, "{}: its server (pid {}) ended before session '{}' was made\n", who,
+                       opt.server_pid, opt.session);
+            return 3;
+          }
+          std::this_thread::sleep_for(std::chrono::milliseconds(2));
+          continue;
+        }
         const bool starting =
             e.code() == bb::ErrorCode::kStarting && bb::monotonicNs() < starting_deadline;
         if (e.code() == bb::ErrorCode::kBadSessionName ||

@@ -1,0 +1,134 @@
+// The agents a server starts before its scene is loaded (blackboard_server's EarlyAgents, the
+// agent shell's --server-pid): each waits for that server's session and no other's, and none
+// outlives a server that fails before it runs. Real server, real agent processes.
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <fstream>
+#include <thread>
+
+#include "session.hpp"
+
+namespace mkp::testing {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+
+/// The processes whose command line holds `a` immediately followed by `b` (two arguments).
+std::vector<pid_t> processesWithArgs(const std::string& a, const std::string& b) {
+  const std::string needle = a + '\0' + b + '\0';
+  std::vector<pid_t> out;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator("/proc", ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.empty() || name.find_first_not_of("0123456789") != std::string::npos) continue;
+    const std::string cmdline = readFile(e.path() / "cmdline");
+    if (cmdline.find(needle) != std::string::npos) out.push_back(std::stoi(name));
+  }
+  return out;
+}
+
+class EarlyStart : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { becomeSubreaper(); }
+  TempDir dir;
+};
+
+// A second server of a live session's name fails once its scene is loaded, after its agents were
+// started: it ends them before it exits, and the live session keeps its own. (That they never
+// join the live session is shown below: here they are ended before they could ask.)
+TEST_F(EarlyStart, AServerThatCannotMakeItsSessionEndsItsAgentsAndLeavesTheLiveOneBe) {
+  Session s(dir, {{"a", 1, {}}}, {"--max-ticks", "0", "--solve", "none"});
+  ASSERT_TRUE(s.waitAttached({"a"})) << s.serverErr();
+  const pid_t first = s.agent("a")->pid;
+
+  Child second = spawn({(binDir() / "blackboard_server").string(), "--scene",
+                        (sourceDir() / "tests/data/runtime_scene.json").string(), "--session",
+                        s.name(), "--agents", s.agentSetPath().string(), "--model-cache", "off"},
+                       dir.path(), "second");
+  // Its agent starts at once and waits; the server then fails on the live session.
+  const auto code = waitExit(second.pid, 60s);
+  ASSERT_TRUE(code.has_value());
+  EXPECT_EQ(*code, 2) << readFile(second.err);
+  EXPECT_TRUE(processesWithArgs("--server-pid", std::to_string(second.pid)).empty())
+      << "an agent of the failed server outlived it";
+  const std::string err = readFile(second.err);
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+
+  // The first session's slot kept its process, and saw no other attach.
+  const auto a = s.agent("a");
+  ASSERT_TRUE(a.has_value());
+  EXPECT_EQ(a->pid, first);
+  EXPECT_EQ(a->generation, 1U);
+  const std::string log = s.serverErr();
+  EXPECT_EQ(log.find("agent 'a' attached"), log.rfind("agent 'a' attached")) << log;
+  EXPECT_EQ(log.find("refused"), std::string::npos)
+      << "an agent of the other server asked: " << log;
+  ASSERT_EQ(s.ctl({"stop"}).code, 0);
+  EXPECT_EQ(s.waitEnd(), 1);
+  EXPECT_TRUE(shmLeftovers(s.name()).empty());
+}
+
+// An agent started by a process that makes no session (a shell standing in for a server that
+// is still loading): it waits, asleep, while its parent lives, and ends saying why once it is
+// gone; a live session of the same name that another server runs is not joined meanwhile.
+TEST_F(EarlyStart, AnAgentWaitsWhileItsServerLivesAndEndsWhenItIsGone) {
+  Session s(dir, {{"a", 1, {}}}, {"--max-ticks", "0", "--solve", "none", "--no-spawn"});
+  ASSERT_TRUE(s.waitAttached({})) << s.serverErr();  // it runs, the slot declared and empty
+  const fs::path pid_file = dir.path() / "agent.pid";
+  const fs::path agent_err = dir.path() / "agent.err";
+  // The shell is the agent's parent and the --server-pid it names.
+  Child shell = spawn({"/bin/sh", "-c",
+                       "\"$0\" --session \"$1\" --slot a --server-pid $$ 2>\"$2\" & "
+                       "echo $! > \"$3\"; while [ ! -e \"$4\" ]; do sleep 0.05; done",
+                       (binDir() / "probe_agent").string(), s.name(), agent_err.string(),
+                       pid_file.string(), (dir.path() / "go").string()},
+                      dir.path(), "shell");
+  ASSERT_TRUE(eventually([&] { return fs::exists(pid_file) && fs::file_size(pid_file) > 0; }, 20s));
+  pid_t agent = 0;
+  std::ifstream(pid_file) >> agent;
+  ASSERT_GT(agent, 0);
+  // Asleep in its wait, not attached to the session the test's server runs.
+  ASSERT_TRUE(eventually([&] { return processState(agent) == 'S'; }, 20s));
+  std::this_thread::sleep_for(300ms);
+  EXPECT_EQ(processState(agent), 'S');
+  const auto a = s.agent("a");
+  ASSERT_TRUE(a.has_value());
+  EXPECT_EQ(a->pid, 0) << "it joined a session its server does not run";
+
+  std::ofstream(dir.path() / "go") << "";
+  ASSERT_EQ(waitExit(shell.pid, 20s), 0);
+  // Reparented to this test (a subreaper): its exit is ours to see.
+  EXPECT_EQ(waitExit(agent, 20s), 3);
+  const std::string err = readFile(agent_err);
+  EXPECT_NE(err.find("ended before session '" + s.name() + "' was made"), std::string::npos) << err;
+  ASSERT_EQ(s.ctl({"stop"}).code, 0);
+  EXPECT_EQ(s.waitEnd(), 1);
+  EXPECT_TRUE(shmLeftovers(s.name()).empty());
+}
+
+// A scene that fails to load after the agents were started: one line, exit 2, no agent left.
+TEST_F(EarlyStart, ABadSceneLeavesNoAgentBehind) {
+  const fs::path scene = dir.path() / "bad.json";
+  std::ofstream(scene) << R"({"obstacles": [{"name": "m", "mesh": "no_such_mesh.obj"}],
+    "target": {"xyz": [0, 2, 1.5]}, "manikin": {"stature": 1.75}})";
+  const fs::path set = dir.path() / "set.json";
+  std::ofstream(set) << R"({"agents": [{"name": "a", "binary": ")"
+                     << (binDir() / "probe_agent").string() << R"(", "rate": 1}]})";
+  const std::string session = uniqueSession("early_bad");
+  Child server = spawn({(binDir() / "blackboard_server").string(), "--scene", scene.string(),
+                        "--session", session, "--agents", set.string()},
+                       dir.path(), "server");
+  const auto code = waitExit(server.pid, 60s);
+  ASSERT_TRUE(code.has_value());
+  EXPECT_EQ(*code, 2);
+  const std::string err = readFile(server.err);
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  EXPECT_NE(err.find("no_such_mesh.obj"), std::string::npos) << err;
+  EXPECT_TRUE(processesWithArgs("--server-pid", std::to_string(server.pid)).empty());
+  EXPECT_TRUE(shmLeftovers(session).empty());
+}
+
+}  // namespace
+}  // namespace mkp::testing
