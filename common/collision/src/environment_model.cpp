@@ -1,5 +1,8 @@
 #include "mkp/collision/environment_model.hpp"
 
+#include <sys/mman.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <array>
 #include <atomic>
@@ -526,6 +529,28 @@ void ModelBuild::write(std::span<std::byte> out) const { writeSections(*this, ou
 
 void ModelBuild::moveInto(std::span<std::byte> out) && { writeSections(*this, out); }
 
+namespace {
+
+/// Takes the pages of [p, p + bytes) in one call before they are written (MADV_POPULATE_WRITE,
+/// Linux 5.14): a page fault per 4 kB page cost 40 % of writing a model into a new segment on
+/// this VM (576 MB: 1.85 s with the faults, 1.08 s populated first). Section by section, so the
+/// segment grows as the build's arrays are freed. An older kernel refuses it and the pages are
+/// taken as written, as before.
+void populate(std::byte* p, std::size_t bytes) {
+#ifdef MADV_POPULATE_WRITE
+  if (bytes == 0) return;
+  static const auto page = static_cast<std::uintptr_t>(sysconf(_SC_PAGESIZE));
+  const std::uintptr_t lo = reinterpret_cast<std::uintptr_t>(p) & ~(page - 1);
+  const std::uintptr_t hi = reinterpret_cast<std::uintptr_t>(p) + bytes;
+  (void)madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_POPULATE_WRITE);
+#else
+  (void)p;
+  (void)bytes;
+#endif
+}
+
+}  // namespace
+
 template <class Self>
 void ModelBuild::writeSections(Self& self, std::span<std::byte> out) {
   const ModelHeader& header = self.header_;
@@ -541,6 +566,7 @@ void ModelBuild::writeSections(Self& self, std::span<std::byte> out) {
   // while the build still is.
   std::size_t end = 0;
   auto put = [&](const ModelSection& s, auto& array) {
+    populate(base + end, s.offset + s.bytes - end);
     std::memset(base + end, 0, s.offset - end);
     if (s.bytes > 0) std::memcpy(base + s.offset, array.data(), s.bytes);
     end = s.offset + s.bytes;
@@ -558,6 +584,7 @@ void ModelBuild::writeSections(Self& self, std::span<std::byte> out) {
     // The tree's parts, stitched: the top, then each part's nodes after its root, their
     // children's indices moved to where the part lands.
     const ModelSection& s = header.nodes;
+    populate(base + end, s.offset + s.bytes - end);
     std::memset(base + end, 0, s.offset - end);
     auto* out_nodes = reinterpret_cast<ModelNode*>(base + s.offset);
     auto& tree = self.nodes_;
