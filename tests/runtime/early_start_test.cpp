@@ -29,7 +29,7 @@ std::vector<pid_t> processesWithArgs(const std::string& a, const std::string& b)
   return out;
 }
 
-class EarlyStart : public ::testing::Test {
+class runtime_EarlyStart : public ::testing::Test {
  protected:
   static void SetUpTestSuite() { becomeSubreaper(); }
   TempDir dir;
@@ -38,7 +38,7 @@ class EarlyStart : public ::testing::Test {
 // A second server of a live session's name fails once its scene is loaded, after its agents were
 // started: it ends them before it exits, and the live session keeps its own. (That they never
 // join the live session is shown below: here they are ended before they could ask.)
-TEST_F(EarlyStart, AServerThatCannotMakeItsSessionEndsItsAgentsAndLeavesTheLiveOneBe) {
+TEST_F(runtime_EarlyStart, AServerThatCannotMakeItsSessionEndsItsAgentsAndLeavesTheLiveOneBe) {
   Session s(dir, {{"a", 1, {}}}, {"--max-ticks", "0", "--solve", "none"});
   ASSERT_TRUE(s.waitAttached({"a"})) << s.serverErr();
   const pid_t first = s.agent("a")->pid;
@@ -73,7 +73,7 @@ TEST_F(EarlyStart, AServerThatCannotMakeItsSessionEndsItsAgentsAndLeavesTheLiveO
 // An agent started by a process that makes no session (a shell standing in for a server that
 // is still loading): it waits, asleep, while its parent lives, and ends saying why once it is
 // gone; a live session of the same name that another server runs is not joined meanwhile.
-TEST_F(EarlyStart, AnAgentWaitsWhileItsServerLivesAndEndsWhenItIsGone) {
+TEST_F(runtime_EarlyStart, AnAgentWaitsWhileItsServerLivesAndEndsWhenItIsGone) {
   Session s(dir, {{"a", 1, {}}}, {"--max-ticks", "0", "--solve", "none", "--no-spawn"});
   ASSERT_TRUE(s.waitAttached({})) << s.serverErr();  // it runs, the slot declared and empty
   const fs::path pid_file = dir.path() / "agent.pid";
@@ -109,7 +109,7 @@ TEST_F(EarlyStart, AnAgentWaitsWhileItsServerLivesAndEndsWhenItIsGone) {
 }
 
 // A scene that fails to load after the agents were started: one line, exit 2, no agent left.
-TEST_F(EarlyStart, ABadSceneLeavesNoAgentBehind) {
+TEST_F(runtime_EarlyStart, ABadSceneLeavesNoAgentBehind) {
   const fs::path scene = dir.path() / "bad.json";
   std::ofstream(scene) << R"({"obstacles": [{"name": "m", "mesh": "no_such_mesh.obj"}],
     "target": {"xyz": [0, 2, 1.5]}, "manikin": {"stature": 1.75}})";
