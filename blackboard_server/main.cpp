@@ -11,6 +11,7 @@
 #include <optional>
 
 #include "agent_set.hpp"
+#include "mkp/blackboard/blackboard.hpp"
 #include "mkp/blackboard/segment.hpp"
 #include "mkp/gltf_export/gltf_export.hpp"
 #include "mkp/model_cache/model_cache.hpp"
@@ -129,6 +130,9 @@ static int run(int argc, char** argv) {
     }
     // Before the run: a path it could not write is bad input, not a failure after the solve.
     if (!cfg.gltf.empty()) mkp::gltf_export::checkWritable(cfg.gltf);
+    // A live session of this name is refused before anything is loaded or started (the server
+    // checks again when it makes the segments).
+    mkp::bb::ServerBlackboard::ensureSessionFree(cfg.session);
     // The agents start now and wait for the session while the scene loads and the model is
     // built or mapped (EarlyAgents); a failure before the run ends them.
     std::optional<mkp::server::EarlyAgents> early;

@@ -54,6 +54,7 @@ struct Server::Impl {
   AttachDesk attach;
   Supervisor sup;
   std::vector<EarlyAgents::Started> early;  // started before the server was made (adopt)
+  bool agents_shut_down = false;
   Collector collector;
   bb::DynamicState state{};
   master::WorldBounds bounds{};
@@ -98,6 +99,13 @@ struct Server::Impl {
     }
     trajectory.emplace(cfg.trajectory, resume_point ? &*resume_point : nullptr, log);
   }
+  // A run that failed before its shutdown (a throw in run(): the solve check's or the clearance's
+  // model) still ends the agents it started or adopted: they must not outlive their server.
+  ~Impl() {
+    if (!agents_shut_down) sup.endChildren();
+  }
+  Impl(const Impl&) = delete;
+  Impl& operator=(const Impl&) = delete;
 
   bb::ServerBlackboard createBoard() {
     if (cfg.agents.size() > bb::kMaxAgents) {
@@ -382,6 +390,7 @@ struct Server::Impl {
   }
 
   void shutdownAgents() {
+    agents_shut_down = true;
     sup.failPendingSwaps();
     state.status = static_cast<std::uint32_t>(end_status);
     publishState();
@@ -419,6 +428,9 @@ int Server::run() {
   s.slots.publishRegistry(true);
   bb::atomicRef(h.run_status)
       .store(static_cast<std::uint32_t>(bb::RunStatus::kRunning), std::memory_order_release);
+  // The early agents attach as soon as `ready` shows, and take a server silent for a second as
+  // gone: the prepare steps above can take that long (a large model, ASan).
+  s.board.heartbeat();
   bb::atomicRef(h.ready).store(1, std::memory_order_release);
   if (!s.cfg.no_spawn) {
     for (const auto& spec : s.cfg.agents) {
@@ -427,6 +439,7 @@ int Server::run() {
       const pid_t pid = early != s.early.end()
                             ? early->pid
                             : s.sup.spawn(spec.binary, spec.name, spec.args, false);
+      s.board.heartbeat();  // each spawn waits for the new process's exec
       if (pid == 0) s.end_reason = "cannot start agent " + spec.name;
       s.slots.art[bb::findAgent(s.slots.reg, spec.name)].spawned_pid = pid;
     }

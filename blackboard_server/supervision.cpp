@@ -9,6 +9,8 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
+#include <system_error>
+#include <utility>
 
 #include "mkp/blackboard/sync.hpp"
 
@@ -35,6 +37,25 @@ pid_t spawnAgent(const std::filesystem::path& binary, const std::string& session
 
 namespace {
 
+/// Ends the processes (SIGTERM; SIGKILL after 2 s) and reaps them. The agents end at once on
+/// SIGTERM, wherever they are.
+void endAndReap(std::vector<pid_t> pids) {
+  for (const pid_t p : pids) kill(p, SIGTERM);
+  const std::uint64_t t0 = bb::monotonicNs();
+  bool killed = false;
+  while (!pids.empty()) {
+    std::erase_if(pids, [](pid_t p) {
+      int status = 0;
+      return waitpid(p, &status, WNOHANG) != 0;  // reaped, or not ours any more
+    });
+    if (!killed && bb::monotonicNs() - t0 > 2000 * kMs) {
+      for (const pid_t p : pids) kill(p, SIGKILL);
+      killed = true;
+    }
+    if (!pids.empty()) usleep(2000);
+  }
+}
+
 /// Whether process `pid` runs or waits to run (state R; D, an uninterruptible wait, counts as
 /// running too: a load from disk); false once it sleeps, has stopped or ended.
 bool running(pid_t pid) {
@@ -52,10 +73,14 @@ bool running(pid_t pid) {
 
 EarlyAgents::EarlyAgents(const std::string& session, std::vector<AgentSpec> agents)
     : session_(session), agents_(std::move(agents)) {
-  chain_ = std::jthread([this](const std::stop_token& stop) { startAll(stop); });
+  try {
+    chain_ = std::jthread([this](const std::stop_token& stop) { startAll(stop); });
+  } catch (const std::system_error&) {
+    // No thread to spare: the server starts every agent at run time, as it would without this.
+  }
 }
 
-void EarlyAgents::startAll(const std::stop_token& stop) {
+void EarlyAgents::startAll(const std::stop_token& stop) noexcept try {
   const std::vector<std::string> extra = {"--server-pid", std::to_string(getpid())};
   for (const auto& spec : agents_) {
     if (stop.stop_requested()) return;
@@ -66,6 +91,8 @@ void EarlyAgents::startAll(const std::stop_token& stop) {
     // Next once this one waits for the session (or is gone): polled every half millisecond.
     while (!stop.stop_requested() && running(pid)) usleep(500);
   }
+} catch (...) {
+  // Out of memory in the chain: the agents not started yet are started at run time.
 }
 
 std::vector<EarlyAgents::Started> EarlyAgents::release() {
@@ -77,24 +104,12 @@ std::vector<EarlyAgents::Started> EarlyAgents::release() {
 EarlyAgents::~EarlyAgents() {
   chain_.request_stop();
   if (chain_.joinable()) chain_.join();
-  if (started_.empty()) return;
-  for (const auto& a : started_) kill(a.pid, SIGTERM);
-  // They wait for the session in 2 ms sleeps and end at once on SIGTERM; SIGKILL after 2 s.
-  const std::uint64_t t0 = bb::monotonicNs();
-  bool killed = false;
-  for (;;) {
-    std::erase_if(started_, [](const Started& a) {
-      int status = 0;
-      return waitpid(a.pid, &status, WNOHANG) != 0;  // reaped, or not ours any more
-    });
-    if (started_.empty()) return;
-    if (!killed && bb::monotonicNs() - t0 > 2000 * kMs) {
-      for (const auto& a : started_) kill(a.pid, SIGKILL);
-      killed = true;
-    }
-    usleep(2000);
-  }
+  std::vector<pid_t> pids;
+  for (const auto& a : started_) pids.push_back(a.pid);
+  endAndReap(std::move(pids));
 }
+
+void Supervisor::endChildren() { endAndReap(std::exchange(children_, {})); }
 
 pid_t Supervisor::spawn(const std::filesystem::path& binary, const std::string& slot,
                         const std::vector<std::string>& args, bool successor) {

@@ -51,7 +51,7 @@ class EarlyAgents {
   std::vector<Started> release();
 
  private:
-  void startAll(const std::stop_token& stop);
+  void startAll(const std::stop_token& stop) noexcept;
   std::string session_;
   std::vector<AgentSpec> agents_;
   std::vector<Started> started_;  // the chain's, until it is joined
@@ -90,6 +90,9 @@ class Supervisor {
   /// exit (SIGTERM after 1 s, SIGKILL after 2 s, gives up after 4 s) and marks the slots dead.
   void failPendingSwaps();
   void waitForExits();
+  /// When the run failed before its shutdown: ends every child (SIGTERM, SIGKILL after 2 s) and
+  /// reaps it.
+  void endChildren();
 
  private:
   struct PendingSwap {

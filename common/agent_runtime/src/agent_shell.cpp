@@ -287,24 +287,37 @@ int runAgent(int argc, char** argv, const agent::Info& info, const agent::Factor
     // relocations) is done by then, and the session is polled often, so that the agents are
     // ready soon after the session is. Only that server's session is joined: another server's
     // (a stale or a live one of the same name) is not this agent's.
+    // A session its server made after this agent started: a stale one whose server had the
+    // same pid (a container's servers often do) is older.
     const bool with_server = opt.server_pid > 0;
+    const std::uint64_t started_ns = bb::monotonicNs();
+    std::string stale_layout;  // a layout mismatch seen while waiting, said once
     while (!bb) {
       try {
         bb.emplace(bb::ClientBlackboard::open(opt.session));
         // A killed server's segments stay until the next server cleans them up: no session.
+        const bb::StateHeader& h = bb->state();
         if (!bb->serverAlive(std::numeric_limits<std::uint64_t>::max()) ||
-            (with_server && bb->state().server_pid != opt.server_pid)) {
+            (with_server && (h.server_pid != opt.server_pid ||
+                             bb::atomicRef(h.server_heartbeat_ns).load() < started_ns))) {
           bb.reset();
           throw bb::BlackboardError(bb::ErrorCode::kNoSession,
                                     fmt::format("the server of session '{}' is gone", opt.session));
         }
       } catch (const bb::BlackboardError& e) {
-        const bool not_made =
-            e.code() == bb::ErrorCode::kNoSession || e.code() == bb::ErrorCode::kStarting;
-        if (with_server && not_made) {
+        // Started by its server: anything but a bad name may be what another server left, which
+        // this one removes before it makes the session. A layout mismatch is said once, in case
+        // it is this server's own session (an agent built from other sources): the server then
+        // fails the run when the agent does not attach.
+        if (with_server && e.code() != bb::ErrorCode::kBadSessionName) {
+          if (e.code() == bb::ErrorCode::kLayoutMismatch && stale_layout.empty()) {
+            stale_layout = e.what();
+            fmt::print(stderr, "{}: {} (waiting for the session its server makes)\n", who,
+                       stale_layout);
+          }
           if (g_terminate) return 0;
           if (getppid() != opt.server_pid) {
-            fmt::print(stderr, "{}: its server (pid {}) ended before session '{}' was made\n", who,
+            fmt::print(stderr, "{}: its server (pid {}) ended before session '{}' was ready\n", who,
                        opt.server_pid, opt.session);
             return 3;
           }

@@ -536,17 +536,15 @@ namespace {
 /// this VM (576 MB: 1.85 s with the faults, 1.08 s populated first). Section by section, so the
 /// segment grows as the build's arrays are freed. An older kernel refuses it and the pages are
 /// taken as written, as before.
+#ifndef MADV_POPULATE_WRITE
+#define MADV_POPULATE_WRITE 23  // Linux's value, for C library headers older than the kernel
+#endif
 void populate(std::byte* p, std::size_t bytes) {
-#ifdef MADV_POPULATE_WRITE
   if (bytes == 0) return;
   static const auto page = static_cast<std::uintptr_t>(sysconf(_SC_PAGESIZE));
   const std::uintptr_t lo = reinterpret_cast<std::uintptr_t>(p) & ~(page - 1);
   const std::uintptr_t hi = reinterpret_cast<std::uintptr_t>(p) + bytes;
   (void)madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_POPULATE_WRITE);
-#else
-  (void)p;
-  (void)bytes;
-#endif
 }
 
 }  // namespace
