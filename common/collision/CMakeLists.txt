@@ -4,6 +4,7 @@ add_library(mkp_collision
   src/triangle_intersection.cpp
   src/floor_hull.cpp
   src/environment_model.cpp
+  src/model_hash.cpp
   src/collision_geometry.cpp
   src/collision_line.cpp
   src/prism_stack.cpp
