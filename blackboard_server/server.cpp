@@ -436,10 +436,13 @@ int Server::run() {
     for (const auto& spec : s.cfg.agents) {
       const auto early = std::find_if(s.early.begin(), s.early.end(),
                                       [&](const auto& a) { return a.name == spec.name; });
-      const pid_t pid = early != s.early.end()
-                            ? early->pid
-                            : s.sup.spawn(spec.binary, spec.name, spec.args, false);
-      s.board.heartbeat();  // each spawn waits for the new process's exec
+      pid_t pid = 0;
+      if (early != s.early.end()) {
+        pid = early->pid;
+      } else {
+        pid = s.sup.spawn(spec.binary, spec.name, spec.args, false);
+        s.board.heartbeat();  // each spawn waits for the new process's exec
+      }
       if (pid == 0) s.end_reason = "cannot start agent " + spec.name;
       s.slots.art[bb::findAgent(s.slots.reg, spec.name)].spawned_pid = pid;
     }

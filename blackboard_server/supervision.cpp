@@ -102,10 +102,8 @@ std::vector<EarlyAgents::Started> EarlyAgents::release() {
 }
 
 EarlyAgents::~EarlyAgents() {
-  chain_.request_stop();
-  if (chain_.joinable()) chain_.join();
-  std::vector<pid_t> pids;
-  for (const auto& a : started_) pids.push_back(a.pid);
+  std::vector<pid_t> pids;  // those never handed over
+  for (const auto& a : release()) pids.push_back(a.pid);
   endAndReap(std::move(pids));
 }
 

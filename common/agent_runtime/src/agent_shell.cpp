@@ -285,13 +285,12 @@ int runAgent(int argc, char** argv, const agent::Info& info, const agent::Factor
     // Started by its server (--server-pid) while the server loads the scene and builds the
     // model: the dynamic loader's work (about 13 ms of CPU an agent, most of it FCL's and OMPL's
     // relocations) is done by then, and the session is polled often, so that the agents are
-    // ready soon after the session is. Only that server's session is joined: another server's
-    // (a stale or a live one of the same name) is not this agent's.
-    // A session its server made after this agent started: a stale one whose server had the
-    // same pid (a container's servers often do) is older.
+    // ready soon after the session is. Only a session that server made after this agent started
+    // is joined: another server's (a live one of the same name, or a stale one, even of a dead
+    // server that had the same pid, as a container's servers often do) is not this agent's.
     const bool with_server = opt.server_pid > 0;
     const std::uint64_t started_ns = bb::monotonicNs();
-    std::string stale_layout;  // a layout mismatch seen while waiting, said once
+    bool said_layout = false;  // a layout mismatch seen while waiting is said once
     while (!bb) {
       try {
         bb.emplace(bb::ClientBlackboard::open(opt.session));
@@ -310,10 +309,10 @@ int runAgent(int argc, char** argv, const agent::Info& info, const agent::Factor
         // it is this server's own session (an agent built from other sources): the server then
         // fails the run when the agent does not attach.
         if (with_server && e.code() != bb::ErrorCode::kBadSessionName) {
-          if (e.code() == bb::ErrorCode::kLayoutMismatch && stale_layout.empty()) {
-            stale_layout = e.what();
+          if (e.code() == bb::ErrorCode::kLayoutMismatch && !said_layout) {
+            said_layout = true;
             fmt::print(stderr, "{}: {} (waiting for the session its server makes)\n", who,
-                       stale_layout);
+                       e.what());
           }
           if (g_terminate) return 0;
           if (getppid() != opt.server_pid) {
